@@ -1,0 +1,74 @@
+"""The ``segcore`` command line: one subcommand per problem, JSON output with ``--json``.
+
+Each subcommand lives in its own module of this package and exposes
+``register(subparsers) -> None``; the module names are listed in :data:`COMMAND_MODULES`.
+Bad input raises ``ValueError`` inside the handlers; :func:`main` turns it into one line on
+stderr that names the parameter and its valid range, and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+from ..solution import jsonable
+
+__all__ = ["main", "build_parser", "emit", "COMMAND_MODULES"]
+
+#: Subcommand modules (each one registers its own subparsers).
+COMMAND_MODULES = ["flux", "inflow", "shearbox", "map", "waves", "solve", "cone"]
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse exits 2 already; keep one clear line
+        self.exit(2, f"segcore: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with every available subcommand."""
+    p = _Parser(prog="segcore", description="Exact and numerical particle-size segregation.")
+    p.add_argument("--version", action="version", version="segcore " + _version())
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+    for name in COMMAND_MODULES:
+        try:
+            mod = importlib.import_module(f"{__name__}.{name}")
+        except ModuleNotFoundError as exc:  # a subcommand module not shipped yet
+            if exc.name == f"{__name__}.{name}":
+                continue
+            raise
+        mod.register(sub)
+    return p
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+def emit(args: argparse.Namespace, data: dict[str, Any], summary: str) -> None:
+    """Print ``data`` as JSON when ``--json`` was given, else the readable ``summary``."""
+    if getattr(args, "json", False):
+        print(json.dumps(jsonable(data), allow_nan=False))
+    else:
+        print(summary)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (2 on bad input)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ValueError as exc:
+        print(f"segcore {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
