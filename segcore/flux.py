@@ -231,6 +231,26 @@ class Flux:
             self._cache["phi_D"] = float(optimize.brentq(g, 1e-12, pc, xtol=1e-15))
         return self._cache["phi_D"]
 
+    @property
+    def critical_points(self) -> tuple[float, ...]:
+        """Interior extrema of F in (0, 1) (roots of F′), for the Godunov flux."""
+        if "crit" not in self._cache:
+            grid = np.linspace(0.0, 1.0, 4001)
+            d = self.dF(grid)
+            roots = []
+            for j in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0]:
+                roots.append(float(optimize.brentq(self.dF, grid[j], grid[j + 1], xtol=1e-15)))
+            self._cache["crit"] = tuple(r for r in roots if 0.0 < r < 1.0)
+        return self._cache["crit"]
+
+    @property
+    def max_abs_dF(self) -> float:
+        """max |F′| over [0, 1] (for CFL conditions)."""
+        if "maxdf" not in self._cache:
+            grid = np.linspace(0.0, 1.0, 4001)
+            self._cache["maxdf"] = float(np.max(np.abs(self.dF(grid))))
+        return self._cache["maxdf"]
+
     def dF_inverse(self, slope: ArrayLike, lo: float = 0.0, hi: float | None = None) -> FloatArray:
         """Invert F′(φ) = slope on the monotone branch [lo, hi] (default [0, φ_inf or 1]).
 
@@ -318,6 +338,16 @@ class CubicFlux(Flux):
     @property
     def phi_max(self) -> float:
         return _cubic_phi_max(self.gamma)
+
+    @property
+    def critical_points(self) -> tuple[float, ...]:
+        return (self.phi_max,)  # the other root of F′ is ≥ 1 for γ ≤ 1
+
+    @property
+    def max_abs_dF(self) -> float:
+        # F′ is a parabola with its vertex at φ_inf: the extremes are at 0, 1 and φ_inf
+        cands = [0.0, 1.0] + ([self.phi_inf] if self.phi_inf is not None else [])
+        return float(np.max(np.abs(self.dF(np.array(cands)))))
 
     @property
     def phi_inf(self) -> float | None:
