@@ -228,7 +228,9 @@ class Flux:
                 return float(self.F(p) - s * (p - 1.0))
 
             pc = float(self.phi_crit)  # type: ignore[arg-type]
-            self._cache["phi_D"] = float(optimize.brentq(g, 1e-12, pc, xtol=1e-15))
+            # g(0) = F′(1) ≤ 0 and g(φ_C) > 0; F′(1) = 0 gives φ_D = 0 (the cubic at γ = 1)
+            g0 = g(0.0)
+            self._cache["phi_D"] = 0.0 if g0 >= 0 else float(optimize.brentq(g, 0.0, pc, xtol=1e-15))
         return self._cache["phi_D"]
 
     @property

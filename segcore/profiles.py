@@ -106,7 +106,8 @@ class LinearProfile(VelocityProfile):
         p = np.clip(np.asarray(psi, dtype=float), 0.0, 1.0)
         a = self.alpha
         # (1−α)z² + αz − ψ = 0, positive root, rationalised (no 0/0 as α → 1)
-        return 2.0 * p / (a + np.sqrt(a * a + 4.0 * (1.0 - a) * p))
+        den = a + np.sqrt(a * a + 4.0 * (1.0 - a) * p)
+        return np.where(den > 0, 2.0 * p / np.where(den > 0, den, 1.0), 0.0)
 
     def spec(self) -> str:
         return f"linear:{self.alpha:g}"

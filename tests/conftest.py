@@ -1,4 +1,10 @@
-"""Shared test configuration: floating-point errors raise in every test."""
+"""Shared test configuration: floating-point errors raise in every test.
+
+``np.seterr(all="raise")`` turns division by zero, invalid operations (NaN) and overflow into
+exceptions.  Underflow is the one exception we leave quiet: gradual underflow to a subnormal
+or to zero is the correctly rounded IEEE result (e.g. ψ = 1e-307 mapped through a profile), not
+a loss of accuracy in anything the tests assert.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +15,7 @@ import pytest
 @pytest.fixture(autouse=True)
 def _raise_on_fp_errors():
     old = np.seterr(all="raise")
+    np.seterr(under="ignore")
     try:
         yield
     finally:
