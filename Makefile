@@ -1,0 +1,46 @@
+# Two commands do all the set-up on a fresh machine:
+#   make serve   install the explorer into .venv and serve it on http://localhost:5006
+#   make test    install everything the tests need (incl. Debian's chromium) and run them all
+SHELL := /bin/bash
+VENV ?= .venv
+PORT ?= 5006
+# Panel 1.10+ needs Python 3.12; fall back to python3 (3.11 resolves Panel 1.9).
+PYTHON ?= $(shell if PYENV_VERSION=3.12.1 python3.12 --version >/dev/null 2>&1; then echo "env PYENV_VERSION=3.12.1 python3.12"; elif command -v python3.12 >/dev/null 2>&1; then echo python3.12; else echo python3; fi)
+PYTEST_ARGS ?=
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: serve test lint bench chromium clean
+
+$(VENV)/bin/python:
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install -q --upgrade pip
+
+$(VENV)/.app: pyproject.toml | $(VENV)/bin/python
+	$(VENV)/bin/python -m pip install -q -e '.[app]'
+	touch $@
+
+$(VENV)/.test: pyproject.toml | $(VENV)/bin/python
+	$(VENV)/bin/python -m pip install -q -e '.[app,test]'
+	touch $@
+
+chromium:
+	@if [ ! -x /usr/bin/chromium ]; then \
+	  $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq chromium >/dev/null; fi
+	@/usr/bin/chromium --version
+
+serve: $(VENV)/.app
+	$(VENV)/bin/panel serve app --port $(PORT) --address 127.0.0.1 --allow-websocket-origin=localhost:$(PORT) --allow-websocket-origin=127.0.0.1:$(PORT)
+
+test: $(VENV)/.test chromium
+	$(VENV)/bin/ruff check segcore app tests benchmarks
+	$(VENV)/bin/python -m pytest -n 2 --dist loadgroup -q -rfEs $(PYTEST_ARGS)
+
+lint: $(VENV)/.test
+	$(VENV)/bin/ruff check segcore app tests benchmarks
+	$(VENV)/bin/ruff format --check segcore app tests benchmarks
+
+bench: $(VENV)/.test
+	for f in benchmarks/bench_*.py; do $(VENV)/bin/python $$f; done
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache
