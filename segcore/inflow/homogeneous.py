@@ -1,0 +1,227 @@
+"""Homogeneous inflow: the exact steady non-diffuse solutions of part 2 §5.
+
+Gajjar & Gray (2014), *Asymmetric flux models for particle-size segregation in granular
+avalanches*, J. Fluid Mech. 757 (part 2 of the reference), §4–5, figs 7–9.
+
+An inflow φ(0, ψ) = φ₀ (5.1) segregates, under φ_ξ + (−S_r F(φ))_ψ = 0 (4.3), into pure small
+particles below (φ = 1) and pure large particles above (φ = 0).  The three structures of
+fig. 8 are built here for any :class:`~segcore.flux.Flux`:
+
+- ``"three-shock"``: shocks AF (5.2), BF (5.3) meeting at F (5.4), then FG (5.5);
+- ``"semi-shock-fan"``: semi-shock AE (5.6), fan AEFA centred at A (5.7), shock BE (5.3),
+  point E (5.8), curved shock EF (5.11)/(5.12), point F (5.13), shock FG (5.5);
+- ``"fan"``: as above with the fan edge AE (the φ₀ characteristic) instead of the semi-shock.
+
+The cubic (3.4) and the quadratic (2.14) use closed forms throughout, including the
+first integral (5.12) of the shock ODE (5.11).  Any other flux finds its image points by
+bracketed root finding and integrates (5.11) with :func:`scipy.integrate.solve_ivp`
+(dense output).  Pure inflows φ₀ = 0 and φ₀ = 1 give the uniform pure state; the named
+points are then the φ₀ → 0, 1 limits of (5.4)/(5.13) and there are no feature curves.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..flux import CubicFlux, Flux, check_unit, make_flux
+from ..solution import Feature, Solution, line
+from .homogeneous_curves import (
+    check_Sr,
+    homogeneous_structure,
+    phase_diagram_curves,
+    resolve_flux,
+    xi_F_curve,
+)
+from .homogeneous_fan import characteristics_factory, ef_shock, fan_inverse
+from .homogeneous_geometry import STRUCTURES, nonconvex_points, shock_distances
+
+__all__ = [
+    "homogeneous",
+    "homogeneous_structure",
+    "phase_diagram_curves",
+    "xi_F_curve",
+    "STRUCTURES",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def _none_if_nonfinite(v: float) -> float | None:
+    return float(v) if math.isfinite(v) else None
+
+
+def homogeneous(
+    phi0: float,
+    Sr: float = 1.0,
+    gamma: float | None = None,
+    flux: Flux | None = None,
+    *,
+    method: str = "auto",
+) -> Solution:
+    """The exact homogeneous-inflow solution (part 2 §5) as a :class:`Solution`.
+
+    Parameters
+    ----------
+    phi0 : float
+        Inflow small-particle concentration φ₀ ∈ [0, 1] (5.1).
+    Sr : float
+        Segregation number S_r > 0 (2.19a).
+    gamma : float, optional
+        Cubic asymmetry γ ∈ [0, 1] (3.4).  Give exactly one of ``gamma`` and ``flux``.
+    flux : Flux, optional
+        Any flux of the class of part 2 §3 (e.g. ``QuarticFlux(0.9)``).
+    method : {"auto", "closed", "ode"}
+        How the curved shock EF is computed: ``"closed"`` uses the first integral (5.12)
+        (exact for every F), ``"ode"`` integrates (5.11) with ``solve_ivp``; ``"auto"`` is
+        ``"closed"`` for the cubic/quadratic and ``"ode"`` otherwise.
+
+    Returns
+    -------
+    Solution
+        ``problem="homogeneous"``, ``structure`` in :data:`STRUCTURES`, points A, B (and E,
+        F, G where they exist), values ``xi_F``, ``psi_F``, ``xi_E``, ``psi_E``, ``phi_D``,
+        ``phi_inf``, ``phi_image`` (``None`` where undefined; ``xi_F`` is ``None`` when the
+        fan is infinitely wide, F′(1) = 0), features AF/BF/FG or AE/AF/BE/EF/FG.
+    """
+    p0 = check_unit("phi0", phi0)
+    sr = check_Sr(Sr)
+    fl = resolve_flux(gamma, flux)
+    if method not in ("auto", "closed", "ode"):
+        raise ValueError(f"method must be one of 'auto', 'closed', 'ode', got {method!r}")
+    if method == "auto":
+        method = "closed" if isinstance(fl, CubicFlux) else "ode"
+
+    d = {k: float(np.asarray(v)) for k, v in shock_distances(fl, np.array(p0), sr).items()}
+    code = int(d["code"])
+    structure = STRUCTURES[code]
+    pD, pinf = nonconvex_points(fl)
+    xi_F, xi_E = d["xi_F"], d["xi_E"]
+    if math.isfinite(xi_F):
+        xi_max = 1.25 * xi_F
+    elif math.isfinite(xi_E):
+        xi_max = 3.0 * xi_E
+    else:
+        xi_max = 1.25 / sr
+    trivial = p0 in (0.0, 1.0)
+    sA, sB, c1 = d["sA"], d["sB"], d["c1"]
+    pts: dict[str, tuple[float, float]] = {"A": (0.0, 0.0), "B": (0.0, 1.0)}
+    feats: list[Feature] = []
+    values: dict[str, float | None] = {
+        "phi0": p0,
+        "Sr": sr,
+        "phi_D": pD,
+        "phi_inf": pinf,
+        "phi_image": None,
+        "xi_E": None,
+        "psi_E": None,
+        "xi_F": _none_if_nonfinite(xi_F),
+        "psi_F": p0,
+    }
+
+    if code == 0:
+        F_pt = (xi_F, p0)  # (5.4)
+        pts["F"] = F_pt
+        pts["G"] = (xi_max, p0)
+        if not trivial:
+            feats += [
+                line("AF", "shock", (0.0, 0.0), F_pt),  # (5.2)
+                line("BF", "shock", (0.0, 1.0), F_pt),  # (5.3)
+                line("FG", "shock", F_pt, (xi_max, p0)),  # (5.5)
+            ]
+
+        def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:
+            x = np.maximum(xi, 0.0)
+            p = np.clip(psi, 0.0, 1.0)
+            lower = p < np.minimum(sA * x, p0)  # below AF, or below FG: φ = 1
+            upper = p > np.maximum(1.0 - sB * x, p0)  # above BF, or above FG: φ = 0
+            return np.where(lower, 1.0, np.where(upper, 0.0, p0))
+
+        ef = None
+    else:
+        top, cE = d["phi_top"], d["cE"]
+        values.update(
+            xi_E=_none_if_nonfinite(xi_E), psi_E=d["psi_E"] if math.isfinite(xi_E) else None
+        )
+        if code == 1:
+            values["phi_image"] = top
+        ef = ef_shock(fl, sr, p0, top, xi_E, method)
+        inv = fan_inverse(fl, sr, top)
+        if math.isfinite(xi_E):
+            E_pt = (xi_E, d["psi_E"])  # (5.8)
+            pts["E"] = E_pt
+        if math.isfinite(xi_F):
+            F_pt = (float(ef.xi_F), p0)  # (5.13), or the end of the integrated (5.11)
+            pts["F"] = F_pt
+            pts["G"] = (xi_max, p0)
+            values["xi_F"] = F_pt[0]
+        if not trivial:
+            kind_AE = "semi-shock" if code == 1 else "fan-edge"
+            feats += [
+                line("AE", kind_AE, (0.0, 0.0), E_pt),  # (5.6)
+                line("BE", "shock", (0.0, 1.0), E_pt),  # (5.3)
+            ]
+            end = pts.get("F", (xi_max, c1 * xi_max))
+            feats.append(line("AF", "fan-edge", (0.0, 0.0), end))  # (5.7) at φ = 1
+            exi, epsi = ef.curve(xi_max, 301)
+            feats.append(Feature("EF", "shock", exi, epsi))  # (5.12)
+            if "F" in pts:
+                feats.append(line("FG", "shock", pts["F"], (xi_max, p0)))  # (5.5)
+
+        def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:
+            x = np.maximum(xi, 0.0)
+            p = np.clip(psi, 0.0, 1.0)
+            out = np.zeros(np.broadcast(x, p).shape)
+            x, p = np.broadcast_arrays(x, p)
+            out[p < np.minimum(c1 * x, p0)] = 1.0  # below the fan edge AF, or below FG
+            out[(p >= cE * x) & (p <= 1.0 - sB * x)] = p0  # the homogeneous region
+            fan = (p >= c1 * x) & (p < cE * x)
+            if np.any(fan):
+                xf = x[fan]
+                ph = inv(p[fan] / xf)  # (5.7); xf > 0 wherever ψ < cE ξ
+                out[fan] = np.where(xf < ef.xi_of(ph), ph, 0.0)  # below EF (5.12)
+            return out
+
+    if trivial:
+
+        def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:  # noqa: F811
+            return np.full(np.broadcast(xi, psi).shape, p0)
+
+    params: dict[str, Any] = {
+        "phi0": p0,
+        "Sr": sr,
+        "family": fl.name,
+        **{k: v for k, v in fl.params.items()},
+        "method": method,
+    }
+    if gamma is not None:
+        params["gamma"] = float(gamma)
+    sol = Solution(
+        problem="homogeneous",
+        structure=structure,
+        params=params,
+        points=pts,
+        features=feats,
+        phi_fn=phi_fn,
+        values=values,
+        domain=(0.0, xi_max, 0.0, 1.0),
+        flux=fl,
+    )
+    sol.characteristics_fn = characteristics_factory(sol, d, ef, xi_max)
+    return sol
+
+
+def homogeneous_from_family(
+    family: str, phi0: float, Sr: float = 1.0, **flux_params: float
+) -> Solution:
+    """:func:`homogeneous` for a registered flux family, e.g. ``("quartic", 0.6, gamma=0.9)``."""
+    return homogeneous(phi0, Sr, flux=make_flux(family, **flux_params))
+
+
+def phi_profile(sol: Solution, xi: float, psi: ArrayLike) -> FloatArray:
+    """φ(ξ, ψ) at one ξ for an array of ψ (a convenience for plots and tests)."""
+    p = np.asarray(psi, dtype=float)
+    return sol.phi(np.full_like(p, float(xi)), p)

@@ -1,0 +1,205 @@
+"""The centred fan AEFA and the curved shock EF of homogeneous inflow, and characteristics.
+
+Gajjar & Gray (2014), J. Fluid Mech. 757 (part 2 of the reference), §5.2–5.3: the fan
+(5.7) centred at A, in which φ is constant on rays ψ = −S_r F′(φ) ξ, and the shock EF
+between the fan and the large-particle layer, governed by the ODE (5.11) with the first
+integral (5.12).  Also the family of characteristics (4.7) drawn in fig. 7.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from ..flux import CubicFlux, Flux, vbisect
+from ..solution import Feature, Solution
+from .homogeneous_geometry import tangent_intercept
+
+__all__ = ["EFShock", "ef_shock", "fan_inverse", "characteristics_factory"]
+
+FloatArray = NDArray[np.float64]
+
+
+def fan_inverse(flux: Flux, Sr: float, phi_top: float) -> Callable[[FloatArray], FloatArray]:
+    """φ(c) inside the fan: the root of −S_r F′(φ) = c on [φ_top, 1] (5.7).
+
+    F′ increases on [φ_inf, 1] (F″ > 0), so the root is unique.  Closed form (upper root of
+    the quadratic F′ of the cubic); otherwise a vectorised bracketed solve.
+    """
+    if isinstance(flux, CubicFlux):
+        g, A = flux.gamma, flux.A
+
+        def inv(c: FloatArray) -> FloatArray:
+            s = -c / (Sr * A)  # F′/A = 3γφ² − 2(1+γ)φ + 1 = s
+            disc = np.maximum((1.0 + g) ** 2 - 3.0 * g * (1.0 - s), 0.0)
+            return np.clip(((1.0 + g) + np.sqrt(disc)) / (3.0 * g), phi_top, 1.0)
+
+        return inv
+
+    def inv_general(c: FloatArray) -> FloatArray:
+        s = -np.asarray(c, dtype=float) / Sr
+        lo, hi = flux.dF(np.array([phi_top, 1.0]))
+        sc = np.clip(s, lo, hi)
+        return vbisect(
+            lambda p: flux.dF(p) - sc, np.full_like(sc, phi_top), np.ones_like(sc), xtol=1e-14
+        )
+
+    return inv_general
+
+
+class EFShock:
+    """The shock EF, ξ_EF(φ) for φ ∈ [φ_top, 1], ψ_EF = −S_r F′(φ) ξ_EF (5.12).
+
+    ``method="closed"`` evaluates the first integral ξ_EF = φ₀/(S_r G(φ)), G = F − φF′
+    (5.12a); ``method="ode"`` integrates (5.11), d ln ξ/dφ = φF″/G, from ξ(φ_top) = ξ_E with
+    :func:`~scipy.integrate.solve_ivp` (DOP853, dense output).  When G(1) = −F′(1) = 0 the
+    ODE is integrated to φ = 1 − 10⁻⁶ and ξ_EF = ∞ beyond.
+    """
+
+    def __init__(
+        self, flux: Flux, Sr: float, phi0: float, phi_top: float, xi_E: float, method: str
+    ) -> None:
+        self.flux, self.Sr, self.phi0, self.top, self.xi_E = flux, Sr, phi0, phi_top, xi_E
+        self.method = method
+        G1 = float(tangent_intercept(flux, 1.0))
+        self.phi_end = 1.0 if G1 > 1e-12 else 1.0 - 1e-6
+        self._sol: Any = None
+        if method == "ode" and self.phi_end > phi_top and math.isfinite(xi_E):
+
+            def rhs(ph: float, y: FloatArray) -> list[float]:
+                return [float(ph * flux.d2F(ph) / tangent_intercept(flux, ph))]  # (5.11)
+
+            self._sol = solve_ivp(
+                rhs,
+                (phi_top, self.phi_end),
+                [math.log(xi_E)],
+                method="DOP853",
+                rtol=1e-12,
+                atol=1e-12,
+                dense_output=True,
+            ).sol
+        # ξ_F: the end of EF at φ = 1 (5.13)
+        self.xi_F = float(self.xi_of(np.array(1.0))) if G1 > 1e-12 else math.inf
+
+    def xi_of(self, phi: FloatArray) -> FloatArray:
+        """ξ at which the φ characteristic of the fan meets EF (vectorised)."""
+        ph = np.asarray(phi, dtype=float)
+        if self.method == "closed" or self._sol is None:
+            G = tangent_intercept(self.flux, ph)
+            out = np.full(ph.shape, np.inf)
+            np.divide(self.phi0, self.Sr * G, out=out, where=G > 0)  # (5.12a)
+            if self.method != "closed":
+                out = np.where(ph <= self.top, self.xi_E, out)
+            return out
+        pc = np.clip(ph, self.top, self.phi_end)
+        y = np.asarray(self._sol(pc.ravel()), dtype=float)[0].reshape(pc.shape)
+        return np.where(ph > self.phi_end, np.inf, np.exp(np.minimum(y, 700.0)))
+
+    def curve(self, xi_max: float, n: int = 301) -> tuple[FloatArray, FloatArray]:
+        """Samples (ξ, ψ) of EF from E to F, or to ξ = ``xi_max`` when F is farther."""
+        x_end = min(self.xi_F, xi_max)
+        top, end = self.top, self.phi_end
+        if end <= top or not math.isfinite(self.xi_E) or x_end <= self.xi_E:
+            ph = np.array([top])
+        else:
+            # half the samples uniform in φ, half uniform in ξ (root of ξ_EF(φ) = ξ)
+            ph1 = np.linspace(top, end, n // 2)
+            xs = np.linspace(self.xi_E, x_end, n - n // 2)
+            ph2 = vbisect(
+                lambda p: np.minimum(self.xi_of(p), 1e300) - xs,
+                np.full_like(xs, top),
+                np.full_like(xs, end),
+                xtol=1e-14,
+            )
+            ph = np.unique(np.concatenate([ph1, ph2]))
+        xi = self.xi_of(ph)
+        keep = xi <= x_end * (1 + 1e-12)
+        ph, xi = ph[keep], xi[keep]
+        psi = -self.Sr * self.flux.dF(ph) * xi  # (5.12b)
+        return xi, psi
+
+
+def ef_shock(
+    flux: Flux, Sr: float, phi0: float, phi_top: float, xi_E: float, method: str
+) -> EFShock:
+    """Build the :class:`EFShock` of a fan structure."""
+    return EFShock(flux, Sr, phi0, phi_top, xi_E, method)
+
+
+def characteristics_factory(
+    sol: Solution, d: dict[str, float], ef: EFShock | None, xi_max: float
+) -> Callable[[int], list[Feature]]:
+    """``characteristics(n)`` for fig. 7: straight lines (4.7) clipped where they end.
+
+    Four families: from the inflow ξ = 0 (φ₀), from the base ψ = 0 (φ = 1), from the
+    surface ψ = 1 (φ = 0) and, for the fan structures, the fan rays from A.  Each line runs
+    until the solution's φ first differs from its value (it has met a shock); the end is
+    located by vectorised bisection.
+    """
+    flux, Sr, p0 = sol.flux, float(sol.params["Sr"]), float(sol.params["phi0"])
+
+    def build(n: int = 20) -> list[Feature]:
+        n = max(int(n), 4)
+        k = max(n // 4, 1)
+        starts: list[tuple[FloatArray, FloatArray, float | FloatArray, float | FloatArray]] = []
+        c0 = -Sr * float(flux.dF(0.0))
+        c1 = -Sr * float(flux.dF(1.0))
+        c_in = -Sr * float(flux.dF(p0))
+        psi_in = (np.arange(k) + 0.5) / k
+        starts.append((np.zeros(k), psi_in, c_in, p0))
+        xs = (np.arange(k) + 0.5) / k * xi_max
+        if c1 > 1e-12:
+            starts.append((xs, np.zeros(k), c1, 1.0))
+        starts.append((xs, np.ones(k), c0, 0.0))
+        if ef is not None and d["code"] > 0 and ef.top < 1.0:
+            phs = ef.top + (np.arange(k) + 0.5) / k * (1.0 - ef.top)
+            starts.append((np.zeros(k), np.zeros(k), -Sr * flux.dF(phs), phs))
+        out: list[Feature] = []
+        m = 256
+        t = np.linspace(0.0, 1.0, m)[None, 1:]
+        for x0, y0, c, val in starts:
+            x0 = np.asarray(x0, dtype=float)
+            c = np.broadcast_to(np.asarray(c, dtype=float), x0.shape)
+            val = np.broadcast_to(np.asarray(val, dtype=float), x0.shape)
+            # the parameter runs over ξ until the domain edge or ψ leaves [0, 1]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                lim_psi = np.where(c > 0, (1.0 - y0) / np.where(c > 0, c, 1.0), np.inf)
+                lim_psi = np.where(c < 0, -y0 / np.where(c < 0, c, -1.0), lim_psi)
+            L = np.minimum(xi_max - x0, lim_psi)
+
+            def matches(s: FloatArray, x0=x0, y0=y0, c=c, val=val) -> FloatArray:
+                xs_ = x0[:, None] + s
+                ps_ = y0[:, None] + c[:, None] * s
+                return np.abs(sol.phi(xs_, ps_) - val[:, None]) < 1e-9
+
+            s = L[:, None] * t
+            ok = matches(s)
+            bad = ~ok
+            first = np.where(bad.any(axis=1), bad.argmax(axis=1), m - 1)
+            lo = np.where(first > 0, s[np.arange(len(x0)), np.maximum(first - 1, 0)], 0.0)
+            hi = np.where(bad.any(axis=1), s[np.arange(len(x0)), np.minimum(first, m - 2)], L)
+            for _ in range(40):
+                mid = 0.5 * (lo + hi)
+                good = matches(mid[:, None])[:, 0]
+                lo = np.where(good, mid, lo)
+                hi = np.where(good, hi, mid)
+            end = np.where(bad.any(axis=1), 0.5 * (lo + hi), L)
+            for j in range(len(x0)):
+                if end[j] <= 0:
+                    continue
+                out.append(
+                    Feature(
+                        f"c{val[j]:.4g}",
+                        "characteristic",
+                        np.array([x0[j], x0[j] + end[j]]),
+                        np.array([y0[j], y0[j] + c[j] * end[j]]),
+                    )
+                )
+        return out
+
+    return build

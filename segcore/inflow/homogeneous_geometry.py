@@ -1,0 +1,182 @@
+"""Geometry of the homogeneous-inflow solutions: structure choice, slopes and named points.
+
+Gajjar & Gray (2014), *Asymmetric flux models for particle-size segregation in granular
+avalanches*, J. Fluid Mech. 757 (part 2 of the reference), §5 and fig. 8.
+
+For an inflow of homogeneous concentration φ₀ (5.1) the steady solution of (4.3) has one of
+three structures (fig. 8), chosen by φ₀ against φ_D (3.9) and φ_inf (3.5):
+
+- ``"three-shock"`` for a convex flux, or φ₀ ≤ φ_D (§5.1, (5.2)–(5.5));
+- ``"semi-shock-fan"`` for φ_D < φ₀ < φ_inf (§5.2, (5.6)–(5.13));
+- ``"fan"`` for φ₀ ≥ φ_inf (§5.3).
+
+On the two boundaries the neighbouring structures coincide (the fan of the semi-shock
+structure has zero width at φ₀ = φ_D, and the semi-shock is the fan edge at φ₀ = φ_inf), so
+the choice there only names the solution.  Everything here is vectorised over φ₀ and uses
+the closed forms of the cubic (3.4) where they exist, otherwise bracketed root finding.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..flux import CubicFlux, Flux, vbisect
+
+__all__ = [
+    "STRUCTURES",
+    "nonconvex_points",
+    "structure_codes",
+    "upper_image",
+    "slopes",
+    "shock_distances",
+    "tangent_intercept",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: The structure names, indexed by the integer codes of :func:`structure_codes`.
+STRUCTURES = ("three-shock", "semi-shock-fan", "fan")
+
+
+def nonconvex_points(flux: Flux) -> tuple[float | None, float | None]:
+    """(φ_D, φ_inf) of a flux, or (None, None) when −S_r F is convex.
+
+    φ_D (3.9) solves F(φ_D) = F′(1)(φ_D − 1); it is 0 when F′(1) = 0 (the cubic at γ = 1).
+    """
+    if flux.convex:
+        return None, None
+    pinf = float(flux.phi_inf)  # type: ignore[arg-type]
+    if isinstance(flux, CubicFlux):
+        return float(flux.phi_D), pinf  # type: ignore[arg-type]  # (3.9), (3.5)
+    if -float(flux.dF(1.0)) <= 1e-14:
+        return 0.0, pinf
+    return float(flux.phi_D), pinf  # type: ignore[arg-type]
+
+
+def structure_codes(flux: Flux, phi0: ArrayLike) -> NDArray[np.int_]:
+    """Integer structure codes (0, 1, 2 ↔ :data:`STRUCTURES`) for inflow concentrations φ₀.
+
+    φ₀ ≤ φ_D → three shocks (5.14); φ_D < φ₀ < φ_inf → semi-shock and fan; φ₀ ≥ φ_inf → fan
+    (fig. 8 caption).
+    """
+    p = np.asarray(phi0, dtype=float)
+    pD, pinf = nonconvex_points(flux)
+    if pD is None:
+        return np.zeros(p.shape, dtype=int)
+    code = np.where(p <= pD, 0, np.where(p < pinf, 1, 2))
+    return code.astype(int)
+
+
+def upper_image(flux: Flux, phi: ArrayLike) -> FloatArray:
+    """Image point φ° ∈ [φ_inf, 1] of φ ∈ [φ_D, φ_inf] (3.6).
+
+    The chord from φ to φ° is tangent to F at φ°.  Closed form (3.7) for the cubic;
+    otherwise the root of F(φ) − F(s) − F′(s)(φ − s) = 0 bracketed in [φ_inf, 1].
+    """
+    p = np.asarray(phi, dtype=float)
+    if isinstance(flux, CubicFlux):
+        g = flux.gamma
+        return np.clip(0.5 * ((1.0 + g) / g - p), 0.0, 1.0)  # (3.7)
+    pinf = float(flux.phi_inf)  # type: ignore[arg-type]
+
+    def h(s: FloatArray) -> FloatArray:
+        return flux.F(p) - flux.F(s) - flux.dF(s) * (p - s)
+
+    lo = np.full_like(p, pinf)
+    hi = np.ones_like(p)
+    return vbisect(h, lo, hi)
+
+
+def tangent_intercept(flux: Flux, phi: ArrayLike) -> FloatArray:
+    """G(φ) = F(φ) − φF′(φ), the denominator of (5.8) and (5.12).
+
+    For the cubic G = A_γ φ²(1 + γ − 2γφ).  G(1) = −F′(1).
+    """
+    p = np.asarray(phi, dtype=float)
+    if isinstance(flux, CubicFlux):
+        g = flux.gamma
+        return flux.A * p * p * (1.0 + g - 2.0 * g * p)
+    return flux.F(p) - p * flux.dF(p)
+
+
+def _lower_rate(flux: Flux, p: FloatArray) -> FloatArray:
+    """F(φ)/(1 − φ) with its limit −F′(1) at φ = 1 (the large-particle rise rate (3.1a))."""
+    if isinstance(flux, CubicFlux):
+        return flux.A * p * (1.0 - flux.gamma * p)
+    one_m = 1.0 - p
+    ok = one_m > 1e-7
+    safe = np.where(ok, one_m, 1.0)
+    return np.where(ok, flux.F(np.where(ok, p, 0.5)) / safe, -flux.dF(np.ones_like(p)))
+
+
+def _upper_rate(flux: Flux, p: FloatArray) -> FloatArray:
+    """F(φ)/φ with its limit F′(0) at φ = 0 (the small-particle fall rate (3.1b))."""
+    if isinstance(flux, CubicFlux):
+        return flux.A * (1.0 - p) * (1.0 - flux.gamma * p)
+    ok = p > 1e-7
+    safe = np.where(ok, p, 1.0)
+    return np.where(ok, flux.F(np.where(ok, p, 0.5)) / safe, flux.dF(np.zeros_like(p)))
+
+
+def slopes(flux: Flux, phi0: ArrayLike, Sr: float) -> dict[str, FloatArray]:
+    """The straight-line slopes in (ξ, ψ) of every structure, vectorised over φ₀.
+
+    Returns
+    -------
+    dict
+        ``code`` (structure codes); ``sA`` — AF, ψ = sA ξ (5.2); ``sB`` — BF/BE,
+        ψ = 1 − sB ξ (5.3); ``c1`` — the φ = 1 characteristic (lower fan edge),
+        ψ = c1 ξ (5.7); ``phi_top`` — φ₀° (semi-shock-fan), φ₀ (fan) or NaN (three shocks);
+        ``cE`` — AE, ψ = cE ξ (5.6), NaN for three shocks.
+    """
+    p = np.asarray(phi0, dtype=float)
+    code = structure_codes(flux, p)
+    sA = Sr * _lower_rate(flux, p)  # (5.2)
+    sB = Sr * _upper_rate(flux, p)  # (5.3)
+    c1 = np.full_like(p, -Sr * float(flux.dF(1.0)))  # (5.7) at φ = 1
+    top = np.full_like(p, np.nan)
+    semi = code == 1
+    if np.any(semi):
+        top[semi] = upper_image(flux, p[semi])  # φ₀° (3.6)
+    top = np.where(code == 2, p, top)
+    nz = code > 0
+    cE = np.full_like(p, np.nan)
+    if np.any(nz):
+        cE[nz] = -Sr * flux.dF(top[nz])  # (5.6); φ₀ replaces φ₀° in §5.3
+    return {"code": code, "sA": sA, "sB": sB, "c1": c1, "phi_top": top, "cE": cE}
+
+
+def _safe_recip(d: FloatArray, num: FloatArray | float = 1.0) -> FloatArray:
+    """num/d where d > 0, +inf where d ≤ 0 (no floating-point warnings)."""
+    d = np.asarray(d, dtype=float)
+    num_a = np.broadcast_to(np.asarray(num, dtype=float), d.shape)
+    out = np.full(d.shape, np.inf)
+    np.divide(num_a, d, out=out, where=d > 0)
+    return out
+
+
+def shock_distances(flux: Flux, phi0: ArrayLike, Sr: float) -> dict[str, FloatArray]:
+    """ξ_F (5.4)/(5.13)/(5.14) and E = (ξ_E, ψ_E) (5.8), vectorised over φ₀.
+
+    ξ_E and ψ_E are NaN for the three-shock structure (no point E).  ξ_F is +inf when
+    F′(1) = 0 and φ₀ > φ_D (the fan is infinitely wide, e.g. the cubic at γ = 1).
+    """
+    s = slopes(flux, phi0, Sr)
+    p = np.asarray(phi0, dtype=float)
+    code = s["code"]
+    three = code == 0
+    # (5.4a): ξ_F = φ₀(1−φ₀)/(S_r F(φ₀)) = 1/(sA + sB), free of 0/0 at φ₀ = 0 and 1
+    xi_F3 = _safe_recip(s["sA"] + s["sB"])
+    # (5.13a): ξ_F = φ₀/(−S_r F′(1))
+    xi_Ff = _safe_recip(s["c1"], p)
+    xi_F = np.where(three, xi_F3, xi_Ff)
+    # (5.8a): ξ_E = φ₀/(S_r(F(φ₀) − φ₀F′(φ₀°))) = 1/(sB + cE)
+    with np.errstate(invalid="ignore"):
+        denom = np.where(three, 1.0, s["sB"] + np.where(three, 0.0, s["cE"]))
+    xi_E = np.where(three, np.nan, _safe_recip(denom))
+    finite_E = np.isfinite(xi_E)
+    psi_E = np.full_like(p, np.nan)
+    psi_E[finite_E] = s["cE"][finite_E] * xi_E[finite_E]  # (5.8b)
+    psi_E = np.where(~three & ~finite_E, 1.0, psi_E)
+    return {**s, "xi_F": xi_F, "psi_F": p.copy(), "xi_E": xi_E, "psi_E": psi_E}
