@@ -5,16 +5,22 @@ min_{[u_l, u_r]} f if u_l ≤ u_r, else max_{[u_r, u_l]} f (Osher 1984).  It is 
 non-convex F.  The extrema are taken over the interval ends and the interior critical points
 of F, so the cubic and the quadratic need no sampling.  Ghost states φ = 1 below (ψ = 0) and
 φ = 0 above (ψ = 1) give exactly zero flux through the walls (F(0) = F(1) = 0).
+
+:class:`GodunovKernel` is the precomputed, allocation-light form used by the high-order
+schemes: it caches the critical values of F and the inflexion point, and also returns the
+local wave-speed bound max |f′| over the hull of a Riemann problem for the adaptive step.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..flux import Flux
 
-__all__ = ["godunov_flux", "march_xi_first_order", "cell_averages"]
+__all__ = ["godunov_flux", "march_xi_first_order", "cell_averages", "GodunovKernel"]
 
 FloatArray = NDArray[np.float64]
 
@@ -37,6 +43,58 @@ def godunov_flux(flux: Flux, Sr: float, ul: FloatArray, ur: FloatArray) -> Float
     return np.where(ul <= ur, -Sr * Fmax, -Sr * Fmin)
 
 
+class GodunovKernel:
+    """Precomputed exact Godunov flux and wave-speed bound for f = −S_r F.
+
+    Parameters
+    ----------
+    flux : Flux
+        Any member of the class; the closed-form members supply their critical points and
+        inflexion point exactly, the others through the numerical fallbacks of :class:`Flux`.
+    Sr : float
+        Segregation number S_r > 0.
+
+    Notes
+    -----
+    F has a single interior maximum and no interior minimum in the class of part 2 §3, so the
+    minimum of F over an interval is attained at an end; the maximum may be at an interior
+    critical point.  F′ is monotone on either side of the inflexion point, so
+    max |F′| over [a, b] is attained at a, b or φ_inf.
+    """
+
+    def __init__(self, flux: Flux, Sr: float) -> None:
+        self.flux = flux
+        self.Sr = float(Sr)
+        self.F: Callable[[FloatArray], FloatArray] = flux.F
+        self.dF: Callable[[FloatArray], FloatArray] = flux.dF
+        self.crit = tuple(float(c) for c in flux.critical_points)
+        self.Fcrit = tuple(float(flux.F(np.array(c))) for c in self.crit)
+        pi = flux.phi_inf
+        self.phi_inf = None if pi is None or not (0.0 < pi < 1.0) else float(pi)
+        self.dF_inf = None if self.phi_inf is None else abs(float(flux.dF(np.array(self.phi_inf))))
+        self.max_speed = self.Sr * float(flux.max_abs_dF)
+
+    def __call__(self, ul: FloatArray, ur: FloatArray) -> FloatArray:
+        """Godunov flux G(ul, ur) of f = −S_r F (ul below, ur above the face)."""
+        if len(self.crit) == 1:
+            # f = −S_r F has a single minimum at c = φ_max, so min over [ul, ur] (ul ≤ ur)
+            # and max over [ur, ul] (ul > ur) are both max(f(max(ul, c)), f(min(ur, c))).
+            c = self.crit[0]
+            G = np.minimum(self.F(np.maximum(ul, c)), self.F(np.minimum(ur, c)))
+            G *= -self.Sr
+            return G
+        return godunov_flux(self.flux, self.Sr, ul, ur)
+
+    def speed(self, ext: FloatArray) -> float:
+        """S_r max |F′| over the hulls of the neighbour pairs (ext[i], ext[i+1]) along axis 0."""
+        s = float(np.max(np.abs(self.dF(ext))))
+        if self.phi_inf is not None and s < self.dF_inf:  # type: ignore[operator]
+            below = ext <= self.phi_inf
+            if np.any(below[:-1] != below[1:]):  # some pair straddles φ_inf
+                s = self.dF_inf  # type: ignore[assignment]
+        return self.Sr * s
+
+
 def march_xi_first_order(
     flux: Flux, Sr: float, phi0: FloatArray, xi_end: float, cfl: float = 0.9
 ) -> tuple[FloatArray, int]:
@@ -53,10 +111,12 @@ def march_xi_first_order(
     steps = 0
     ext = np.empty(n + 2)
     ext[0], ext[-1] = 1.0, 0.0  # ghost states: pure small below, pure large above
+    kern = GodunovKernel(flux, Sr)
     while xi < xi_end - 1e-14:
         dxi = min(dxi_max, xi_end - xi)
         ext[1:-1] = phi
-        G = godunov_flux(flux, Sr, ext[:-1], ext[1:])
+        G = kern(ext[:-1], ext[1:])
+        G[0] = G[-1] = 0.0  # (2.21), part 2: no flux through ψ = 0, 1 (exact zero already)
         phi -= (dxi / dpsi) * (G[1:] - G[:-1])
         xi += dxi
         steps += 1

@@ -1,0 +1,242 @@
+"""Two-dimensional (x, z, t) segregation in a shear flow: breaking-wave formation.
+
+Solves part 4 (1.1) for u = (u(z), 0, 0) (1.11),
+    ∂φ/∂t + ∂(φ û(z))/∂x − ∂(S_r F(φ))/∂z = ∂/∂z(D_r ∂φ/∂z),
+with û = u − u_frame, on x₀ ≤ x ≤ x₁, 0 ≤ z ≤ 1, for any velocity profile of
+:mod:`segcore.profiles`.  With D_r = 0 this is (1.12).  Two configurations:
+
+- ``"periodic"`` in x (a frame velocity of zero by default);
+- ``"belt"``: the moving-bed flume / wave frame of part 4 fig. 2(b).  The frame moves with
+  u_wave (1.13) of the wave between H_down and H_up, so that û > 0 above z_R (material enters
+  from the left, inversely graded with its interface at H_up) and û < 0 below (material
+  enters from the right with its interface at H_down).  Outflow boundaries are upwind.
+
+The x-advection is a MUSCL upwind flux of the linear flux û φ with the cell-averaged û
+(exact: (ψ(z_{j+½}) − ψ(z_{j−½}))/Δz, (4.2) part 2); the z-segregation is the exact Godunov
+MUSCL operator; diffusion is implicit in z.  The unsplit SSP Runge–Kutta step is
+CFL-adaptive, ν = Δt (max|û|/Δx + S_r max|F′|/Δz) ≤ ½ keeps 0 ≤ φ ≤ 1.  The mass balance
+∫φ − (initial + net inflow) is tracked to round-off.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..flux import Flux, check_unit
+from ..profiles import VelocityProfile
+from .diffusion import Diffusion
+from .godunov import GodunovKernel
+from .march import MarchResult, check_cells, check_positive
+from .muscl import LIMITERS, SegregationOperator
+from .schemes import DEFAULT_SCHEME, check_cfl, parse_scheme
+from .timestep import kahan_add, ssp_increment
+
+__all__ = ["wave_speed", "monotone_interface", "solve_2d"]
+
+FloatArray = NDArray[np.float64]
+_B = {"euler": (1.0,), "ssprk2": (0.5, 0.5), "ssprk3": (1 / 6, 1 / 6, 2 / 3)}
+
+
+def wave_speed(profile: VelocityProfile, Hup: float, Hdown: float) -> float:
+    """u_wave = (ψ(H_up) − ψ(H_down))/(H_up − H_down), the mean speed (1.13), part 4."""
+    Hup = check_unit("Hup", Hup)
+    Hdown = check_unit("Hdown", Hdown)
+    if not Hdown < Hup:
+        raise ValueError(f"Hdown must be < Hup, got Hdown={Hdown!r}, Hup={Hup!r}")
+    p = profile.psi(np.array([Hdown, Hup]))
+    return float((p[1] - p[0]) / (Hup - Hdown))
+
+
+def monotone_interface(
+    nx: int, nz: int, x0: float, x1: float, Hup: float, Hdown: float, width: float | None = None
+) -> FloatArray:
+    """Cell averages of a monotone decreasing interface (part 4 fig. 9a), shape (nz, nx).
+
+    Small particles (φ = 1) lie below z_i(x), which falls linearly from H_up to H_down over
+    the middle ``width`` of [x₀, x₁] (default half of it) and is flat outside.
+    """
+    xc = x0 + (np.arange(nx) + 0.5) * (x1 - x0) / nx
+    w = 0.5 * (x1 - x0) if width is None else check_positive("width", width)
+    mid = 0.5 * (x0 + x1)
+    s = np.clip((xc - (mid - 0.5 * w)) / w, 0.0, 1.0)
+    zi = Hup + (Hdown - Hup) * s
+    edges = np.linspace(0.0, 1.0, nz + 1)
+    frac = (np.minimum(edges[1:, None], zi[None, :]) - edges[:-1, None]) * nz
+    return np.clip(frac, 0.0, 1.0)
+
+
+class _XAdvection:
+    """Conservative MUSCL upwind flux of û(z) φ in x (axis 1), with ghost columns."""
+
+    def __init__(self, ubar, dx, limiter, bc, left, right):
+        self.u = ubar[:, None]
+        self.pos = self.u > 0.0
+        self.dx = dx
+        self.limiter = limiter
+        self.bc = bc
+        self.left = left[:, None] if left is not None else None
+        self.right = right[:, None] if right is not None else None
+        self.boundary_flux = 0.0  # net flux into the domain through x₀ and x₁ (per unit Δz)
+
+    def __call__(self, phi: FloatArray) -> FloatArray:
+        nz, nx = phi.shape
+        ext = np.empty((nz, nx + 4))
+        ext[:, 2:-2] = phi
+        if self.bc == "periodic":
+            ext[:, :2] = phi[:, -2:]
+            ext[:, -2:] = phi[:, :2]
+        else:  # inflow state where û points inwards, zero gradient where it points out
+            ext[:, :2] = np.where(self.pos, self.left, phi[:, :1])
+            ext[:, -2:] = np.where(self.pos, phi[:, -1:], self.right)
+        d = np.diff(ext, axis=1)
+        s = 0.5 * LIMITERS[self.limiter](d[:, :-1], d[:, 1:])  # slopes of ext[:, 1:-1]
+        core = ext[:, 1:-1]
+        left_state = core[:, :-1] + s[:, :-1]  # below-face (upwind for û > 0) value
+        right_state = core[:, 1:] - s[:, 1:]
+        flux = self.u * np.where(self.pos, left_state, right_state)  # nx + 1 faces
+        if self.bc != "periodic":
+            self.boundary_flux = float(np.sum(flux[:, 0] - flux[:, -1]))
+        return (flux[:, :-1] - flux[:, 1:]) / self.dx
+
+
+def solve_2d(
+    flux: Flux,
+    profile: VelocityProfile,
+    Sr: float,
+    t_end: float,
+    nx: int = 200,
+    nz: int = 100,
+    *,
+    Dr: float = 0.0,
+    x0: float = -1.0,
+    x1: float = 1.0,
+    bc: str = "belt",
+    Hup: float = 0.9,
+    Hdown: float = 0.1,
+    u_frame: float | None = None,
+    phi0: FloatArray | None = None,
+    scheme: str = DEFAULT_SCHEME,
+    cfl: float | None = None,
+    snapshots: int = 0,
+    max_steps: int | None = None,
+    progress=None,
+) -> MarchResult:
+    """Evolve φ(x, z, t) from a monotone interface (or ``phi0``) to ``t_end``.
+
+    Parameters
+    ----------
+    flux, profile :
+        The segregation flux F and the velocity profile u(z).
+    Sr, Dr : float
+        S_r > 0 and D_r ≥ 0 of (1.1), part 4.
+    t_end : float
+        Final time.
+    nx, nz : int
+        Cells in x and z.
+    x0, x1 : float
+        The x interval.
+    bc : {"belt", "periodic"}
+        Boundary conditions in x (see the module docstring).
+    Hup, Hdown : float
+        Interface heights upstream and downstream (belt inflow states, initial interface).
+    u_frame : float, optional
+        Frame velocity; default u_wave (1.13) for ``"belt"``, 0 for ``"periodic"``.
+    phi0 : array (nz, nx), optional
+        Initial state; default :func:`monotone_interface`.
+    snapshots : int
+        Store this many evenly spaced states in ``history``.
+    progress : callable, optional
+        ``progress(fraction)``; returning ``False`` cancels the run.
+
+    Returns
+    -------
+    MarchResult
+        ``phi`` of shape (nz, nx); ``history`` holds ``x``, ``z`` (centres), ``u``,
+        ``u_frame``, ``inflow`` (net mass inflow) and the snapshots.
+    """
+    sch = parse_scheme(scheme)
+    nu = check_cfl(cfl, sch)
+    Sr = check_positive("Sr", Sr)
+    Dr = check_positive("Dr", Dr, allow_zero=True)
+    t_end = check_positive("t", t_end, allow_zero=True)
+    nx = check_cells(nx, "nx", 4)
+    nz = check_cells(nz, "nz")
+    if bc not in ("belt", "periodic"):
+        raise ValueError(f"bc must be 'belt' or 'periodic', got {bc!r}")
+    if not x1 > x0:
+        raise ValueError(f"x1 must be > x0, got x0={x0!r}, x1={x1!r}")
+    if u_frame is None:
+        u_frame = wave_speed(profile, Hup, Hdown) if bc == "belt" else 0.0
+    dx, dz = (x1 - x0) / nx, 1.0 / nz
+    zf = np.linspace(0.0, 1.0, nz + 1)
+    ubar = np.diff(profile.psi(zf)) / dz - u_frame  # exact cell averages of û
+    zc = 0.5 * (zf[1:] + zf[:-1])
+    left = (zc < Hup).astype(float) if bc == "belt" else None
+    right = (zc < Hdown).astype(float) if bc == "belt" else None
+    if bc == "belt":  # exact cell averages of the inflow columns
+        left = np.clip((np.minimum(zf[1:], Hup) - zf[:-1]) * nz, 0.0, 1.0)
+        right = np.clip((np.minimum(zf[1:], Hdown) - zf[:-1]) * nz, 0.0, 1.0)
+    if phi0 is None:
+        phi = monotone_interface(nx, nz, x0, x1, Hup, Hdown)
+    else:
+        phi = np.array(phi0, dtype=float, copy=True)
+        if phi.shape != (nz, nx) or not (phi.min() >= 0.0 and phi.max() <= 1.0):
+            raise ValueError(f"phi0 must have shape (nz, nx) = ({nz}, {nx}) with values in [0, 1]")
+    seg = SegregationOperator(GodunovKernel(flux, Sr), nz, dz, sch.limiter)
+    adv = _XAdvection(ubar, dx, sch.limiter if sch.limiter != "none" else "none", bc, left, right)
+    diff = Diffusion(Dr, nz, dz) if Dr > 0.0 else None
+    umax = float(np.max(np.abs(ubar)))
+    stage_flux: list[float] = []
+
+    def increment(v: FloatArray, dt: float) -> FloatArray:
+        rhs = adv(v) + seg(v)
+        stage_flux.append(adv.boundary_flux * dt * dz)
+        if diff is None:
+            return dt * rhs
+        return diff.solve(dt * (rhs + diff.apply(v)), dt)
+
+    out_t = list(np.linspace(0.0, t_end, snapshots + 1)[1:]) if snapshots > 0 else []
+    hist_t, hist_phi = [0.0], [phi.copy()]
+    comp = np.zeros_like(phi)
+    cell = dx * dz
+    mass0 = float(np.sum(phi) * cell)
+    inflow = 0.0
+    t, steps, cancelled = 0.0, 0, False
+    t0 = time.perf_counter()
+    with np.errstate(under="ignore"):
+        while t < t_end * (1.0 - 1e-15):
+            rate = umax / dx + seg.max_speed(phi) / dz
+            target = out_t[0] if out_t else t_end
+            dt = target - t if rate == 0.0 else min(nu / rate, target - t)
+            stage_flux.clear()
+            kahan_add(phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk))
+            inflow += sum(b * f for b, f in zip(_B[sch.rk], stage_flux, strict=True))
+            t += dt
+            steps += 1
+            if out_t and t >= out_t[0] * (1.0 - 1e-15):
+                out_t.pop(0)
+                hist_t.append(t)
+                hist_phi.append(phi.copy())
+            if max_steps is not None and steps > max_steps:
+                raise ValueError(f"max_steps={max_steps} exceeded at t={t:g}")
+            if progress is not None and steps % 50 == 0 and progress(t / t_end) is False:
+                cancelled = True
+                break
+    runtime = time.perf_counter() - t0
+    hist = {
+        "x": x0 + (np.arange(nx) + 0.5) * dx,
+        "z": zc,
+        "u": ubar + u_frame,
+        "u_frame": u_frame,
+        "inflow": inflow,
+        "cancelled": cancelled,
+    }
+    if snapshots > 0:
+        hist["t"] = np.array(hist_t)
+        hist["phi"] = np.array(hist_phi)
+    mass = float(np.sum(phi) * cell)
+    # MarchResult.mass_drift compares mass with mass0: fold the net inflow into mass0
+    return MarchResult(phi, steps, t, runtime, mass0 + inflow, mass, sch.name, hist)
