@@ -1,0 +1,281 @@
+"""Bokeh building blocks shared by the explorer's scenes.
+
+Each block owns a few ``ColumnDataSource`` objects created once; ``update`` replaces their
+``data`` in place, so figures are never re-created and the user's zoom survives slider moves
+(``DataRange1d`` stops following the data after an interactive pan/zoom; *reset* restores
+auto-ranging).  Line styles follow the papers (Gajjar & Gray 2014, part 2, figs 7, 10, 13):
+shocks thick solid, semi-shocks thick dash-dot, fan edges thick dashed, characteristics thin.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from io import StringIO
+from typing import Any
+
+import numpy as np
+import panel as pn
+from bokeh.models import (
+    ColorBar,
+    ColumnDataSource,
+    DataRange1d,
+    HoverTool,
+    LabelSet,
+    LinearColorMapper,
+)
+from bokeh.plotting import figure
+
+from segcore.solution import FEATURE_KINDS
+
+__all__ = [
+    "PALETTE",
+    "KIND_STYLE",
+    "make_figure",
+    "FeatureLayer",
+    "PointLayer",
+    "FieldLayer",
+    "style_figures",
+    "csv_download",
+    "figure_grid",
+]
+
+
+def _palette(n: int = 256) -> list[str]:
+    """White (φ = 0, large particles) → burnt orange (φ = 1, small particles)."""
+    stops = np.array(
+        [[255, 255, 255], [253, 224, 178], [246, 170, 90], [214, 104, 30], [150, 60, 12]],
+        dtype=float,
+    )
+    t = np.linspace(0.0, 1.0, n)
+    pos = np.linspace(0.0, 1.0, len(stops))
+    rgb = np.stack([np.interp(t, pos, stops[:, k]) for k in range(3)], axis=1).round().astype(int)
+    return ["#{:02x}{:02x}{:02x}".format(*c) for c in rgb]
+
+
+#: φ colour map of every concentration plot.
+PALETTE = _palette()
+
+#: Line style of each feature kind (as in the papers' figures).
+KIND_STYLE: dict[str, dict[str, Any]] = {
+    "shock": {"line_width": 3.2, "line_dash": "solid", "line_color": "#111111"},
+    "semi-shock": {"line_width": 3.2, "line_dash": "dashdot", "line_color": "#111111"},
+    "fan-edge": {"line_width": 3.0, "line_dash": "dashed", "line_color": "#111111"},
+    "compression-edge": {"line_width": 2.6, "line_dash": "dotted", "line_color": "#111111"},
+    "characteristic": {
+        "line_width": 0.8,
+        "line_dash": "solid",
+        "line_color": "#333333",
+        "line_alpha": 0.75,
+    },
+    "boundary": {"line_width": 1.2, "line_dash": "solid", "line_color": "#888888"},
+}
+
+KIND_LABEL = {
+    "shock": "shock",
+    "semi-shock": "semi-shock",
+    "fan-edge": "fan edge",
+    "compression-edge": "compression edge",
+    "characteristic": "characteristics",
+    "boundary": "boundary",
+}
+
+TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
+
+
+def make_figure(
+    title: str,
+    x_label: str,
+    y_label: str,
+    *,
+    height: int = 340,
+    tools: str = TOOLS,
+    **kwargs: Any,
+) -> figure:
+    """A responsive figure with auto-ranging axes that keep the user's zoom."""
+    fig = figure(
+        title=title,
+        x_axis_label=x_label,
+        y_axis_label=y_label,
+        height=height,
+        min_height=220,
+        sizing_mode="stretch_width",
+        tools=tools,
+        toolbar_location="above",
+        x_range=kwargs.pop("x_range", DataRange1d(range_padding=0.02, only_visible=True)),
+        y_range=kwargs.pop("y_range", DataRange1d(range_padding=0.02, only_visible=True)),
+        output_backend="canvas",
+        **kwargs,
+    )
+    fig.toolbar.logo = None
+    fig.title.text_font_size = "13pt"
+    fig.axis.axis_label_text_font_size = "12pt"
+    fig.axis.major_label_text_font_size = "10.5pt"
+    fig.axis.axis_label_text_font_style = "normal"
+    fig.grid.grid_line_alpha = 0.35
+    return fig
+
+
+class FeatureLayer:
+    """One multi-line renderer per feature kind, styled as in the papers."""
+
+    def __init__(
+        self, fig: figure, kinds: Sequence[str] = FEATURE_KINDS, legend: bool = True
+    ) -> None:
+        self.sources: dict[str, ColumnDataSource] = {}
+        self.renderers = {}
+        for kind in kinds:
+            src = ColumnDataSource({"xs": [], "ys": [], "name": []})
+            kw: dict[str, Any] = dict(KIND_STYLE.get(kind, {}))
+            if legend and kind != "boundary":
+                kw["legend_label"] = KIND_LABEL.get(kind, kind)
+            r = fig.multi_line("xs", "ys", source=src, **kw)
+            self.sources[kind] = src
+            self.renderers[kind] = r
+        fig.add_tools(
+            HoverTool(
+                renderers=[r for k, r in self.renderers.items() if k != "characteristic"],
+                tooltips=[("curve", "@name")],
+                line_policy="nearest",
+            )
+        )
+        if legend and fig.legend:
+            fig.legend.location = "top_right"
+            fig.legend.click_policy = "hide"
+            fig.legend.background_fill_alpha = 0.7
+            fig.legend.label_text_font_size = "9.5pt"
+            fig.legend.spacing = 0
+            fig.legend.padding = 4
+
+    def update(self, lines: Mapping[str, Mapping[str, Any]]) -> None:
+        """Replace the data of each kind present in ``lines`` (others are cleared)."""
+        for kind, src in self.sources.items():
+            data = lines.get(kind)
+            src.data = dict(data) if data is not None else {"xs": [], "ys": [], "name": []}
+
+
+class PointLayer:
+    """Named points (A, B, …) as markers with text labels."""
+
+    def __init__(self, fig: figure, color: str = "#1f4e9c", size: int = 9) -> None:
+        self.source = ColumnDataSource({"x": [], "y": [], "label": []})
+        self.renderer = fig.scatter(
+            "x", "y", source=self.source, size=size, color=color, line_color="white"
+        )
+        self.labels = LabelSet(
+            x="x",
+            y="y",
+            text="label",
+            source=self.source,
+            x_offset=5,
+            y_offset=4,
+            text_font_size="12pt",
+            text_font_style="bold",
+            text_color=color,
+        )
+        fig.add_layout(self.labels)
+
+    def update(self, data: Mapping[str, Any]) -> None:
+        self.source.data = dict(data)
+
+
+class FieldLayer:
+    """A φ heat map (image glyph) with iso-concentration lines and a colour bar."""
+
+    def __init__(self, fig: figure, colorbar: bool = True, contours: bool = True) -> None:
+        self.mapper = LinearColorMapper(palette=PALETTE, low=0.0, high=1.0)
+        self.source = ColumnDataSource(
+            {"image": [np.zeros((2, 2))], "x": [0.0], "y": [0.0], "dw": [1.0], "dh": [1.0]}
+        )
+        self.renderer = fig.image(
+            image="image",
+            x="x",
+            y="y",
+            dw="dw",
+            dh="dh",
+            source=self.source,
+            color_mapper=self.mapper,
+            level="image",
+        )
+        self.contour_source = ColumnDataSource({"xs": [], "ys": [], "name": [], "level": []})
+        self.contour_renderer = fig.multi_line(
+            "xs",
+            "ys",
+            source=self.contour_source,
+            line_color="#5a2a05",
+            line_width=1.0,
+            line_alpha=0.7,
+            visible=contours,
+        )
+        if colorbar:
+            self.colorbar = ColorBar(
+                color_mapper=self.mapper,
+                title="φ",
+                width=12,
+                title_text_font_size="11pt",
+                major_label_text_font_size="10pt",
+            )
+            fig.add_layout(self.colorbar, "right")
+
+    def update(self, raster: Mapping[str, Any], contours: Mapping[str, Any] | None = None) -> None:
+        self.source.data = {k: raster[k] for k in ("image", "x", "y", "dw", "dh")}
+        if contours is not None:
+            self.contour_source.data = dict(contours)
+
+
+def style_figures(figs: Iterable[figure], *, projector: bool = False, svg: bool = False) -> None:
+    """Projector mode (large fonts, thick lines) and the save tool's SVG back end, in place."""
+    scale = 1.45 if projector else 1.0
+    for fig in figs:
+        backend = "svg" if svg else "canvas"
+        if fig.output_backend != backend:
+            fig.output_backend = backend
+        fig.title.text_font_size = f"{13 * scale:.0f}pt"
+        fig.axis.axis_label_text_font_size = f"{12 * scale:.0f}pt"
+        fig.axis.major_label_text_font_size = f"{10.5 * scale:.1f}pt"
+        for r in fig.renderers:
+            glyph = getattr(r, "glyph", None)
+            if glyph is None or not hasattr(glyph, "line_width"):
+                continue
+            base = r.tags[0] if r.tags else None
+            if base is None:
+                base = glyph.line_width if isinstance(glyph.line_width, (int, float)) else 1.0
+                r.tags = [float(base)]
+            glyph.line_width = float(base) * (1.35 if projector else 1.0)
+        if fig.legend:
+            for leg in fig.legend:
+                leg.label_text_font_size = f"{9.5 * scale:.1f}pt"
+
+
+def csv_download(
+    make_text: Callable[[], str], filename: str, label: str = "CSV", **kwargs: Any
+) -> pn.widgets.FileDownload:
+    """A download button whose CSV text is produced on click (never embedded up front)."""
+
+    def _callback() -> StringIO:
+        return StringIO(make_text())
+
+    return pn.widgets.FileDownload(
+        callback=_callback,
+        filename=filename,
+        label=label,
+        embed=False,
+        button_type="light",
+        width=kwargs.pop("width", 170),
+        **kwargs,
+    )
+
+
+def figure_grid(items: Iterable[Any], min_px: int = 440) -> pn.Column:
+    """A responsive CSS grid: as many columns of ≥ ``min_px`` as fit (one on a phone)."""
+    css = (
+        ":host { display: grid !important; "
+        f"grid-template-columns: repeat(auto-fit, minmax(min({min_px}px, 100%), 1fr)) !important; "
+        "gap: 8px; align-items: start; }"
+    )
+    objs = [
+        pn.pane.Bokeh(o, sizing_mode="stretch_width")
+        if not isinstance(o, pn.viewable.Viewable)
+        else o
+        for o in items
+    ]
+    return pn.Column(*objs, sizing_mode="stretch_width", stylesheets=[css])

@@ -1,0 +1,273 @@
+"""Pure plotting data: ``segcore`` objects → column dictionaries for the explorer's figures.
+
+Nothing here touches Panel or Bokeh models: every function maps a
+:class:`~segcore.flux.Flux` or a :class:`~segcore.solution.Solution` (Gajjar & Gray 2014,
+J. Fluid Mech. 757, part 2 of the reference) to plain dictionaries of numpy arrays/lists that
+the scenes push into ``ColumnDataSource`` objects, that the tests assert on, and that the CSV
+downloads serialise.  The same functions serve any ``Solution`` (inflow problems, breaking
+waves, …), so new scenes reuse them.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from segcore.flux import Flux
+from segcore.solution import FEATURE_KINDS, Feature, Solution
+
+__all__ = [
+    "flux_curves",
+    "flux_special_points",
+    "flux_chords",
+    "velocity_curves",
+    "feature_lines",
+    "characteristic_lines",
+    "point_labels",
+    "field_raster",
+    "contour_lines",
+    "columns_to_csv",
+    "multiline_to_columns",
+    "empty_lines",
+]
+
+FloatArray = NDArray[np.float64]
+ColumnData = dict[str, Any]
+
+
+def empty_lines() -> ColumnData:
+    """An empty multi-line column dictionary (``xs``, ``ys``, ``name``)."""
+    return {"xs": [], "ys": [], "name": []}
+
+
+# -------------------------------------------------------------------------------------
+# flux scene (figs 3, 4 of part 2; fig. 7 of part 4)
+# -------------------------------------------------------------------------------------
+
+
+def flux_curves(flux: Flux, n: int = 401) -> ColumnData:
+    """F(φ) and −F(φ) on ``n`` points (fig. 3, part 2)."""
+    phi = np.linspace(0.0, 1.0, int(n))
+    F = np.asarray(flux.F(phi), dtype=float)
+    return {"phi": phi, "F": F, "negF": -F}
+
+
+def velocity_curves(flux: Flux, Sr: float = 1.0, n: int = 401) -> ColumnData:
+    """|w^l| and |w^s| of (3.1), part 2, against φ (fig. 4, part 2).
+
+    w^l = S_r F/(1−φ) (upward, large) and w^s = −S_r F/φ (downward, small); the limits at
+    φ → 1 and φ → 0 are the tangent slopes −F′(1) and F′(0).
+    """
+    phi = np.linspace(0.0, 1.0, int(n))
+    wl = np.asarray(flux.w_large(phi, Sr), dtype=float)
+    ws = np.asarray(flux.w_small(phi, Sr), dtype=float)
+    return {"phi": phi, "one_minus_phi": 1.0 - phi, "wl": np.abs(wl), "ws": np.abs(ws)}
+
+
+def flux_special_points(flux: Flux) -> ColumnData:
+    """φ_max, φ_inf, φ_C = 1° and φ_D with their F values (part 2 §3, (3.5)–(3.9)).
+
+    Points that do not exist for the flux (φ_inf, φ_C, φ_D of a convex F) are omitted.
+    """
+    names: list[str] = []
+    phis: list[float] = []
+    for name, value in (
+        ("φ_max", flux.phi_max),
+        ("φ_inf", flux.phi_inf),
+        ("φ_C", flux.phi_crit),
+        ("φ_D", flux.phi_D),
+    ):
+        if value is not None and 0.0 <= value <= 1.0:
+            names.append(name)
+            phis.append(float(value))
+    phi = np.asarray(phis, dtype=float)
+    F = np.asarray(flux.F(phi), dtype=float) if phi.size else np.zeros(0)
+    return {"name": names, "phi": phi, "F": F, "negF": -F}
+
+
+def flux_chords(flux: Flux, probe: float | None = None) -> ColumnData:
+    """The chords of figs 3b (part 2) and 7b/d (part 4), drawn on −F.
+
+    - ``1–φ_C``: tangent to F at φ_C (3.8) — the semi-shock chord;
+    - ``φ_D–1``: tangent to F at φ = 1 (3.9);
+    - for a probe concentration φ: the chords to (0, 0) and (1, 0), whose slopes are the
+      small- and large-particle velocities (part 4 fig. 7b), and, for φ ≥ φ_inf of a
+      non-convex flux, the semi-shock chord to its image point φ° (3.6).
+    """
+    out = empty_lines()
+
+    def add(name: str, a: float, b: float) -> None:
+        xs = np.array([a, b], dtype=float)
+        out["xs"].append(xs)
+        out["ys"].append(-np.asarray(flux.F(xs), dtype=float))
+        out["name"].append(name)
+
+    if not flux.convex and flux.phi_crit is not None and flux.phi_D is not None:
+        add("1–φ_C (tangent at φ_C)", float(flux.phi_crit), 1.0)
+        add("φ_D–1 (tangent at 1)", float(flux.phi_D), 1.0)
+    if probe is not None and 0.0 <= probe <= 1.0:
+        add("φ–(0,0): slope ∝ w^s", 0.0, probe)
+        add("φ–(1,0): slope ∝ w^l", probe, 1.0)
+        pinf = flux.phi_inf
+        if not flux.convex and pinf is not None and probe >= pinf:
+            img = float(flux.image(np.asarray(probe)))
+            add("φ–φ° (semi-shock)", img, probe)
+    return out
+
+
+# -------------------------------------------------------------------------------------
+# solutions in (ξ, ψ) and (x, z)
+# -------------------------------------------------------------------------------------
+
+
+def _map_psi(psi: FloatArray, profile: Any) -> FloatArray:
+    return psi if profile is None else np.asarray(profile.z_of_psi(psi), dtype=float)
+
+
+def _lines(features: Iterable[Feature], profile: Any) -> ColumnData:
+    feats = [f for f in features if f.xi.size]
+    if not feats:
+        return empty_lines()
+    # one inverse-map call for all curves together (vectorised over the concatenation)
+    psi_all = np.concatenate([f.psi for f in feats])
+    y_all = _map_psi(psi_all, profile)
+    cuts = np.cumsum([f.psi.size for f in feats])[:-1]
+    ys = np.split(y_all, cuts)
+    return {"xs": [f.xi for f in feats], "ys": ys, "name": [f.name for f in feats]}
+
+
+def feature_lines(
+    solution: Solution, profile: Any = None, kinds: Sequence[str] = FEATURE_KINDS
+) -> dict[str, ColumnData]:
+    """Feature curves grouped by kind: ``{kind: {xs, ys, name}}``.
+
+    With ``profile`` the ψ coordinate is mapped to z through the inverse of (4.2), part 2
+    (the downstream coordinate is unchanged, x = ξ).
+    """
+    return {
+        k: _lines((f for f in solution.features if f.kind == k), profile)
+        for k in kinds
+        if k != "characteristic"
+    }
+
+
+def characteristic_lines(solution: Solution, n: int = 24, profile: Any = None) -> ColumnData:
+    """About ``n`` characteristics of the solution (thin lines of figs 7, 10, 13, part 2)."""
+    return _lines(solution.characteristics(n), profile)
+
+
+def point_labels(solution: Solution, profile: Any = None) -> ColumnData:
+    """The named points A, B, … as columns ``x``, ``y``, ``label``."""
+    names = sorted(solution.points)
+    if not names:
+        return {"x": np.zeros(0), "y": np.zeros(0), "label": []}
+    xi = np.array([solution.points[k][0] for k in names], dtype=float)
+    psi = np.array([solution.points[k][1] for k in names], dtype=float)
+    return {"x": xi, "y": _map_psi(psi, profile), "label": names}
+
+
+def field_raster(
+    solution: Solution,
+    profile: Any = None,
+    nx: int = 400,
+    nz: int = 200,
+    xlim: tuple[float, float] | None = None,
+) -> ColumnData:
+    """φ on a regular raster, as the columns of a Bokeh ``image`` glyph.
+
+    Returns ``image`` (list holding one nz×nx array), ``x``, ``y``, ``dw``, ``dh`` (lists of
+    one float), and the axes ``xs`` and ``zs`` for the contour lines.  The raster is in
+    (x, z) when ``profile`` is given and in (ξ, ψ) otherwise.
+    """
+    x, z, phi = solution.raster(nx, nz, profile, xlim=xlim)
+    dx = (x[-1] - x[0]) / max(nx - 1, 1)
+    dz = (z[-1] - z[0]) / max(nz - 1, 1)
+    return {
+        "image": [np.ascontiguousarray(phi)],
+        "x": [float(x[0] - 0.5 * dx)],
+        "y": [float(z[0] - 0.5 * dz)],
+        "dw": [float(x[-1] - x[0] + dx)],
+        "dh": [float(z[-1] - z[0] + dz)],
+        "xs": x,
+        "zs": z,
+    }
+
+
+def contour_lines(
+    x: FloatArray,
+    z: FloatArray,
+    phi: FloatArray,
+    levels: Sequence[float] = (0.1, 0.3, 0.5, 0.7, 0.9),
+) -> ColumnData:
+    """Iso-concentration lines of a raster (via contourpy): ``{xs, ys, name, level}``."""
+    import contourpy
+
+    gen = contourpy.contour_generator(x, z, phi, line_type=contourpy.LineType.Separate)
+    out: ColumnData = {"xs": [], "ys": [], "name": [], "level": []}
+    for lev in levels:
+        for seg in gen.lines(float(lev)):
+            out["xs"].append(seg[:, 0])
+            out["ys"].append(seg[:, 1])
+            out["name"].append(f"φ = {lev:g}")
+            out["level"].append(float(lev))
+    return out
+
+
+# -------------------------------------------------------------------------------------
+# CSV export
+# -------------------------------------------------------------------------------------
+
+
+def multiline_to_columns(data: Mapping[str, Any], group: str = "") -> dict[str, list[Any]]:
+    """Flatten multi-line columns into long form: ``curve``, ``name``, ``x``, ``y``."""
+    rows: dict[str, list[Any]] = {"group": [], "curve": [], "name": [], "x": [], "y": []}
+    for i, (xs, ys) in enumerate(zip(data.get("xs", []), data.get("ys", []), strict=False)):
+        xs = np.asarray(xs, dtype=float)
+        ys = np.asarray(ys, dtype=float)
+        name = data["name"][i] if "name" in data and i < len(data["name"]) else ""
+        rows["group"].extend([group] * xs.size)
+        rows["curve"].extend([i] * xs.size)
+        rows["name"].extend([name] * xs.size)
+        rows["x"].extend(xs.tolist())
+        rows["y"].extend(ys.tolist())
+    return rows
+
+
+def columns_to_csv(columns: Mapping[str, Sequence[Any]], header: str = "") -> str:
+    """Serialise equal-length columns as CSV text (``# header`` comment lines first)."""
+    buf = io.StringIO()
+    for line in header.splitlines():
+        buf.write(f"# {line}\n")
+    names = list(columns)
+    buf.write(",".join(names) + "\n")
+    cols = [
+        list(np.asarray(columns[n]).tolist()) if not isinstance(columns[n], list) else columns[n]
+        for n in names
+    ]
+    length = max((len(c) for c in cols), default=0)
+    for i in range(length):
+        cells = []
+        for c in cols:
+            v = c[i] if i < len(c) else ""
+            if isinstance(v, float):
+                cells.append(f"{v:.10g}")
+            else:
+                text = str(v)
+                cells.append(f'"{text}"' if ("," in text or '"' in text) else text)
+        buf.write(",".join(cells) + "\n")
+    return buf.getvalue()
+
+
+def raster_to_columns(
+    data: Mapping[str, Any], xname: str = "x", zname: str = "z"
+) -> dict[str, Any]:
+    """A raster from :func:`field_raster` in long form: x, z, phi."""
+    xs = np.asarray(data["xs"], dtype=float)
+    zs = np.asarray(data["zs"], dtype=float)
+    img = np.asarray(data["image"][0], dtype=float)
+    X, Z = np.meshgrid(xs, zs)
+    return {xname: X.ravel(), zname: Z.ravel(), "phi": img.ravel()}

@@ -1,0 +1,195 @@
+"""The scene contract of the explorer.
+
+A :class:`Scene` is a ``pn.viewable.Viewer`` built once per session from the shared
+:class:`~app.controls.Controls`.  Subclasses declare
+
+- ``watch``: the control parameters they depend on;
+- ``_build()``: create their figures, ``ColumnDataSource`` objects and widgets **once**;
+- ``update(changed)``: push new data into the existing sources (``changed`` is the set of
+  parameter names that moved, so cheap partial updates are possible);
+- ``presets``: label → parameter values (control or scene parameters) reproducing a figure;
+- ``sidebar()`` and ``main()``: the widgets for the sidebar and the scene body.
+
+The base class gates computation on visibility (a hidden scene only records that it is
+stale, and refreshes when it is shown again), turns any ``ValueError`` raised by
+``segcore`` into a visible alert naming the parameter and its range (the previous plots stay
+on screen and the session keeps its state), and times every update.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections import deque
+from collections.abc import Iterable
+from typing import Any, ClassVar
+
+import panel as pn
+import param
+
+from ..controls import Controls
+from ..figures import style_figures
+
+__all__ = ["Scene", "slider", "selector"]
+
+log = logging.getLogger(__name__)
+
+_NO_PRESET = "— choose a figure —"
+
+
+def slider(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widgets.Widget:
+    """An editable slider for a numeric parameter (redraws while dragging).
+
+    The slider spans the parameter's ``softbounds`` (the physical range); the text box
+    accepts any value, and out-of-range values are reported by the scene's alert.
+    """
+    p = controls.param[name]
+    lo, hi = p.get_soft_bounds()
+    kw: dict[str, Any] = dict(
+        start=lo,
+        end=hi,
+        step=p.step or 0.01,
+        sizing_mode="stretch_width",
+        format="0[.]000",
+    )
+    kw.update(kwargs)
+    w = pn.widgets.EditableFloatSlider.from_param(p, **kw)
+    return w
+
+
+def selector(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widgets.Widget:
+    """A select widget for a ``param.Selector``."""
+    return pn.widgets.Select.from_param(controls.param[name], sizing_mode="stretch_width", **kwargs)
+
+
+class Scene(pn.viewable.Viewer):
+    """Base class of the explorer's scenes (see the module docstring for the contract)."""
+
+    #: Control parameters this scene depends on.
+    watch: ClassVar[tuple[str, ...]] = ()
+    #: The scene's own parameters that trigger :meth:`update`.
+    local_watch: ClassVar[tuple[str, ...]] = ()
+    #: The scene's own parameters mirrored in the URL.
+    url_parameters: ClassVar[tuple[str, ...]] = ()
+    #: label → {parameter: value}; a parameter of the controls or of the scene.
+    presets: ClassVar[dict[str, dict[str, Any]]] = {}
+    #: Markdown (with $$…$$ mathematics) shown above the plots.
+    explanation: ClassVar[str] = ""
+
+    def __init__(self, controls: Controls | None = None, **params: Any) -> None:
+        super().__init__(**params)
+        self.controls = controls if controls is not None else Controls()
+        self.active = False
+        self.stale: set[str] = set(self.watch) | set(self.local_watch) | {"*"}
+        self.update_times_ms: deque[float] = deque(maxlen=500)
+        self.n_updates = 0
+        self.figures: list[Any] = []
+        self.alert = pn.pane.Alert(
+            "", alert_type="danger", visible=False, sizing_mode="stretch_width", margin=(5, 10)
+        )
+        self.preset = pn.widgets.Select(
+            name="Reproduce a figure of the paper",
+            options=[_NO_PRESET, *self.presets],
+            value=_NO_PRESET,
+            sizing_mode="stretch_width",
+        )
+        self.preset.param.watch(self._on_preset, "value")
+        self._holding = False
+        self._build()
+        style_figures(self.figures, projector=self.controls.projector, svg=self.controls.svg)
+        if self.watch:
+            self.controls.param.watch(self._on_change, list(self.watch))
+        if self.local_watch:
+            self.param.watch(self._on_change, list(self.local_watch))
+        self.controls.param.watch(self._on_style, ["projector", "svg"])
+
+    # -- to implement ------------------------------------------------------------------
+    def _build(self) -> None:
+        """Create figures, sources and widgets once (append figures to ``self.figures``)."""
+
+    def update(self, changed: set[str]) -> None:
+        """Push new data into the existing sources; ``changed`` names what moved."""
+
+    def sidebar(self) -> list[Any]:
+        """Widgets for the sidebar."""
+        return []
+
+    def main(self) -> Any:
+        """The scene body."""
+        return pn.Column()
+
+    # -- machinery ---------------------------------------------------------------------
+    def activate(self) -> None:
+        """Called by the shell when the scene's tab becomes visible."""
+        self.active = True
+        if self.stale:
+            self.refresh(self.stale)
+
+    def deactivate(self) -> None:
+        """Called by the shell when the scene's tab is hidden."""
+        self.active = False
+
+    def _on_change(self, *events: param.parameterized.Event) -> None:
+        names = {e.name for e in events}
+        self.stale |= names
+        if self.active and not self._holding:
+            self.refresh(self.stale)
+
+    def refresh(self, changed: Iterable[str] | None = None) -> bool:
+        """Recompute and push new data; show an alert instead of raising on bad input.
+
+        Returns True on success.  On failure the previous plots stay on screen.
+        """
+        changed = set(self.stale if changed is None else changed)
+        if "*" in changed:
+            changed |= set(self.watch) | set(self.local_watch)
+        t0 = time.perf_counter()
+        try:
+            self.update(changed)
+        except ValueError as exc:
+            self.show_error(str(exc))
+            self.stale = set(changed)
+            return False
+        except Exception as exc:  # keep the session alive whatever happens
+            log.exception("scene %s failed to update", type(self).__name__)
+            self.show_error(f"internal error ({type(exc).__name__}): {exc}")
+            self.stale = set(changed)
+            return False
+        finally:
+            self.update_times_ms.append((time.perf_counter() - t0) * 1e3)
+        self.stale = set()
+        self.n_updates += 1
+        if self.alert.visible:
+            self.alert.visible = False
+        return True
+
+    def show_error(self, message: str) -> None:
+        """Show ``message`` in the scene's alert."""
+        self.alert.object = f"**Invalid input.** {message}. The plots show the last valid state."
+        self.alert.visible = True
+
+    def _on_style(self, *events: param.parameterized.Event) -> None:
+        style_figures(self.figures, projector=self.controls.projector, svg=self.controls.svg)
+
+    def apply_preset(self, label: str) -> None:
+        """Set all parameters of a preset at once (one update)."""
+        values = dict(self.presets[label])
+        ctrl = {k: v for k, v in values.items() if k in self.controls.param}
+        local = {k: v for k, v in values.items() if k not in ctrl}
+        self._holding = True
+        try:
+            if ctrl:
+                self.controls.param.update(**ctrl)
+            if local:
+                self.param.update(**local)
+        finally:
+            self._holding = False
+        if self.active:
+            self.refresh(self.stale)
+
+    def _on_preset(self, event: param.parameterized.Event) -> None:
+        if event.new in self.presets:
+            self.apply_preset(event.new)
+
+    def __panel__(self) -> Any:
+        return self.main()

@@ -1,0 +1,62 @@
+"""Bounded memo caches of the explorer, keyed by rounded parameters.
+
+The cached objects are immutable results of pure functions (fluxes, profiles, exact
+solutions), so sharing them between sessions is safe; the caches are bounded LRU caches,
+so memory stays bounded however long the server runs.  Parameters are rounded to
+:data:`DIGITS` decimals before they reach a cache, so slider noise does not defeat it.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Any
+
+from segcore.flux import Flux, make_flux
+from segcore.profiles import VelocityProfile, parse_profile
+
+from ..controls import Controls, flux_kwargs, profile_spec
+
+__all__ = ["DIGITS", "MAXSIZE", "rounded", "cached_flux", "cached_profile", "flux_of", "profile_of"]
+
+#: Decimals kept in cache keys (well below the sliders' steps).
+DIGITS = 6
+#: Entries kept by each solution cache.
+MAXSIZE = 256
+
+
+def rounded(x: float) -> float:
+    """``x`` rounded for use as a cache key (non-numbers pass through for validation)."""
+    try:
+        return round(float(x), DIGITS)
+    except (TypeError, ValueError):
+        return x  # type: ignore[return-value]
+
+
+@lru_cache(maxsize=64)
+def cached_flux(family: str, gamma: float) -> Flux:
+    """The flux of ``family`` at γ (γ ignored by families without it)."""
+    return make_flux(family, **flux_kwargs(family, gamma))
+
+
+@lru_cache(maxsize=64)
+def cached_profile(spec: str) -> VelocityProfile:
+    """A parsed velocity profile."""
+    return parse_profile(spec)
+
+
+def flux_of(c: Controls) -> Flux:
+    """The session's flux, from the cache."""
+    return cached_flux(c.family, rounded(c.gamma))
+
+
+def profile_of(c: Controls) -> VelocityProfile:
+    """The session's velocity profile, from the cache."""
+    return cached_profile(profile_spec(c.profile, rounded(c.alpha), rounded(c.beta)))
+
+
+def cache_sizes() -> dict[str, Any]:
+    """Current fill of the shared caches (for tests and diagnostics)."""
+    return {
+        "flux": cached_flux.cache_info().currsize,
+        "profile": cached_profile.cache_info().currsize,
+    }

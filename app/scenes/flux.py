@@ -1,0 +1,321 @@
+"""Flux scene: F and −F, the segregation velocities, special points and chords.
+
+Gajjar & Gray (2014), J. Fluid Mech. 757 (part 2 of the reference), figs 3 and 4 and
+§3: the cubic flux (3.4), φ_inf (3.5), the image point (3.6)/(3.7), φ_C (3.8), φ_D (3.9) and
+the segregation velocities (3.1); Gajjar et al. (2016), J. Fluid Mech. 794 (part 4), fig. 7:
+the chords from (φ, F(φ)) to (0, 0) and (1, 0) whose slopes are the particle velocities.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import panel as pn
+import param
+from bokeh.models import ColumnDataSource, LabelSet, Span
+
+from segcore.flux import CubicFlux, QuadraticFlux
+
+from .. import plots
+from ..figures import csv_download, figure_grid, make_figure
+from .base import Scene, selector, slider
+from .cache import flux_of
+
+__all__ = ["FluxScene"]
+
+_EXPLANATION = r"""
+### Segregation flux functions
+
+In the streamfunction coordinates (ξ, ψ) the small-particle concentration φ obeys
+$$\partial_\xi\phi + \partial_\psi\big(-S_r F(\phi)\big) = 0$$ (part 2, (4.4)). The cubic family
+
+$$F(\phi) = A_\gamma\,\phi(1-\phi)(1-\gamma\phi),\qquad 0\le\gamma\le 1 \qquad (3.4)$$
+
+is skewed towards φ = 0 and normalised to max F = 1/4. −F is convex for γ ≤ ½; otherwise F
+has an inflexion at $$\phi_{inf} = (1+\gamma)/3\gamma$$ (3.5). The segregation velocities are the
+chord slopes $$w^l = S_r F/(1-\phi)$$ and $$w^s = -S_r F/\phi$$ (3.1). For a non-convex F the
+image point φ° of φ satisfies
+
+$$F'(\phi^\circ) = \frac{F(\phi)-F(\phi^\circ)}{\phi-\phi^\circ} \qquad (3.6)$$
+
+and a semi-shock joins φ to φ°. Two pairs matter: {1, φ_C} with $$\phi_C = 1/2\gamma$$ (3.8) and
+{φ_D, 1} with $$\phi_D = (1-\gamma)/\gamma$$ (3.9).
+"""
+
+
+def _fig7_probe() -> float:
+    return round(CubicFlux(0.9).phi_max, 4)
+
+
+class FluxScene(Scene):
+    """Figs 3 and 4 of part 2 and fig. 7 of part 4, live."""
+
+    probe = param.Number(
+        0.85,
+        bounds=(-10.0, 10.0),
+        softbounds=(0.0, 1.0),
+        step=0.005,
+        label="probe concentration φ (chords)",
+    )
+
+    watch = ("gamma", "family", "Sr")
+    local_watch = ("probe",)
+    url_parameters = ("probe",)
+    explanation = _EXPLANATION
+    presets = {
+        "Part 2, fig. 3a: γ = 0.35 (convex) and the quadratic": {
+            "family": "cubic",
+            "gamma": 0.35,
+            "probe": 0.5,
+        },
+        "Part 2, fig. 3a/b: γ = 0.9 (non-convex), chords 1–φ_C, φ_D–1": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "probe": 0.85,
+        },
+        "Part 2, fig. 4: velocities, γ = 0.35": {
+            "family": "cubic",
+            "gamma": 0.35,
+            "Sr": 1.0,
+            "probe": 0.5,
+        },
+        "Part 2, fig. 4: velocities, γ = 0.9": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "Sr": 1.0,
+            "probe": 0.5,
+        },
+        "Part 4, fig. 7b: chords at φ = φ_R, γ = 0.9": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "Sr": 1.0,
+            "probe": _fig7_probe(),
+        },
+    }
+
+    # -- construction ------------------------------------------------------------------
+    def _build(self) -> None:
+        quad = plots.flux_curves(QuadraticFlux())
+
+        # (a) F(φ) with the quadratic for comparison and the probe chords (part 4 fig. 7b)
+        f1 = make_figure("Flux F(φ)  (part 2 fig. 3a)", "small-particle concentration φ", "F(φ)")
+        f1.line(
+            quad["phi"],
+            quad["F"],
+            line_color="#999999",
+            line_width=1.2,
+            legend_label="quadratic (2.14)",
+        )
+        self.src_F = ColumnDataSource({"phi": [], "F": [], "negF": []})
+        f1.line(
+            "phi", "F", source=self.src_F, line_color="#111111", line_width=3, legend_label="F(φ)"
+        )
+        self.src_probe_chords = ColumnDataSource(plots.empty_lines())
+        f1.multi_line(
+            "xs", "ys", source=self.src_probe_chords, line_color="#1f4e9c", line_width=1.6
+        )
+        self.src_pts = ColumnDataSource({"name": [], "phi": [], "F": [], "negF": []})
+        f1.scatter(
+            "phi", "F", source=self.src_pts, size=9, color="#c0392b", legend_label="special points"
+        )
+        f1.add_layout(
+            LabelSet(
+                x="phi",
+                y="F",
+                text="name",
+                source=self.src_pts,
+                x_offset=4,
+                y_offset=6,
+                text_font_size="11pt",
+            )
+        )
+        f1.legend.location = "top_right"
+
+        # (b) −F(φ) with the semi-shock chords (part 2 fig. 3b)
+        f2 = make_figure("−F(φ): chords and image points  (part 2 fig. 3b)", "φ", "−F(φ)")
+        f2.line(
+            "phi",
+            "negF",
+            source=self.src_F,
+            line_color="#111111",
+            line_width=3,
+            legend_label="−F(φ)",
+        )
+        self.src_chords = ColumnDataSource(plots.empty_lines())
+        f2.multi_line(
+            "xs",
+            "ys",
+            source=self.src_chords,
+            line_color="#1f4e9c",
+            line_width=2,
+            line_dash="dashdot",
+            legend_label="chords",
+        )
+        f2.scatter("phi", "negF", source=self.src_pts, size=9, color="#c0392b")
+        f2.add_layout(
+            LabelSet(
+                x="phi",
+                y="negF",
+                text="name",
+                source=self.src_pts,
+                x_offset=4,
+                y_offset=-18,
+                text_font_size="11pt",
+            )
+        )
+        self.span_inf = Span(
+            location=0.0,
+            dimension="height",
+            line_dash="dotted",
+            line_color="#777777",
+            visible=False,
+        )
+        f2.add_layout(self.span_inf)
+        f2.legend.location = "bottom_right"
+
+        # (c) |w^l|, |w^s| (part 2 fig. 4)
+        f3 = make_figure(
+            "Segregation velocities |w^l|, |w^s|  (part 2 fig. 4)",
+            "φ  (1 − φ is the large-particle concentration)",
+            "|w| / S_r-scaled",
+        )
+        self.src_w = ColumnDataSource({"phi": [], "one_minus_phi": [], "wl": [], "ws": []})
+        f3.line(
+            "phi",
+            "wl",
+            source=self.src_w,
+            line_color="#888888",
+            line_width=3,
+            legend_label="|w^l| large",
+        )
+        f3.line(
+            "phi",
+            "ws",
+            source=self.src_w,
+            line_color="#111111",
+            line_width=3,
+            legend_label="|w^s| small",
+        )
+        self.src_wmax = ColumnDataSource({"phi": [], "w": [], "label": []})
+        f3.scatter("phi", "w", source=self.src_wmax, size=9, color="#c0392b")
+        f3.add_layout(
+            LabelSet(
+                x="phi",
+                y="w",
+                text="label",
+                source=self.src_wmax,
+                x_offset=5,
+                y_offset=5,
+                text_font_size="11pt",
+            )
+        )
+        f3.legend.location = "top_center"
+
+        self.fig_F, self.fig_negF, self.fig_w = f1, f2, f3
+        self.figures = [f1, f2, f3]
+        self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
+        self.downloads = pn.Row(
+            csv_download(self._csv_curves, "flux_curves.csv", "F, −F, w (CSV)"),
+            csv_download(self._csv_points, "flux_points.csv", "special points (CSV)"),
+        )
+
+    # -- updates -----------------------------------------------------------------------
+    def update(self, changed: set[str]) -> None:
+        flux = flux_of(self.controls)
+        Sr = float(self.controls.Sr)
+        if not (np.isfinite(Sr) and Sr > 0):
+            raise ValueError(f"Sr must be > 0, got {self.controls.Sr!r}")
+        probe = float(self.probe)
+        if not (0.0 <= probe <= 1.0):
+            raise ValueError(f"probe concentration phi must lie in [0, 1], got {probe!r}")
+        if changed & {"gamma", "family"}:
+            self.src_F.data = plots.flux_curves(flux)
+            self.src_pts.data = plots.flux_special_points(flux)
+            self.src_chords.data = plots.flux_chords(flux)
+            pinf = flux.phi_inf
+            self.span_inf.visible = pinf is not None and pinf < 1.0
+            self.span_inf.location = float(pinf) if pinf is not None else 0.0
+        if changed & {"gamma", "family", "Sr"}:
+            w = plots.velocity_curves(flux, Sr)
+            self.src_w.data = w
+            i = int(np.argmax(w["wl"]))
+            self.src_wmax.data = {
+                "phi": [float(w["phi"][i]), 0.0],
+                "w": [float(w["wl"][i]), float(w["ws"][0])],
+                "label": ["max |w^l| (φ_C)" if not flux.convex else "max |w^l|", "max |w^s|"],
+            }
+        probe_chords = plots.flux_chords(flux, probe)
+        n_fixed = 0 if flux.convex else 2
+        self.src_probe_chords.data = {
+            "xs": probe_chords["xs"][n_fixed : n_fixed + 2],
+            "ys": [-y for y in probe_chords["ys"][n_fixed : n_fixed + 2]],
+            "name": probe_chords["name"][n_fixed : n_fixed + 2],
+        }
+        self.src_chords.data = {k: v[:n_fixed] + v[n_fixed + 2 :] for k, v in probe_chords.items()}
+        self.summary.object = self._summary_md(flux, Sr, probe)
+
+    def _summary_md(self, flux: Any, Sr: float, probe: float) -> str:
+        def fmt(v: float | None) -> str:
+            return "—" if v is None else f"{v:.4f}"
+
+        s = flux.summary()
+        rows = [
+            (
+                "family",
+                f"`{s['family']}`"
+                + (f", γ = {flux.params['gamma']:.3f}" if "gamma" in flux.params else ""),
+            ),
+            ("A (normalisation)", fmt(s.get("A"))),
+            ("φ_max (max of F)", fmt(s["phi_max"])),
+            ("φ_inf (3.5)", fmt(s["phi_inf"])),
+            ("φ_C = 1° (3.8)", fmt(s["phi_crit"])),
+            ("φ_D (3.9)", fmt(s["phi_D"])),
+            ("−F convex", "yes" if s["convex"] else "no"),
+            ("max small-particle speed S_r F′(0)", fmt(float(Sr * flux.dF(0.0)))),
+        ]
+        if not flux.convex and flux.phi_inf is not None and probe >= flux.phi_inf:
+            rows.append(
+                (f"image point of φ = {probe:.3f}", fmt(float(flux.image(np.asarray(probe)))))
+            )
+        return "| quantity | value |\n|---|---|\n" + "\n".join(f"| {a} | {b} |" for a, b in rows)
+
+    # -- CSV ---------------------------------------------------------------------------
+    def _csv_curves(self) -> str:
+        d = dict(self.src_F.data)
+        w = self.src_w.data
+        d.update({"wl_abs": w.get("wl", []), "ws_abs": w.get("ws", [])})
+        return plots.columns_to_csv(
+            d, header=f"flux {flux_of(self.controls)!r}, Sr = {self.controls.Sr}"
+        )
+
+    def _csv_points(self) -> str:
+        return plots.columns_to_csv(
+            dict(self.src_pts.data), header=f"special points of {flux_of(self.controls)!r}"
+        )
+
+    # -- layout ------------------------------------------------------------------------
+    def sidebar(self) -> list[Any]:
+        c = self.controls
+        return [
+            self.preset,
+            selector(c, "family"),
+            slider(c, "gamma"),
+            slider(c, "Sr"),
+            slider(self, "probe"),
+        ]
+
+    def main(self) -> Any:
+        return pn.Column(
+            self.alert,
+            pn.Row(
+                pn.Column(
+                    pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
+                    sizing_mode="stretch_width",
+                ),
+                pn.Column(self.summary, self.downloads, sizing_mode="stretch_width"),
+                sizing_mode="stretch_width",
+            ),
+            figure_grid(self.figures),
+            sizing_mode="stretch_width",
+        )

@@ -1,0 +1,165 @@
+"""The explorer's shell: template, tabs, shared controls, URL sync, lazy scenes.
+
+One :class:`Explorer` is created per browser session (``app/main.py``), so nothing mutable
+is shared between sessions.  The tabs are ``dynamic``: only the visible tab is rendered in
+the browser, and a scene is built the first time its tab is opened.  Hidden scenes do not
+compute; they refresh when shown again (see :class:`app.scenes.base.Scene`).
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import panel as pn
+import param
+
+from .controls import URL_PARAMETERS, Controls
+from .scenes import SCENES, SceneSpec
+
+__all__ = ["Explorer", "STATIC"]
+
+log = logging.getLogger(__name__)
+
+#: The project's static directory (logo, screenshot, css).
+STATIC = Path(__file__).resolve().parent.parent / "static"
+
+_ABOUT = """
+**segcore explorer** — exact solutions of the continuum theory of particle-size
+segregation in dense granular flows (Gajjar & Gray 2014, *J. Fluid Mech.* 757;
+Gajjar *et al.* 2016, *J. Fluid Mech.* 794).
+
+Drag a slider: the plots redraw while you drag. The address bar always holds the current
+parameters — copy it to share the view. Use the toolbar's save tool for PNG (or SVG, see
+*Display*), and the CSV buttons for the data behind each plot.
+"""
+
+
+class Explorer(param.Parameterized):
+    """The whole explorer for one session."""
+
+    scene = param.Selector(default=SCENES[0].slug, objects=[s.slug for s in SCENES])
+
+    def __init__(self, specs: list[SceneSpec] | None = None, **params: Any) -> None:
+        self.specs = list(SCENES if specs is None else specs)
+        self.param.scene.objects = [s.slug for s in self.specs]
+        if "scene" not in params:
+            params["scene"] = self.specs[0].slug
+        super().__init__(**params)
+        self.controls = Controls()
+        self.scenes: dict[str, Any] = {}
+        self.failed: dict[str, str] = {}
+        self._holders = {
+            s.slug: pn.Column(sizing_mode="stretch_width", name=s.slug) for s in self.specs
+        }
+        self.tabs = pn.Tabs(
+            *[(s.title, self._holders[s.slug]) for s in self.specs],
+            dynamic=True,
+            sizing_mode="stretch_width",
+            margin=(0, 0),
+        )
+        self.sidebar_box = pn.Column(sizing_mode="stretch_width", margin=0)
+        self.display_box = pn.Card(
+            pn.widgets.Checkbox.from_param(self.controls.param.projector),
+            pn.widgets.Checkbox.from_param(self.controls.param.svg),
+            title="Display",
+            collapsed=False,
+            sizing_mode="stretch_width",
+        )
+        self.about = pn.pane.Markdown(
+            _ABOUT, sizing_mode="stretch_width", styles={"font-size": "0.92em"}
+        )
+        self._current: str | None = None
+        self.tabs.param.watch(self._on_tab, "active")
+        self.param.watch(self._on_scene, "scene")
+        self._sync_url()
+        self.show(self.scene)
+
+    # -- URL ---------------------------------------------------------------------------
+    def _sync_url(self) -> None:
+        loc = pn.state.location
+        if loc is None:
+            return
+        try:
+            loc.sync(self.controls, {p: p for p in URL_PARAMETERS})
+        except Exception as exc:  # a malformed query must not kill the session
+            log.warning("could not apply URL parameters: %s", exc)
+        try:
+            loc.sync(self, {"scene": "scene"})
+        except Exception as exc:
+            log.warning("could not apply URL scene: %s", exc)
+
+    # -- scenes ------------------------------------------------------------------------
+    def _spec(self, slug: str) -> SceneSpec:
+        return next(s for s in self.specs if s.slug == slug)
+
+    def ensure(self, slug: str) -> Any | None:
+        """Build the scene ``slug`` if needed; None (and an alert in its tab) on failure."""
+        if slug in self.scenes:
+            return self.scenes[slug]
+        if slug in self.failed:
+            return None
+        holder = self._holders[slug]
+        try:
+            scene = self._spec(slug).load()(self.controls)
+        except Exception as exc:
+            log.exception("scene %s could not be built", slug)
+            self.failed[slug] = f"{type(exc).__name__}: {exc}"
+            holder.objects = [
+                pn.pane.Alert(
+                    f"**This scene could not be loaded.** {self.failed[slug]}",
+                    alert_type="danger",
+                    sizing_mode="stretch_width",
+                )
+            ]
+            return None
+        self.scenes[slug] = scene
+        loc = pn.state.location
+        if loc is not None and getattr(scene, "url_parameters", ()):
+            try:
+                loc.sync(scene, {p: p for p in scene.url_parameters})
+            except Exception as exc:
+                log.warning("could not apply URL parameters of %s: %s", slug, exc)
+        holder.objects = [scene]
+        return scene
+
+    def show(self, slug: str) -> None:
+        """Make ``slug`` the visible scene: only it computes."""
+        if self._current == slug and slug in self.scenes:
+            return
+        old = self.scenes.get(self._current) if self._current else None
+        if old is not None and hasattr(old, "deactivate"):
+            old.deactivate()
+        self._current = slug
+        idx = [s.slug for s in self.specs].index(slug)
+        if self.tabs.active != idx:
+            self.tabs.active = idx
+        scene = self.ensure(slug)
+        side = list(scene.sidebar()) if scene is not None and hasattr(scene, "sidebar") else []
+        self.sidebar_box.objects = side
+        if scene is not None and hasattr(scene, "activate"):
+            scene.activate()
+        if self.scene != slug:
+            self.scene = slug
+
+    def _on_tab(self, event: param.parameterized.Event) -> None:
+        self.show(self.specs[event.new].slug)
+
+    def _on_scene(self, event: param.parameterized.Event) -> None:
+        self.show(event.new)
+
+    # -- page --------------------------------------------------------------------------
+    def template(self) -> pn.template.BaseTemplate:
+        """The page: a responsive BootstrapTemplate (sidebar collapses on phones)."""
+        logo = STATIC / "logo.svg"
+        tmpl = pn.template.BootstrapTemplate(
+            title="segcore explorer · particle-size segregation",
+            sidebar=[self.sidebar_box, self.display_box, self.about],
+            main=[self.tabs],
+            header_background="#7a3410",
+            sidebar_width=330,
+            logo=str(logo) if logo.exists() else "",
+            favicon=str(logo) if logo.exists() else "",
+        )
+        return tmpl
