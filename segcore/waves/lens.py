@@ -1,0 +1,195 @@
+"""The 'lens' breaking-wave structures in the velocity-integrated plane (ξ, ψ).
+
+Gajjar et al. (2016), J. Fluid Mech. 794 (part 4 of the reference):
+§2.1 the convex lens (γ ≤ 1/2 for the cubic, or any convex flux of the class) and
+§2.2 the non-convex lens (1/2 < γ ≤ Γ, or any non-convex flux with φ_E ≥ φ_R).
+
+Two centred expansion fans, CDAC about C in the lower domain (2.9) and ABCA about A in the
+upper domain (2.17), bounded by the shock DA (2.15), the fan edge (convex) or semi-shock
+(non-convex) AB (2.18)/(2.22), and the shock BC (2.20).  Everything is implicit in the fan
+concentration φ, so the derivation holds for any flux of the class.
+
+Coordinates: in the lower domain ψ ∈ [ψ_R, 0] falls with height, in the upper domain it rises;
+every function takes the paper's ψ together with the domain it refers to.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..flux import Flux
+from ..solution import Feature
+
+__all__ = ["LensStructure", "fan_phi"]
+
+FloatArray = NDArray[np.float64]
+
+
+def fan_phi(flux: Flux, slope: FloatArray, lo: float, hi: float) -> FloatArray:
+    """Invert F′(φ) = slope on the monotone branch [lo, hi] ⊂ [0, φ_inf] (2.9), (2.17)."""
+    s = np.asarray(slope, dtype=float)
+    top = flux.phi_inf if flux.phi_inf is not None else 1.0
+    phi = flux.dF_inverse(s, 0.0, top) if hi <= top + 1e-15 else flux.dF_inverse(s, lo, hi)
+    return np.clip(phi, lo, hi)
+
+
+class LensStructure:
+    """The convex (§2.1) or non-convex (§2.2) lens for a flux of the class.
+
+    Parameters
+    ----------
+    flux : Flux
+        The segregation flux F.
+    psi_R : float
+        The transformed no-mean-flow height ψ_R < 0.
+    xi_C : float
+        Downstream position of the front C.
+    """
+
+    def __init__(self, flux: Flux, psi_R: float, xi_C: float) -> None:
+        self.flux = flux
+        self.psi_R = float(psi_R)
+        F, dF = flux.F, flux.dF
+        self.phi_R = float(flux.phi_max)
+        self.convex = bool(flux.convex)
+        # the top of the upper fan: φ = 1 (convex) or the semi-shock φ_M = 1° (1.10a)
+        self.phi_top = 1.0 if self.convex else float(flux.phi_crit)  # type: ignore[arg-type]
+        self.name = "convex-lens" if self.convex else "nonconvex-lens"
+        pR = self.psi_R
+        self.xi_C = float(xi_C)
+        self.F_R = float(F(self.phi_R))  # = 1/4 (2.8)
+        self.xi_A = self.xi_C + pR / self.F_R  # (2.16)
+        self.xi_D = self.xi_C + pR / float(dF(0.0))  # (2.10)
+        self.xi_B = self.xi_A + pR / float(dF(self.phi_top))  # (2.18) / (2.22)
+
+    # -- curves -------------------------------------------------------------------------
+    def xi_DA(self, phi: FloatArray) -> FloatArray:
+        """Shock DA, implicit in the fan concentration φ ∈ [0, φ_R] (2.15)."""
+        F, dF = self.flux.F, self.flux.dF
+        return self.xi_C + self.psi_R / (F(phi) + (1.0 - phi) * dF(phi))
+
+    def xi_BC(self, phi: FloatArray) -> FloatArray:
+        """Shock BC, implicit in φ ∈ [φ_R, φ_top] (2.20)."""
+        F, dF = self.flux.F, self.flux.dF
+        return self.xi_A - self.psi_R / (F(phi) - phi * dF(phi))
+
+    def psi_lower_fan(self, phi: FloatArray, xi: FloatArray) -> FloatArray:
+        """Height of the C-fan characteristic of concentration φ at ξ (2.9)."""
+        return self.psi_R - self.flux.dF(phi) * (xi - self.xi_C)
+
+    def psi_upper_fan(self, phi: FloatArray, xi: FloatArray) -> FloatArray:
+        """Height of the A-fan characteristic of concentration φ at ξ (2.17)."""
+        return self.psi_R - self.flux.dF(phi) * (xi - self.xi_A)
+
+    # -- the field ----------------------------------------------------------------------
+    def lower_fan(self, xi: FloatArray, psi: FloatArray) -> tuple[FloatArray, NDArray[np.bool_]]:
+        """(φ of the C-fan ray through the point, mask of points right of CD: pure large)."""
+        dx = self.xi_C - xi
+        right = dx <= 0.0
+        s = (psi - self.psi_R) / np.where(right, 1.0, dx)
+        right |= s >= float(self.flux.dF(0.0))
+        phi = fan_phi(self.flux, np.where(right, 0.0, s), 0.0, self.phi_R)
+        return phi, right
+
+    def upper_fan(
+        self, xi: FloatArray, psi: FloatArray, top: float
+    ) -> tuple[FloatArray, NDArray[np.bool_]]:
+        """(φ of the A-fan ray through the point, mask of points left of the steepest ray)."""
+        dx = xi - self.xi_A
+        left = dx <= 0.0
+        s = -(psi - self.psi_R) / np.where(left, 1.0, dx)
+        left |= s < float(self.flux.dF(top))
+        phi = fan_phi(self.flux, np.where(left, 0.0, s), self.phi_R, top)
+        return phi, left
+
+    def phi_lower(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
+        """φ in the lower domain ẑ ≤ ẑ_R."""
+        phi, right = self.lower_fan(xi, psi)
+        out = np.where(xi >= self.xi_DA(phi), phi, 1.0)
+        return np.where(right, 0.0, out)
+
+    def phi_upper(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
+        """φ in the upper domain ẑ ≥ ẑ_R."""
+        phi, left = self.upper_fan(xi, psi, self.phi_top)
+        out = np.where(xi <= self.xi_BC(phi), phi, 0.0)
+        return np.where(left, 1.0, out)
+
+    # -- description --------------------------------------------------------------------
+    def points(self) -> dict[str, tuple[float, float]]:
+        """Named points A–D in (ξ, ψ)."""
+        pR = self.psi_R
+        return {
+            "A": (self.xi_A, pR),
+            "B": (self.xi_B, 0.0),
+            "C": (self.xi_C, pR),
+            "D": (self.xi_D, 0.0),
+        }
+
+    def branches(self) -> dict[str, bool]:
+        """Whether each point and feature lies in the upper domain."""
+        return {
+            "A": False,
+            "B": True,
+            "C": False,
+            "D": False,
+            "AB": True,
+            "BC": True,
+            "CD": False,
+            "DA": False,
+            "AC": False,
+            "fan-A": True,
+            "fan-C": False,
+        }
+
+    def features(self, n: int = 201) -> list[Feature]:
+        """Shocks DA and BC, the edges CD and AB (semi-shock when non-convex), and AC."""
+        pR = self.psi_R
+        p_lo = np.linspace(0.0, self.phi_R, n)
+        x_da = self.xi_DA(p_lo)
+        p_up = np.linspace(self.phi_R, self.phi_top, n)
+        x_bc = self.xi_BC(p_up)
+        ab_kind = "fan-edge" if self.convex else "semi-shock"
+        return [
+            Feature("DA", "shock", x_da, self.psi_lower_fan(p_lo, x_da)),
+            Feature("BC", "shock", x_bc, self.psi_upper_fan(p_up, x_bc)),
+            Feature("CD", "fan-edge", np.array([self.xi_C, self.xi_D]), np.array([pR, 0.0])),
+            Feature("AB", ab_kind, np.array([self.xi_A, self.xi_B]), np.array([pR, 0.0])),
+            Feature("AC", "boundary", np.array([self.xi_A, self.xi_C]), np.array([pR, pR])),
+        ]
+
+    def characteristics(self, n: int) -> list[Feature]:
+        """Rays of both fans, each ending on its shock (fig. 10a,b)."""
+        out: list[Feature] = []
+        for p in np.linspace(0.0, self.phi_R, max(n // 2, 2))[1:-1]:
+            xe = float(self.xi_DA(p))
+            out.append(
+                Feature(
+                    "fan-C",
+                    "characteristic",
+                    np.array([self.xi_C, xe]),
+                    np.array([self.psi_R, float(self.psi_lower_fan(p, xe))]),
+                )
+            )
+        for p in np.linspace(self.phi_R, self.phi_top, max(n // 2, 2))[1:-1]:
+            xe = float(self.xi_BC(p))
+            out.append(
+                Feature(
+                    "fan-A",
+                    "characteristic",
+                    np.array([self.xi_A, xe]),
+                    np.array([self.psi_R, float(self.psi_upper_fan(p, xe))]),
+                )
+            )
+        return out
+
+    def values(self) -> dict[str, Any]:
+        """Named scalars: φ_R, φ_M (non-convex), the lens length in ξ."""
+        return {
+            "phi_R": self.phi_R,
+            "phi_M": None if self.convex else self.phi_top,
+            "phi_E": None if self.convex else self.flux.phi_D,
+            "lens_length_xi": self.xi_C - self.xi_A,
+        }

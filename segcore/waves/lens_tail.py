@@ -1,0 +1,452 @@
+"""The 'lens-tail' breaking-wave structure (Γ < γ ≤ 1, or any flux with φ_E < φ_R).
+
+Gajjar et al. (2016), J. Fluid Mech. 794 (part 4 of the reference), §2.3 and appendix B.
+
+Lower domain: the fan CDEAC about C (2.9), bounded by the shock DE (2.15) for φ ∈ [0, φ_E]
+and the semi-shock EA (2.24)–(2.25) for φ ∈ [φ_E, φ_R]; upstream of EA the non-centred fan
+EAFE of image concentrations φ° (2.27), which meets the no-mean-flow line at ξ_FA (2.28).
+Upper domain: the compression wave FGAF (2.30), the fan AGBCA about A (2.17) for
+φ ∈ [φ_R, φ_R°°], the shock AG between them (2.31)–(2.32)/(B 11), integrated numerically,
+the shock GB (2.34) and the shock BC (2.35)–(2.36).
+
+For the cubic flux EA, FA and ξ̃′_FA use the closed forms (2.25), (2.28), (B 12)–(B 13);
+any other flux integrates (2.24) numerically.  Checked errata (see docs/notes): (B 2), (B 6),
+(B 11), (2.31) carry ξ_F where the fan AGBCA is centred at ξ_A; (2.36) gives
+𝒢 = (ξ_C − ξ_A)F(φ_R) where 𝒢 = (ξ_A − ξ_C)F(φ_R) (its closed form is right), and (2.35b)
+then reads ψ_BC = ψ_R + F′𝒢/(F − φF′), as (2.17) requires.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import integrate, interpolate, optimize
+
+from ..flux import CubicFlux, Flux, vbisect
+from ..solution import Feature
+from ._roots import illinois
+from .lens import LensStructure
+
+__all__ = ["LensTailStructure", "upper_image"]
+
+FloatArray = NDArray[np.float64]
+
+
+def upper_image(flux: Flux, phi: FloatArray) -> FloatArray:
+    """Image φ° ∈ [φ_inf, 1] of φ ∈ [φ_E, φ_R] (1.8); closed form (1.9) for the cubic."""
+    p = np.asarray(phi, dtype=float)
+    if isinstance(flux, CubicFlux):
+        return 0.5 * ((1.0 + flux.gamma) / flux.gamma - p)  # (1.9)
+    pi = float(flux.phi_inf)  # type: ignore[arg-type]
+
+    def g(s: FloatArray) -> FloatArray:
+        return flux.dF(s) * (p - s) - (flux.F(p) - flux.F(s))
+
+    return vbisect(g, np.full_like(p, pi), np.ones_like(p))
+
+
+class LensTailStructure(LensStructure):
+    """The lens-tail of §2.3 (shares the lower fan and shock BC formulas with the lens)."""
+
+    def __init__(self, flux: Flux, psi_R: float, xi_C: float, n_table: int = 801) -> None:
+        self.flux = flux
+        self.psi_R = float(psi_R)
+        self.xi_C = float(xi_C)
+        self.convex = False
+        self.name = "lens-tail"
+        F, dF = flux.F, flux.dF
+        self.phi_R = float(flux.phi_max)
+        self.phi_E = float(flux.phi_D)  # type: ignore[arg-type]  # (1.10b)
+        self.phi_M = float(flux.phi_crit)  # type: ignore[arg-type]  # (1.10a)
+        self.F_R = float(F(self.phi_R))
+        self.cubic = isinstance(flux, CubicFlux)
+        pR, xC = self.psi_R, self.xi_C
+        self.xi_D = xC + pR / float(dF(0.0))  # (2.10)
+        self.xi_E = float(self.xi_DA(np.asarray(self.phi_E)))  # (2.23a)
+        self.psi_E = float(self.psi_lower_fan(np.asarray(self.phi_E), self.xi_E))  # (2.23b)
+        if not self.cubic:
+            self._tabulate_EA(n_table)
+        self.xi_A = float(self.xi_EA(np.asarray(self.phi_R)))  # (2.26)
+        # F′(1) = 0 (γ = 1): the φ_E° = 1 characteristic is horizontal, the tail unbounded
+        self.finite_tail = float(dF(1.0)) < -1e-12
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xf = float(self.xi_FA(np.asarray(self.phi_E))) if self.finite_tail else -np.inf
+        self.xi_F = xf if np.isfinite(xf) else -np.inf  # (2.29)
+        self.finite_tail = np.isfinite(self.xi_F)
+        self.phi_Ro = float(upper_image(flux, np.asarray(self.phi_R)))
+        self.phi_Roo = float(flux.image(np.asarray(self.phi_Ro)))
+        self._integrate_AG(n_table)
+        # (2.36) with the sign fixed: 𝒢 = (ξ_A − ξ_C) F(φ_R)
+        self.Gc = (self.xi_A - self.xi_C) * self.F_R
+        self.phi_B = float(
+            optimize.brentq(
+                lambda p: float(self.psi_upper_fan(np.asarray(p), self.xi_BC(np.asarray(p)))),
+                self.phi_R + 1e-12,
+                self.phi_G,
+                xtol=1e-15,
+            )
+        )
+        self.xi_B = float(self.xi_BC(np.asarray(self.phi_B)))
+        self.phi_top = self.phi_Roo
+
+    # -- the semi-shock EA and the tail geometry ----------------------------------------
+    def _tabulate_EA(self, n: int) -> None:
+        """Integrate (2.24) for ln(ξ_C − ξ) from E (φ_E) to A (φ_R) for a general flux."""
+        f = self.flux
+
+        def rhs(p: float, y: FloatArray) -> list[float]:
+            po = upper_image(f, np.asarray(p))
+            return [float(f.d2F(p) / (f.dF(po) - f.dF(p)))]
+
+        grid = np.linspace(self.phi_E, self.phi_R, n)
+        sol = integrate.solve_ivp(
+            rhs,
+            (self.phi_E, self.phi_R),
+            [np.log(self.xi_C - self.xi_E)],
+            t_eval=grid,
+            rtol=1e-11,
+            atol=1e-13,
+            method="DOP853",
+        )
+        self._ea_spline = interpolate.CubicSpline(grid, sol.y[0])
+        po = upper_image(f, grid)
+        xfa = self._xi_FA_from(grid, po, self.xi_C - np.exp(sol.y[0]))
+        self._fa_spline = interpolate.CubicSpline(grid, xfa)
+
+    def _xi_FA_from(self, phi: FloatArray, po: FloatArray, xea: FloatArray) -> FloatArray:
+        # (2.27) at ψ = ψ_R
+        psi_ea = self.psi_lower_fan(phi, xea)
+        return xea + (psi_ea - self.psi_R) / self.flux.dF(po)
+
+    def xi_EA(self, phi: FloatArray) -> FloatArray:
+        """Semi-shock EA, implicit in the fan concentration φ ∈ [φ_E, φ_R] (2.25a)."""
+        p = np.asarray(phi, dtype=float)
+        if self.cubic:
+            g, A = self.flux.gamma, self.flux.A
+            c2 = np.cbrt((3 * g * p - (1 + g)) ** 2)  # cheap form of w^(8/3)
+            c2 *= c2
+            return self.xi_C + self.psi_R * g * g / A * np.cbrt(256.0 / (2 * g - 1)) / (c2 * c2)
+        return self.xi_C - np.exp(self._ea_spline(p))
+
+    def phi_EA_of_xi(self, xi: FloatArray) -> FloatArray:
+        """The semi-shock concentration at downstream position ξ (inverse of (2.25a))."""
+        x = np.clip(np.asarray(xi, dtype=float), self.xi_A, self.xi_E)
+        if self.cubic:
+            g, A = self.flux.gamma, self.flux.A
+            K = self.psi_R * g * g / A * np.cbrt(256.0 / (2 * g - 1))
+            ratio = np.where(x < self.xi_C, K / np.minimum(x - self.xi_C, -1e-300), 0.0)
+            w = -(ratio**0.375)  # ξ − ξ_C = K w^(-8/3), w = 3γφ − (1+γ) < 0
+            return np.clip((w + 1.0 + g) / (3.0 * g), self.phi_E, self.phi_R)
+        lo, hi = np.full_like(x, self.phi_E), np.full_like(x, self.phi_R)
+        return illinois(lambda p: self.xi_EA(p) - x, lo, hi)
+
+    def psi_EA(self, phi: FloatArray) -> FloatArray:
+        """Height of the semi-shock EA (2.25b)."""
+        return self.psi_lower_fan(phi, self.xi_EA(phi))
+
+    def phio(self, phi: FloatArray) -> FloatArray:
+        """The image concentration φ° of a semi-shock concentration φ (1.9)."""
+        return upper_image(self.flux, phi)
+
+    def xi_FA(self, phi: FloatArray) -> FloatArray:
+        """Where the φ° characteristic from EA meets ψ = ψ_R (2.28)."""
+        p = np.asarray(phi, dtype=float)
+        if self.cubic:
+            g = self.flux.gamma
+            c2 = np.cbrt((3 * g * p - (1 + g)) ** 2)
+            return (
+                self.xi_C
+                - self.psi_R * g / self.flux.dF(self.phio(p)) * np.cbrt(4.0 / (2 * g - 1)) / c2
+            )
+        return self._fa_spline(p)
+
+    def dxi_FA(self, phi: FloatArray) -> FloatArray:
+        """dξ_FA/dφ (from (B 13) for the cubic, via dφ°/dφ = −1/2)."""
+        p = np.asarray(phi, dtype=float)
+        if self.cubic:
+            g, f = self.flux.gamma, self.flux
+            q = self.phio(p)
+            w = 1 + g - 3 * g * q
+            dq = (
+                self.psi_R
+                * g
+                * (f.d2F(q) * w - 2 * g * f.dF(q))
+                / (f.dF(q) ** 2 * np.cbrt((2 * g - 1) * w**5))
+            )  # (B 13)
+            return -0.5 * dq
+        return self._fa_spline(p, 1)
+
+    def phi_of_image(self, q: FloatArray) -> FloatArray:
+        """The semi-shock concentration φ ∈ [φ_E, φ_R] whose image is q ∈ [φ_R°, 1]."""
+        q = np.asarray(q, dtype=float)
+        if self.cubic:
+            g = self.flux.gamma
+            return (1.0 + g) / g - 2.0 * q
+        return vbisect(
+            lambda p: upper_image(self.flux, p) - q,
+            np.full_like(q, self.phi_E),
+            np.full_like(q, self.phi_R),
+        )
+
+    # -- shock AG (2.31)–(2.32) / (B 11) --------------------------------------------------
+    def _integrate_AG(self, n: int) -> None:
+        f = self.flux
+        F, dF, d2F = f.F, f.dF, f.d2F
+        X = self.xi_A  # the fan AGBCA is centred at A (erratum: printed ξ_F)
+
+        def xt(q: float) -> float:
+            return float(self.xi_FA(self.phi_of_image(np.asarray(q))))
+
+        def xtp(q: float) -> float:
+            p = self.phi_of_image(np.asarray(q))
+            dpdq = (
+                1.0 / float((upper_image(f, p + 1e-7) - upper_image(f, p - 1e-7)) / 2e-7)
+                if not self.cubic
+                else -2.0
+            )
+            return float(self.dxi_FA(p)) * dpdq
+
+        def rhs(q: float, y: FloatArray) -> list[float]:
+            r = y[0]
+            c = -(F(q) - F(r)) / (q - r)  # (B 3)
+            fq, fr, f2q, f2r = dF(q), dF(r), d2F(q), d2F(r)
+            br = fr * f2q / (fq * f2r) - (fq - fr) / f2r * xtp(q) / (xt(q) - X)
+            return [float((c + fr) / (c + fq) * br)]  # (B 11)
+
+        q0, rA = self.phi_Ro, self.phi_Roo
+        # AG leaves A tangent to the fan (entropy condition), so (B 11) is 0·∞ there: start a
+        # little along it with the limiting slope dφ_right/dφ_left = (2/3) d(φ°)/dφ at A, from
+        # ξ̃_FA − ξ_A ~ δ² (ξ′_FA(φ_R) = 0); deviations decay like δ⁻² away from A.
+        d = 1e-3 * (1.0 - q0)
+        k = 2.0 * float(dF(q0) - dF(rA)) / (3.0 * (q0 - rA) * float(d2F(rA)))
+        q1 = 1.0 if self.finite_tail else 1.0 - 1e-6
+        r0 = rA + k * d
+        qs = np.linspace(q0 + d, q1, n)
+        sol = integrate.solve_ivp(
+            rhs, (q0 + d, q1), [r0], t_eval=qs, rtol=1e-11, atol=1e-13, method="DOP853"
+        )
+        if not sol.success or sol.y.shape[1] != n:
+            raise RuntimeError(f"integration of shock AG (B 11) failed: {sol.message}")
+        rs = sol.y[0]
+        qs = np.concatenate([[q0], qs])
+        rs = np.concatenate([[self.phi_Roo], rs])
+        xtq = np.array([xt(q) for q in qs])
+        fq, fr = dF(qs), dF(rs)
+        self.ag_left, self.ag_right = qs, rs
+        self.ag_xi = (fq * xtq - fr * X) / (fq - fr)  # (2.31a)
+        self.ag_psi = self.psi_R - fq * fr / (fq - fr) * (xtq - X)  # (2.31b)
+        self.ag_xi[0], self.ag_psi[0] = X, self.psi_R
+        self.phi_G = float(rs[-1])
+        self.xi_G, self.psi_G = float(self.ag_xi[-1]), float(self.ag_psi[-1])
+
+    def xi_AG_right(self, phi: FloatArray) -> FloatArray:
+        """ξ on AG where the fan concentration (right state) is φ ∈ [φ_G, φ_R°°]."""
+        return np.interp(phi, self.ag_right[::-1], self.ag_xi[::-1])
+
+    def xi_AG_left(self, q: FloatArray) -> FloatArray:
+        """ξ on AG where the compression-wave concentration (left state) is q ∈ [φ_R°, 1]."""
+        return np.interp(q, self.ag_left, self.ag_xi)
+
+    def xi_GB(self, phi: FloatArray) -> FloatArray:
+        """Shock GB, φ ∈ [φ_B, φ_G] (2.34a)."""
+        F, dF = self.flux.F, self.flux.dF
+        G = lambda p: F(p) + (1.0 - p) * dF(p)  # noqa: E731
+        return self.xi_A + G(self.phi_G) / G(phi) * (self.xi_G - self.xi_A)
+
+    def xi_BC(self, phi: FloatArray) -> FloatArray:
+        """Shock BC, φ ∈ [φ_R, φ_B] (2.35a) with 𝒢 from (2.36)."""
+        F, dF = self.flux.F, self.flux.dF
+        Gc = (self.xi_A - self.xi_C) * self.F_R
+        return self.xi_A - Gc / (F(phi) - phi * dF(phi))
+
+    def xi_upper_shock(self, phi: FloatArray) -> FloatArray:
+        """The shock ending the A-fan ray of concentration φ: BC, GB or AG."""
+        return np.where(
+            phi <= self.phi_B,
+            self.xi_BC(phi),
+            np.where(phi <= self.phi_G, self.xi_GB(phi), self.xi_AG_right(phi)),
+        )
+
+    # -- the field ----------------------------------------------------------------------
+    def phi_lower(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
+        phi, right = self.lower_fan(xi, psi)
+        shock = np.where(
+            phi <= self.phi_E, self.xi_DA(phi), self.xi_EA(np.maximum(phi, self.phi_E))
+        )
+        inside = xi >= shock
+        out = np.where(right, 0.0, np.where(inside, phi, 1.0))
+        # the non-centred fan EAFE: solve (2.27) for the semi-shock concentration
+        cand = ~right & ~inside
+        if self.finite_tail:  # right of the fan edge EF
+            cand &= (xi >= self.xi_F) & (
+                psi <= self.psi_E - float(self.flux.dF(1.0)) * (xi - self.xi_E)
+            )
+        if np.any(cand):
+            x, p = xi[cand], psi[cand]
+
+            def g(s: FloatArray) -> FloatArray:
+                xe = self.xi_EA(s)
+                return self.psi_lower_fan(s, xe) - self.flux.dF(self.phio(s)) * (x - xe) - p
+
+            # only characteristics that start on EA at or right of ξ reach the point
+            lo, hi = np.full_like(x, self.phi_E), self.phi_EA_of_xi(x)
+            glo, ghi = g(lo), g(hi)
+            ok = np.sign(glo) * np.sign(ghi) <= 0
+            s = illinois(g, lo, hi, glo=glo, ghi=ghi)
+            sub = np.where(ok, self.phio(s), 1.0)
+            vals = out[cand]
+            out[cand] = np.where(ok, sub, vals)
+        return out
+
+    def phi_upper(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
+        phi, left = self.upper_fan(xi, psi, self.phi_Roo)
+        shock = self.xi_upper_shock(phi)
+        in_fan = ~left & (xi <= shock)
+        large = ~left & ~in_fan & (phi <= self.phi_B)
+        out = np.where(in_fan, phi, np.where(large, 0.0, 1.0))
+        cand = ~in_fan & ~large
+        if self.finite_tail:  # right of the compression edge FG
+            cand &= (xi >= self.xi_F) & (
+                psi <= self.psi_R - float(self.flux.dF(1.0)) * (xi - self.xi_F)
+            )
+        if np.any(cand):
+            x, p = xi[cand], psi[cand]
+
+            def g(s: FloatArray) -> FloatArray:  # (2.30)
+                return self.psi_R - self.flux.dF(self.phio(s)) * (x - self.xi_FA(s)) - p
+
+            lo, hi = np.full_like(x, self.phi_E), np.full_like(x, self.phi_R)
+            glo, ghi = g(lo), g(hi)
+            ok = np.sign(glo) * np.sign(ghi) <= 0
+            s = illinois(g, lo, hi, glo=glo, ghi=ghi)
+            q = self.phio(s)
+            ok &= x <= self.xi_AG_left(q) + 1e-12
+            vals = out[cand]
+            out[cand] = np.where(ok, q, vals)
+        return out
+
+    # -- description --------------------------------------------------------------------
+    def points(self) -> dict[str, tuple[float, float]]:
+        pR = self.psi_R
+        return {
+            "A": (self.xi_A, pR),
+            "B": (self.xi_B, 0.0),
+            "C": (self.xi_C, pR),
+            "D": (self.xi_D, 0.0),
+            "E": (self.xi_E, self.psi_E),
+            "F": (self.xi_F, pR),
+            "G": (self.xi_G, self.psi_G),
+        }
+
+    def branches(self) -> dict[str, bool]:
+        return {
+            "A": False,
+            "B": True,
+            "C": False,
+            "D": False,
+            "E": False,
+            "F": False,
+            "G": True,
+            "DE": False,
+            "EA": False,
+            "EF": False,
+            "CD": False,
+            "FA": False,
+            "AC": False,
+            "FG": True,
+            "AG": True,
+            "GB": True,
+            "BC": True,
+            "fan-A": True,
+            "fan-C": False,
+            "tail-EAFE": False,
+            "tail-FGAF": True,
+        }
+
+    def features(self, n: int = 201) -> list[Feature]:
+        pR = self.psi_R
+        p_de = np.linspace(0.0, self.phi_E, n)
+        x_de = self.xi_DA(p_de)
+        p_ea = np.linspace(self.phi_E, self.phi_R, n)
+        x_ea = self.xi_EA(p_ea)
+        p_gb = np.linspace(self.phi_G, self.phi_B, n)
+        x_gb = self.xi_GB(p_gb)
+        p_bc = np.linspace(self.phi_B, self.phi_R, n)
+        x_bc = self.xi_BC(p_bc)
+        return [
+            Feature("DE", "shock", x_de, self.psi_lower_fan(p_de, x_de)),
+            Feature("EA", "semi-shock", x_ea, self.psi_lower_fan(p_ea, x_ea)),
+            Feature("AG", "shock", self.ag_xi.copy(), self.ag_psi.copy()),
+            Feature("GB", "shock", x_gb, self.psi_upper_fan(p_gb, x_gb)),
+            Feature("BC", "shock", x_bc, self.psi_upper_fan(p_bc, x_bc)),
+            Feature("CD", "fan-edge", np.array([self.xi_C, self.xi_D]), np.array([pR, 0.0])),
+            Feature("EF", "fan-edge", np.array([self.xi_E, self.xi_F]), np.array([self.psi_E, pR])),
+            Feature(
+                "FG",
+                "compression-edge",
+                np.array([self.xi_F, self.xi_G]),
+                np.array([pR, self.psi_G]),
+            ),
+            Feature("FA", "boundary", np.array([self.xi_F, self.xi_A]), np.array([pR, pR])),
+            Feature("AC", "boundary", np.array([self.xi_A, self.xi_C]), np.array([pR, pR])),
+        ]
+
+    def characteristics(self, n: int) -> list[Feature]:
+        """Rays of both fans, the EAFE and FGAF families (fig. 10c)."""
+        m = max(n // 4, 2)
+        out: list[Feature] = []
+        for p in np.linspace(0.0, self.phi_R, m)[1:-1]:
+            xe = float(self.xi_DA(p)) if p <= self.phi_E else float(self.xi_EA(p))
+            out.append(
+                Feature(
+                    "fan-C",
+                    "characteristic",
+                    np.array([self.xi_C, xe]),
+                    np.array([self.psi_R, float(self.psi_lower_fan(p, xe))]),
+                )
+            )
+        for p in np.linspace(self.phi_R, self.phi_Roo, m)[1:-1]:
+            xe = float(self.xi_upper_shock(np.asarray(p)))
+            out.append(
+                Feature(
+                    "fan-A",
+                    "characteristic",
+                    np.array([self.xi_A, xe]),
+                    np.array([self.psi_R, float(self.psi_upper_fan(p, xe))]),
+                )
+            )
+        for p in np.linspace(self.phi_E, self.phi_R, m)[1:-1]:
+            xe, xf = float(self.xi_EA(p)), float(self.xi_FA(p))
+            out.append(
+                Feature(
+                    "tail-EAFE",
+                    "characteristic",
+                    np.array([xe, xf]),
+                    np.array([float(self.psi_EA(p)), self.psi_R]),
+                )
+            )
+            q = float(self.phio(p))
+            xg = float(self.xi_AG_left(np.asarray(q)))
+            out.append(
+                Feature(
+                    "tail-FGAF",
+                    "characteristic",
+                    np.array([xf, xg]),
+                    np.array([self.psi_R, self.psi_R - float(self.flux.dF(q)) * (xg - xf)]),
+                )
+            )
+        return out
+
+    def values(self) -> dict[str, Any]:
+        return {
+            "phi_R": self.phi_R,
+            "phi_M": self.phi_M,
+            "phi_E": self.phi_E,
+            "phi_Ro": self.phi_Ro,
+            "phi_Roo": self.phi_Roo,
+            "phi_G": self.phi_G,
+            "phi_B": self.phi_B,
+            "lens_length_xi": self.xi_C - self.xi_A,
+        }
