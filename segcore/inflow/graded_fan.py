@@ -1,0 +1,303 @@
+"""The semi-shock DE and the non-centred expansion fan DEFD of normally graded inflow.
+
+Gajjar & Gray (2014), J. Fluid Mech. 757 (part 2 of the reference), §6.2, (6.15)–(6.25).
+
+The fan is parametrised by the concentration ``s`` of the centred-fan characteristic (6.2)
+that meets the semi-shock DE.  The characteristic leaving DE there, tangent to it, carries
+the *upper image* p = s° ∈ (φ_inf, 1] of (3.6) (the point whose tangent passes through s).
+At D, s = φ_D and p = 1 (3.9).
+
+- cubic flux: closed forms, (3.7) for p, (6.18) for DE, and a quartic in |3γs − (1+γ)|^{2/3}
+  for the inverse map (ξ, ψ) → s, solved by monotone Newton iteration;
+- any other flux: p by bracketed root finding, (6.15) by ``solve_ivp``, tabulated on a fine
+  grid and interpolated by cubic Hermite splines with exact derivatives.
+
+The shocks bounding the fan from above ((6.20)–(6.24), and the shock from the point where DE
+meets the semi-shock AC, see :mod:`segcore.inflow.graded`) are integrated by
+:func:`fan_shock` with ``solve_ivp`` for any flux, as the linear ODE
+ξ'(s)(chord(c, p) − F′(p)) = F″(p) p′(s) (ξ − ξ_DE(s)), which is (6.22) for c = 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicHermiteSpline
+
+from ..flux import CubicFlux, Flux, vbisect
+
+__all__ = ["NonCentredFan", "FanShock", "fan_shock", "upper_image"]
+
+FloatArray = NDArray[np.float64]
+_RTOL = 1e-12
+_ATOL = 1e-14
+
+
+def upper_image(flux: Flux, s: ArrayLike) -> FloatArray:
+    """The upper image p ∈ [φ_inf, 1] of s ∈ [φ_D, φ_inf]: F′(p) = (F(s) − F(p))/(s − p) (3.6).
+
+    For the cubic this is (3.7), p = ((1+γ)/γ − s)/2.  Otherwise the tangent intercept
+    T(t) = F(t) + F′(t)(s − t) − F(s) is strictly decreasing on (φ_inf, 1] and changes sign
+    there for s ∈ [φ_D, φ_inf], so the root is bracketed.
+    """
+    s = np.asarray(s, dtype=float)
+    if isinstance(flux, CubicFlux):
+        g = flux.gamma
+        return 0.5 * ((1.0 + g) / g - s)  # (3.7), part 2
+    pinf = float(flux.phi_inf)  # type: ignore[arg-type]
+
+    def T(t: FloatArray) -> FloatArray:
+        return flux.F(t) + flux.dF(t) * (s - t) - flux.F(s)
+
+    return vbisect(T, np.full_like(s, pinf), np.ones_like(s))
+
+
+class NonCentredFan:
+    """Semi-shock DE (6.15)/(6.18) and the non-centred fan characteristics (6.19).
+
+    Parameters
+    ----------
+    flux : Flux
+        A non-convex flux.
+    psiA, Sr : float
+        Inflow interface height and segregation number.
+    s_max : float
+        The largest centred-fan concentration needed (φ_C); the tables cover [φ_D, s_max].
+    """
+
+    def __init__(
+        self, flux: Flux, psiA: float, Sr: float, s_max: float, n_table: int = 801
+    ) -> None:
+        self.flux, self.psiA, self.Sr = flux, float(psiA), float(Sr)
+        self.cubic = isinstance(flux, CubicFlux)
+        self.s_D = float(flux.phi_D)  # type: ignore[arg-type]
+        self.s_max = float(s_max)
+        fD = float(flux.F(self.s_D) + (1.0 - self.s_D) * flux.dF(self.s_D))
+        self.xi_D = self.psiA / (self.Sr * fD)  # (6.14)
+        if self.cubic:
+            g, A = flux.gamma, flux.A
+            # (6.18): ξ_DE = K |3γs − (1+γ)|^{-8/3}, K = ψ_Aγ²/(S_r A) (256/(2γ−1))^{1/3}
+            self.K = self.psiA * g * g / (self.Sr * A) * (256.0 / (2.0 * g - 1.0)) ** (1.0 / 3.0)
+            return
+        s = np.linspace(self.s_D, self.s_max, n_table)
+        p = upper_image(flux, s)
+        rate = self._log_rate(s, p)  # d ln ξ/ds, (6.15)
+        sol = solve_ivp(
+            lambda t, y: self._log_rate(np.array([t]), upper_image(flux, np.array([t]))),
+            (self.s_D, self.s_max),
+            [math.log(self.xi_D)] if self.xi_D > 0 else [0.0],
+            method="DOP853",
+            rtol=_RTOL,
+            atol=_ATOL,
+            dense_output=True,
+        )
+        lnxi = sol.sol(s)[0]
+        self._lnxi = CubicHermiteSpline(s, lnxi, rate)
+        self._p = CubicHermiteSpline(s, p, self._dp_exact(s, p))
+        self._xi0 = self.xi_D > 0
+
+    # -- the map s → p and the semi-shock DE --------------------------------------------
+    def _log_rate(self, s: FloatArray, p: FloatArray) -> FloatArray:
+        f = self.flux
+        return f.d2F(s) / (f.dF(p) - f.dF(s))  # (6.15), part 2
+
+    def _dp_exact(self, s: FloatArray, p: FloatArray) -> FloatArray:
+        f = self.flux
+        d = f.d2F(p) * (p - s)
+        return (f.dF(p) - f.dF(s)) / np.where(np.abs(d) > 1e-300, d, 1e-300)
+
+    def p(self, s: ArrayLike) -> FloatArray:
+        """Concentration p = s° carried by the tangent characteristic leaving DE at s."""
+        s = np.asarray(s, dtype=float)
+        if self.cubic:
+            return upper_image(self.flux, s)
+        return self._p(s)
+
+    def dp(self, s: ArrayLike) -> FloatArray:
+        """dp/ds."""
+        s = np.asarray(s, dtype=float)
+        if self.cubic:
+            return np.full_like(s, -0.5)
+        return self._dp_exact(s, self.p(s))
+
+    def xi_DE(self, s: ArrayLike) -> FloatArray:
+        """ξ on the semi-shock DE where it meets the centred characteristic s (6.18)."""
+        s = np.asarray(s, dtype=float)
+        if self.cubic:
+            g = self.flux.gamma
+            w = np.abs(3.0 * g * s - (1.0 + g))
+            return self.K * w ** (-8.0 / 3.0)  # (6.18a), part 2
+        if self.xi_D == 0.0:
+            return np.zeros_like(s)
+        return self.xi_D * np.exp(self._lnxi(s) - self._lnxi(self.s_D))
+
+    def dxi_DE(self, s: ArrayLike) -> FloatArray:
+        """dξ_DE/ds."""
+        s = np.asarray(s, dtype=float)
+        return self.xi_DE(s) * self._log_rate(s, self.p(s))
+
+    def psi_DE(self, s: ArrayLike) -> FloatArray:
+        """ψ on DE, on the centred characteristic s (6.18b)."""
+        s = np.asarray(s, dtype=float)
+        return self.psiA - self.Sr * self.flux.dF(s) * self.xi_DE(s)
+
+    def s_at_xi(self, xi: ArrayLike) -> FloatArray:
+        """The parameter s ∈ [φ_D, s_max] with ξ_DE(s) = ξ (clipped to the range)."""
+        xi = np.asarray(xi, dtype=float)
+        if self.cubic:
+            g = self.flux.gamma
+            safe = np.where(xi > 0, xi, 1.0)
+            w = np.where(xi > 0, (self.K / safe) ** (3.0 / 8.0), np.inf)
+            s = ((1.0 + g) - w) / (3.0 * g)
+            return np.clip(s, self.s_D, self.s_max)
+        lo = np.full_like(xi, self.s_D)
+        hi = np.full_like(xi, self.s_max)
+        xc = np.clip(xi, float(self.xi_DE(self.s_D)), float(self.xi_DE(self.s_max)))
+        return vbisect(lambda s: self.xi_DE(s) - xc, lo, hi, xtol=1e-14)
+
+    # -- the inverse map of the fan (6.19) -----------------------------------------------
+    def line_psi(self, s: ArrayLike, xi: ArrayLike) -> FloatArray:
+        """ψ at ξ on the fan characteristic leaving DE at s (6.19)."""
+        s = np.asarray(s, dtype=float)
+        x0 = self.xi_DE(s)
+        return self.psi_DE(s) - self.Sr * self.flux.dF(self.p(s)) * (np.asarray(xi) - x0)
+
+    def invert(self, xi: FloatArray, psi: FloatArray, s_hi: float) -> FloatArray:
+        """The parameter s of the fan characteristic through (ξ, ψ), tangency left of ξ.
+
+        Returns NaN where no such s ∈ [φ_D, s_hi] exists (the point is not in the fan).
+        """
+        xi = np.asarray(xi, dtype=float)
+        psi = np.asarray(psi, dtype=float)
+        if self.cubic:
+            return self._invert_cubic(xi, psi, s_hi)
+        # on tangents whose tangency lies left of ξ, ψ at ξ is monotone in s
+        top = np.minimum(self.s_at_xi(xi), s_hi)
+        lo = np.full_like(xi, self.s_D)
+        r_lo = self.line_psi(lo, xi) - psi
+        r_hi = self.line_psi(top, xi) - psi
+        ok = (np.sign(r_lo) * np.sign(r_hi) <= 0) & (xi >= self.xi_D)
+        s = vbisect(lambda t: self.line_psi(t, xi) - psi, lo, np.where(ok, top, lo), xtol=1e-14)
+        return np.where(ok, s, np.nan)
+
+    def _invert_cubic(self, xi: FloatArray, psi: FloatArray, s_hi: float) -> FloatArray:
+        g, A, Sr = self.flux.gamma, self.flux.A, self.Sr
+        q = 1.0 - g + g * g
+        # with u = |w|^{2/3}, w = 3γs − (1+γ): ξu⁴ − 4Bu + 3K = 0,
+        # B = 3γ(ψ_A − ψ)/(S_r A) + qξ; the valid root is the larger one (tangency left of ξ)
+        B = 3.0 * g * (self.psiA - psi) / (Sr * A) + q * xi
+        out = np.full(xi.shape, np.nan)
+        good = (xi > 0) & (B > 0)
+        xs, Bs = xi[good], B[good]
+        umin = np.cbrt(Bs / xs)  # minimum of the convex h(u) = ξu⁴ − 4Bu + 3K
+        has = xs * umin**4 - 4.0 * Bs * umin + 3.0 * self.K <= 0
+        idx = np.flatnonzero(good)[has]
+        xs, Bs, umin = xs[has], Bs[has], umin[has]
+        # Ferrari: u⁴ + a u + b = 0, a = −4B/ξ, b = 3K/ξ; resolvent m³ − b m − a²/8 = 0
+        a = -4.0 * Bs / xs
+        b = 3.0 * self.K / xs
+        P, Q = -b, -a * a / 8.0
+        disc = Q * Q / 4.0 + P**3 / 27.0
+        sq = np.sqrt(np.abs(disc))
+        m_card = np.cbrt(-Q / 2.0 + sq) + np.cbrt(-Q / 2.0 - sq)
+        r = np.sqrt(-P / 3.0)
+        cosarg = np.clip((3.0 * Q / (2.0 * P)) * np.sqrt(-3.0 / P), -1.0, 1.0)
+        m_trig = 2.0 * r * np.cos(np.arccos(cosarg) / 3.0)
+        m = np.where(disc >= 0, m_card, m_trig)
+        r2m = np.sqrt(2.0 * m)
+        u = 0.5 * (r2m + np.sqrt(np.maximum(-2.0 * m - 2.0 * a / r2m, 0.0)))
+        u = np.maximum(u, umin)
+        for _ in range(2):  # polish (monotone from the right of the larger root)
+            h = xs * u**4 - 4.0 * Bs * u + 3.0 * self.K
+            dh = 4.0 * xs * u**3 - 4.0 * Bs
+            u = np.where(dh > 0, u - h / np.where(dh > 0, dh, 1.0), u)
+        s = ((1.0 + g) - u**1.5) / (3.0 * g)
+        inside = (s >= self.s_D - 1e-13) & (s <= s_hi + 1e-13)
+        out[idx] = np.where(inside, np.clip(s, self.s_D, s_hi), np.nan)
+        return out
+
+
+class FanShock:
+    """A shock bounding the non-centred fan from above, tabulated in the fan parameter s.
+
+    ``xi(s)``/``psi(s)`` are its coordinates where the fan characteristic s meets it.
+    """
+
+    def __init__(self, s: FloatArray, xi: FloatArray, dxi: FloatArray, fan: NonCentredFan) -> None:
+        order = np.argsort(s)
+        self.s = s[order]
+        self._xi = CubicHermiteSpline(self.s, xi[order], dxi[order])
+        self.fan = fan
+        self.s_lo, self.s_hi = float(self.s[0]), float(self.s[-1])
+
+    def xi(self, s: ArrayLike) -> FloatArray:
+        return self._xi(np.clip(np.asarray(s, dtype=float), self.s_lo, self.s_hi))
+
+    def psi(self, s: ArrayLike) -> FloatArray:
+        return self.fan.line_psi(s, self.xi(s))
+
+
+def fan_shock(
+    fan: NonCentredFan,
+    c: float,
+    s0: float,
+    xi0: float,
+    s_end: float,
+    psi_stop: float | None = None,
+    n: int = 801,
+    xi_cap: float | None = None,
+) -> tuple[FanShock, float]:
+    """Integrate the shock between the constant state ``c`` above and the fan below.
+
+    From (ξ0 at fan parameter s0) towards s_end (< s0), optionally stopping where ψ reaches
+    ``psi_stop``, or where ξ exceeds ``xi_cap`` (used when F′(1) = 0 puts F at infinity).
+    The jump condition (4.9) along the characteristic s of (6.19) gives
+    dξ/ds = F″(p) p′ (ξ − ξ_DE)/(chord(c, p) − F′(p)), which is (6.22) for c = 0.
+
+    Returns the tabulated shock and the parameter at which it stopped.
+    """
+    f = fan.flux
+
+    def rhs(s: float, y: FloatArray) -> FloatArray:
+        sa = np.array([s])
+        p = fan.p(sa)
+        den = f.chord(np.array([c]), p) - f.dF(p)
+        return f.d2F(p) * fan.dp(sa) * (y[0] - fan.xi_DE(sa)) / den
+
+    events = []
+    if psi_stop is not None:
+
+        def hit(s: float, y: FloatArray) -> float:
+            return float(fan.line_psi(np.array([s]), y[0])[0] - psi_stop)
+
+        hit.terminal = True  # type: ignore[attr-defined]
+        events.append(hit)
+    if xi_cap is not None:
+
+        def cap(s: float, y: FloatArray) -> float:
+            return float(y[0] - xi_cap)
+
+        cap.terminal = True  # type: ignore[attr-defined]
+        events.append(cap)
+    sol = solve_ivp(
+        rhs,
+        (s0, s_end),
+        [xi0],
+        method="DOP853",
+        rtol=_RTOL,
+        atol=_ATOL,
+        dense_output=True,
+        events=events or None,
+    )
+    s_stop = float(sol.t[-1])
+    if sol.status == 1:
+        s_stop = min((float(te[0]) for te in sol.t_events if len(te)), key=lambda t: abs(t - s0))
+    grid = np.linspace(s0, s_stop, n)
+    xi = sol.sol(grid)[0]
+    p = fan.p(grid)
+    den = f.chord(np.full_like(grid, c), p) - f.dF(p)
+    dxi = f.d2F(p) * fan.dp(grid) * (xi - fan.xi_DE(grid)) / den
+    return FanShock(grid, xi, dxi, fan), s_stop

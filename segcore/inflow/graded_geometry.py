@@ -1,0 +1,261 @@
+"""Geometry of the normally graded inflow solution: named points, shocks and φ(ξ, ψ).
+
+Gajjar & Gray (2014), J. Fluid Mech. 757 (part 2 of the reference), §6, (6.1)–(6.26).
+
+Inflow (6.1): φ = 1 (small) for ψ ≥ ψ_A above φ = 0 (large).  A fan centred at A = (0, ψ_A)
+carries φ ∈ [0, s_top] (6.2), s_top = 1 (convex) or φ_C = 1° (non-convex, semi-shock AC
+(6.12)).  Every centred characteristic s ends on exactly one curve: shock BF/BD (6.8),
+semi-shock DE (6.18) or shock CF/CE (6.6).  Every characteristic of the non-centred fan DEFD
+(6.19) ends on the shock above it, EF (6.24).  φ is therefore evaluated by inverting the
+characteristic through a point (closed forms for the cubic) and comparing ξ with the end of
+that characteristic; all other points lie in one of the four uniform regions.
+
+Besides the three structures of fig. 11, the construction covers a sub-case the paper does
+not describe: for small ψ_A the semi-shock DE reaches the last fan characteristic (the
+semi-shock AC itself) before C, at a point we call E.  A shock EC between φ = 1 above and the
+non-centred fan below then carries the first large particles to the surface at C, followed
+by a shock CF.  (For the cubic this happens when ψ_A/(1−ψ_A) < (2γ−1)³/(2^{10/3} γ).)
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import optimize
+
+from ..flux import CubicFlux, Flux, vbisect
+from .graded_fan import FanShock, NonCentredFan, fan_shock
+
+__all__ = ["GradedGeometry", "phi_F_of", "xi_F_of", "structure_of", "f_top", "f_bot"]
+
+FloatArray = NDArray[np.float64]
+
+
+def f_top(flux: Flux, s: FloatArray) -> FloatArray:
+    """F − sF′ (denominator of (6.6)); A s²(1+γ−2γs) for the cubic."""
+    s = np.asarray(s, dtype=float)
+    if isinstance(flux, CubicFlux):
+        g = flux.gamma
+        return flux.A * s * s * (1.0 + g - 2.0 * g * s)
+    return flux.F(s) - s * flux.dF(s)
+
+
+def f_bot(flux: Flux, s: FloatArray) -> FloatArray:
+    """F + (1−s)F′ (denominator of (6.8)); A (1−s)²(1−2γs) for the cubic."""
+    s = np.asarray(s, dtype=float)
+    if isinstance(flux, CubicFlux):
+        g = flux.gamma
+        return flux.A * (1.0 - s) ** 2 * (1.0 - 2.0 * g * s)
+    return flux.F(s) + (1.0 - s) * flux.dF(s)
+
+
+def _s_top(flux: Flux) -> float:
+    return 1.0 if flux.convex else float(flux.phi_crit)  # type: ignore[arg-type]
+
+
+def phi_F_of(flux: Flux, psiA: FloatArray) -> FloatArray:
+    """The fan concentration φ_F at which BF and CF meet: root of (6.9), vectorised in ψ_A."""
+    psiA = np.asarray(psiA, dtype=float)
+    top = _s_top(flux)
+
+    def r(s: FloatArray) -> FloatArray:
+        return (1.0 - psiA) * f_bot(flux, s) - psiA * f_top(flux, s)  # (6.9)
+
+    return vbisect(r, np.zeros_like(psiA), np.full_like(psiA, top), xtol=1e-15)
+
+
+def structure_of(flux: Flux, psiA: float) -> str:
+    """The structure name for (flux, ψ_A): φ_F ≤ φ_D selects the shock structure."""
+    if flux.convex:
+        return "convex"
+    if psiA >= 1.0:
+        return "nonconvex-shock"
+    if psiA <= 0.0:
+        return "nonconvex-semi-shock"
+    pD = float(flux.phi_D)  # type: ignore[arg-type]
+    # compare through the sign of the (6.9) residual at φ_D (exact on the (6.26) curve)
+    res = (1.0 - psiA) * float(f_bot(flux, pD)) - psiA * float(f_top(flux, pD))
+    scale = float(f_bot(flux, pD)) + float(f_top(flux, pD))
+    return "nonconvex-shock" if res <= 1e-13 * scale else "nonconvex-semi-shock"
+
+
+def xi_F_of(flux: Flux, psiA: FloatArray, Sr: float) -> FloatArray:
+    """Distance ξ_F to complete segregation, vectorised in ψ_A (6.10) and F of §6.2.
+
+    Shock structures: (6.10) with φ_F of (6.9).  Semi-shock structure: F is where the φ = 1
+    characteristic tangent to DE at D reaches ψ = 1 − ψ_A, ξ_F = ξ_D + (1−ψ_A−ψ_D)/(−S_r F′(1))
+    (equal to (6.24) at φ = φ_D).  ψ_A = 0 and 1 give 0.  ∞ when F′(1) = 0.
+    """
+    psiA = np.atleast_1d(np.asarray(psiA, dtype=float))
+    out = np.zeros_like(psiA)
+    inner = (psiA > 0.0) & (psiA < 1.0)
+    if not inner.any():
+        return out
+    pa = psiA[inner]
+    pf = phi_F_of(flux, pa)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs = (1.0 - pa) / (Sr * f_top(flux, pf))  # (6.10a)
+        if not flux.convex:
+            pD = float(flux.phi_D)  # type: ignore[arg-type]
+            semi = np.array([structure_of(flux, float(v)) == "nonconvex-semi-shock" for v in pa])
+            fb = float(f_bot(flux, pD))
+            xiD = pa / (Sr * fb)  # (6.14)
+            psiD = pa - Sr * float(flux.dF(pD)) * xiD
+            d1 = -float(flux.dF(1.0))
+            xsemi = xiD + (1.0 - pa - psiD) / (Sr * d1) if d1 > 0 else np.full_like(pa, np.inf)
+            xs = np.where(semi, xsemi, xs)
+    out[inner] = xs
+    return out
+
+
+class GradedGeometry:
+    """All named points, end-of-characteristic maps and φ(ξ, ψ) for one (flux, ψ_A, S_r)."""
+
+    def __init__(self, flux: Flux, psiA: float, Sr: float) -> None:
+        self.flux, self.psiA, self.Sr = flux, float(psiA), float(Sr)
+        f = flux
+        self.structure = structure_of(f, self.psiA)
+        self.s_top = _s_top(f)
+        self.dF0 = float(f.dF(0.0))
+        self.dFtop = float(f.dF(self.s_top))
+        self.psi_F = 1.0 - self.psiA
+        self.variant: str | None = None
+        self.fan: NonCentredFan | None = None
+        self.shocks: list[tuple[float, float, FanShock]] = []  # (s_lo, s_hi, shock) of DEFD
+        pa, Sr = self.psiA, self.Sr
+        self.xi_B = pa / (Sr * self.dF0)  # (6.3)
+        self.xi_C_formula = (1.0 - pa) / (-Sr * self.dFtop)  # (6.4), (6.13)
+        self.xi_C = self.xi_C_formula
+        self.pts: dict[str, tuple[float, float]] = {"A": (0.0, pa)}
+        self.phi_D = None if f.convex else float(f.phi_D)  # type: ignore[arg-type]
+        self.phi_E: float | None = None
+        if pa <= 0.0 or pa >= 1.0:
+            self._degenerate()
+            return
+        self.phi_F = float(phi_F_of(f, np.array(pa)))
+        self.pts["B"] = (self.xi_B, 0.0)
+        if self.structure != "nonconvex-semi-shock":
+            if self.structure == "nonconvex-shock" and abs(self.phi_F - self.phi_D) < 1e-12:
+                self.phi_F = self.phi_D  # exactly on the (6.26) curve: D = E = F
+            self.s_split = self.phi_F
+            self.xi_F = float(self.xi_cf(np.array(self.phi_F)))  # (6.10a)
+            self.pts["C"] = (self.xi_C, 1.0)
+            self.pts["F"] = (self.xi_F, self.psi_F)
+            return
+        self._semi_shock()
+
+    # -- uniform limits ψ_A = 0, 1 ----------------------------------------------------
+    def _degenerate(self) -> None:
+        self.phi_F = None  # type: ignore[assignment]
+        self.xi_F = 0.0
+        self.xi_B = None  # type: ignore[assignment]
+        self.xi_C = None  # type: ignore[assignment]
+        self.pts["F"] = (0.0, self.psi_F)
+
+    # -- the closed-form shocks of the centred fan (6.6), (6.8) -------------------------
+    def xi_cf(self, s: FloatArray) -> FloatArray:
+        """ξ where the centred characteristic s meets CF/CE (6.6a)."""
+        return (1.0 - self.psiA) / (self.Sr * f_top(self.flux, s))
+
+    def xi_bf(self, s: FloatArray) -> FloatArray:
+        """ξ where the centred characteristic s meets BF/BD (6.8a)."""
+        return self.psiA / (self.Sr * f_bot(self.flux, s))
+
+    def on_char(self, s: FloatArray, xi: FloatArray) -> FloatArray:
+        """ψ at ξ on the centred characteristic s (6.2)."""
+        return self.psiA - self.Sr * self.flux.dF(s) * xi
+
+    # -- the semi-shock structure ------------------------------------------------------
+    def _semi_shock(self) -> None:
+        f, pa, Sr = self.flux, self.psiA, self.Sr
+        pD, pC = float(self.phi_D), self.s_top  # type: ignore[arg-type]
+        fan = self.fan = NonCentredFan(f, pa, Sr, pC)
+        self.xi_D = float(fan.xi_D)
+        self.psi_D = float(fan.psi_DE(pD))
+        self.pts["D"] = (self.xi_D, self.psi_D)
+        self.s_split = pD
+        d1 = -float(f.dF(1.0))
+        self.xi_F = self.xi_D + (1.0 - pa - self.psi_D) / (Sr * d1) if d1 > 0 else math.inf
+        xi_cap = None if d1 > 0 else 50.0 * max(self.xi_C_formula, 1.0)
+
+        def gap(s: float) -> float:
+            return float(fan.xi_DE(np.array(s)) - self.xi_cf(np.array(s)))
+
+        if gap(pC) >= 0.0:  # E on CE: the paper's structure, fig. 10(c)
+            self.phi_E = float(optimize.brentq(gap, pD, pC, xtol=1e-15, rtol=1e-15))
+            xiE = float(fan.xi_DE(np.array(self.phi_E)))
+            self.pts["C"] = (self.xi_C, 1.0)
+            self.pts["E"] = (xiE, float(fan.psi_DE(np.array(self.phi_E))))
+            ef, _ = fan_shock(
+                fan, 0.0, self.phi_E, xiE, pD + 1e-12 if d1 <= 0 else pD, xi_cap=xi_cap
+            )
+            self.shocks = [(pD, self.phi_E, ef)]
+            self.s_cfan_split = self.phi_E
+        else:  # DE meets the semi-shock AC first (not in the paper)
+            self.variant = "DE meets AC"
+            self.phi_E = pC
+            xiE = float(fan.xi_DE(np.array(pC)))
+            self.pts["E"] = (xiE, float(fan.psi_DE(np.array(pC))))
+            ec, sC = fan_shock(fan, 1.0, pC, xiE, pD, psi_stop=1.0)
+            xiC = float(ec.xi(sC))
+            self.xi_C = xiC
+            self.pts["C"] = (xiC, 1.0)
+            cf, _ = fan_shock(fan, 0.0, sC, xiC, pD + 1e-12 if d1 <= 0 else pD, xi_cap=xi_cap)
+            self.shocks = [(pD, sC, cf), (sC, pC, ec)]
+            self.s_cfan_split = pC
+        self.pts["F"] = (self.xi_F, self.psi_F)
+
+    # -- ends of characteristics ---------------------------------------------------------
+    def end_centred(self, s: FloatArray) -> FloatArray:
+        """ξ at which the centred characteristic s ends."""
+        lower = s <= self.s_split
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = np.where(lower, self.xi_bf(s), self.xi_cf(s))
+            if self.fan is not None:
+                mid = (~lower) & (s <= self.s_cfan_split)
+                out = np.where(mid, self.fan.xi_DE(np.clip(s, self.phi_D, self.s_top)), out)
+        return out
+
+    def end_noncentred(self, s: FloatArray) -> FloatArray:
+        """ξ at which the non-centred characteristic s ends (on EF, or EC/CF)."""
+        out = np.full_like(s, -np.inf)
+        for lo, hi, sh in self.shocks:
+            m = (s >= lo) & (s <= hi)
+            out = np.where(m, sh.xi(s), out)
+        return out
+
+    # -- φ(ξ, ψ) ---------------------------------------------------------------------------
+    def phi(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
+        """φ(ξ, ψ), vectorised: region masks plus closed-form/bracketed inverses."""
+        f, pa, Sr = self.flux, self.psiA, self.Sr
+        if pa <= 0.0:
+            return np.ones_like(xi)
+        if pa >= 1.0:
+            return np.zeros_like(xi)
+        pos = xi > 0.0
+        xs = np.where(pos, xi, 1.0)
+        sl = (pa - psi) / (Sr * xs)  # F′ of the centred characteristic through the point
+        below0 = np.where(pos, sl >= self.dF0, psi < pa)
+        above1 = np.where(pos, sl <= self.dFtop, psi >= pa)
+        # uniform regions: initial triangles, then the final layers split at ψ_F
+        out = np.where(below0, 0.0, np.where(above1, 1.0, 1.0))
+        rest = ~(below0 | above1)
+        top_layer = rest & (psi > self.psi_F) & (xi >= self.xi_C)
+        out = np.where(top_layer, 0.0, out)
+        # centred fan (6.2)
+        s = f.dF_inverse(np.where(rest, sl, self.dF0))
+        in_c = rest & (xi <= self.end_centred(s))
+        out = np.where(in_c, s, out)
+        if self.fan is not None:  # non-centred fan DEFD (6.19)
+            cand = ~in_c & (xi >= self.xi_D) & (psi >= self.psi_D)
+            if cand.any():
+                xc, pc = xi[cand], psi[cand]
+                sn = self.fan.invert(xc, pc, self.s_cfan_split)
+                ok = np.isfinite(sn)
+                sv = np.where(ok, sn, self.phi_D)
+                ok &= xc <= self.end_noncentred(sv)
+                val = out[cand]
+                out[cand] = np.where(ok, self.fan.p(sv), val)
+        return out
