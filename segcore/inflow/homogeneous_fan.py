@@ -117,6 +117,7 @@ class EFShock:
                 xtol=1e-14,
             )
             ph = np.unique(np.concatenate([ph1, ph2]))
+            ph = ph[np.concatenate([[True], np.diff(ph) > 1e-12 * (end - top)])]
         xi = self.xi_of(ph)
         keep = xi <= x_end * (1 + 1e-12)
         ph, xi = ph[keep], xi[keep]
