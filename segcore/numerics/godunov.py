@@ -18,7 +18,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from ..flux import Flux
+from ..flux import CubicFlux, Flux
 
 __all__ = ["godunov_flux", "march_xi_first_order", "cell_averages", "GodunovKernel"]
 
@@ -73,6 +73,28 @@ class GodunovKernel:
         self.phi_inf = None if pi is None or not (0.0 < pi < 1.0) else float(pi)
         self.dF_inf = None if self.phi_inf is None else abs(float(flux.dF(np.array(self.phi_inf))))
         self.max_speed = self.Sr * float(flux.max_abs_dF)
+        # S_r F = p (c1 + p (c2 + p c3)) for the cubic (3.4) and the quadratic (2.14)
+        if isinstance(flux, CubicFlux):
+            A, g = flux.A, flux.gamma
+            self._poly: tuple[float, float, float] | None = (
+                self.Sr * A,
+                -self.Sr * A * (1.0 + g),
+                self.Sr * A * g,
+            )
+        else:
+            self._poly = None
+
+    def _srF(self, p: FloatArray) -> FloatArray:
+        """S_r F(p) into a new array (Horner form, in place, for the cubic)."""
+        if self._poly is None:
+            return self.Sr * self.F(p)
+        c1, c2, c3 = self._poly
+        t = p * c3
+        t += c2
+        t *= p
+        t += c1
+        t *= p
+        return t
 
     def __call__(self, ul: FloatArray, ur: FloatArray) -> FloatArray:
         """Godunov flux G(ul, ur) of f = −S_r F (ul below, ur above the face)."""
@@ -80,8 +102,9 @@ class GodunovKernel:
             # f = −S_r F has a single minimum at c = φ_max, so min over [ul, ur] (ul ≤ ur)
             # and max over [ur, ul] (ul > ur) are both max(f(max(ul, c)), f(min(ur, c))).
             c = self.crit[0]
-            G = np.minimum(self.F(np.maximum(ul, c)), self.F(np.minimum(ur, c)))
-            G *= -self.Sr
+            G = self._srF(np.maximum(ul, c))
+            np.minimum(G, self._srF(np.minimum(ur, c)), out=G)
+            np.negative(G, out=G)
             return G
         return godunov_flux(self.flux, self.Sr, ul, ur)
 

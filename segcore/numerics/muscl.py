@@ -119,20 +119,32 @@ class SegregationOperator:
         ext[1:-1] = phi
         return ext
 
+    def interior_fluxes(self, phi: FloatArray) -> FloatArray:
+        """The N − 1 interior face fluxes G_{i+½}, i = 0 … N − 2 (the wall fluxes are zero)."""
+        if self.limiter == "none":
+            return self.kernel(phi[:-1], phi[1:])
+        s = limited_slopes(self._extend(phi), self.limiter)
+        s *= 0.5
+        ul = phi[:-1] + s[:-1]
+        ur = phi[1:] - s[1:]
+        return self.kernel(ul, ur)
+
     def face_fluxes(self, phi: FloatArray) -> FloatArray:
         """The N + 1 face fluxes G (walls included, exactly zero there)."""
         G = np.zeros((phi.shape[0] + 1,) + phi.shape[1:])
-        if self.limiter == "none":
-            G[1:-1] = self.kernel(phi[:-1], phi[1:])
-        else:
-            s = 0.5 * limited_slopes(self._extend(phi), self.limiter)
-            G[1:-1] = self.kernel(phi[:-1] + s[:-1], phi[1:] - s[1:])
+        with np.errstate(under="ignore"):
+            G[1:-1] = self.interior_fluxes(phi)
         return G
 
     def __call__(self, phi: FloatArray) -> FloatArray:
         with np.errstate(under="ignore"):  # gradual underflow of tiny slopes is harmless
-            G = self.face_fluxes(phi)
-        return (G[:-1] - G[1:]) / self.dz
+            G = self.interior_fluxes(phi)
+        out = np.empty_like(phi)
+        out[0] = -G[0]  # zero flux through the base, (2.21) part 2
+        np.subtract(G[:-1], G[1:], out=out[1:-1])
+        out[-1] = G[-1]  # zero flux through the surface
+        out *= 1.0 / self.dz
+        return out
 
     def max_speed(self, phi: FloatArray) -> float:
         """Local bound S_r max |F′| over every face hull (ghost states included)."""
