@@ -3,7 +3,7 @@
 Used to invert the implicit characteristic families of the non-centred fan EAFE (2.27) and
 the compression wave FGAF (2.30) of Gajjar et al. (2016), J. Fluid Mech. 794 (part 4), and
 the implicit particle paths of §3.  Converges superlinearly, so a raster needs about a
-quarter of the function evaluations of plain bisection.
+third of the function evaluations of plain bisection.
 """
 
 from __future__ import annotations
@@ -25,42 +25,55 @@ def illinois(
     *,
     glo: FloatArray | None = None,
     ghi: FloatArray | None = None,
-    xtol: float = 1e-14,
-    maxiter: int = 60,
+    xtol: float = 1e-13,
+    maxiter: int = 80,
 ) -> FloatArray:
     """Roots of ``g`` bracketed element-wise by [lo, hi] (g(lo) g(hi) ≤ 0 assumed).
 
     Parameters
     ----------
     g : callable
-        Vectorised; called on arrays of the bracket's shape.
+        ``g(s, idx)``: residuals at trial roots ``s`` for the problems ``idx`` (indices into
+        the flattened brackets); only unconverged problems are evaluated.
     lo, hi : ndarray
         Brackets.
     glo, ghi : ndarray, optional
         g at the brackets when already known.
     xtol : float
         Absolute tolerance on the root.
+    maxiter : int
+        Iteration cap (bisection fallback guarantees progress).
     """
-    a = np.array(lo, dtype=float, copy=True)
-    b = np.array(hi, dtype=float, copy=True)
-    fa = np.asarray(g(a) if glo is None else glo, dtype=float).copy()
-    fb = np.asarray(g(b) if ghi is None else ghi, dtype=float).copy()
-    side = np.zeros(a.shape, dtype=np.int8)
-    x = 0.5 * (a + b)
+    a = np.array(lo, dtype=float, copy=True).ravel()
+    b = np.array(hi, dtype=float, copy=True).ravel()
+    every = np.arange(a.size)
+    fa = np.array(g(a, every) if glo is None else glo, dtype=float, copy=True).ravel()
+    fb = np.array(g(b, every) if ghi is None else ghi, dtype=float, copy=True).ravel()
+    shape = np.shape(lo)
+    out = np.where(fa == 0.0, a, b)
+    ftol = 1e-15 * max(1.0, float(np.max(np.abs(np.concatenate([fa, fb])), initial=0.0)))
+    act = np.nonzero((fa != 0.0) & (fb != 0.0))[0]
+    a, b, fa, fb = a[act], b[act], fa[act], fb[act]
+    side = np.zeros(act.size, dtype=np.int8)
     for _ in range(maxiter):
-        d = fb - fa
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = np.where(d != 0.0, b - fb * (b - a) / np.where(d != 0.0, d, 1.0), 0.5 * (a + b))
-        bad = ~np.isfinite(x) | (x <= np.minimum(a, b)) | (x >= np.maximum(a, b))
-        x = np.where(bad, 0.5 * (a + b), x)
-        fx = np.asarray(g(x), dtype=float)
-        same_b = np.sign(fx) == np.sign(fb)
-        # root between a and x: move b to x (and halve fa if b moved twice: Illinois)
-        a_new = np.where(same_b, a, b)
-        fa_new = np.where(same_b, np.where(side == 1, 0.5 * fa, fa), fb)
-        side = np.where(same_b, 1, -1).astype(np.int8)
-        a, fa = a_new, fa_new
-        b, fb = x, fx
-        if np.all((np.abs(b - a) <= xtol) | (fx == 0.0)):
+        if act.size == 0:
             break
-    return b
+        d = fb - fa
+        x = b - fb * (b - a) / np.where(d != 0.0, d, 1.0)
+        bad = (d == 0.0) | ~((x > np.minimum(a, b)) & (x < np.maximum(a, b)))
+        x[bad] = 0.5 * (a[bad] + b[bad])
+        fx = np.asarray(g(x, act), dtype=float)
+        same = (fx > 0) == (fb > 0)
+        # Illinois: when the same end is retained twice running, halve its value
+        fa = np.where(same & (side == 1), 0.5 * fa, fa)
+        a = np.where(same, a, b)
+        fa = np.where(same, fa, fb)
+        side = np.where(same, 1, -1).astype(np.int8)
+        step = np.abs(x - b)
+        b, fb = x, fx
+        out[act] = b
+        done = (np.abs(fb) <= ftol) | (step <= xtol) | (np.abs(b - a) <= xtol)
+        if np.any(done):
+            keep = ~done
+            act, a, b, fa, fb, side = act[keep], a[keep], b[keep], fa[keep], fb[keep], side[keep]
+    return out.reshape(shape)

@@ -140,7 +140,7 @@ class LensTailStructure(LensStructure):
             w = -(ratio**0.375)  # ξ − ξ_C = K w^(-8/3), w = 3γφ − (1+γ) < 0
             return np.clip((w + 1.0 + g) / (3.0 * g), self.phi_E, self.phi_R)
         lo, hi = np.full_like(x, self.phi_E), np.full_like(x, self.phi_R)
-        return illinois(lambda p: self.xi_EA(p) - x, lo, hi)
+        return illinois(lambda p, i: self.xi_EA(p) - x[i], lo, hi)
 
     def psi_EA(self, phi: FloatArray) -> FloatArray:
         """Height of the semi-shock EA (2.25b)."""
@@ -269,6 +269,28 @@ class LensTailStructure(LensStructure):
             np.where(phi <= self.phi_G, self.xi_GB(phi), self.xi_AG_right(phi)),
         )
 
+    # -- implicit characteristic families of the tail ------------------------------------
+    def _g_eafe(self, s: FloatArray, x: FloatArray, p: FloatArray) -> FloatArray:
+        """Residual of (2.27) for semi-shock concentration s at the point (x, p)."""
+        xe = self.xi_EA(s)
+        return self.psi_lower_fan(s, xe) - self.flux.dF(self.phio(s)) * (x - xe) - p
+
+    def _g_fgaf(self, s: FloatArray, x: FloatArray, p: FloatArray) -> FloatArray:
+        """Residual of (2.30) for semi-shock concentration s at the point (x, p)."""
+        return self.psi_R - self.flux.dF(self.phio(s)) * (x - self.xi_FA(s)) - p
+
+    def _solve(
+        self, g, x: FloatArray, p: FloatArray, lo: FloatArray, hi: FloatArray
+    ) -> tuple[FloatArray, NDArray[np.bool_]]:
+        """Solve g(s; x, p) = 0 on [lo, hi] where bracketed: (roots on the mask, mask)."""
+        glo, ghi = g(lo, x, p), g(hi, x, p)
+        ok = np.sign(glo) * np.sign(ghi) <= 0
+        if not np.any(ok):
+            return np.empty(0), ok
+        xo, po = x[ok], p[ok]
+        s = illinois(lambda t, i: g(t, xo[i], po[i]), lo[ok], hi[ok], glo=glo[ok], ghi=ghi[ok])
+        return s, ok
+
     # -- the field ----------------------------------------------------------------------
     def phi_lower(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
         phi, right = self.lower_fan(xi, psi)
@@ -278,26 +300,20 @@ class LensTailStructure(LensStructure):
         inside = xi >= shock
         out = np.where(right, 0.0, np.where(inside, phi, 1.0))
         # the non-centred fan EAFE: solve (2.27) for the semi-shock concentration
-        cand = ~right & ~inside
+        cand = ~right & ~inside & (xi <= self.xi_E)
         if self.finite_tail:  # right of the fan edge EF
             cand &= (xi >= self.xi_F) & (
                 psi <= self.psi_E - float(self.flux.dF(1.0)) * (xi - self.xi_E)
             )
         if np.any(cand):
             x, p = xi[cand], psi[cand]
-
-            def g(s: FloatArray) -> FloatArray:
-                xe = self.xi_EA(s)
-                return self.psi_lower_fan(s, xe) - self.flux.dF(self.phio(s)) * (x - xe) - p
-
             # only characteristics that start on EA at or right of ξ reach the point
-            lo, hi = np.full_like(x, self.phi_E), self.phi_EA_of_xi(x)
-            glo, ghi = g(lo), g(hi)
-            ok = np.sign(glo) * np.sign(ghi) <= 0
-            s = illinois(g, lo, hi, glo=glo, ghi=ghi)
-            sub = np.where(ok, self.phio(s), 1.0)
+            s, ok = self._solve(
+                self._g_eafe, x, p, np.full_like(x, self.phi_E), self.phi_EA_of_xi(x)
+            )
             vals = out[cand]
-            out[cand] = np.where(ok, sub, vals)
+            vals[ok] = self.phio(s)
+            out[cand] = vals
         return out
 
     def phi_upper(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
@@ -306,25 +322,23 @@ class LensTailStructure(LensStructure):
         in_fan = ~left & (xi <= shock)
         large = ~left & ~in_fan & (phi <= self.phi_B)
         out = np.where(in_fan, phi, np.where(large, 0.0, 1.0))
-        cand = ~in_fan & ~large
+        cand = ~in_fan & ~large & (xi <= self.xi_G)
         if self.finite_tail:  # right of the compression edge FG
             cand &= (xi >= self.xi_F) & (
                 psi <= self.psi_R - float(self.flux.dF(1.0)) * (xi - self.xi_F)
             )
         if np.any(cand):
             x, p = xi[cand], psi[cand]
-
-            def g(s: FloatArray) -> FloatArray:  # (2.30)
-                return self.psi_R - self.flux.dF(self.phio(s)) * (x - self.xi_FA(s)) - p
-
-            lo, hi = np.full_like(x, self.phi_E), np.full_like(x, self.phi_R)
-            glo, ghi = g(lo), g(hi)
-            ok = np.sign(glo) * np.sign(ghi) <= 0
-            s = illinois(g, lo, hi, glo=glo, ghi=ghi)
+            s, ok = self._solve(
+                self._g_fgaf, x, p, np.full_like(x, self.phi_E), np.full_like(x, self.phi_R)
+            )
             q = self.phio(s)
-            ok &= x <= self.xi_AG_left(q) + 1e-12
+            good = x[ok] <= self.xi_AG_left(q) + 1e-12  # before the shock AG
             vals = out[cand]
-            out[cand] = np.where(ok, q, vals)
+            sub = vals[ok]
+            sub[good] = q[good]
+            vals[ok] = sub
+            out[cand] = vals
         return out
 
     # -- description --------------------------------------------------------------------
