@@ -1,0 +1,176 @@
+"""``segcore cone-fit``, ``segcore cone`` and ``segcore cone-sim``: spreading on a cone (part 5).
+
+* ``cone-fit`` — least-squares fits of Tables B and C, h_crit (erratum 1), h_stop, h_start;
+* ``cone`` — the steady axisymmetric theory (5.59)–(5.63) at given radii;
+* ``cone-sim`` — the time-dependent axisymmetric depth-averaged model of §5.4.
+
+Units on the command line: flux in cm³/s, lengths in mm, angles in degrees, time in s.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..cone.fits import cone_fit
+from ..cone.material import Material, table_a_material
+from ..cone.simulation import GATE_RADIUS, ConeSimConfig, ConeSimulation
+from ..cone.steady import SteadyCone, check_flux
+from . import emit
+
+_DEFAULT_R_MM = [50.0, 100.0, 150.0, 200.0, 300.0, 400.0]
+
+
+def _material_options(p: argparse.ArgumentParser) -> None:
+    a = table_a_material()
+    g = p.add_argument_group("material (defaults: Table A, part 5)")
+    g.add_argument("--zeta", type=float, default=np.degrees(a.zeta), help="inclination (deg)")
+    g.add_argument("--zeta1", type=float, default=np.degrees(a.zeta1), help="ζ₁ (deg)")
+    g.add_argument("--zeta2", type=float, default=np.degrees(a.zeta2), help="ζ₂ (deg)")
+    g.add_argument("--zeta3", type=float, default=np.degrees(a.zeta3), help="ζ₃ (deg)")
+    g.add_argument("--L", type=float, default=a.L * 1e3, help="length scale 𝓛 (mm)")
+    g.add_argument("--d", type=float, default=a.d * 1e3, help="grain size (mm)")
+    g.add_argument("--beta", type=float, default=a.beta, help="β")
+    g.add_argument("--nu", type=float, default=a.nu, help="solids volume fraction ν")
+
+
+def _material(args: argparse.Namespace) -> Material:
+    return Material.from_degrees(
+        args.zeta, args.zeta1, args.zeta2, args.zeta3, args.L, args.d, args.beta, args.nu
+    )
+
+
+def _flux(args: argparse.Namespace) -> float:
+    if not (np.isfinite(args.Q) and args.Q > 0):
+        raise ValueError(f"--Q must be a positive flux in (0, inf) cm³/s, got {args.Q}")
+    return check_flux(args.Q * 1e-6)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("cone-fit", help="fits of the cone experiments (Tables B, C)")
+    p.add_argument("--data", default=None, help="Table B CSV file or a directory of the tables")
+    p.add_argument("--level", type=float, default=0.95, help="confidence level in (0, 1)")
+    _material_options(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=run_fit)
+
+    p = sub.add_parser("cone", help="steady axisymmetric spreading on a cone (§5.3)")
+    p.add_argument("--Q", type=float, required=True, help="volume flux (cm³/s)")
+    p.add_argument("--r", type=float, nargs="+", default=None, help="radii from the apex (mm)")
+    p.add_argument("--h-crit", type=float, default=None, help="critical height (mm); default fit")
+    _material_options(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=run_steady)
+
+    p = sub.add_parser("cone-sim", help="time-dependent axisymmetric depth-averaged model (§5.4)")
+    p.add_argument("--Q", type=float, required=True, help="volume flux (cm³/s)")
+    p.add_argument("--t", type=float, required=True, help="simulated time (s)")
+    p.add_argument("--n", type=int, default=200, help="number of cells (≥ 20)")
+    p.add_argument("--r0", type=float, default=GATE_RADIUS * 1e3, help="gate radius (mm)")
+    p.add_argument("--V", type=float, default=500.0, help="hopper volume (cm³)")
+    p.add_argument("--order", type=int, default=2, choices=(1, 2))
+    p.add_argument("--dt-out", type=float, default=0.5, help="snapshot interval (s)")
+    _material_options(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=run_sim)
+
+
+def run_fit(args: argparse.Namespace) -> int:
+    fit = cone_fit(args.data, _material(args), args.level)
+    d = fit.to_dict()
+    lines = [
+        f"r_crit = k Q + e: k = {d['k_mm_per_cm3s']:.4g} mm/(cm³/s) "
+        f"[{d['k_ci_mm_per_cm3s'][0]:.3g}, {d['k_ci_mm_per_cm3s'][1]:.3g}], "
+        f"e = {d['e_mm']:.4g} mm [{d['e_ci_mm'][0]:.3g}, {d['e_ci_mm'][1]:.3g}]",
+        f"h_crit = (2πkU₀)^(-2/5) = {d['h_crit_mm']:.4g} mm; "
+        f"h_stop = {d['h_stop_mm']:.4g} mm, h_start = {d['h_start_mm']:.4g} mm",
+        f"steady-theory slope 1/(2πU₀h_start^(5/2)) = {d['theory_slope_mm_per_cm3s']:.4g} mm/(cm³/s)",
+        f"fingers = {d['fingers_slope_per_cm3s']:.4g} Q + {d['fingers_offset']:.4g}",
+        f"finger width {d['width_mean_mm']:.3g} ± {d['width_pooled_std_mm']:.3g} mm (Table C)",
+    ]
+    emit(args, d, "\n".join(lines))
+    return 0
+
+
+def run_steady(args: argparse.Namespace) -> int:
+    Q = _flux(args)
+    m = _material(args)
+    r_mm = np.asarray(_DEFAULT_R_MM if args.r is None else args.r, dtype=float)
+    if np.any(~np.isfinite(r_mm)) or np.any(r_mm <= 0):
+        raise ValueError("--r must be positive distances from the apex in (0, inf) mm")
+    if args.h_crit is None:
+        hc = cone_fit(None, m).h_crit
+    else:
+        if not (np.isfinite(args.h_crit) and args.h_crit > 0):
+            raise ValueError(
+                f"--h-crit must be a positive height in (0, inf) mm, got {args.h_crit}"
+            )
+        hc = args.h_crit * 1e-3
+    s = SteadyCone(Q, m)
+    pr = s.profiles(r_mm * 1e-3)
+    d = {
+        "Q_cm3s": args.Q,
+        "r_mm": r_mm.tolist(),
+        "h_mm": (pr["h"] * 1e3).tolist(),
+        "u_mm_s": (pr["u"] * 1e3).tolist(),
+        "Fr": pr["Fr"].tolist(),
+        "h_crit_mm": hc * 1e3,
+        "r_crit_mm": s.r_crit(hc) * 1e3,
+        "r_crit_h_start_mm": s.r_crit() * 1e3,
+        "r_stop_mm": s.r_stop() * 1e3,
+        "U0_SI": m.U0,
+        "h_stop_mm": m.h_stop * 1e3,
+        "h_start_mm": m.h_start * 1e3,
+    }
+    rows = [
+        f"r = {r:8.1f} mm: h = {h:.4g} mm, u = {u:.4g} mm/s, Fr = {f:.3g}"
+        for r, h, u, f in zip(d["r_mm"], d["h_mm"], d["u_mm_s"], d["Fr"], strict=True)
+    ]
+    rows.append(f"r_crit = {d['r_crit_mm']:.4g} mm (h_crit = {d['h_crit_mm']:.4g} mm)")
+    emit(args, d, "\n".join(rows))
+    return 0
+
+
+def run_sim(args: argparse.Namespace) -> int:
+    Q = _flux(args)
+    m = _material(args)
+    for name, v in (("--t", args.t), ("--r0", args.r0), ("--V", args.V), ("--dt-out", args.dt_out)):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be positive, in (0, inf), got {v}")
+    if not (20 <= args.n <= 200_000):
+        raise ValueError(f"--n must be a number of cells in [20, 200000], got {args.n}")
+    cfg = ConeSimConfig(
+        Q=Q,
+        t_end=args.t,
+        n=args.n,
+        material=m,
+        r0=args.r0 * 1e-3,
+        V=args.V * 1e-6,
+        order=args.order,
+        dt_out=min(args.dt_out, args.t),
+    )
+    res = ConeSimulation(cfg).run()
+    steady = SteadyCone(Q, m)
+    d = {
+        "Q_cm3s": args.Q,
+        "n": args.n,
+        "t_s": res.t.tolist(),
+        "front_r_mm": (res.r_front * 1e3).tolist(),
+        "front_speed_mm_s": (res.front_speed * 1e3).tolist(),
+        "r_thin_mm": None if res.r_thin is None else res.r_thin * 1e3,
+        "r_crit_steady_mm": steady.r_crit() * 1e3,
+        "mass_error": res.mass_error,
+        "min_h_mm": res.min_h * 1e3,
+        "steps": res.steps,
+        "runtime_s": res.runtime_s,
+    }
+    rt = "not reached" if res.r_thin is None else f"{d['r_thin_mm']:.4g} mm"
+    lines = [
+        f"front at t = {res.t[-1]:.3g} s: {d['front_r_mm'][-1]:.4g} mm",
+        f"layer first thinner than h_start at r = {rt} "
+        f"(steady theory {d['r_crit_steady_mm']:.4g} mm)",
+        f"relative mass error {res.mass_error:.2e}, {res.steps} steps, {res.runtime_s:.3g} s",
+    ]
+    emit(args, d, "\n".join(lines))
+    return 0
