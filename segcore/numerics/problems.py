@@ -32,14 +32,14 @@ __all__ = ["PROBLEMS", "run_problem", "resolve_flux", "exact_inflow"]
 PROBLEMS = ("homogeneous", "graded", "shearbox", "breaking-wave")
 
 
-def resolve_flux(gamma: float | None = None, family: str | None = None, **kw: Any) -> Flux:
+def resolve_flux(
+    gamma: float | None = None, family: str | None = None, r: float | None = None
+) -> Flux:
     """A flux from ``gamma`` (cubic) or a registry ``family`` with its parameters."""
-    if family is None or family == "cubic":
-        if gamma is None:
-            raise ValueError("gamma is required for the cubic flux (a number in [0, 1])")
-        return make_flux("cubic", gamma=gamma)
-    params = {k: v for k, v in {"gamma": gamma, **kw}.items() if v is not None}
-    return make_flux(family, **params)
+    family = family or "cubic"
+    if family in ("cubic", "quartic") and gamma is None:
+        raise ValueError(f"gamma is required for the {family} flux (a number in [0, 1])")
+    return make_flux(family, gamma=gamma, r=r)
 
 
 def exact_inflow(problem: str, value: float, Sr: float, flux: Flux):
@@ -88,6 +88,7 @@ def run_problem(
     cfl: float | None = None,
     gamma: float | None = None,
     family: str | None = None,
+    r: float | None = None,
     Sr: float = 1.0,
     phi0: float | None = None,
     psiA: float | None = None,
@@ -110,7 +111,7 @@ def run_problem(
     n = check_cells(n)
     if problem not in PROBLEMS:
         raise ValueError(f"problem must be one of {', '.join(PROBLEMS)}, got {problem!r}")
-    flux = resolve_flux(gamma, family)
+    flux = resolve_flux(gamma, family, r)
     if problem in ("homogeneous", "graded"):
         key, val = ("phi0", phi0) if problem == "homogeneous" else ("psiA", psiA)
         if val is None:

@@ -1,0 +1,162 @@
+"""``segcore sweep``: a grid of problem parameters and resolutions, run on Dask.
+
+Each grid point is one :func:`segcore.numerics.problems.run_problem` call, submitted to a
+``dask.distributed`` cluster: a ``LocalCluster`` by default, or an existing scheduler with
+``--scheduler ADDRESS``.  The result is a tidy table (one row per run: the parameters, ``n``,
+``scheme`` and the measured ``runtime_s``, ``steps``, ``l1_error``, ``mass_drift``, ``min_phi``,
+``max_phi``, ``structure``) written as CSV or Parquet; progress goes to stderr.
+
+Grid values are comma lists or ``start:stop:count`` (evenly spaced), e.g.
+``--grid gamma=0.35,0.9 --grid phi0=0.1:0.9:5 --n 100,200,400 --scheme godunov,muscl-mc``.
+
+dask and pandas are imported here only (``pip install segcore[sweep]``); segcore itself needs
+only numpy and scipy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import math
+import sys
+from typing import Any
+
+import numpy as np
+
+from ..numerics.problems import PROBLEMS, run_problem
+from ..numerics.schemes import DEFAULT_SCHEME, parse_scheme
+from .solve import add_problem_options, problem_kwargs
+
+_GRID_KEYS = ("gamma", "Sr", "phi0", "psiA", "Phi", "Dr", "alpha", "Hup", "Hdown", "xi", "t", "r",
+              "theta_max", "cfl")  # fmt: skip
+_RESULT_KEYS = ("runtime_s", "steps", "l1_error", "mass_drift", "min_phi", "max_phi",
+                "exact_time_s", "l1_steady", "structure")  # fmt: skip
+
+
+def parse_values(name: str, text: str) -> list[float]:
+    """``"a,b,c"`` or ``"start:stop:count"`` → list of floats (``ValueError`` names ``name``)."""
+    try:
+        if ":" in text:
+            a, b, c = text.split(":")
+            k = int(c)
+            if k < 1:
+                raise ValueError
+            return [float(v) for v in np.linspace(float(a), float(b), k)]
+        vals = [float(v) for v in text.split(",") if v.strip()]
+        if not vals or not all(math.isfinite(v) for v in vals):
+            raise ValueError
+        return vals
+    except ValueError:
+        raise ValueError(
+            f"--grid {name} must be a comma list of numbers or start:stop:count, got {text!r}"
+        ) from None
+
+
+def build_tasks(args: argparse.Namespace) -> list[dict[str, Any]]:
+    """The list of run_problem keyword sets of the sweep (a Cartesian product)."""
+    base = problem_kwargs(args)
+    base.update(xi=args.xi, t=args.t)
+    axes: dict[str, list[Any]] = {}
+    for item in args.grid or []:
+        if "=" not in item:
+            raise ValueError(f"--grid must look like NAME=VALUES, got {item!r}")
+        k, v = item.split("=", 1)
+        if k not in _GRID_KEYS:
+            raise ValueError(f"--grid NAME must be one of {', '.join(_GRID_KEYS)}, got {k!r}")
+        axes[k] = parse_values(k, v)
+    try:
+        ns = [int(v) for v in args.n.split(",")]
+    except ValueError:
+        raise ValueError(f"--n must be a comma list of integers >= 2, got {args.n!r}") from None
+    if any(v < 2 for v in ns):
+        raise ValueError(f"--n must be a comma list of integers >= 2, got {args.n!r}")
+    schemes = args.scheme.split(",")
+    for s in schemes:
+        parse_scheme(s)
+    axes["n"] = ns
+    axes["scheme"] = schemes
+    names = list(axes)
+    tasks = []
+    for combo in itertools.product(*(axes[k] for k in names)):
+        kw = dict(base)
+        kw.update(zip(names, combo, strict=True))
+        tasks.append(kw)
+    return tasks
+
+
+def run_one(problem: str, kw: dict[str, Any]) -> dict[str, Any]:
+    """One grid point → one tidy row (errors are recorded, not raised)."""
+    row = {"problem": problem, **{k: v for k, v in kw.items() if v is not None}}
+    try:
+        out = run_problem(problem, **kw)
+        row.update({k: out.get(k) for k in _RESULT_KEYS})
+        row["error"] = None
+    except ValueError as exc:
+        row["error"] = str(exc)
+    return row
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sweep", help="parameter/resolution sweep on Dask, tidy CSV/Parquet out")
+    p.add_argument("problem", choices=PROBLEMS)
+    add_problem_options(p)
+    p.add_argument("--grid", action="append", metavar="NAME=VALUES",
+                   help="a swept parameter: comma list or start:stop:count (repeatable)")  # fmt: skip
+    p.add_argument("--n", default="100,200,400", help="comma list of resolutions")
+    p.add_argument("--scheme", default=DEFAULT_SCHEME, help="comma list of scheme names")
+    p.add_argument("--xi", type=float, default=None, help="downstream distance (inflow)")
+    p.add_argument("--t", type=float, default=None, help="final time (shearbox, breaking-wave)")
+    p.add_argument("--out", required=True, help="output table, .csv or .parquet")
+    p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
+    p.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
+    p.add_argument("--threads", action="store_true",
+                   help="LocalCluster with threads instead of processes")  # fmt: skip
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if not (args.out.endswith(".csv") or args.out.endswith(".parquet")):
+        raise ValueError(f"--out must end in .csv or .parquet, got {args.out!r}")
+    if args.workers < 1:
+        raise ValueError(f"--workers must be an integer >= 1, got {args.workers}")
+    tasks = build_tasks(args)
+    try:
+        import pandas as pd
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError as exc:  # pragma: no cover - depends on the environment
+        raise SystemExit(
+            f"segcore sweep needs dask[distributed] and pandas ({exc.name} is missing): "
+            "pip install 'segcore[sweep]'"
+        ) from None
+    cluster = None
+    if args.scheduler:
+        client = Client(args.scheduler)
+    else:
+        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1,
+                               processes=not args.threads, dashboard_address=None)  # fmt: skip
+        client = Client(cluster)
+    rows = []
+    try:
+        futures = client.map(run_one, [args.problem] * len(tasks), tasks, pure=False)
+        for k, fut in enumerate(as_completed(futures), 1):
+            rows.append(fut.result())
+            print(f"\rsweep: {k}/{len(tasks)} runs done", end="", file=sys.stderr, flush=True)
+        print(file=sys.stderr)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    df = pd.DataFrame(rows)
+    order = [c for c in ("problem", "scheme", "n") if c in df.columns]
+    df = df.sort_values(order + [c for c in _GRID_KEYS if c in df.columns and df[c].nunique() > 1])
+    if args.out.endswith(".parquet"):
+        df.to_parquet(args.out, index=False)
+    else:
+        df.to_csv(args.out, index=False)
+    failed = int(df["error"].notna().sum())
+    summary = f"wrote {len(df)} rows to {args.out} ({failed} failed)"
+    from . import emit
+
+    emit(args, {"rows": len(df), "failed": failed, "out": args.out}, summary)
+    return 0
