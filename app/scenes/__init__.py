@@ -50,6 +50,7 @@ SCENES: list[SceneSpec] = [
     SceneSpec("flux", "Flux functions", "app.scenes.flux:FluxScene"),
     SceneSpec("homogeneous", "Homogeneous inflow", "app.scenes.homogeneous:HomogeneousScene"),
     SceneSpec("graded", "Normally graded inflow", "app.scenes.graded:GradedScene"),
+    SceneSpec("cone", "Cone spreading", "app.scenes.cone:ConeScene"),
 ]
 
 

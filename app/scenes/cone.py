@@ -1,0 +1,370 @@
+"""Cone scene: radial spreading and the onset of fingering (part 5 of Gajjar's thesis).
+
+Steady axisymmetric theory §5.3 — h(r), ū(r), Fr(r) of (5.59)–(5.60) with h_stop and h_start
+(erratum 2); r_crit(Q) of (5.63) against Table B with the fit r_crit = kQ + e and
+h_crit = (2πkU₀)^{−2/5} (erratum 1); the number of fingers against Q (fig. 5.11); a plan view
+of the cone; and the time-dependent axisymmetric depth-averaged model of §5.4 run in a
+background thread (progress, cancel; newer parameters supersede a stale run) and animated.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import panel as pn
+import param
+from bokeh.models import ColumnDataSource, Span, Whisker
+
+from segcore.cone.data import load_channel_widths, load_fingering_runs
+from segcore.cone.fits import cone_fit
+from segcore.cone.material import Material, table_a_material
+from segcore.cone.simulation import GATE_RADIUS, RIM_RADIUS, ConeSimConfig, ConeSimResult
+from segcore.cone.steady import SteadyCone
+
+from ..figures import figure_grid, make_figure
+from . import cone_plots as cp
+from .base import Scene, slider
+from .cone_runner import BoundedCache, SimRunner
+from .cone_sim_view import ConeSimViews
+
+__all__ = ["ConeScene"]
+
+_A = table_a_material()
+
+
+def _num(default: float, soft: tuple[float, float], step: float, label: str, hard: float = 10.0):
+    """A number whose slider spans ``soft``; typed values beyond it reach segcore's checks."""
+    return param.Number(
+        float(default), bounds=(-hard, hard), softbounds=soft, step=step, label=label
+    )
+
+
+_EXPLANATION = r"""
+### Spreading on a cone and the onset of fingering
+
+At leading order the flow is locally a steady chute flow with a Bagnold profile (5.53), so
+$$\bar u = U_0 h^{3/2}$$ with $$U_0 = \tfrac{2I_\zeta}{5d}\sqrt{\nu g\cos\zeta}$$ (5.57). Mass
+balance $$Q/2\pi = r\bar u h$$ (5.58) gives $$h = (Q_0/U_0)^{2/5} r^{-2/5}$$ (5.59a): the layer
+thins as it spreads. If fingering starts at a critical height, $$Q = 2\pi U_0 h_{crit}^{5/2}
+r_{crit}$$ (5.63); the fitted slope k of Table B gives $$h_{crit} = (2\pi k U_0)^{-2/5}$$
+(erratum 1), close to $$h_{start}$$. The simulation solves (5.73)–(5.74) with ∂_θ = 0 and
+reports where the layer first thins below h_start.
+"""
+
+
+class ConeScene(ConeSimViews, Scene):
+    """Steady theory, Tables B–C and the axisymmetric simulation of part 5."""
+
+    Q = _num(20.0, (5.0, 40.0), 0.1, "Q (cm³/s, gate flux)", 1e3)
+    zeta = _num(np.degrees(_A.zeta), (25.5, 33.5), 0.05, "ζ (deg, cone slope)", 90)
+    zeta1 = _num(np.degrees(_A.zeta1), (18.0, 28.0), 0.05, "ζ₁ (deg)", 90)
+    zeta2 = _num(np.degrees(_A.zeta2), (29.0, 40.0), 0.05, "ζ₂ (deg)", 90)
+    zeta3 = _num(np.degrees(_A.zeta3), (20.0, 28.0), 0.05, "ζ₃ (deg)", 90)
+    L_mm = _num(_A.L * 1e3, (0.1, 1.5), 0.01, "𝓛 (mm)")
+    d_mm = _num(_A.d * 1e3, (0.05, 1.0), 0.005, "d (mm, grain size)")
+    beta_f = _num(_A.beta, (0.05, 0.5), 0.001, "β (flow rule)")
+    nu = _num(_A.nu, (0.4, 0.65), 0.005, "ν (solids fraction)")
+    r0_mm = _num(GATE_RADIUS * 1e3, (31.5, 45.0), 0.5, "gate radius r₀ (mm)", 1e3)
+    sim_T = _num(20.0, (1.0, 40.0), 0.5, "simulated time (s)", 1e3)
+    sim_n = param.Integer(200, bounds=(-10, 5000), softbounds=(50, 800), label="cells")
+    frame = param.Integer(0, bounds=(0, 100_000), label="frame")
+    auto_run = param.Boolean(False, label="re-run the simulation when parameters change")
+
+    _material_names = ("zeta", "zeta1", "zeta2", "zeta3", "L_mm", "d_mm", "beta_f", "nu")
+    _sim_names = ("Q", "r0_mm", "sim_T", "sim_n", *_material_names)
+    local_watch = (*_sim_names, "frame")
+    url_parameters = ("Q", "zeta", "r0_mm", "sim_T")
+    explanation = _EXPLANATION
+    presets = {
+        "Fig. 5.10: run 64 (Q = 28.1 cm³/s), Table A": {"Q": 28.1},
+        "Fig. 5.2: run 30 (Q = 11.93 cm³/s)": {"Q": 11.93},
+        "Fig. 5.2: run 52 (Q = 23.48 cm³/s)": {"Q": 23.48},
+    }
+
+    # -- construction ------------------------------------------------------------------
+    def _build(self) -> None:
+        self.runs = load_fingering_runs()
+        self.widths = load_channel_widths()
+        self._fits = BoundedCache(max_items=16)
+        self.result: ConeSimResult | None = None
+        self._doc: Any = None
+        self.runner = SimRunner(self._on_progress, self._on_done, self._on_cancel, max_items=8)
+        self.sim_points: dict[float, float] = {}  # Q → simulated r_thin (mm), bounded below
+        self._build_steady()
+        self._build_rcrit()
+        self._build_sim()
+        self._build_plan()
+        self.figures = [
+            self.fig_h,
+            self.fig_u,
+            self.fig_Fr,
+            self.fig_rc,
+            self.fig_fingers,
+            self.fig_sim,
+            self.fig_front,
+            self.fig_plan,
+        ]
+        self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
+
+    def _build_steady(self) -> None:
+        self.src_steady = ColumnDataSource({"r": [], "h": [], "u": [], "Fr": []})
+        f = make_figure("Thickness h(r)  (5.59a)", "r from the apex (mm)", "h (mm)")
+        f.line(
+            "r",
+            "h",
+            source=self.src_steady,
+            line_width=3,
+            color="#111111",
+            legend_label="steady theory",
+        )
+        self.span_stop = Span(
+            location=_A.h_stop * 1e3, dimension="width", line_dash="dashed", line_color="#c0392b"
+        )
+        self.span_start = Span(
+            location=_A.h_start * 1e3,
+            dimension="width",
+            line_dash="dotted",
+            line_color="#1f4e9c",
+            line_width=2,
+        )
+        f.add_layout(self.span_stop)
+        f.add_layout(self.span_start)
+        self.src_hmarks = ColumnDataSource({"r": [], "h": [], "label": []})
+        f.scatter(
+            "r",
+            "h",
+            source=self.src_hmarks,
+            size=9,
+            color="#1f4e9c",
+            legend_label="r_crit (h_start), r_stop (h_stop)",
+        )
+        self.fig_h = f
+        self.fig_u = make_figure("Depth-averaged velocity ū(r)  (5.59b)", "r (mm)", "ū (mm/s)")
+        self.fig_u.line("r", "u", source=self.src_steady, line_width=3, color="#111111")
+        self.fig_Fr = make_figure("Froude number Fr(r)  (5.60)", "r (mm)", "Fr")
+        self.fig_Fr.line("r", "Fr", source=self.src_steady, line_width=3, color="#111111")
+        self.span_beta = Span(
+            location=_A.beta, dimension="width", line_dash="dashed", line_color="#c0392b"
+        )
+        self.fig_Fr.add_layout(self.span_beta)
+
+    def _build_rcrit(self) -> None:
+        self.src_tableB = ColumnDataSource(cp.table_b_columns(self.runs))
+        f = make_figure(
+            "Critical radius r_crit against Q  (fig. 5.10, (5.63))", "Q (cm³/s)", "r_crit (mm)"
+        )
+        f.add_layout(
+            Whisker(source=self.src_tableB, base="Q", lower="lo", upper="hi", line_color="#777777")
+        )
+        f.scatter(
+            "Q", "r_crit", source=self.src_tableB, size=7, color="#333333", legend_label="Table B"
+        )
+        self.src_fit = ColumnDataSource({"Q": [], "r": [], "lo": [], "hi": []})
+        f.varea("Q", "lo", "hi", source=self.src_fit, fill_alpha=0.15, fill_color="#333333")
+        f.line(
+            "Q",
+            "r",
+            source=self.src_fit,
+            line_dash="dashed",
+            line_width=2,
+            color="#111111",
+            legend_label="fit kQ + e",
+        )
+        self.src_th_start = ColumnDataSource({"Q": [], "r": []})
+        self.src_th_crit = ColumnDataSource({"Q": [], "r": []})
+        f.line(
+            "Q",
+            "r",
+            source=self.src_th_start,
+            line_width=2,
+            color="#1f4e9c",
+            legend_label="steady theory, h_start",
+        )
+        f.line(
+            "Q",
+            "r",
+            source=self.src_th_crit,
+            line_width=1.5,
+            color="#1f4e9c",
+            line_dash="dotted",
+            legend_label="steady theory, h_crit",
+        )
+        self.src_simpred = ColumnDataSource({"Q": [], "r": []})
+        f.scatter(
+            "Q",
+            "r",
+            source=self.src_simpred,
+            size=10,
+            marker="diamond",
+            color="#d35400",
+            legend_label="simulation r(h < h_start)",
+        )
+        self.src_Qnow = ColumnDataSource({"Q": [], "r": []})
+        f.scatter("Q", "r", source=self.src_Qnow, size=12, marker="star", color="#1f4e9c")
+        f.legend.location = "top_left"
+        self.fig_rc = f
+        g = make_figure("Number of fingers against Q  (fig. 5.11)", "Q (cm³/s)", "fingers")
+        g.scatter(
+            "Q",
+            "n_fingers",
+            source=self.src_tableB,
+            size=7,
+            color="#333333",
+            legend_label="Table B",
+        )
+        self.src_tableC = ColumnDataSource({"Q": self.widths.Q_cm3s, "n": self.widths.n_channels})
+        g.scatter(
+            "Q",
+            "n",
+            source=self.src_tableC,
+            size=7,
+            marker="triangle",
+            color="#888888",
+            legend_label="Table C developed channels",
+        )
+        self.src_fingers = ColumnDataSource({"Q": [], "n": []})
+        g.line(
+            "Q",
+            "n",
+            source=self.src_fingers,
+            line_dash="dashed",
+            line_width=2,
+            color="#111111",
+            legend_label="fit",
+        )
+        g.legend.location = "top_left"
+        self.fig_fingers = g
+
+    # -- helpers -----------------------------------------------------------------------
+    def material(self) -> Material:
+        """The scene's material (raises ValueError naming a bad parameter)."""
+        return Material.from_degrees(
+            self.zeta,
+            self.zeta1,
+            self.zeta2,
+            self.zeta3,
+            self.L_mm,
+            self.d_mm,
+            self.beta_f,
+            self.nu,
+        )
+
+    def fit(self, m: Material) -> Any:
+        key = tuple(
+            round(float(getattr(m, k)), 12)
+            for k in ("zeta", "zeta1", "zeta2", "zeta3", "L", "d", "beta", "nu")
+        )
+        hit = self._fits.get(key)
+        if hit is None:
+            hit = cone_fit(None, m)
+            self._fits.put(key, hit)
+        return hit
+
+    def config(self) -> ConeSimConfig:
+        """The simulation set by the sliders (validated)."""
+        if not (np.isfinite(self.Q) and self.Q > 0):
+            raise ValueError(f"Q must be a positive flux in (0, inf) cm³/s, got {self.Q}")
+        return ConeSimConfig(
+            Q=self.Q * 1e-6,
+            t_end=float(self.sim_T),
+            n=int(self.sim_n),
+            material=self.material(),
+            r0=self.r0_mm * 1e-3,
+            dt_out=max(float(self.sim_T) / 100.0, 0.05),
+        )
+
+    # -- updates -----------------------------------------------------------------------
+    def update(self, changed: set[str]) -> None:
+        m = self.material()
+        if not (np.isfinite(self.Q) and self.Q > 0):
+            raise ValueError(f"Q must be a positive flux in (0, inf) cm³/s, got {self.Q}")
+        if changed & set(self._material_names):
+            fit = self.fit(m)
+            lines = cp.fit_lines(fit, m)
+            self.src_fit.data = lines["fit"]
+            self.src_th_start.data = lines["theory_start"]
+            self.src_th_crit.data = lines["theory_crit"]
+            self.src_fingers.data = cp.fingers_columns(fit)
+            self.span_stop.location = m.h_stop * 1e3
+            self.span_start.location = m.h_start * 1e3
+            self.span_beta.location = m.beta
+        if changed & ({"Q"} | set(self._material_names)):
+            self._update_steady(m)
+        if changed & {"frame"} and self.result is not None:
+            self._show_frame(self.result, self.frame)
+        if changed & set(self._sim_names) and (self.auto_run or self.runner.running):
+            self.run_simulation()
+
+    def _update_steady(self, m: Material) -> None:
+        s = SteadyCone(self.Q * 1e-6, m)
+        self.src_steady.data = cp.steady_columns(self.Q, m)
+        rc, rs = s.r_crit() * 1e3, s.r_stop() * 1e3
+        self.src_hmarks.data = {
+            "r": [rc, rs],
+            "h": [m.h_start * 1e3, m.h_stop * 1e3],
+            "label": ["r_crit", "r_stop"],
+        }
+        fit = self.fit(m)
+        self.src_Qnow.data = {"Q": [self.Q], "r": [rc]}
+        if self.result is None:
+            r = np.linspace(self.r0_mm, min(rs, RIM_RADIUS * 1e3), 200)
+            self._plan(r, np.asarray(s.h(r * 1e-3)) * 1e3, m)
+        else:
+            self._circles(m)
+        hc = fit.h_crit
+        rows = [
+            ("U₀ (5.57)", f"{m.U0:.1f} m^-1/2 s^-1"),
+            ("h_stop, h_start (erratum 2)", f"{m.h_stop * 1e3:.3f}, {m.h_start * 1e3:.3f} mm"),
+            (
+                "k, e (fit of Table B)",
+                f"{fit.r_crit.slope:.3f} mm/(cm³/s), {fit.r_crit.offset:.1f} mm",
+            ),
+            ("h_crit = (2πkU₀)^-2/5", f"{hc * 1e3:.3f} mm"),
+            ("r_crit (5.63) with h_start / h_crit", f"{rc:.1f} / {s.r_crit(hc) * 1e3:.1f} mm"),
+            ("fit kQ + e at this Q", f"{float(fit.r_crit(self.Q)):.1f} mm"),
+            ("r where h = h_stop (Fr = β)", f"{rs:.1f} mm"),
+        ]
+        self.summary.object = "| quantity | value |\n|---|---|\n" + "\n".join(
+            f"| {a} | {b} |" for a, b in rows
+        )
+
+    # -- layout ------------------------------------------------------------------------
+    def sidebar(self) -> list[Any]:
+        mat = pn.Card(
+            *[slider(self, n) for n in self._material_names],
+            title="Material (Table A)",
+            collapsed=True,
+            sizing_mode="stretch_width",
+        )
+        sim = pn.Card(
+            slider(self, "r0_mm"),
+            slider(self, "sim_T"),
+            pn.widgets.EditableIntSlider.from_param(
+                self.param.sim_n, start=50, end=800, step=10, sizing_mode="stretch_width"
+            ),
+            pn.widgets.Checkbox.from_param(self.param.auto_run),
+            title="Simulation",
+            collapsed=False,
+            sizing_mode="stretch_width",
+        )
+        return [self.preset, slider(self, "Q"), mat, sim]
+
+    def main(self) -> Any:
+        controls = pn.Column(
+            pn.Row(self.run_button, self.cancel_button),
+            self.progress,
+            self.status,
+            self.player,
+            sizing_mode="stretch_width",
+        )
+        return pn.Column(
+            self.alert,
+            pn.Row(
+                pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
+                pn.Column(self.summary, controls, sizing_mode="stretch_width"),
+                sizing_mode="stretch_width",
+            ),
+            figure_grid(self.figures),
+            sizing_mode="stretch_width",
+        )

@@ -1,0 +1,240 @@
+"""Simulation and plan-view panels of the cone scene (part 5, §5.4 of Gajjar's thesis).
+
+:class:`ConeSimViews` is mixed into :class:`app.scenes.cone.ConeScene`: it builds the animated
+h(r, t) plot, the front position against time (fig. 5.3b) with the 0.148 m/s chute speed, the
+overhead plan view (the thickness field, the gate, the rim and the critical radii) and drives
+the background :class:`~app.scenes.cone_runner.SimRunner` (progress bar, cancel button; a
+newer submission supersedes a stale run).  UI work from the worker thread is scheduled on the
+session's document with ``add_next_tick_callback``.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import Any
+
+import numpy as np
+import panel as pn
+from bokeh.models import ColumnDataSource, LinearColorMapper, Span
+
+from segcore.cone.material import Material, table_a_material
+from segcore.cone.simulation import RIM_RADIUS, ConeSimResult
+from segcore.cone.steady import SteadyCone
+
+from ..figures import make_figure
+from . import cone_plots as cp
+
+__all__ = ["ConeSimViews"]
+
+_A = table_a_material()
+_CHUTE_SPEED_MM_S = 148.0  # fig. 5.3: planar-chute front speed, §5.1.2
+
+
+class ConeSimViews:
+    """Simulation figures, plan view and background-run handling of the cone scene."""
+
+    # attributes provided by the scene
+    Q: float
+    r0_mm: float
+    frame: int
+
+    def _build_sim(self) -> None:
+        self.src_frame = ColumnDataSource({"r": [], "h": [], "u": []})
+        f = make_figure("Simulation h(r, t)  (§5.4, axisymmetric)", "r (mm)", "h (mm)")
+        f.line(
+            "r",
+            "h",
+            source=self.src_steady,
+            line_color="#999999",
+            line_width=1.5,
+            legend_label="steady (5.59a)",
+        )
+        f.line(
+            "r",
+            "h",
+            source=self.src_frame,
+            line_color="#d35400",
+            line_width=3,
+            legend_label="simulation",
+        )
+        f.add_layout(
+            Span(
+                location=_A.h_start * 1e3,
+                dimension="width",
+                line_dash="dotted",
+                line_color="#1f4e9c",
+                line_width=2,
+            )
+        )
+        self.fig_sim = f
+        self.src_front = ColumnDataSource({"t": [], "rf": [], "speed": []})
+        self.src_chute = ColumnDataSource({"t": [0.0, 3.0], "rf": [0.0, 3.0 * _CHUTE_SPEED_MM_S]})
+        g = make_figure("Front r_f − r₀ against t  (fig. 5.3b)", "t (s)", "r_f − r₀ (mm)")
+        g.line(
+            "t",
+            "rf",
+            source=self.src_front,
+            line_width=3,
+            color="#d35400",
+            legend_label="simulation",
+        )
+        g.line(
+            "t",
+            "rf",
+            source=self.src_chute,
+            line_dash="dashed",
+            color="#111111",
+            legend_label="0.148 m/s (chute)",
+        )
+        g.legend.location = "bottom_right"
+        self.fig_front = g
+        self.progress = pn.indicators.Progress(
+            value=0, max=100, sizing_mode="stretch_width", bar_color="primary"
+        )
+        self.status = pn.pane.Markdown("No simulation yet.", sizing_mode="stretch_width")
+        self.run_button = pn.widgets.Button(label="Run simulation", button_type="primary")
+        self.cancel_button = pn.widgets.Button(label="Cancel", button_type="warning", disabled=True)
+        self.run_button.on_click(lambda e: self.run_simulation())
+        self.cancel_button.on_click(lambda e: self.cancel_simulation())
+        self.player = pn.widgets.Player.from_param(
+            self.param.frame, start=0, end=1, interval=80, loop_policy="once", width=380
+        )
+
+    def _build_plan(self) -> None:
+        f = make_figure(
+            "Plan view: the spreading disc and r_crit",
+            "x (mm)",
+            "y (mm)",
+            match_aspect=True,
+            height=420,
+        )
+        self.cmap = LinearColorMapper(
+            palette="Oranges256", low=2.5, high=0.0, nan_color=(0, 0, 0, 0)
+        )
+        self.src_plan = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
+        f.image(
+            "image", x="x", y="y", dw="dw", dh="dh", source=self.src_plan, color_mapper=self.cmap
+        )
+        self.src_circles = ColumnDataSource(
+            {"xs": [], "ys": [], "name": [], "color": [], "dash": []}
+        )
+        f.multi_line(
+            "xs",
+            "ys",
+            source=self.src_circles,
+            line_color="color",
+            line_width=2,
+            line_dash="dash",
+            legend_field="name",
+        )
+        f.legend.location = "top_right"
+        self.fig_plan = f
+
+    def _circles(self, m: Material, r_sim: float | None = None) -> None:
+        cz = float(np.cos(m.zeta))
+        s = SteadyCone(self.Q * 1e-6, m)
+        fit = self.fit(m)
+        items = [
+            (RIM_RADIUS * 1e3, "cone rim", "#777777", "solid"),
+            (self.r0_mm, "gate", "#333333", "solid"),
+            (s.r_crit(fit.h_crit) * 1e3, "r_crit, steady theory", "#1f4e9c", "solid"),
+            (float(fit.r_crit(self.Q)), "r_crit, fit of Table B", "#111111", "dashed"),
+        ]
+        r_sim = r_sim if r_sim is not None else self._last_r_thin()
+        if r_sim is not None:
+            items.append((r_sim, "r(h < h_start), simulation", "#d35400", "dotdash"))
+        xs, ys = zip(*(cp.circle(r, cz) for r, *_ in items), strict=True)
+        self.src_circles.data = {
+            "xs": list(xs),
+            "ys": list(ys),
+            "name": [i[1] for i in items],
+            "color": [i[2] for i in items],
+            "dash": [i[3] for i in items],
+        }
+
+    def _last_r_thin(self) -> float | None:
+        res = self.result
+        return None if res is None or res.r_thin is None else res.r_thin * 1e3
+
+    def _plan(self, r_mm: np.ndarray, h_mm: np.ndarray, m: Material) -> None:
+        cz = float(np.cos(m.zeta))
+        self.src_plan.data = cp.plan_image(r_mm, h_mm, cz, RIM_RADIUS * 1e3 * cz * 1.02)
+        self._circles(m)
+
+    def _show_frame(self, res: ConeSimResult, k: int) -> None:
+        k = int(np.clip(k, 0, res.t.size - 1))
+        cols = cp.frame_columns(res, k)
+        self.src_frame.data = cols
+        self.fig_sim.title.text = f"Simulation h(r, t) at t = {res.t[k]:.2f} s  (§5.4)"
+        self._plan(cols["r"], cols["h"], res.config.material)
+
+    # -- simulation in the background -------------------------------------------------
+    def _schedule(self, fn: Any) -> None:
+        doc = self._doc
+        if doc is not None and getattr(doc, "session_context", None) is not None:
+            doc.add_next_tick_callback(fn)
+        else:
+            fn()
+
+    def run_simulation(self) -> int:
+        """Start a run with the current parameters (superseding any running one)."""
+        cfg = self.config()
+        self._doc = pn.state.curdoc
+        key = (round(cfg.Q, 12), cfg.t_end, cfg.n, round(cfg.r0, 9), cfg.material, cfg.dt_out)
+        self.progress.value = 0
+        self.status.object = f"Running Q = {self.Q:g} cm³/s, {cfg.n} cells, {cfg.t_end:g} s …"
+        self.cancel_button.disabled = False
+        return self.runner.submit(key, cfg)
+
+    def cancel_simulation(self) -> None:
+        self.runner.cancel()
+
+    def wait(self, timeout: float | None = 60.0) -> bool:
+        """Block until the background run has finished (for tests and scripts)."""
+        return self.runner.wait(timeout)
+
+    def _on_progress(self, gen: int, frac: float) -> None:
+        self._schedule(partial(self._set_progress, gen, frac))
+
+    def _set_progress(self, gen: int, frac: float) -> None:
+        if gen == self.runner.generation:
+            self.progress.value = int(round(100 * frac))
+
+    def _on_cancel(self, gen: int) -> None:
+        self._schedule(partial(self._cancelled, gen))
+
+    def _cancelled(self, gen: int) -> None:
+        if gen == self.runner.generation:
+            self.status.object = "Simulation cancelled."
+            self.cancel_button.disabled = True
+
+    def _on_done(self, gen: int, res: ConeSimResult, cached: bool) -> None:
+        self._schedule(partial(self._finished, gen, res, cached))
+
+    def _finished(self, gen: int, res: ConeSimResult, cached: bool) -> None:
+        if gen != self.runner.generation:
+            return  # superseded
+        self.result = res
+        nt = res.t.size
+        self.param.frame.bounds = (0, nt - 1)
+        self.player.end = nt - 1
+        self.src_front.data = cp.front_columns(res)
+        Qc = round(res.config.Q * 1e6, 3)
+        if res.r_thin is not None:
+            self.sim_points[Qc] = res.r_thin * 1e3
+            while len(self.sim_points) > 32:  # bounded
+                self.sim_points.pop(next(iter(self.sim_points)))
+        qs = sorted(self.sim_points)
+        self.src_simpred.data = {"Q": qs, "r": [self.sim_points[q] for q in qs]}
+        self.progress.value = 100
+        self.cancel_button.disabled = True
+        rt = "not reached" if res.r_thin is None else f"{res.r_thin * 1e3:.1f} mm"
+        self.status.object = (
+            f"t = {res.t[-1]:.1f} s: front at {res.r_front[-1] * 1e3:.1f} mm; layer first "
+            f"below h_start at r = {rt}; mass error {res.mass_error:.1e}; "
+            f"{res.runtime_s:.2f} s{' (cached)' if cached else ''}."
+        )
+        if self.frame != nt - 1:
+            self.frame = nt - 1  # triggers the frame update
+        else:
+            self._show_frame(res, nt - 1)
