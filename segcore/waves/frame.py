@@ -98,12 +98,13 @@ class WaveFrame:
             k = (1.0 - self.profile.alpha) * self.dH
             root = np.sqrt(np.clip(1.0 + 4.0 * p / k, 0.0, 1.0))
             zh = np.where(up, 0.5 * (1.0 + root), 0.5 * (1.0 - root))
-            return self.Hdown + zh * self.dH
+            return np.where(p == self.psi_R, self.z_R, self.Hdown + zh * self.dH)
         lo = np.where(up, self.z_R, self.Hdown)
         hi = np.where(up, self.Hup, self.z_R)
         sign = np.where(up, 1.0, -1.0)
         z = vbisect(lambda z: sign * (self.psi_of_z(z) - p), lo, hi, xtol=1e-14)
-        return np.asarray(z, dtype=float)
+        # exactly on the no-mean-flow line (points A, C, F): ψ − ψ_R ~ (z − z_R)² is ill-posed
+        return np.where(p == self.psi_R, self.z_R, np.asarray(z, dtype=float))
 
     def x_of_xi(self, xi: ArrayLike) -> FloatArray:
         """Physical downstream distance x in the wave frame (2.1b)."""

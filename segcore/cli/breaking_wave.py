@@ -1,0 +1,110 @@
+"""``segcore breaking-wave``: the steady breaking size-segregation wave (part 4, §2).
+
+Gajjar et al. (2016), J. Fluid Mech. 794: structure (convex lens, non-convex lens or lens-tail),
+u_wave (1.13), ψ_R and z_R (2.4), lens and total wave length, the named points A–G in (ξ, ψ)
+and in physical (x, z), and optionally φ(z) on a vertical section x = X.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from ..flux import FLUXES, make_flux
+from ..waves.breaking import BreakingWaveSolution, breaking_wave
+from . import emit
+
+
+def add_wave_arguments(p: argparse.ArgumentParser) -> None:
+    """The options that define a wave (shared with ``segcore paths``)."""
+    p.add_argument("--gamma", type=float, default=None, help="cubic asymmetry gamma in [0, 1]")
+    p.add_argument("--family", default="cubic", help=f"flux family: {', '.join(sorted(FLUXES))}")
+    p.add_argument("--r", type=float, default=None, help="Tunuguntla ratio r in [1, 100]")
+    p.add_argument(
+        "--alpha", type=float, default=None, help="linear profile (2.40), 0 <= alpha < 1"
+    )
+    p.add_argument(
+        "--profile",
+        default=None,
+        help="velocity profile: linear:ALPHA, bagnold or exponential:BETA (overrides --alpha)",
+    )
+    p.add_argument(
+        "--Hup", type=float, default=0.9, help="top of the wave, in [0, 1] (default 0.9)"
+    )
+    p.add_argument(
+        "--Hdown", type=float, default=0.1, help="bottom of the wave, in [0, 1] (default 0.1)"
+    )
+    p.add_argument("--Sr", type=float, default=1.0, help="segregation number S_r > 0 (default 1)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def wave_from_args(args: argparse.Namespace) -> BreakingWaveSolution:
+    """Build the wave from parsed options (ValueError on bad input)."""
+    if args.family in ("cubic", "quartic") and args.gamma is None:
+        raise ValueError("--gamma is required for this flux family (a number in [0, 1])")
+    if args.profile is None and args.alpha is None:
+        raise ValueError("--alpha (a number in [0, 1)) or --profile is required")
+    flux = make_flux(args.family, gamma=args.gamma, r=args.r)
+    return breaking_wave(
+        flux=flux,
+        alpha=args.alpha,
+        profile=args.profile,
+        Hup=args.Hup,
+        Hdown=args.Hdown,
+        Sr=args.Sr,
+    )
+
+
+def wave_summary(sol: BreakingWaveSolution) -> dict[str, Any]:
+    """The JSON keys shared by the wave commands."""
+    d = sol.to_dict()
+    keys = ("u_wave", "psi_R", "z_R", "lens_length", "lens_length_nominal", "wave_length")
+    return {
+        "structure": sol.structure,
+        **{k: sol.values.get(k) for k in keys},
+        "points": d["points"],
+        "points_xz": d["points_xz"],
+        "params": d["params"],
+        "values": {
+            k: v
+            for k, v in d.items()
+            if k not in ("points", "points_xz", "params", "problem", "structure")
+        },
+    }
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("breaking-wave", help="steady breaking size-segregation wave (part 4)")
+    add_wave_arguments(p)
+    p.add_argument(
+        "--at-x",
+        type=float,
+        default=None,
+        dest="at_x",
+        help="also give phi(z) on the section x = X",
+    )
+    p.add_argument("--n", type=int, default=101, help="points of the --at-x profile (>= 2)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    sol = wave_from_args(args)
+    data = wave_summary(sol)
+    lines = [f"structure: {sol.structure}"]
+    for k in ("u_wave", "psi_R", "z_R", "lens_length", "wave_length"):
+        lines.append(f"{k:>12}: {data[k]}")
+    for k, (x, z) in data["points_xz"].items():
+        xi, psi = data["points"][k]
+        lines.append(f"  {k}: (xi, psi) = ({xi:.6g}, {psi:.6g})   (x, z) = ({x:.6g}, {z:.6g})")
+    if args.at_x is not None:
+        if args.n < 2:
+            raise ValueError(f"--n must be an integer >= 2, got {args.n}")
+        if not np.isfinite(args.at_x):
+            raise ValueError("--at-x must be a finite number")
+        prof = sol.profile_at_x(args.at_x, args.n)
+        data["profile"] = {"x": prof["x"], "z": prof["z"], "phi": prof["phi"]}
+        lines.append(f"profile at x = {args.at_x:g}: " + " ".join(f"{v:.4f}" for v in prof["phi"]))
+    emit(args, data, "\n".join(lines))
+    return 0

@@ -1,0 +1,61 @@
+"""``segcore paths``: particle paths and recirculation times through a breaking wave.
+
+Gajjar et al. (2016), J. Fluid Mech. 794, §3: for each entry height, the exit height, the
+recirculation time between the start line and back, the regions visited (lens, tail) and
+the path x[], z[] in the wave frame.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ..waves.paths import critical_heights, particle_paths
+from . import emit
+from .breaking_wave import add_wave_arguments, wave_from_args
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("paths", help="particle paths and recirculation times (part 4 §3)")
+    add_wave_arguments(p)
+    p.add_argument("--species", required=True, choices=["large", "small"])
+    p.add_argument(
+        "--z-enter",
+        type=float,
+        nargs="+",
+        required=True,
+        dest="z_enter",
+        help="entry heights (small: z_R < z < Hup; large: Hdown < z < z_R)",
+    )
+    p.add_argument(
+        "--x-start",
+        type=float,
+        default=None,
+        dest="x_start",
+        help="start/finish line (default just outside the wave)",
+    )
+    p.add_argument("--n", type=int, default=100, help="samples per path piece (>= 4)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.n < 4:
+        raise ValueError(f"--n must be an integer >= 4, got {args.n}")
+    sol = wave_from_args(args)
+    paths = particle_paths(sol, args.species, args.z_enter, args.x_start, args.n)
+    data = {
+        "structure": sol.structure,
+        "species": args.species,
+        "x_start": paths[0].x_start,
+        "critical_heights": critical_heights(sol),
+        "paths": [p.to_dict() for p in paths],
+    }
+    lines = [
+        f"structure: {sol.structure}, {args.species} particles from x = {paths[0].x_start:.6g}"
+    ]
+    for p in paths:
+        lines.append(
+            f"  z_enter = {p.z_enter:.6g} -> z_exit = {p.z_exit:.6g}, "
+            f"t = {p.recirculation_time:.6g}, regions = {'/'.join(p.regions)}"
+        )
+    emit(args, data, "\n".join(lines))
+    return 0
