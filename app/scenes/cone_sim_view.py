@@ -92,8 +92,8 @@ class ConeSimViews:
             value=0, max=100, sizing_mode="stretch_width", bar_color="primary"
         )
         self.status = pn.pane.Markdown("No simulation yet.", sizing_mode="stretch_width")
-        self.run_button = pn.widgets.Button(label="Run simulation", button_type="primary")
-        self.cancel_button = pn.widgets.Button(label="Cancel", button_type="warning", disabled=True)
+        self.run_button = pn.widgets.Button(label="Run simulation", color="primary")
+        self.cancel_button = pn.widgets.Button(label="Cancel", color="warning", disabled=True)
         self.run_button.on_click(lambda e: self.run_simulation())
         self.cancel_button.on_click(lambda e: self.cancel_simulation())
         self.player = pn.widgets.Player.from_param(

@@ -17,7 +17,15 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["minmod", "reconstruct", "hll_flux", "physical_flux", "viscous_face_flux", "hoop"]
+__all__ = [
+    "gate_depth",
+    "minmod",
+    "reconstruct",
+    "hll_flux",
+    "physical_flux",
+    "viscous_face_flux",
+    "hoop",
+]
 
 
 def minmod(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -116,3 +124,27 @@ def hoop(h: np.ndarray, sh: np.ndarray, gn: float, dr: float) -> np.ndarray:
     face pressures: r₊P − r₋P = P Δr.
     """
     return 0.5 * gn * dr * (h * h + sh * sh / 12.0)
+
+
+def gate_depth(q: float, gn: float, h0: float, u0: float) -> float:
+    """Depth at the gate carrying the unit flux q, keeping the Riemann invariant ū − 2c.
+
+    Solves q/h − 2√(g'h) = ū₀ − 2√(g'h₀) for the interior state (h₀, ū₀) (the left side is
+    decreasing and convex in h, so Newton from the left converges monotonically); a
+    supercritical answer is replaced by the critical depth (q²/g')^{1/3}.
+    """
+    w0 = u0 - 2.0 * np.sqrt(gn * max(h0, 0.0))
+    hc = (q * q / gn) ** (1.0 / 3.0)  # Fr = 1
+
+    def f(x: float) -> float:
+        return q / x - 2.0 * np.sqrt(gn * x) - w0
+
+    x = max(h0, hc)
+    while f(x) <= 0.0:
+        x *= 0.5
+    for _ in range(60):
+        dx = f(x) / (q / (x * x) + np.sqrt(gn / x))
+        x += dx
+        if dx < 1e-13 * x:
+            break
+    return max(x, hc)

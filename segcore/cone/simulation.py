@@ -12,11 +12,13 @@ radial momentum (see :mod:`segcore.cone.fv` for the discrete form) with
 * free outflow at the cone's rim.
 
 Numerics: HLL fluxes with dry-bed speeds, minmod MUSCL (second order) or first order, Heun
-(SSP-RK2) in time with a CFL-adaptive step that also respects the explicit viscous limit, a
-positivity limiter on outgoing mass, and a Coulomb-type friction step applied after the transport
-step.  A cell at rest stays at rest unless the driving force exceeds μ_start(h) g' h; faces whose
-two cells were at rest at the start of a step carry no mass, so a stopped deposit stays stopped
-exactly (bitwise).  Everything is SI.
+(SSP-RK2) in time with a CFL-adaptive step that also respects the explicit viscous limit (HLL
+and minmod keep h ≥ 0 under it; round-off negatives are clipped and show in the mass error).
+Gravity and basal friction are then integrated together by backward Euler, solved in closed
+form per cell, which keeps the friction–gravity balance of the Bagnold state exact however
+large the step.  A cell at rest moves only if the driving force exceeds μ_start(h) g' h; faces
+whose two cells were at rest at the start of a step carry no mass, so a stopped deposit stays
+stopped exactly (bitwise).  Everything is SI.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .fv import hll_flux, hoop, reconstruct, viscous_face_flux
+from .fv import gate_depth, hll_flux, hoop, reconstruct, viscous_face_flux
 from .material import Material, table_a_material
 from .steady import check_flux
 
@@ -59,16 +61,12 @@ class ConeSimConfig:
         Gate radius and rim radius (m), 0 < r₀ < R.
     V : float
         Hopper volume (m³); the source stops at t = V/Q.
-    order : int
-        1 (first order) or 2 (MUSCL–Heun).
-    cfl : float
-        Courant number in (0, 0.5].
+    order, cfl : int, float
+        1 (first order) or 2 (MUSCL–Heun); Courant number in (0, 0.5].
     viscous : bool
         Include the depth-averaged viscous term (5.70)–(5.72).
-    h_front : float
-        Thickness (m) that marks the front r_f.
-    dt_out : float
-        Interval of the stored snapshots (s).
+    h_front, dt_out : float
+        Thickness (m) that marks the front r_f; interval of the stored snapshots (s).
     """
 
     Q: float
@@ -187,7 +185,7 @@ class ConeSimulation:
         Fq = np.empty(h.size + 1)
         Fh[1:-1], Fq[1:-1] = fh, fq
         if inflow:  # constant flux through the gate, depth from the outgoing characteristic
-            hb = self._gate_depth(float(h[0]), float(u[0]))
+            hb = gate_depth(self.q_in, gn, float(h[0]), float(u[0]))
             Fh[0] = self.q_in
             Fq[0] = self.q_in * self.q_in / hb + 0.5 * gn * hb * hb
         else:  # closed gate: a wall
@@ -209,32 +207,6 @@ class ConeSimulation:
         speed = float(smax.max()) if smax.size else 0.0
         speed = max(speed, abs(float(u[0])) + np.sqrt(gn * max(self.h_in, float(h[0]))))
         return dh, dq, speed, float(Fh[0]), float(Fh[-1])
-
-    def _gate_depth(self, h0: float, u0: float) -> float:
-        """Depth at the gate carrying q_in, with the Riemann invariant ū − 2c from the interior.
-
-        Solves q_in/h − 2√(g'h) = ū₀ − 2√(g'h₀) (decreasing and convex in h, so Newton from the
-        left converges monotonically); a supercritical answer is replaced by the critical depth.
-        """
-        gn, q = self.gn, self.q_in
-        w0 = u0 - 2.0 * np.sqrt(gn * max(h0, 0.0))
-        hc = (q * q / gn) ** (1.0 / 3.0)  # critical depth, Fr = 1
-
-        def f(x: float) -> float:
-            return q / x - 2.0 * np.sqrt(gn * x) - w0
-
-        x = max(h0, hc)
-        while f(x) <= 0.0:
-            x *= 0.5
-        for _ in range(60):
-            dx = f(x) / (q / (x * x) + np.sqrt(gn / x))
-            x += dx
-            if dx < 1e-13 * x:
-                break
-        return max(x, hc)
-
-    def _limit(self, h: np.ndarray, dh: np.ndarray, dt: float) -> np.ndarray:
-        return np.maximum(h + dt * dh, 0.0)
 
     def _source(self, h: np.ndarray, q: np.ndarray, was_static: np.ndarray, dt: float):
         """Gravity and basal friction over dt, backward Euler, solved exactly per cell.
@@ -283,11 +255,11 @@ class ConeSimulation:
         if inflow and self.t + dt > self.t_off:
             dt = max(self.t_off - self.t, 1e-12)
         if self.cfg.order == 1:
-            h1 = self._limit(h0, dh1, dt)
+            h1 = np.maximum(h0 + dt * dh1, 0.0)
             q1 = q0 + dt * dq1
             fin, fout = fin1, fout1
         else:
-            hs = self._limit(h0, dh1, dt)
+            hs = np.maximum(h0 + dt * dh1, 0.0)
             qs = q0 + dt * dq1
             dh2, dq2, _, fin2, fout2 = self._rhs(hs, qs, frozen, inflow)
             h1 = np.maximum(0.5 * (h0 + hs + dt * dh2), 0.0)
