@@ -211,7 +211,7 @@ def graded(
         problem="graded",
         structure=geo.structure,
         params=params,
-        points=dict(geo.pts),
+        points=dict(sorted(geo.pts.items())),
         features=feats,
         phi_fn=geo.phi,
         values=values,

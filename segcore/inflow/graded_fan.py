@@ -29,7 +29,7 @@ from scipy.interpolate import CubicHermiteSpline
 
 from ..flux import CubicFlux, Flux, vbisect
 
-__all__ = ["NonCentredFan", "FanShock", "fan_shock", "upper_image"]
+__all__ = ["NonCentredFan", "FanShock", "ClosedFormEF", "fan_shock", "upper_image"]
 
 FloatArray = NDArray[np.float64]
 _RTOL = 1e-12
@@ -238,6 +238,40 @@ class FanShock:
 
     def psi(self, s: ArrayLike) -> FloatArray:
         return self.fan.line_psi(s, self.xi(s))
+
+
+class ClosedFormEF:
+    """Shock EF of the cubic in closed form (6.24)–(6.25), parametrised by s ∈ [φ_D, φ_E].
+
+    (6.25b) is read with |3γu − (1+γ)|^{-2/3}; checked against :func:`fan_shock` to 1e-12.
+    """
+
+    def __init__(self, fan: NonCentredFan, s_E: float, xi_E: float) -> None:
+        self.fan = fan
+        self.s_lo, self.s_hi = fan.s_D, float(s_E)
+        self.c0 = float(self._g1(np.array(s_E))) * xi_E - float(self._g2(np.array(s_E)))
+
+    def _g1(self, u: FloatArray) -> FloatArray:
+        g, A = self.fan.flux.gamma, self.fan.flux.A
+        return A / (4.0 * g) * u * (1.0 + g - g * u) ** 2  # (6.25a), part 2
+
+    def _g2(self, u: FloatArray) -> FloatArray:
+        g, pa, Sr = self.fan.flux.gamma, self.fan.psiA, self.fan.Sr
+        w = np.abs(3.0 * g * u - (1.0 + g))
+        return (
+            pa * g / Sr * (4.0 / (2.0 * g - 1.0)) ** (1.0 / 3.0) * u * w ** (-2.0 / 3.0)
+        )  # (6.25b)
+
+    def xi(self, s: ArrayLike) -> FloatArray:
+        s = np.clip(np.asarray(s, dtype=float), self.s_lo, self.s_hi)
+        g1 = self._g1(s)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(
+                g1 > 0, (self.c0 + self._g2(s)) / np.where(g1 > 0, g1, 1.0), np.inf
+            )  # (6.24a)
+
+    def psi(self, s: ArrayLike) -> FloatArray:
+        return self.fan.line_psi(s, self.xi(s))  # (6.24b)
 
 
 def fan_shock(

@@ -47,7 +47,7 @@ def build_features(
             base = 2.5 * max(geo.xi_C, geo.pts.get("E", (0.0, 0.0))[0], geo.xi_B)
         xi_end = 1.25 * base
     else:
-        xi_end = 1.0
+        xi_end = 1.25 * geo.xi_F if 0.0 < geo.xi_F < math.inf else 1.0
     if not 0.0 < pa < 1.0:
         return [], pfn, xi_end
     A, B, F = geo.pts["A"], geo.pts["B"], geo.pts["F"]

@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from scipy import optimize
 
 from ..flux import CubicFlux, Flux, vbisect
-from .graded_fan import FanShock, NonCentredFan, fan_shock
+from .graded_fan import ClosedFormEF, FanShock, NonCentredFan, fan_shock
 
 __all__ = ["GradedGeometry", "phi_F_of", "xi_F_of", "structure_of", "f_top", "f_bot"]
 
@@ -86,10 +86,13 @@ def xi_F_of(flux: Flux, psiA: FloatArray, Sr: float) -> FloatArray:
 
     Shock structures: (6.10) with φ_F of (6.9).  Semi-shock structure: F is where the φ = 1
     characteristic tangent to DE at D reaches ψ = 1 − ψ_A, ξ_F = ξ_D + (1−ψ_A−ψ_D)/(−S_r F′(1))
-    (equal to (6.24) at φ = φ_D).  ψ_A = 0 and 1 give 0.  ∞ when F′(1) = 0.
+    (equal to (6.24) at φ = φ_D).  ψ_A = 0 and 1 give the one-sided limits 1/(−S_r F′(1))
+    and 1/(S_r F′(0)).  ∞ when F′(1) = 0.
     """
     psiA = np.atleast_1d(np.asarray(psiA, dtype=float))
-    out = np.zeros_like(psiA)
+    d1 = -float(flux.dF(1.0))
+    out = np.where(psiA >= 1.0, 1.0 / (Sr * float(flux.dF(0.0))), 0.0)
+    out = np.where(psiA <= 0.0, 1.0 / (Sr * d1) if d1 > 0 else np.inf, out)
     inner = (psiA > 0.0) & (psiA < 1.0)
     if not inner.any():
         return out
@@ -103,7 +106,6 @@ def xi_F_of(flux: Flux, psiA: FloatArray, Sr: float) -> FloatArray:
             fb = float(f_bot(flux, pD))
             xiD = pa / (Sr * fb)  # (6.14)
             psiD = pa - Sr * float(flux.dF(pD)) * xiD
-            d1 = -float(flux.dF(1.0))
             xsemi = xiD + (1.0 - pa - psiD) / (Sr * d1) if d1 > 0 else np.full_like(pa, np.inf)
             xs = np.where(semi, xsemi, xs)
     out[inner] = xs
@@ -123,7 +125,9 @@ class GradedGeometry:
         self.psi_F = 1.0 - self.psiA
         self.variant: str | None = None
         self.fan: NonCentredFan | None = None
-        self.shocks: list[tuple[float, float, FanShock]] = []  # (s_lo, s_hi, shock) of DEFD
+        self.shocks: list[
+            tuple[float, float, FanShock | ClosedFormEF]
+        ] = []  # (s_lo, s_hi, shock) of DEFD
         pa, Sr = self.psiA, self.Sr
         self.xi_B = pa / (Sr * self.dF0)  # (6.3)
         self.xi_C_formula = (1.0 - pa) / (-Sr * self.dFtop)  # (6.4), (6.13)
@@ -148,11 +152,22 @@ class GradedGeometry:
 
     # -- uniform limits ψ_A = 0, 1 ----------------------------------------------------
     def _degenerate(self) -> None:
-        self.phi_F = None  # type: ignore[assignment]
-        self.xi_F = 0.0
-        self.xi_B = None  # type: ignore[assignment]
-        self.xi_C = None  # type: ignore[assignment]
-        self.pts["F"] = (0.0, self.psi_F)
+        """ψ_A = 0 or 1: φ is uniform; ξ_F and φ_F are the one-sided limits ψ_A → 0, 1."""
+        f, Sr = self.flux, self.Sr
+        if self.psiA >= 1.0:  # no small particles: lim ξ_F = lim ξ_B, φ_F → 0
+            self.xi_F = 1.0 / (Sr * self.dF0)
+            self.phi_F = 0.0
+            self.xi_B = None  # type: ignore[assignment]
+            self.xi_C = 0.0
+            self.pts["C"] = (0.0, 1.0)
+        else:  # no large particles: lim ξ_F = 1/(−S_r F′(1)), φ_F → 1
+            d1 = -float(f.dF(1.0))
+            self.xi_F = 1.0 / (Sr * d1) if d1 > 0 else math.inf
+            self.phi_F = 1.0
+            self.xi_B = 0.0
+            self.xi_C = None  # type: ignore[assignment]
+            self.pts["B"] = (0.0, 0.0)
+        self.pts["F"] = (self.xi_F, self.psi_F)
 
     # -- the closed-form shocks of the centred fan (6.6), (6.8) -------------------------
     def xi_cf(self, s: FloatArray) -> FloatArray:
@@ -188,9 +203,12 @@ class GradedGeometry:
             xiE = float(fan.xi_DE(np.array(self.phi_E)))
             self.pts["C"] = (self.xi_C, 1.0)
             self.pts["E"] = (xiE, float(fan.psi_DE(np.array(self.phi_E))))
-            ef, _ = fan_shock(
-                fan, 0.0, self.phi_E, xiE, pD + 1e-12 if d1 <= 0 else pD, xi_cap=xi_cap
-            )
+            if self.fan.cubic:
+                ef = ClosedFormEF(fan, self.phi_E, xiE)
+            else:
+                ef, _ = fan_shock(
+                    fan, 0.0, self.phi_E, xiE, pD + 1e-12 if d1 <= 0 else pD, xi_cap=xi_cap
+                )
             self.shocks = [(pD, self.phi_E, ef)]
             self.s_cfan_split = self.phi_E
         else:  # DE meets the semi-shock AC first (not in the paper)
@@ -206,6 +224,7 @@ class GradedGeometry:
             self.shocks = [(pD, sC, cf), (sC, pC, ec)]
             self.s_cfan_split = pC
         self.pts["F"] = (self.xi_F, self.psi_F)
+        self.psi_fan_max = max(self.pts["E"][1], self.pts["C"][1] if self.variant else 0.0)
 
     # -- ends of characteristics ---------------------------------------------------------
     def end_centred(self, s: FloatArray) -> FloatArray:
@@ -249,7 +268,9 @@ class GradedGeometry:
         in_c = rest & (xi <= self.end_centred(s))
         out = np.where(in_c, s, out)
         if self.fan is not None:  # non-centred fan DEFD (6.19)
-            cand = ~in_c & (xi >= self.xi_D) & (psi >= self.psi_D)
+            d1 = -float(f.dF(1.0))
+            cand = ~in_c & (xi >= self.xi_D) & (xi <= self.xi_F) & (psi <= self.psi_fan_max)
+            cand &= psi >= self.psi_D + Sr * d1 * (xi - self.xi_D)  # above DF
             if cand.any():
                 xc, pc = xi[cand], psi[cand]
                 sn = self.fan.invert(xc, pc, self.s_cfan_split)

@@ -1,0 +1,257 @@
+"""The oscillatory shear box: segregation time, steady profile and displacements per cycle.
+
+van der Vaart, Gajjar, Epely-Chauvin, Andreini, Gray & Ancey (2015), *Underlying asymmetry
+within particle size segregation*, PRL 114, 238001 (part 3 of the reference), and §3.2.
+
+- :func:`segregation_time`: with D_r = 0, (3.6) is the graded problem of part 2 §6 with
+  ξ ↔ t̂, ψ ↔ ẑ and Φ = 1 − ψ_A (small particles on top), so t̂_s(Φ) = ξ_F: (3.7)–(3.8) for
+  Φ ≤ Φ_c, the (6.24) branch for Φ > Φ_c (3.9), and (3.10) for the quadratic.  It reuses
+  :func:`segcore.inflow.graded_geometry.xi_F_of`.
+- :func:`steady_profile`: the steady segregation–remixing balance (3.12), z = C − (D_r/S_r)
+  ∫dφ/F (3.13)–(3.15), with C fixed by ∫₀¹ φ dẑ = Φ through the extended solution
+  (3.17)–(3.18).  Closed form (3.14)/(3.15) for the cubic and quadratic, quadrature otherwise.
+- :func:`displacement_per_cycle`: eq. (5) of the letter.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import integrate, optimize
+
+from .flux import CubicFlux, Flux, check_unit, vbisect
+from .inflow.graded import transition_psiA
+from .inflow.graded_geometry import xi_F_of
+
+__all__ = [
+    "segregation_time",
+    "Phi_c",
+    "steady_profile",
+    "SteadyProfile",
+    "displacement_per_cycle",
+    "G_integral",
+]
+
+FloatArray = NDArray[np.float64]
+
+
+def _flux(kappa: float | None, flux: Flux | None) -> Flux:
+    if flux is not None:
+        return flux
+    if kappa is None:
+        raise ValueError("kappa must be given (a number in [0, 1]) when no flux is passed")
+    return CubicFlux(check_unit("kappa", kappa))
+
+
+def _positive(name: str, v: float) -> float:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number, got {v!r}") from None
+    if not (math.isfinite(x) and x > 0):
+        raise ValueError(f"{name} must be > 0 (a finite positive number), got {v!r}")
+    return x
+
+
+def _check_Phi(Phi: ArrayLike) -> FloatArray:
+    P = np.asarray(Phi, dtype=float)
+    if not np.all(np.isfinite(P) & (P >= 0.0) & (P <= 1.0)):
+        raise ValueError(f"Phi must lie in [0, 1], got {Phi!r}")
+    return P
+
+
+def Phi_c(kappa: float | None = None, flux: Flux | None = None) -> float | None:
+    """Critical small-particle fraction Φ_c = 1 − ψ_A(6.26) (3.9); None for convex F."""
+    pa = transition_psiA(flux=_flux(kappa, flux))
+    return None if pa is None else 1.0 - pa
+
+
+def segregation_time(
+    Phi: ArrayLike, Sr: float = 1.0, kappa: float | None = None, flux: Flux | None = None
+) -> FloatArray | float:
+    """Final segregation time t̂_s(Φ) of the non-diffuse shear box (3.7)–(3.10), vectorised.
+
+    ``inf`` where the large-particle rise rate vanishes at φ = 1 (κ = 1, Φ > Φ_c).
+    """
+    f = _flux(kappa, flux)
+    Sr = _positive("Sr", Sr)
+    P = _check_Phi(Phi)
+    t = xi_F_of(f, 1.0 - np.atleast_1d(P), Sr).reshape(P.shape)  # Φ = 1 − ψ_A
+    # Φ = 0, 1 give the one-sided limits, continuous with (3.7)/(3.10) (1/S_r, quadratic)
+    return float(t) if t.ndim == 0 else t
+
+
+def displacement_per_cycle(
+    phi: ArrayLike, Sr: float = 1.0, kappa: float | None = None, flux: Flux | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """|Δẑ_l| = S_r F/(1−φ) and |Δẑ_s| = S_r F/φ (eq. 5 of the letter), with their limits."""
+    f = _flux(kappa, flux)
+    Sr = _positive("Sr", Sr)
+    p = np.asarray(phi, dtype=float)
+    if not np.all(np.isfinite(p) & (p >= 0.0) & (p <= 1.0)):
+        raise ValueError(f"phi must lie in [0, 1], got {phi!r}")
+    return np.abs(f.w_large(p, Sr)), np.abs(f.w_small(p, Sr))
+
+
+# ---------------------------------------------------------------------------------------
+# steady segregation–remixing balance (3.12)–(3.18)
+# ---------------------------------------------------------------------------------------
+
+
+def _log_sigmoid(x: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(ln φ, ln(1−φ)) for φ = 1/(1+e^{−x}), without cancellation."""
+    return -np.logaddexp(0.0, -x), -np.logaddexp(0.0, x)
+
+
+def G_integral(x: ArrayLike, kappa: float | None = None, flux: Flux | None = None) -> FloatArray:
+    """G = ∫ dφ/F(φ) at φ = 1/(1+e^{−x}) (the logit x keeps both ends resolved).
+
+    Cubic (3.14), quadratic (3.15); the constant is that of (3.14).  Any other flux (or
+    |1−κ| < 1e-3, where (3.14) loses digits) by quadrature of σ(1−σ)/F(σ) in x from x = 0.
+    """
+    f = _flux(kappa, flux)
+    x = np.asarray(x, dtype=float)
+    if isinstance(f, CubicFlux) and (f.gamma < 1.0 - 1e-3 or f.gamma == 1.0):
+        k, A = f.gamma, f.A
+        lp, lq = _log_sigmoid(x)
+        if k == 1.0:  # (3.14), κ = 1 (printed "ẑ = 1", ERRATA 4)
+            with np.errstate(over="ignore"):
+                return (lp - lq + 1.0 + np.exp(np.minimum(x, 700.0))) / A
+        phi = np.exp(lp)
+        l1k = np.log1p(-k * phi)
+        return ((1.0 - k) * lp + k * l1k - lq) / (A * (1.0 - k))  # (3.14), κ ≠ 1
+    return _G_table(f)(x)
+
+
+_TABLES: dict[tuple, object] = {}
+
+
+def _G_table(f: Flux):
+    key = f.key()
+    if key in _TABLES:
+        return _TABLES[key]  # type: ignore[return-value]
+    L = 30.0  # φ = σ(±30) is still resolved in double precision
+
+    def rate(x: FloatArray) -> FloatArray:
+        lp, lq = _log_sigmoid(np.asarray(x, dtype=float))
+        s = np.exp(lp)
+        return np.exp(lp + lq) / f.F(s)
+
+    sol = integrate.solve_ivp(
+        lambda t, y: rate(np.array([t])),
+        (0.0, L),
+        [0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        dense_output=True,
+    )
+    soln = integrate.solve_ivp(
+        lambda t, y: rate(np.array([t])),
+        (0.0, -L),
+        [0.0],
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-14,
+        dense_output=True,
+    )
+    r_hi, r_lo = float(rate(np.array(L))), float(rate(np.array(-L)))
+    g_hi, g_lo = float(sol.sol(L)[0]), float(soln.sol(-L)[0])
+
+    def G(x: FloatArray) -> FloatArray:
+        x = np.asarray(x, dtype=float)
+        xc = np.clip(x, -L, L)
+        flat = xc.ravel()
+        val = np.where(
+            flat >= 0, sol.sol(np.maximum(flat, 0.0))[0], soln.sol(np.minimum(flat, 0.0))[0]
+        )
+        val = val.reshape(x.shape)
+        return np.where(x > L, g_hi + r_hi * (x - L), np.where(x < -L, g_lo + r_lo * (x + L), val))
+
+    _TABLES[key] = G
+    return G
+
+
+class SteadyProfile:
+    """The steady profile φ(ẑ) of (3.12) with ∫₀¹ φ dẑ = Φ; callable, plus ``C``."""
+
+    def __init__(self, f: Flux, Phi: float, lam: float, C: float) -> None:
+        self.flux, self.Phi, self.lam, self.C = f, Phi, lam, C
+
+    def logit(self, z: ArrayLike) -> FloatArray:
+        """x(ẑ) with φ = σ(x): the root of C − λ G(x) = ẑ (G increasing in x)."""
+        z = np.asarray(z, dtype=float)
+        target = (self.C - z) / self.lam
+        lo = np.full_like(z, -1.0)
+        hi = np.full_like(z, 1.0)
+        for _ in range(12):  # expand the bracket geometrically
+            glo = G_integral(lo, flux=self.flux)
+            ghi = G_integral(hi, flux=self.flux)
+            lo = np.where(glo > target, lo * 2.0, lo)
+            hi = np.where(ghi < target, hi * 2.0, hi)
+        return vbisect(lambda x: G_integral(x, flux=self.flux) - target, lo, hi, xtol=1e-14)
+
+    def __call__(self, z: ArrayLike) -> FloatArray:
+        x = self.logit(z)
+        return np.exp(_log_sigmoid(x)[0])
+
+
+def _mass(f: Flux, lam: float, C: float) -> float:
+    """I(C) = ∫₀¹ ẑ_e dφ (3.17)–(3.18), written in the logit x with dφ = σ(1−σ) dx."""
+    prof = SteadyProfile(f, 0.0, lam, C)
+    x1, x0 = (float(v) for v in prof.logit(np.array([0.0, 1.0])))  # ẑ = 0 at x1, ẑ = 1 at x0
+
+    def integrand(x: float) -> float:
+        lp, lq = _log_sigmoid(np.array(x))
+        z = C - lam * float(G_integral(np.array(x), flux=f))
+        return min(max(z, 0.0), 1.0) * float(np.exp(lp + lq))
+
+    val, _ = integrate.quad(integrand, x0, x1, epsabs=1e-14, epsrel=1e-13, limit=400)
+    phi0 = float(np.exp(_log_sigmoid(np.array(x0))[0]))
+    return phi0 + val  # ẑ_e = 1 for φ < φ(ẑ = 1)
+
+
+def steady_profile(
+    Phi: float,
+    Sr: float,
+    Dr: float,
+    kappa: float | None = None,
+    flux: Flux | None = None,
+    n: int = 201,
+) -> tuple[FloatArray, FloatArray, SteadyProfile]:
+    """The steady segregation–remixing profile (3.12) with the integral constraint (3.16).
+
+    Returns (ẑ[n], φ[n], profile) with ẑ evenly spaced on [0, 1].  Φ = 0 and 1 give the
+    uniform states.
+    """
+    f = _flux(kappa, flux)
+    P = float(_check_Phi(Phi))
+    Sr = _positive("Sr", Sr)
+    Dr = _positive("Dr", Dr)
+    if int(n) != n or n < 2:
+        raise ValueError(f"n must be an integer >= 2, got {n!r}")
+    z = np.linspace(0.0, 1.0, int(n))
+    lam = Dr / Sr
+    if P in (0.0, 1.0):
+        prof = SteadyProfile(f, P, lam, math.nan)
+        return z, np.full_like(z, P), prof
+    # I(C) increases from 0 to 1; bracket C around the sharp-interface guess C ≈ Φ + λG(x=0)
+    c0 = P
+
+    def resid(C: float) -> float:
+        return _mass(f, lam, C) - P
+
+    lo, hi = c0 - 1.0, c0 + 1.0
+    for _ in range(60):
+        if resid(lo) < 0:
+            break
+        lo -= 2.0 * (c0 - lo)
+    for _ in range(60):
+        if resid(hi) > 0:
+            break
+        hi += 2.0 * (hi - c0)
+    C = float(optimize.brentq(resid, lo, hi, xtol=1e-14, rtol=1e-14))
+    prof = SteadyProfile(f, P, lam, C)
+    return z, prof(z), prof
