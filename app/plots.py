@@ -33,6 +33,9 @@ __all__ = [
     "columns_to_csv",
     "multiline_to_columns",
     "empty_lines",
+    "densify",
+    "lines_of",
+    "raster_to_columns",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -128,10 +131,29 @@ def _map_psi(psi: FloatArray, profile: Any) -> FloatArray:
     return psi if profile is None else np.asarray(profile.z_of_psi(psi), dtype=float)
 
 
-def _lines(features: Iterable[Feature], profile: Any) -> ColumnData:
+def densify(xi: FloatArray, psi: FloatArray, n: int = 48) -> tuple[FloatArray, FloatArray]:
+    """Resample a polyline to at least ``n`` points (evenly in arc length along each piece).
+
+    Straight (ξ, ψ) segments become curves in (x, z), so they need interior points before
+    the map (4.2) is inverted.
+    """
+    if xi.size >= n or xi.size < 2:
+        return xi, psi
+    seg = np.hypot(np.diff(xi), np.diff(psi))
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    if s[-1] <= 0.0:
+        return xi, psi
+    t = np.linspace(0.0, s[-1], n)
+    return np.interp(t, s, xi), np.interp(t, s, psi)
+
+
+def lines_of(features: Iterable[Feature], profile: Any, n_dense: int = 48) -> ColumnData:
     feats = [f for f in features if f.xi.size]
     if not feats:
         return empty_lines()
+    if profile is not None:
+        dense = [densify(f.xi, f.psi, n_dense) for f in feats]
+        feats = [Feature(f.name, f.kind, x, p) for f, (x, p) in zip(feats, dense, strict=True)]
     # one inverse-map call for all curves together (vectorised over the concatenation)
     psi_all = np.concatenate([f.psi for f in feats])
     y_all = _map_psi(psi_all, profile)
@@ -149,7 +171,7 @@ def feature_lines(
     (the downstream coordinate is unchanged, x = ξ).
     """
     return {
-        k: _lines((f for f in solution.features if f.kind == k), profile)
+        k: lines_of((f for f in solution.features if f.kind == k), profile)
         for k in kinds
         if k != "characteristic"
     }
@@ -157,7 +179,7 @@ def feature_lines(
 
 def characteristic_lines(solution: Solution, n: int = 24, profile: Any = None) -> ColumnData:
     """About ``n`` characteristics of the solution (thin lines of figs 7, 10, 13, part 2)."""
-    return _lines(solution.characteristics(n), profile)
+    return lines_of(solution.characteristics(n), profile)
 
 
 def point_labels(solution: Solution, profile: Any = None) -> ColumnData:

@@ -16,7 +16,17 @@ from segcore.profiles import VelocityProfile, parse_profile
 
 from ..controls import Controls, flux_kwargs, profile_spec
 
-__all__ = ["DIGITS", "MAXSIZE", "rounded", "cached_flux", "cached_profile", "flux_of", "profile_of"]
+__all__ = [
+    "DIGITS",
+    "MAXSIZE",
+    "rounded",
+    "cached_flux",
+    "cached_profile",
+    "flux_of",
+    "profile_of",
+    "cached_drawing_profile",
+    "TabulatedInverse",
+]
 
 #: Decimals kept in cache keys (well below the sliders' steps).
 DIGITS = 6
@@ -42,6 +52,39 @@ def cached_flux(family: str, gamma: float) -> Flux:
 def cached_profile(spec: str) -> VelocityProfile:
     """A parsed velocity profile."""
     return parse_profile(spec)
+
+
+class TabulatedInverse:
+    """A profile whose inverse map z(ψ) is a monotone table lookup (for drawing only).
+
+    The table is built from the exact forward map ψ(z) (4.2) on 8193 points uniform in z,
+    so it is densest in ψ where u is small; linear interpolation is accurate to ~1e-7 in z,
+    far below a pixel, and ~50× faster than the exact bracketed inverse.
+    """
+
+    def __init__(self, profile: VelocityProfile, n: int = 8193) -> None:
+        import numpy as np
+
+        self.profile = profile
+        self._z = np.linspace(0.0, 1.0, n)
+        self._psi = np.maximum.accumulate(np.asarray(profile.psi(self._z), dtype=float))
+
+    def psi(self, z: Any) -> Any:
+        return self.profile.psi(z)
+
+    def z_of_psi(self, psi: Any) -> Any:
+        import numpy as np
+
+        return np.interp(np.asarray(psi, dtype=float), self._psi, self._z)
+
+    def spec(self) -> str:
+        return self.profile.spec()
+
+
+@lru_cache(maxsize=64)
+def cached_drawing_profile(spec: str) -> TabulatedInverse:
+    """The profile ``spec`` with a tabulated inverse, for mapping curves to (x, z)."""
+    return TabulatedInverse(cached_profile(spec))
 
 
 def flux_of(c: Controls) -> Flux:

@@ -1,0 +1,378 @@
+"""Normally graded inflow scene (Gajjar & Gray 2014, J. Fluid Mech. 757, part 2 §6).
+
+The (γ, ψ_A) diagram of fig. 11 with the transition curve (6.26) (click to choose a point),
+the (ξ, ψ) diagram of fig. 10, the physical (x, z) field of fig. 13 for the chosen velocity
+profile, and the ratio ξ_C/ξ_B of (6.28)–(6.29) with the estimator of γ from a measured ratio
+(§6.3: a normalised ratio 1.86 gives γ ≈ 0.46, (6.31)–(6.32)).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+import panel as pn
+import param
+from bokeh.events import Tap
+from bokeh.models import ColumnDataSource, Label, Span
+
+from segcore.solution import Solution
+
+from .. import plots
+from ..figures import csv_download, make_figure
+from .base import slider
+from .cache import cached_flux, rounded
+from .inflow_common import InflowScene
+
+__all__ = ["GradedScene", "transition_diagram", "ratio_curve"]
+
+_EXPLANATION = r"""
+### Normally graded inflow
+
+Small particles lie above large ones at the inflow, φ(0, ψ) = 1 for ψ ≥ ψ_A and 0 below (6.1).
+A fan centred at A, $$\psi = \psi_A - S_r F'(\phi)\,\xi$$ (6.2), separates them; the first small
+particle reaches the base at
+
+$$\xi_B = \frac{\psi_A}{S_r F'(0)} \qquad (6.3)$$
+
+and the first large particle reaches the surface at $$\xi_C = -\frac{1-\psi_A}{S_r F'(1)}$$ (6.4)
+for a convex F, or at $$\xi_C = -\frac{1-\psi_A}{S_r F'(\phi_C)}$$ (6.13) after a semi-shock AC
+for a non-convex one. Their ratio
+
+$$\frac{\xi_C}{\xi_B} = \frac{1}{1-\gamma}\,\frac{1-\psi_A}{\psi_A} \quad (\gamma \le 1/2), \qquad \frac{\xi_C}{\xi_B} = 4\gamma\,\frac{1-\psi_A}{\psi_A} \quad (\gamma \gt 1/2)$$
+
+((6.28), (6.29)) measures the asymmetry: the estimator below inverts it. Below the curve (6.26) a semi-shock DE
+with a non-centred fan appears (fig. 10c). **Click the diagram** to pick (γ, ψ_A).
+"""
+
+
+@lru_cache(maxsize=16)
+def transition_diagram(family: str, n: int = 201) -> dict[str, Any]:
+    """The fig. 11 boundary ψ_A(γ): (6.26) for the cubic, φ_F = φ_D otherwise."""
+    from segcore.inflow.graded import transition_curve, transition_psiA
+
+    g = np.linspace(0.0, 1.0, n)
+    if family == "cubic":
+        curve = np.asarray(transition_curve(g), dtype=float)
+    else:
+        vals = []
+        for gi in g:  # one flux per γ, not a loop over evaluation points
+            v = transition_psiA(flux=cached_flux(family, float(round(gi, 6))))
+            vals.append(np.nan if v is None else v)
+        curve = np.asarray(vals, dtype=float)
+    top = np.where(np.isfinite(curve), np.clip(curve, 0.0, 1.0), 0.0)
+    nonconvex = np.isfinite(curve)
+    return {
+        "gamma": g,
+        "psiA": curve,
+        "c_top": top,
+        "b_bottom": np.where(nonconvex, top, 1.0),
+        "zero": np.zeros_like(g),
+        "one": np.ones_like(g),
+        "a_top": np.where(nonconvex, 0.0, 1.0),
+    }
+
+
+@lru_cache(maxsize=64)
+def ratio_curve(family: str, psiA: float, n: int = 201) -> dict[str, Any]:
+    """ξ_C/ξ_B of (6.28)/(6.29) against γ at fixed ψ_A (closed form through F′)."""
+    from segcore.inflow.graded import ratio_xiC_xiB
+
+    g = np.linspace(0.0, 1.0, n)
+    fam = family if family in ("cubic", "quartic") else "cubic"
+    r = np.array([ratio_xiC_xiB(psiA, flux=cached_flux(fam, float(round(gi, 6)))) for gi in g])
+    return {"gamma": g, "ratio": r, "normalised": r / ((1.0 - psiA) / psiA)}
+
+
+class GradedScene(InflowScene):
+    """Figs 10, 11 and 13 of part 2 and the §6.3 estimator, live."""
+
+    ratio = param.Number(
+        1.86,
+        bounds=(-1e6, 1e6),
+        softbounds=(1.0, 4.0),
+        step=0.01,
+        label="measured ratio ξ_C/ξ_B",
+    )
+    normalised = param.Boolean(True, label="ratio normalised by (1 − ψ_A)/ψ_A, as (6.31)")
+
+    problem = "graded"
+    inflow_param = "psiA"
+    watch = ("gamma", "psiA", "Sr", "profile", "alpha", "beta", "family")
+    local_watch = ("n_characteristics", "ratio", "normalised")
+    url_parameters = ("ratio", "normalised")
+    explanation = _EXPLANATION
+    structure_names = {
+        "convex": "convex flux: fan and two shocks (fig. 10a)",
+        "nonconvex-shock": "semi-shock AC, single shock BF (fig. 10b)",
+        "nonconvex-semi-shock": "semi-shock AC and semi-shock DE with a non-centred fan (fig. 10c)",
+    }
+    presets = {
+        "Fig. 10a: γ = 0.35, ψ_A = 0.5, S_r = 0.5": {
+            "family": "cubic",
+            "gamma": 0.35,
+            "psiA": 0.5,
+            "Sr": 0.5,
+        },
+        "Fig. 10b: γ = 0.65, ψ_A = 0.5, S_r = 0.5": {
+            "family": "cubic",
+            "gamma": 0.65,
+            "psiA": 0.5,
+            "Sr": 0.5,
+        },
+        "Fig. 10c: γ = 0.9, ψ_A = 0.5, S_r = 0.5": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "psiA": 0.5,
+            "Sr": 0.5,
+        },
+        "Fig. 11: (γ, ψ_A) diagram, γ = 0.65, ψ_A = 0.5": {
+            "family": "cubic",
+            "gamma": 0.65,
+            "psiA": 0.5,
+        },
+        "Fig. 13a: Bagnold, γ = 0.35, ψ_A = 0.5, S_r = 0.5": {
+            "family": "cubic",
+            "gamma": 0.35,
+            "psiA": 0.5,
+            "Sr": 0.5,
+            "profile": "bagnold",
+        },
+        "Fig. 13b: Bagnold, γ = 0.65, ψ_A = 0.5, S_r = 0.5": {
+            "family": "cubic",
+            "gamma": 0.65,
+            "psiA": 0.5,
+            "Sr": 0.5,
+            "profile": "bagnold",
+        },
+        "Fig. 13c: Bagnold, γ = 0.9, ψ_A = 0.5, S_r = 0.5": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "psiA": 0.5,
+            "Sr": 0.5,
+            "profile": "bagnold",
+        },
+        "§6.3: ratio 1.86 (normalised), exponential β = 3.3, ψ_A = 0.3475": {
+            "family": "cubic",
+            "gamma": 0.46,
+            "psiA": 0.3475,
+            "profile": "exponential",
+            "beta": 3.3,
+            "ratio": 1.86,
+            "normalised": True,
+        },
+    }
+
+    # -- diagram and ratio plot ------------------------------------------------------------
+    def _build_extra(self) -> None:
+        f = make_figure(
+            "(γ, ψ_A) diagram — click to choose  (fig. 11)",
+            "γ (flux asymmetry)",
+            "ψ_A (interface height)",
+            tools="tap,pan,wheel_zoom,reset,save",
+        )
+        self.src_diag = ColumnDataSource(transition_diagram("cubic"))
+        f.varea(
+            "gamma",
+            "zero",
+            "a_top",
+            source=self.src_diag,
+            fill_color="#fde9d2",
+            legend_label="(a) convex",
+        )
+        f.varea(
+            "gamma",
+            "b_bottom",
+            "one",
+            source=self.src_diag,
+            fill_color="#f6c08a",
+            legend_label="(b) single shock BF",
+        )
+        f.varea(
+            "gamma",
+            "zero",
+            "c_top",
+            source=self.src_diag,
+            fill_color="#e38b4a",
+            legend_label="(c) semi-shock DE + fan",
+        )
+        f.line("gamma", "psiA", source=self.src_diag, line_color="#111111", line_width=2.5)
+        f.add_layout(
+            Span(
+                location=0.5,
+                dimension="height",
+                line_color="#111111",
+                line_width=1.5,
+                line_dash="dashed",
+            )
+        )
+        f.add_layout(Label(x=0.66, y=0.08, text="(6.26)", text_font_size="11pt"))
+        f.scatter(
+            [0.35, 0.65, 0.9],
+            [0.5, 0.5, 0.5],
+            marker="x",
+            size=12,
+            line_width=2.5,
+            color="#111111",
+            legend_label="figs 10, 13",
+        )
+        self.src_marker = ColumnDataSource({"gamma": [0.9], "psiA": [0.5]})
+        f.scatter(
+            "gamma",
+            "psiA",
+            source=self.src_marker,
+            size=16,
+            fill_color="#1f4e9c",
+            line_color="white",
+            line_width=2,
+            legend_label="current",
+        )
+        f.add_layout(f.legend[0], "right")
+        f.on_event(Tap, self._on_tap)
+        self.fig_diag = f
+
+        g = make_figure("ξ_C/ξ_B against γ and the γ estimator  (6.28)–(6.29)", "γ", "ξ_C / ξ_B")
+        self.src_ratio = ColumnDataSource({"gamma": [], "ratio": [], "normalised": []})
+        g.line(
+            "gamma",
+            "ratio",
+            source=self.src_ratio,
+            line_color="#111111",
+            line_width=3,
+            legend_label="(6.28)/(6.29) at current ψ_A",
+        )
+        self.src_ratio_now = ColumnDataSource({"gamma": [], "ratio": []})
+        g.scatter(
+            "gamma",
+            "ratio",
+            source=self.src_ratio_now,
+            size=13,
+            marker="diamond",
+            fill_color="#1f4e9c",
+            line_color="white",
+            legend_label="solution: ξ_C/ξ_B",
+        )
+        self.span_measured = Span(
+            location=1.0, dimension="width", line_color="#c0560f", line_width=2, line_dash="dashed"
+        )
+        self.span_estimate = Span(
+            location=0.5, dimension="height", line_color="#c0560f", line_width=2, line_dash="dashed"
+        )
+        g.add_layout(self.span_measured)
+        g.add_layout(self.span_estimate)
+        g.legend.location = "top_left"
+        self.fig_ratio = g
+        self.figures.extend([f, g])
+
+        self.estimate_md = pn.pane.Markdown("", sizing_mode="stretch_width")
+        self.apply_button = pn.widgets.Button(
+            name="Set γ to the estimate", button_type="primary", sizing_mode="stretch_width"
+        )
+        self.apply_button.on_click(self._apply_estimate)
+        self._estimate: float | None = None
+
+    def _on_tap(self, event: Any) -> None:
+        if event.x is None or event.y is None:
+            return
+        self.controls.param.update(
+            gamma=round(float(np.clip(event.x, 0.0, 1.0)), 3),
+            psiA=round(float(np.clip(event.y, 0.0, 1.0)), 3),
+        )
+
+    def _apply_estimate(self, *_: Any) -> None:
+        if self._estimate is not None:
+            self.controls.gamma = round(self._estimate, 4)
+
+    def _update_extra(self, sol: Solution, changed: set[str]) -> None:
+        from segcore.inflow.graded import gamma_from_ratio
+
+        c = self.controls
+        if "family" in changed or "*" in changed:
+            self.src_diag.data = transition_diagram(c.family)
+        self.src_marker.data = {"gamma": [float(c.gamma)], "psiA": [float(c.psiA)]}
+        pa = rounded(c.psiA)
+        xb, xc = sol.values.get("xi_B"), sol.values.get("xi_C")
+        if 0.0 < pa < 1.0:
+            d = ratio_curve(c.family, pa)
+            self.src_ratio.data = d
+            scale = (1.0 - pa) / pa
+        else:
+            self.src_ratio.data = {"gamma": [], "ratio": [], "normalised": []}
+            scale = None
+        ok = xb is not None and xc is not None and xb > 0
+        self.src_ratio_now.data = {
+            "gamma": [float(c.gamma)] if ok else [],
+            "ratio": [float(xc / xb)] if ok else [],
+        }
+        # the estimator (§6.3): errors here concern only the estimator, not the solution
+        self._estimate = None
+        if scale is None:
+            self.estimate_md.object = "The estimator needs 0 < ψ_A < 1."
+            self.span_estimate.visible = self.span_measured.visible = False
+            return
+        try:
+            est = gamma_from_ratio(self.ratio, pa, normalised=self.normalised)
+        except ValueError as exc:
+            self.estimate_md.object = f"⚠ {exc}"
+            self.span_estimate.visible = self.span_measured.visible = False
+            return
+        self._estimate = float(est)
+        raw = self.ratio * scale if self.normalised else self.ratio
+        self.span_measured.location = float(raw)
+        self.span_estimate.location = float(est)
+        self.span_estimate.visible = self.span_measured.visible = True
+        self.estimate_md.object = (
+            f"**Estimated γ = {est:.3f}** from ξ_C/ξ_B = {raw:.4g} at ψ_A = {pa:g} "
+            f"(normalised ratio {raw / scale:.4g})."
+        )
+
+    def values_rows(self, sol: Solution) -> list[tuple[str, str]]:
+        v = sol.values
+
+        def f(x: Any) -> str:
+            return "—" if x is None else f"{float(x):.4f}"
+
+        xb, xc = v.get("xi_B"), v.get("xi_C")
+        rows = [
+            ("ξ_B (6.3)", f(xb)),
+            ("ξ_C (6.4)/(6.13)", f(xc)),
+            ("ξ_C/ξ_B", f(xc / xb) if xb and xc is not None else "—"),
+            ("ξ_F", f(v.get("xi_F"))),
+            ("φ_F (6.9)", f(v.get("phi_F"))),
+            ("φ_C, φ_D", f"{f(v.get('phi_C'))}, {f(v.get('phi_D'))}"),
+        ]
+        pts = ", ".join(f"{k} ({p[0]:.3f}, {p[1]:.3f})" for k, p in sorted(sol.points.items()))
+        rows.append(("points (ξ, ψ)", pts))
+        return rows
+
+    # -- CSV and layout --------------------------------------------------------------------
+    def extra_downloads(self) -> list[Any]:
+        return [
+            csv_download(self._csv_diag, "graded_transition_curve.csv", "fig. 11 curve (CSV)"),
+            csv_download(self._csv_ratio, "graded_ratio.csv", "ξ_C/ξ_B (CSV)"),
+        ]
+
+    def _csv_diag(self) -> str:
+        d = self.src_diag.data
+        return plots.columns_to_csv(
+            {"gamma": d["gamma"], "psiA_transition": d["psiA"]},
+            header="fig. 11 boundary (6.26), part 2",
+        )
+
+    def _csv_ratio(self) -> str:
+        d = self.src_ratio.data
+        return plots.columns_to_csv(
+            dict(d), header=f"xi_C/xi_B (6.28)-(6.29) at psiA = {self.controls.psiA}"
+        )
+
+    def sidebar(self) -> list[Any]:
+        est = pn.Card(
+            slider(self, "ratio"),
+            pn.widgets.Checkbox.from_param(self.param.normalised),
+            self.estimate_md,
+            self.apply_button,
+            title="Estimate γ from a measured ξ_C/ξ_B (§6.3)",
+            sizing_mode="stretch_width",
+        )
+        return [*self.common_sidebar(), est]

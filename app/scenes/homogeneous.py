@@ -1,0 +1,337 @@
+"""Homogeneous inflow scene (Gajjar & Gray 2014, J. Fluid Mech. 757, part 2 §5).
+
+The (γ, φ₀) phase diagram of fig. 8 (click to choose a point), the (ξ, ψ) characteristics
+diagram of fig. 7 with shocks, semi-shocks and fan edges, the physical (x, z) concentration
+for the chosen velocity profile, and the complete-segregation distance ξ_F(φ₀) of fig. 9
+((5.4), (5.13), i.e. (5.14) for the cubic) with the intermediate distance ξ_E (5.8).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+from bokeh.events import Tap
+from bokeh.models import ColumnDataSource, Label
+
+from segcore.solution import Solution
+
+from .. import plots
+from ..figures import csv_download, make_figure
+from .cache import cached_flux, rounded
+from .inflow_common import InflowScene
+
+__all__ = ["HomogeneousScene", "phase_diagram", "xi_F_family"]
+
+_EXPLANATION = r"""
+### Homogeneous inflow
+
+A homogeneous mixture of concentration φ₀ enters at ξ = 0 (part 2, (5.1)) and segregates under
+
+$$\frac{\partial\phi}{\partial\xi} + \frac{\partial}{\partial\psi}\big(-S_r F(\phi)\big) = 0 .$$
+
+Small particles collect below shock AF, $$\psi_{AF} = S_r \frac{F(\phi_0)}{1-\phi_0}\,\xi$$ (5.2), large ones
+above BF, $$\psi_{BF} = 1 - S_r\frac{F(\phi_0)}{\phi_0}\,\xi$$ (5.3). Segregation is complete at
+
+$$\xi_F = \frac{\phi_0(1-\phi_0)}{S_r F(\phi_0)} \quad (\phi_0 \le \phi_D), \qquad \xi_F = \frac{\phi_0}{-S_r F'(1)} \quad (\phi_0 \gt \phi_D)$$
+
+((5.4) and (5.13); (5.14) for the cubic).
+
+For a non-convex flux and φ_D < φ₀ < φ_inf the lower shock becomes a semi-shock with an adjacent
+fan (fig. 7b); for φ₀ ≥ φ_inf it is a pure fan (fig. 7c). **Click the phase diagram** to pick (γ, φ₀).
+"""
+
+
+@lru_cache(maxsize=16)
+def phase_diagram(family: str, n: int = 201) -> dict[str, Any]:
+    """Fig. 8 boundaries φ_D(γ), φ_inf(γ) (from segcore), with region bands for shading."""
+    from segcore.inflow.homogeneous_curves import phase_diagram_curves
+
+    fam = family if family in ("cubic", "quartic") else "cubic"
+    g = np.linspace(0.0, 1.0, n)
+    d = phase_diagram_curves(g, fam)
+    pD = np.where(np.isfinite(d["phi_D"]), np.clip(d["phi_D"], 0, 1), 1.0)
+    pinf = np.where(np.isfinite(d["phi_inf"]), np.clip(d["phi_inf"], 0, 1), 1.0)
+    return {
+        "gamma": g,
+        "phi_D": d["phi_D"],
+        "phi_inf": d["phi_inf"],
+        "band_a_top": pD,
+        "band_b_top": pinf,
+        "zero": np.zeros_like(g),
+        "one": np.ones_like(g),
+        "family": fam,
+    }
+
+
+@lru_cache(maxsize=64)
+def xi_F_family(family: str, gamma: float, Sr: float, n: int = 201) -> dict[str, Any]:
+    """ξ_F(φ₀) and ξ_E(φ₀) of fig. 9 for one flux (from segcore.inflow.homogeneous_curves)."""
+    from segcore.inflow.homogeneous_curves import xi_F_curve
+
+    p = np.linspace(0.0, 1.0, n)
+    d = xi_F_curve(p, Sr, flux=cached_flux(family, gamma))
+    xF = np.asarray(d["xi_F"], dtype=float)
+    xE = np.asarray(d["xi_E"], dtype=float)
+    return {
+        "phi0": p,
+        "xi_F": np.where(np.isfinite(xF), xF, np.nan),
+        "xi_E": np.where(np.isfinite(xE), xE, np.nan),
+        "phi_D": d.get("phi_D"),
+        "xi_F_at_phi_D": d.get("xi_F_at_phi_D"),
+    }
+
+
+_REFERENCE_GAMMAS = (
+    (0.0, "quadratic (γ = 0)", {"line_color": "#9a9a9a", "line_width": 2.5}),
+    (0.35, "γ = 0.35", {"line_color": "#222222", "line_width": 2, "line_dash": "dashed"}),
+    (0.65, "γ = 0.65", {"line_color": "#222222", "line_width": 2}),
+    (0.9, "γ = 0.9", {"line_color": "#222222", "line_width": 2, "line_dash": "dashdot"}),
+)
+
+
+class HomogeneousScene(InflowScene):
+    """Figs 7, 8 and 9 of part 2, live."""
+
+    problem = "homogeneous"
+    inflow_param = "phi0"
+    watch = ("gamma", "phi0", "Sr", "profile", "alpha", "beta", "family")
+    explanation = _EXPLANATION
+    structure_names = {
+        "three-shock": "three shocks (fig. 7a)",
+        "semi-shock-fan": "semi-shock with an adjacent fan (fig. 7b)",
+        "fan": "rarefaction fan (fig. 7c)",
+    }
+    presets = {
+        "Fig. 7a: γ = 0.9, φ₀ = 0.08, S_r = 0.5 (three shocks)": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "phi0": 0.08,
+            "Sr": 0.5,
+        },
+        "Fig. 7b: γ = 0.9, φ₀ = 0.50, S_r = 0.5 (semi-shock + fan)": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "phi0": 0.5,
+            "Sr": 0.5,
+        },
+        "Fig. 7c: γ = 0.9, φ₀ = 0.65, S_r = 0.5 (as captioned)": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "phi0": 0.65,
+            "Sr": 0.5,
+        },
+        "Fig. 7c structure: γ = 0.9, φ₀ = 0.8 ≥ φ_inf (pure fan)": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "phi0": 0.8,
+            "Sr": 0.5,
+        },
+        "Fig. 8: phase diagram, γ = 0.9, φ₀ = 0.5": {"family": "cubic", "gamma": 0.9, "phi0": 0.5},
+        "Fig. 9: ξ_F(φ₀) curves, S_r = 0.5 (γ = 0.65)": {
+            "family": "cubic",
+            "gamma": 0.65,
+            "phi0": 0.5,
+            "Sr": 0.5,
+        },
+        "Fig. 7b in physical space, Bagnold profile": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "phi0": 0.5,
+            "Sr": 0.5,
+            "profile": "bagnold",
+        },
+    }
+
+    # -- the phase diagram and ξ_F curves --------------------------------------------------
+    def _build_extra(self) -> None:
+        f = make_figure(
+            "(γ, φ₀) phase diagram — click to choose  (fig. 8)",
+            "γ (flux asymmetry)",
+            "φ₀ (inflow concentration)",
+            tools="tap,pan,wheel_zoom,reset,save",
+        )
+        self.src_phase = ColumnDataSource(
+            {k: v for k, v in phase_diagram("cubic").items() if k != "family"}
+        )
+        f.varea(
+            "gamma",
+            "zero",
+            "band_a_top",
+            source=self.src_phase,
+            fill_color="#fde9d2",
+            legend_label="(a) three shocks",
+        )
+        f.varea(
+            "gamma",
+            "band_a_top",
+            "band_b_top",
+            source=self.src_phase,
+            fill_color="#f6c08a",
+            legend_label="(b) semi-shock + fan",
+        )
+        f.varea(
+            "gamma",
+            "band_b_top",
+            "one",
+            source=self.src_phase,
+            fill_color="#e38b4a",
+            legend_label="(c) fan",
+        )
+        f.line("gamma", "phi_D", source=self.src_phase, line_color="#111111", line_width=2.5)
+        f.line(
+            "gamma",
+            "phi_inf",
+            source=self.src_phase,
+            line_color="#111111",
+            line_width=2.5,
+            line_dash="dashed",
+        )
+        f.add_layout(Label(x=0.8, y=0.02, text="φ_D (3.9)", text_font_size="11pt"))
+        f.add_layout(Label(x=0.62, y=0.76, text="φ_inf (3.5)", text_font_size="11pt"))
+        f.scatter(
+            [0.9, 0.9, 0.9],
+            [0.08, 0.5, 0.65],
+            marker="x",
+            size=12,
+            line_width=2.5,
+            color="#111111",
+            legend_label="fig. 7 (a–c)",
+        )
+        self.src_marker = ColumnDataSource({"gamma": [0.9], "phi0": [0.5]})
+        f.scatter(
+            "gamma",
+            "phi0",
+            source=self.src_marker,
+            size=16,
+            fill_color="#1f4e9c",
+            line_color="white",
+            line_width=2,
+            legend_label="current",
+        )
+        f.add_layout(f.legend[0], "right")
+        f.on_event(Tap, self._on_tap)
+        self.fig_phase = f
+
+        g = make_figure("Complete-segregation distance ξ_F(φ₀)  (fig. 9)", "φ₀", "ξ_F, ξ_E")
+        self.src_ref = {}
+        for gam, label, style in _REFERENCE_GAMMAS:
+            src = ColumnDataSource({"phi0": [], "xi_F": []})
+            g.line("phi0", "xi_F", source=src, legend_label=label, **style)
+            self.src_ref[gam] = src
+        self.src_cur = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
+        g.line(
+            "phi0",
+            "xi_F",
+            source=self.src_cur,
+            line_color="#c0560f",
+            line_width=3.5,
+            legend_label="current γ: ξ_F",
+        )
+        g.line(
+            "phi0",
+            "xi_E",
+            source=self.src_cur,
+            line_color="#c0560f",
+            line_width=2,
+            line_dash="dotted",
+            legend_label="current γ: ξ_E (5.8)",
+        )
+        self.src_circles = ColumnDataSource({"phi0": [], "xi_F": []})
+        g.scatter(
+            "phi0",
+            "xi_F",
+            source=self.src_circles,
+            size=9,
+            color="#111111",
+            legend_label="φ₀ = φ_D",
+        )
+        self.src_now = ColumnDataSource({"phi0": [], "xi": [], "label": []})
+        g.scatter(
+            "phi0",
+            "xi",
+            source=self.src_now,
+            size=13,
+            marker="diamond",
+            fill_color="#1f4e9c",
+            line_color="white",
+        )
+        g.legend.location = "top_left"
+        self.fig_xiF = g
+        self.figures.extend([f, g])
+
+    def _on_tap(self, event: Any) -> None:
+        if event.x is None or event.y is None:
+            return
+        g = float(np.clip(event.x, 0.0, 1.0))
+        p = float(np.clip(event.y, 0.0, 1.0))
+        self.controls.param.update(gamma=round(g, 3), phi0=round(p, 3))
+
+    def _update_extra(self, sol: Solution, changed: set[str]) -> None:
+        c = self.controls
+        if "family" in changed or "*" in changed:
+            d = phase_diagram(c.family)
+            self.src_phase.data = {k: v for k, v in d.items() if k != "family"}
+        self.src_marker.data = {"gamma": [float(c.gamma)], "phi0": [float(c.phi0)]}
+        Sr = rounded(c.Sr)
+        if changed & {"Sr", "family", "*"} or len(self.src_ref[0.0].data["phi0"]) == 0:
+            fam = c.family if c.family in ("cubic", "quartic") else "cubic"
+            for gam, src in self.src_ref.items():
+                d = xi_F_family("quadratic" if gam == 0.0 else fam, gam, Sr)
+                src.data = {"phi0": d["phi0"], "xi_F": d["xi_F"]}
+        cur = xi_F_family(c.family, rounded(c.gamma), Sr)
+        self.src_cur.data = {"phi0": cur["phi0"], "xi_F": cur["xi_F"], "xi_E": cur["xi_E"]}
+        pD, xD = cur["phi_D"], cur["xi_F_at_phi_D"]
+        self.src_circles.data = {
+            "phi0": [] if pD is None else [pD],
+            "xi_F": [] if xD is None else [xD],
+        }
+        xF = sol.values.get("xi_F")
+        self.src_now.data = {
+            "phi0": [float(c.phi0)] if xF is not None else [],
+            "xi": [float(xF)] if xF is not None else [],
+            "label": ["ξ_F"] if xF is not None else [],
+        }
+
+    def values_rows(self, sol: Solution) -> list[tuple[str, str]]:
+        v = sol.values
+
+        def f(x: Any) -> str:
+            return "—" if x is None else f"{float(x):.4f}"
+
+        rows = [
+            (
+                "ξ_F (complete segregation)",
+                f(v.get("xi_F")) if v.get("xi_F") is not None else "∞ (F′(1) = 0)",
+            ),
+            ("ψ_F", f(v.get("psi_F"))),
+            ("ξ_E (5.8)", f(v.get("xi_E"))),
+            ("φ_D (3.9)", f(v.get("phi_D"))),
+            ("φ_inf (3.5)", f(v.get("phi_inf"))),
+            ("image point φ₀°", f(v.get("phi_image"))),
+        ]
+        pts = ", ".join(f"{k} ({p[0]:.3f}, {p[1]:.3f})" for k, p in sorted(sol.points.items()))
+        rows.append(("points (ξ, ψ)", pts))
+        return rows
+
+    # -- CSV -------------------------------------------------------------------------------
+    def extra_downloads(self) -> list[Any]:
+        return [
+            csv_download(self._csv_phase, "homogeneous_phase_diagram.csv", "phase diagram (CSV)"),
+            csv_download(self._csv_xiF, "homogeneous_xi_F.csv", "ξ_F(φ₀) curves (CSV)"),
+        ]
+
+    def _csv_phase(self) -> str:
+        d = dict(self.src_phase.data)
+        return plots.columns_to_csv(
+            {k: d[k] for k in ("gamma", "phi_D", "phi_inf")}, header="fig. 8 boundaries, part 2"
+        )
+
+    def _csv_xiF(self) -> str:
+        cols: dict[str, Any] = {"phi0": self.src_cur.data["phi0"]}
+        for gam, src in self.src_ref.items():
+            cols[f"xi_F_gamma_{gam:g}"] = src.data["xi_F"]
+        cols[f"xi_F_gamma_{self.controls.gamma:g}"] = self.src_cur.data["xi_F"]
+        cols[f"xi_E_gamma_{self.controls.gamma:g}"] = self.src_cur.data["xi_E"]
+        return plots.columns_to_csv(cols, header=f"fig. 9, part 2, Sr = {self.controls.Sr}")

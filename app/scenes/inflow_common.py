@@ -1,0 +1,338 @@
+"""Shared machinery of the two inflow scenes (Gajjar & Gray 2014, part 2 §§5–6).
+
+Both scenes show the same pair of solution plots — the (ξ, ψ) characteristics diagram
+(figs 7 and 10 of part 2) and the physical (x, z) concentration field for the chosen velocity
+profile (fig. 13, via the inverse of the map (4.2)) — next to a problem-specific parameter
+diagram and a problem-specific curve.  The solutions, their plotted lines and their rasters
+are memoised in bounded LRU caches keyed by rounded parameters.
+"""
+
+from __future__ import annotations
+
+import time
+from functools import lru_cache
+from typing import Any, ClassVar
+
+import numpy as np
+import panel as pn
+import param
+
+from segcore.solution import Solution
+
+from .. import plots
+from ..controls import profile_spec
+from ..figures import FeatureLayer, FieldLayer, PointLayer, csv_download, figure_grid, make_figure
+from .base import Scene, selector, slider
+from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, rounded
+
+__all__ = ["InflowScene", "cached_solution", "cached_xi_plot", "cached_xz_plot", "SOLVERS"]
+
+
+#: Seconds between two updates below which the scene is taken to be dragged.
+DRAG_INTERVAL = 0.3
+#: Milliseconds after the last drag update at which the full-resolution field is drawn.
+REFINE_DELAY_MS = 350
+
+
+def _solve_homogeneous(x: float, Sr: float, flux: Any) -> Solution:
+    from segcore.inflow.homogeneous import homogeneous
+
+    return homogeneous(x, Sr, flux=flux)
+
+
+def _solve_graded(x: float, Sr: float, flux: Any) -> Solution:
+    from segcore.inflow.graded import graded
+
+    return graded(x, Sr, flux=flux)
+
+
+#: problem name → solver(x, Sr, flux) (x is φ₀ or ψ_A).
+SOLVERS = {"homogeneous": _solve_homogeneous, "graded": _solve_graded}
+
+
+@lru_cache(maxsize=MAXSIZE)
+def cached_solution(problem: str, x: float, Sr: float, family: str, gamma: float) -> Solution:
+    """The exact solution of ``problem`` (memoised; parameters already rounded)."""
+    return SOLVERS[problem](x, Sr, cached_flux(family, gamma))
+
+
+@lru_cache(maxsize=MAXSIZE)
+def cached_characteristics(
+    problem: str, x: float, Sr: float, family: str, gamma: float, n: int
+) -> tuple[Any, ...]:
+    """The solution's family of about ``n`` characteristics (Feature objects)."""
+    sol = cached_solution(problem, x, Sr, family, gamma)
+    return tuple(sol.characteristics(n)) if n > 0 else ()
+
+
+@lru_cache(maxsize=MAXSIZE)
+def cached_xi_plot(
+    problem: str, x: float, Sr: float, family: str, gamma: float, n: int
+) -> dict[str, Any]:
+    """Lines, points and a coarse raster of the (ξ, ψ) diagram."""
+    sol = cached_solution(problem, x, Sr, family, gamma)
+    lines = plots.feature_lines(sol)
+    chars = cached_characteristics(problem, x, Sr, family, gamma, n)
+    lines["characteristic"] = plots.lines_of(chars, None)
+    return {
+        "lines": lines,
+        "points": plots.point_labels(sol),
+        "raster": plots.field_raster(sol, None, 240, 120),
+    }
+
+
+@lru_cache(maxsize=48)
+def cached_xz_plot(
+    problem: str,
+    x: float,
+    Sr: float,
+    family: str,
+    gamma: float,
+    n: int,
+    spec: str,
+    nx: int,
+    nz: int,
+) -> dict[str, Any]:
+    """Lines, points, raster and iso-lines of the physical (x, z) plot."""
+    sol = cached_solution(problem, x, Sr, family, gamma)
+    prof = cached_profile(spec)
+    draw = cached_drawing_profile(spec)  # tabulated inverse of (4.2) for the curves
+    lines = plots.feature_lines(sol, draw)
+    chars = cached_characteristics(problem, x, Sr, family, gamma, n)
+    lines["characteristic"] = plots.lines_of(chars, draw)
+    raster = plots.field_raster(sol, prof, nx, nz)
+    img = raster["image"][0]
+    # iso-lines from every other raster node: smooth enough, four times cheaper
+    contours = (
+        plots.contour_lines(raster["xs"][::2], raster["zs"][::2], img[::2, ::2])
+        if np.ptp(img) > 0
+        else {"xs": [], "ys": [], "name": [], "level": []}
+    )
+    return {
+        "lines": lines,
+        "points": plots.point_labels(sol, prof),
+        "raster": raster,
+        "contours": contours,
+    }
+
+
+def _copy(d: dict[str, Any]) -> dict[str, Any]:
+    """Shallow copies of the columns, so cached values are never aliased by a source."""
+    return {k: (list(v) if isinstance(v, list) else v) for k, v in d.items()}
+
+
+class InflowScene(Scene):
+    """Common base of the homogeneous and normally graded scenes."""
+
+    problem: ClassVar[str] = ""
+    #: The control holding the inflow parameter (``phi0`` or ``psiA``).
+    inflow_param: ClassVar[str] = ""
+    structure_names: ClassVar[dict[str, str]] = {}
+
+    n_characteristics = param.Integer(24, bounds=(0, 80), label="characteristics drawn")
+    raster_nx = param.Integer(400, bounds=(20, 2000), precedence=-1)
+    raster_nz = param.Integer(200, bounds=(10, 1000), precedence=-1)
+
+    local_watch = ("n_characteristics",)
+    url_parameters = ()
+
+    # -- problem hooks -------------------------------------------------------------------
+    def _build_extra(self) -> None:
+        """Create the parameter diagram and the problem's curve (append to self.figures)."""
+
+    def _update_extra(self, sol: Solution, changed: set[str]) -> None:
+        """Update the parameter diagram and the problem's curve."""
+
+    def values_rows(self, sol: Solution) -> list[tuple[str, str]]:
+        """(quantity, value) rows for the summary table."""
+        return []
+
+    # -- keys ----------------------------------------------------------------------------
+    def key(self) -> tuple[Any, ...]:
+        """The rounded cache key of the current solution."""
+        c = self.controls
+        return (
+            self.problem,
+            rounded(getattr(c, self.inflow_param)),
+            rounded(c.Sr),
+            c.family,
+            rounded(c.gamma),
+        )
+
+    def solution(self) -> Solution:
+        """The current exact solution (memoised)."""
+        return cached_solution(*self.key())
+
+    # -- construction --------------------------------------------------------------------
+    def _build(self) -> None:
+        self._build_extra()
+        fxi = make_figure(
+            "(ξ, ψ): characteristics, shocks, fans", "ξ (downstream)", "ψ (streamfunction)"
+        )
+        self.field_xi = FieldLayer(fxi, colorbar=False, contours=False)
+        self.field_xi.renderer.glyph.global_alpha = 0.5
+        self.feat_xi = FeatureLayer(fxi)
+        self.pts_xi = PointLayer(fxi)
+        fxz = make_figure("Physical (x, z): concentration φ", "x (downstream)", "z (height)")
+        self.field_xz = FieldLayer(fxz)
+        self.feat_xz = FeatureLayer(fxz, legend=False)
+        self.pts_xz = PointLayer(fxz)
+        self.fig_xi, self.fig_xz = fxi, fxz
+        self.figures.extend([fxi, fxz])
+        self.structure_md = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
+        self._last: dict[str, Any] = {}
+        self._last_update_time = 0.0
+        self._refine_pending = False
+        self.fast_path = True
+        stem = self.problem
+        self.downloads = pn.FlexBox(
+            csv_download(self._csv_xi, f"{stem}_xi_psi_lines.csv", "(ξ, ψ) lines (CSV)"),
+            csv_download(self._csv_xz, f"{stem}_x_z_field.csv", "(x, z) field φ (CSV)"),
+            csv_download(self._csv_points, f"{stem}_points.csv", "named points (CSV)"),
+            *self.extra_downloads(),
+        )
+
+    def extra_downloads(self) -> list[Any]:
+        return []
+
+    # -- updates -------------------------------------------------------------------------
+    def update(self, changed: set[str]) -> None:
+        key = self.key()
+        sol = cached_solution(*key)  # raises ValueError naming the parameter on bad input
+        c = self.controls
+        spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
+        n = int(self.n_characteristics)
+        xi_key = (*key, n)
+        if self._last.get("xi") != xi_key:
+            d = cached_xi_plot(*xi_key)
+            self.feat_xi.update(d["lines"])
+            self.pts_xi.update(_copy(d["points"]))
+            self.field_xi.update(d["raster"])
+            self._last["xi"] = xi_key
+        nx, nz = self._raster_shape()
+        xz_key = (*key, n, spec, nx, nz)
+        if self._last.get("xz") != xz_key:
+            cached_profile(spec)  # validates α/β before anything is drawn
+            d = cached_xz_plot(*xz_key)
+            self.feat_xz.update(d["lines"])
+            self.pts_xz.update(_copy(d["points"]))
+            self.field_xz.update(d["raster"], d["contours"])
+            self.fig_xz.title.text = f"Physical (x, z): φ for the {spec} velocity profile"
+            self._last["xz"] = xz_key
+        self._update_extra(sol, changed)
+        self.structure_md.object = self._summary(sol)
+        self._sol = sol
+
+    def _raster_shape(self) -> tuple[int, int]:
+        """Full resolution, or the fast path while a slider is being dragged.
+
+        Updates arriving less than :data:`DRAG_INTERVAL` apart (a drag) draw the (x, z) field
+        at half resolution; a timeout redraws it at full resolution once the drag pauses.
+        Outside a server (tests, benchmarks of the full path) the full shape is always used.
+        """
+        now = time.monotonic()
+        rapid = now - self._last_update_time < DRAG_INTERVAL
+        self._last_update_time = now
+        full = (int(self.raster_nx), int(self.raster_nz))
+        doc = pn.state.curdoc
+        if not (self.fast_path and rapid and doc is not None and doc.session_context is not None):
+            return full
+        if not self._refine_pending:
+            self._refine_pending = True
+            doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
+        return max(full[0] // 2, 20), max(full[1] // 2, 10)
+
+    def _refine(self) -> None:
+        self._refine_pending = False
+        if time.monotonic() - self._last_update_time < DRAG_INTERVAL:
+            doc = pn.state.curdoc
+            if doc is not None:  # still dragging: look again later
+                self._refine_pending = True
+                doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
+            return
+        if self.active:
+            self._last_update_time = 0.0
+            self.refresh({"raster"})
+
+    def _summary(self, sol: Solution) -> str:
+        label = self.structure_names.get(sol.structure, sol.structure)
+        rows = self.values_rows(sol)
+        table = "| quantity | value |\n|---|---|\n" + "\n".join(f"| {a} | {b} |" for a, b in rows)
+        return f'#### Structure: {label}\n\n`structure = "{sol.structure}"`\n\n{table}'
+
+    # -- CSV -----------------------------------------------------------------------------
+    def _header(self) -> str:
+        c = self.controls
+        return (
+            f"{self.problem} inflow, {self.inflow_param} = {getattr(c, self.inflow_param)}, "
+            f"Sr = {c.Sr}, flux {c.family} gamma = {c.gamma}, profile "
+            f"{profile_spec(c.profile, c.alpha, c.beta)}"
+        )
+
+    def _csv_xi(self) -> str:
+        cols: dict[str, list[Any]] = {"group": [], "curve": [], "name": [], "x": [], "y": []}
+        for kind, src in self.feat_xi.sources.items():
+            part = plots.multiline_to_columns(src.data, kind)
+            for k in cols:
+                cols[k].extend(part[k])
+        cols["xi"] = cols.pop("x")
+        cols["psi"] = cols.pop("y")
+        return plots.columns_to_csv(cols, header=self._header())
+
+    def _csv_xz(self) -> str:
+        d = dict(self.field_xz.source.data)
+        sol = self.solution()
+        prof = cached_profile(
+            profile_spec(
+                self.controls.profile, rounded(self.controls.alpha), rounded(self.controls.beta)
+            )
+        )
+        raster = plots.field_raster(sol, prof, int(self.raster_nx), int(self.raster_nz))
+        del d
+        return plots.columns_to_csv(plots.raster_to_columns(raster), header=self._header())
+
+    def _csv_points(self) -> str:
+        sol = self.solution()
+        c = self.controls
+        prof = cached_profile(profile_spec(c.profile, rounded(c.alpha), rounded(c.beta)))
+        names = sorted(sol.points)
+        xi = [float(sol.points[k][0]) for k in names]
+        psi = [float(sol.points[k][1]) for k in names]
+        z = [float(v) for v in prof.z_of_psi(np.asarray(psi))] if names else []
+        return plots.columns_to_csv(
+            {"point": names, "xi": xi, "psi": psi, "x": xi, "z": z}, header=self._header()
+        )
+
+    # -- layout --------------------------------------------------------------------------
+    def common_sidebar(self) -> list[Any]:
+        c = self.controls
+        return [
+            self.preset,
+            slider(c, "gamma"),
+            slider(c, self.inflow_param),
+            slider(c, "Sr"),
+            selector(c, "profile"),
+            slider(c, "alpha"),
+            slider(c, "beta"),
+            selector(c, "family"),
+            pn.widgets.IntSlider.from_param(
+                self.param.n_characteristics, sizing_mode="stretch_width"
+            ),
+        ]
+
+    def sidebar(self) -> list[Any]:
+        return self.common_sidebar()
+
+    def main(self) -> Any:
+        return pn.Column(
+            self.alert,
+            figure_grid(
+                [
+                    pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
+                    pn.Column(self.structure_md, self.downloads, sizing_mode="stretch_width"),
+                ],
+                min_px=420,
+            ),
+            figure_grid(self.figures),
+            sizing_mode="stretch_width",
+        )
