@@ -37,11 +37,12 @@ class Diffusion:
         self.n = int(n)
         self.dz = float(dz)
         self._ab: dict[float, FloatArray] = {}
+        self._inv: dict[float, FloatArray] = {}
 
     def apply(self, phi: FloatArray) -> FloatArray:
         """D φ along axis 0 (face fluxes D_r Δφ/Δz, zero at the walls)."""
         q = np.zeros((phi.shape[0] + 1,) + phi.shape[1:])
-        q[1:-1] = np.diff(phi, axis=0)
+        np.subtract(phi[1:], phi[:-1], out=q[1:-1])
         q *= self.Dr / (self.dz * self.dz)
         return q[1:] - q[:-1]
 
@@ -60,5 +61,18 @@ class Diffusion:
         return ab
 
     def solve(self, rhs: FloatArray, dt: float) -> FloatArray:
-        """(I − Δt D)⁻¹ rhs along axis 0."""
+        """(I − Δt D)⁻¹ rhs along axis 0.
+
+        Small systems (N ≤ 64) use a cached explicit inverse: the banded LAPACK call costs
+        more than the product there, and the step size repeats (CFL-limited steps).
+        """
+        if self.n <= 64:
+            inv = self._inv.get(dt)
+            if inv is None:
+                if len(self._inv) > 8:
+                    self._inv.clear()
+                ab = self._banded(dt)
+                M = np.diag(ab[1]) + np.diag(ab[0, 1:], 1) + np.diag(ab[2, :-1], -1)
+                inv = self._inv[dt] = np.linalg.inv(M)
+            return inv @ rhs
         return solve_banded((1, 1), self._banded(dt), rhs, check_finite=False)

@@ -170,13 +170,14 @@ def march_xi(
     comp = np.zeros_like(phi)
     xi, steps = 0.0, 0
     t0 = time.perf_counter()
-    while xi < xi_end * (1.0 - 1e-15):
-        s = op.max_speed(phi)
-        dxi = xi_end - xi if s == 0.0 else min(nu * dpsi / s, xi_end - xi)
-        kahan_add(phi, comp, ssp_increment(lambda v, h=dxi: h * op(v), phi, sch.rk))
-        xi += dxi
-        steps += 1
-        if max_steps is not None and steps > max_steps:
-            raise ValueError(f"max_steps={max_steps} exceeded at xi={xi:g}")
+    with np.errstate(under="ignore"):  # gradual underflow of tiny slopes is harmless
+        while xi < xi_end * (1.0 - 1e-15):
+            s = op.max_speed(phi)
+            dxi = xi_end - xi if s == 0.0 else min(nu * dpsi / s, xi_end - xi)
+            kahan_add(phi, comp, ssp_increment(lambda v, h=dxi: h * op(v), phi, sch.rk))
+            xi += dxi
+            steps += 1
+            if max_steps is not None and steps > max_steps:
+                raise ValueError(f"max_steps={max_steps} exceeded at xi={xi:g}")
     runtime = time.perf_counter() - t0
     return MarchResult(phi, steps, xi, runtime, mass0, float(np.sum(phi) * dpsi), sch.name)

@@ -74,7 +74,7 @@ def limited_slopes(ext: FloatArray, limiter: str) -> FloatArray:
 
     ``ext`` holds one ghost cell at each end of axis 0.
     """
-    d = np.diff(ext, axis=0)
+    d = ext[1:] - ext[:-1]
     return LIMITERS[limiter](d[:-1], d[1:])
 
 
@@ -137,8 +137,9 @@ class SegregationOperator:
         return G
 
     def __call__(self, phi: FloatArray) -> FloatArray:
-        with np.errstate(under="ignore"):  # gradual underflow of tiny slopes is harmless
-            G = self.interior_fluxes(phi)
+        """L(φ).  Tiny slopes may underflow gradually; callers run it under
+        ``np.errstate(under="ignore")`` (the solvers' step loops do)."""
+        G = self.interior_fluxes(phi)
         out = np.empty_like(phi)
         out[0] = -G[0]  # zero flux through the base, (2.21) part 2
         np.subtract(G[:-1], G[1:], out=out[1:-1])

@@ -91,7 +91,7 @@ class _XAdvection:
         else:  # inflow state where û points inwards, zero gradient where it points out
             ext[:, :2] = np.where(self.pos, self.left, phi[:, :1])
             ext[:, -2:] = np.where(self.pos, phi[:, -1:], self.right)
-        d = np.diff(ext, axis=1)
+        d = ext[:, 1:] - ext[:, :-1]
         s = 0.5 * LIMITERS[self.limiter](d[:, :-1], d[:, 1:])  # slopes of ext[:, 1:-1]
         core = ext[:, 1:-1]
         left_state = core[:, :-1] + s[:, :-1]  # below-face (upwind for û > 0) value
