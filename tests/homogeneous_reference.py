@@ -11,7 +11,37 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
-from segcore.flux import Flux
+from segcore.flux import CubicFlux, Flux, QuarticFlux, TunuguntlaFlux
+
+
+def rates(flux: Flux, p: float) -> tuple[float, float]:
+    """(F/(1 − φ), F/φ), the rise and fall rates (3.1), with the factor φ(1 − φ) cancelled
+    by hand for the shipped families so that φ → 0, 1 (even sub-normal φ) stays exact."""
+    if isinstance(flux, CubicFlux):  # (3.4)
+        q = flux.A * (1 - flux.gamma * p)
+    elif isinstance(flux, QuarticFlux):
+        q = flux.A * (1 - flux.gamma * p) ** 2
+    elif isinstance(flux, TunuguntlaFlux):
+        q = flux.A / (1 + (flux.r - 1) * p)
+    else:
+        F = float(flux.F(p))
+        return F / (1 - p), F / p
+    return q * p, q * (1 - p)
+
+
+def dF1(flux: Flux) -> float:
+    """F′(1); for the cubic (3.4) written out, F′(1) = −A_γ(1 − γ), free of cancellation."""
+    if isinstance(flux, CubicFlux):
+        return -flux.A * (1.0 - flux.gamma)
+    return float(flux.dF(1.0))
+
+
+def G(flux: Flux, p: float) -> float:
+    """F(φ) − φF′(φ) (5.12); for the cubic, A_γφ²[(1 − γφ) + γ(1 − φ)] by expanding (3.4)."""
+    if isinstance(flux, CubicFlux):
+        g = flux.gamma
+        return flux.A * p * p * ((1.0 - g * p) + g * (1.0 - p))
+    return float(flux.F(p) - p * flux.dF(p))
 
 
 def inflexion(flux: Flux) -> float | None:
@@ -29,7 +59,7 @@ def point_D(flux: Flux) -> float | None:
     """φ_D (3.9): the chord from φ_D to 1 is tangent at 1, F(φ) = F′(1)(φ − 1)."""
     if inflexion(flux) is None:
         return None
-    s1 = float(flux.dF(1.0))
+    s1 = dF1(flux)
     if -s1 < 1e-13:
         return 0.0
 
@@ -65,31 +95,57 @@ def structure(flux: Flux, phi0: float) -> str:
 def geometry(flux: Flux, phi0: float, Sr: float) -> dict[str, float]:
     """ξ_F, ξ_E, the fan top φ_top and slopes straight from (5.2)–(5.13)."""
     st = structure(flux, phi0)
-    F0 = float(flux.F(phi0))
+    down, up = rates(flux, phi0)  # F(φ₀)/(1 − φ₀), F(φ₀)/φ₀
     out: dict[str, float] = {"structure": st}  # type: ignore[dict-item]
     if st == "three-shock":
-        out["xi_F"] = phi0 * (1 - phi0) / (Sr * F0)  # (5.4a)
-        out["sA"] = Sr * F0 / (1 - phi0)  # (5.2)
-        out["sB"] = Sr * F0 / phi0  # (5.3)
+        out["xi_F"] = 1 / (Sr * (down + up))  # (5.4a) = φ₀(1 − φ₀)/(S_r F(φ₀))
+        out["sA"] = Sr * down  # (5.2)
+        out["sB"] = Sr * up  # (5.3)
         return out
     top = image_above(flux, phi0) if st == "semi-shock-fan" else phi0
     out["phi_top"] = top
-    out["xi_E"] = phi0 / (Sr * (F0 - phi0 * float(flux.dF(top))))  # (5.8a)
-    out["psi_E"] = -Sr * float(flux.dF(top)) * out["xi_E"]  # (5.8b)
-    c1 = -Sr * float(flux.dF(1.0))
-    out["xi_F"] = phi0 / c1 if c1 > 1e-14 else np.inf  # (5.13a); infinitely wide fan if F′(1) = 0
-    out["sB"] = Sr * F0 / phi0
+    dtop = dFq(flux, 1.0 - top)  # F′(φ_top)
+    out["xi_E"] = 1 / (Sr * (up - dtop))  # (5.8a) divided by φ₀
+    out["psi_E"] = -Sr * dtop * out["xi_E"]  # (5.8b)
+    c1 = -Sr * dF1(flux)
+    out["xi_F"] = phi0 / c1 if c1 > 0 else np.inf  # (5.13a); infinitely wide fan if F′(1) = 0
+    out["sB"] = Sr * up
     return out
 
 
+def dFq(flux: Flux, q: float) -> float:
+    """F′(1 − q); for the cubic, expanded from (3.4): A_γ[3γq² + (2 − 4γ)q − (1 − γ)]."""
+    if isinstance(flux, CubicFlux):
+        g = flux.gamma
+        return flux.A * (3 * g * q * q + (2 - 4 * g) * q - (1 - g))
+    if isinstance(flux, QuarticFlux):  # F = Aφ(1 − φ)u², u = 1 − γφ = (1 − γ) + γq
+        u = (1 - flux.gamma) + flux.gamma * q
+        return flux.A * ((2 * q - 1) * u * u - 2 * flux.gamma * (1 - q) * q * u)
+    return float(flux.dF(1.0 - q))
+
+
+def Gq(flux: Flux, q: float) -> float:
+    """G(1 − q) = F − φF′ at φ = 1 − q; for the cubic A_γ(1 − q)²[(1 − γ) + 2γq]."""
+    if isinstance(flux, CubicFlux):
+        g = flux.gamma
+        return flux.A * (1 - q) ** 2 * ((1 - g) + 2 * g * q)
+    if isinstance(flux, QuarticFlux):  # F − φF′ = Aφ²u(u + 2γ(1 − φ))
+        u = (1 - flux.gamma) + flux.gamma * q
+        return flux.A * (1 - q) ** 2 * u * (u + 2 * flux.gamma * q)
+    return G(flux, 1.0 - q)
+
+
 def ef_point(flux: Flux, phi0: float, Sr: float, top: float, xi: float) -> tuple[float, float]:
-    """(φ, ψ) on EF at a given ξ: φ₀ = S_r ξ (F(φ) − φF′(φ)) (5.12a), ψ by (5.12b)."""
+    """(φ, ψ) on EF at a given ξ: φ₀ = S_r ξ (F(φ) − φF′(φ)) (5.12a), ψ by (5.12b).
 
-    def g(p: float) -> float:
-        return float(Sr * xi * (flux.F(p) - p * flux.dF(p)) - phi0)
+    Solved for q = 1 − φ, which keeps its relative precision when φ → 1.
+    """
 
-    ph = float(brentq(g, top, 1.0, xtol=1e-15))
-    return ph, float(-Sr * flux.dF(ph) * xi)
+    def g(q: float) -> float:
+        return float(Sr * xi * Gq(flux, q) - phi0)
+
+    q = float(brentq(g, 0.0, 1.0 - top, xtol=1e-300, rtol=1e-15, maxiter=500))
+    return 1.0 - q, float(-Sr * dFq(flux, q) * xi)
 
 
 def crossings(flux: Flux, phi0: float, Sr: float, xi: float) -> list[float]:
@@ -101,10 +157,10 @@ def crossings(flux: Flux, phi0: float, Sr: float, xi: float) -> list[float]:
     elif g["structure"] == "three-shock":
         pts += [g["sA"] * xi, 1 - g["sB"] * xi]
     else:
-        pts.append(-Sr * float(flux.dF(1.0)) * xi)  # fan edge AF (5.7)
+        pts.append(-Sr * dF1(flux) * xi)  # fan edge AF (5.7)
         if xi <= g["xi_E"]:
-            pts += [-Sr * float(flux.dF(g["phi_top"])) * xi, 1 - g["sB"] * xi]
-        else:
+            pts += [-Sr * dFq(flux, 1.0 - g["phi_top"]) * xi, 1 - g["sB"] * xi]
+        elif 1.0 - g["phi_top"] > 0.0:  # (a fan narrower than one ulp of φ has no EF)
             pts.append(ef_point(flux, phi0, Sr, g["phi_top"], xi)[1])
     return sorted(p for p in pts if 0.0 < p < 1.0)
 

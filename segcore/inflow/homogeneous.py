@@ -181,8 +181,8 @@ def homogeneous(
             fan = (p >= c1 * x) & (p < cE * x)
             if np.any(fan):
                 xf = x[fan]
-                ph = inv(p[fan] / xf)  # (5.7); xf > 0 wherever ψ < cE ξ
-                out[fan] = np.where(xf < ef.xi_of(ph), ph, 0.0)  # below EF (5.12)
+                ph, q = inv(p[fan] / xf)  # (5.7); xf > 0 wherever ψ < cE ξ
+                out[fan] = np.where(ef.inside(xf, ph, q), ph, 0.0)  # below EF (5.12)
             return out
 
     if trivial:

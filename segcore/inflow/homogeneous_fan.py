@@ -18,36 +18,65 @@ from scipy.integrate import solve_ivp
 
 from ..flux import CubicFlux, Flux, vbisect
 from ..solution import Feature, Solution
-from .homogeneous_geometry import tangent_intercept
+from .homogeneous_geometry import minus_dF1, tangent_intercept
 
 __all__ = ["EFShock", "ef_shock", "fan_inverse", "characteristics_factory"]
 
 FloatArray = NDArray[np.float64]
 
 
-def fan_inverse(flux: Flux, Sr: float, phi_top: float) -> Callable[[FloatArray], FloatArray]:
-    """φ(c) inside the fan: the root of −S_r F′(φ) = c on [φ_top, 1] (5.7).
+def fan_inverse(
+    flux: Flux, Sr: float, phi_top: float
+) -> Callable[[FloatArray], tuple[FloatArray, FloatArray]]:
+    """c ↦ (φ, 1 − φ) inside the fan: the root of −S_r F′(φ) = c on [φ_top, 1] (5.7).
 
-    F′ increases on [φ_inf, 1] (F″ > 0), so the root is unique.  Closed form (upper root of
-    the quadratic F′ of the cubic); otherwise a vectorised bracketed solve.
+    F′ increases on [φ_inf, 1] (F″ > 0), so the root is unique.  For the cubic, q = 1 − φ
+    is the smaller root of F′(1 − q)/A_γ = 3γq² + (2 − 4γ)q − (1 − γ) = s, rationalised so
+    that q keeps full relative precision as φ → 1 (needed when F′(1) → 0, γ → 1); otherwise
+    a vectorised safeguarded Newton solve.
     """
     if isinstance(flux, CubicFlux):
         g, A = flux.gamma, flux.A
+        qmax = 1.0 - phi_top
 
-        def inv(c: FloatArray) -> FloatArray:
-            s = -c / (Sr * A)  # F′/A = 3γφ² − 2(1+γ)φ + 1 = s
-            disc = np.maximum((1.0 + g) ** 2 - 3.0 * g * (1.0 - s), 0.0)
-            return np.clip(((1.0 + g) + np.sqrt(disc)) / (3.0 * g), phi_top, 1.0)
+        def inv(c: FloatArray) -> tuple[FloatArray, FloatArray]:
+            s = -c / (Sr * A)  # F′/A on the branch: s ≤ F′(1)/A = −(1 − γ)
+            C = np.maximum(-((1.0 - g) + s), 0.0)
+            mb = 4.0 * g - 2.0  # −b ≥ 0 for γ ≥ 1/2
+            den = mb + np.sqrt(np.maximum(mb * mb - 12.0 * g * C, 0.0))
+            q = np.zeros_like(den)
+            np.divide(2.0 * C, den, out=q, where=den > 0)
+            q = np.where(den > 0, q, qmax)
+            q = np.clip(q, 0.0, qmax)
+            return 1.0 - q, q
 
         return inv
 
+    d_lo, d_hi = (float(v) for v in flux.dF(np.array([phi_top, 1.0])))
+
     def inv_general(c: FloatArray) -> FloatArray:
-        s = -np.asarray(c, dtype=float) / Sr
-        lo, hi = flux.dF(np.array([phi_top, 1.0]))
-        sc = np.clip(s, lo, hi)
-        return vbisect(
-            lambda p: flux.dF(p) - sc, np.full_like(sc, phi_top), np.ones_like(sc), xtol=1e-14
-        )
+        # safeguarded Newton on F′(φ) = s inside the shrinking bracket [a, b]
+        s = np.clip(-np.asarray(c, dtype=float) / Sr, d_lo, d_hi)
+        a = np.full_like(s, phi_top)
+        b = np.ones_like(s)
+        span = d_hi - d_lo
+        x = phi_top + (1.0 - phi_top) * ((s - d_lo) / span if span > 0 else 0.5 + 0 * s)
+        for _ in range(80):
+            f = flux.dF(x) - s
+            a = np.where(f < 0, x, a)
+            b = np.where(f > 0, x, b)
+            d2 = flux.d2F(x)
+            newton = np.full_like(x, np.nan)
+            np.divide(f, d2, out=newton, where=d2 > 0)
+            newton = x - newton
+            ok = (d2 > 0) & (newton >= a) & (newton <= b)
+            xn = np.where(ok, newton, 0.5 * (a + b))
+            xn = np.where(f == 0, x, xn)
+            done = np.max(np.abs(xn - x), initial=0.0) < 1e-14
+            x = xn
+            if done:
+                break
+        return x, 1.0 - x
 
     return inv_general
 
@@ -66,8 +95,9 @@ class EFShock:
     ) -> None:
         self.flux, self.Sr, self.phi0, self.top, self.xi_E = flux, Sr, phi0, phi_top, xi_E
         self.method = method
-        G1 = float(tangent_intercept(flux, 1.0))
-        self.phi_end = 1.0 if G1 > 1e-12 else 1.0 - 1e-6
+        G1 = minus_dF1(flux)  # G(1) = −F′(1)
+        # the ODE is integrated to φ = 1 unless F′(1) ≈ 0, where ln ξ → ∞ (fan infinitely wide)
+        self.phi_end = 1.0 if (method == "closed" or G1 > 1e-8) else 1.0 - 1e-6
         self._sol: Any = None
         if method == "ode" and self.phi_end > phi_top and math.isfinite(xi_E):
 
@@ -84,21 +114,41 @@ class EFShock:
                 dense_output=True,
             ).sol
         # ξ_F: the end of EF at φ = 1 (5.13)
-        self.xi_F = float(self.xi_of(np.array(1.0))) if G1 > 1e-12 else math.inf
+        if G1 <= 0.0:
+            self.xi_F = math.inf
+        elif self.phi_end == 1.0:
+            self.xi_F = float(self.xi_of(np.array(1.0)))
+        else:
+            self.xi_F = phi0 / (Sr * G1)
+
+    def _closed(self, ph: FloatArray) -> FloatArray:
+        G = tangent_intercept(self.flux, ph)
+        out = np.full(ph.shape, np.inf)
+        np.divide(self.phi0, self.Sr * G, out=out, where=G > 0)  # (5.12a)
+        return out
 
     def xi_of(self, phi: FloatArray) -> FloatArray:
         """ξ at which the φ characteristic of the fan meets EF (vectorised)."""
         ph = np.asarray(phi, dtype=float)
         if self.method == "closed" or self._sol is None:
-            G = tangent_intercept(self.flux, ph)
-            out = np.full(ph.shape, np.inf)
-            np.divide(self.phi0, self.Sr * G, out=out, where=G > 0)  # (5.12a)
+            out = self._closed(ph)
             if self.method != "closed":
                 out = np.where(ph <= self.top, self.xi_E, out)
             return out
         pc = np.clip(ph, self.top, self.phi_end)
         y = np.asarray(self._sol(pc.ravel()), dtype=float)[0].reshape(pc.shape)
-        return np.where(ph > self.phi_end, np.inf, np.exp(np.minimum(y, 700.0)))
+        inside = np.exp(np.minimum(y, 700.0))
+        if self.phi_end < 1.0:  # beyond the integrated range: the first integral (5.12a)
+            return np.where(ph > self.phi_end, self._closed(ph), inside)
+        return inside
+
+    def inside(self, xi: FloatArray, phi: FloatArray, q: FloatArray) -> FloatArray:
+        """True where the fan point (ξ, φ) lies before EF, ξ < ξ_EF(φ) (5.12); q = 1 − φ."""
+        if self.method == "closed" and isinstance(self.flux, CubicFlux):
+            g = self.flux.gamma
+            G = self.flux.A * phi * phi * ((1.0 - g) + 2.0 * g * q)  # F − φF′ in q = 1 − φ
+            return self.Sr * xi * G < self.phi0  # (5.12a)
+        return xi < self.xi_of(phi)
 
     def curve(self, xi_max: float, n: int = 301) -> tuple[FloatArray, FloatArray]:
         """Samples (ξ, ψ) of EF from E to F, or to ξ = ``xi_max`` when F is farther."""
@@ -149,7 +199,7 @@ def characteristics_factory(
         k = max(n // 4, 1)
         starts: list[tuple[FloatArray, FloatArray, float | FloatArray, float | FloatArray]] = []
         c0 = -Sr * float(flux.dF(0.0))
-        c1 = -Sr * float(flux.dF(1.0))
+        c1 = Sr * minus_dF1(flux)
         c_in = -Sr * float(flux.dF(p0))
         psi_in = (np.arange(k) + 0.5) / k
         starts.append((np.zeros(k), psi_in, c_in, p0))

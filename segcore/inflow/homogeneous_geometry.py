@@ -31,12 +31,27 @@ __all__ = [
     "slopes",
     "shock_distances",
     "tangent_intercept",
+    "dF_accurate",
+    "minus_dF1",
 ]
 
 FloatArray = NDArray[np.float64]
 
 #: The structure names, indexed by the integer codes of :func:`structure_codes`.
 STRUCTURES = ("three-shock", "semi-shock-fan", "fan")
+
+
+def minus_dF1(flux: Flux) -> float:
+    """−F′(1) = G(1), the large-particle rise rate at φ = 1 (3.1a) and ψ-slope of AF (5.7).
+
+    Exact A_γ(1 − γ) for the cubic.  For any other flux a value below 1e-10 max|F′| is
+    returned as 0: F − φF′ cannot be resolved near φ = 1 in double precision then, and the
+    fan is infinitely wide to working precision (ξ_F > 10¹⁰ ξ_E).
+    """
+    if isinstance(flux, CubicFlux):
+        return flux.A * (1.0 - flux.gamma)
+    v = -float(flux.dF(1.0))
+    return v if v > 1e-10 * flux.max_abs_dF else 0.0
 
 
 def nonconvex_points(flux: Flux) -> tuple[float | None, float | None]:
@@ -49,7 +64,7 @@ def nonconvex_points(flux: Flux) -> tuple[float | None, float | None]:
     pinf = float(flux.phi_inf)  # type: ignore[arg-type]
     if isinstance(flux, CubicFlux):
         return float(flux.phi_D), pinf  # type: ignore[arg-type]  # (3.9), (3.5)
-    if -float(flux.dF(1.0)) <= 1e-14:
+    if minus_dF1(flux) == 0.0:
         return 0.0, pinf
     return float(flux.phi_D), pinf  # type: ignore[arg-type]
 
@@ -85,7 +100,20 @@ def upper_image(flux: Flux, phi: ArrayLike) -> FloatArray:
 
     lo = np.full_like(p, pinf)
     hi = np.ones_like(p)
-    return vbisect(h, lo, hi)
+    root = vbisect(h, lo, hi)
+    # within round-off of φ_inf, h(φ_inf) loses its sign: use the local (cubic) image
+    # φ° ≈ φ_inf + (φ_inf − φ)/2, exact for the cubic (3.7)
+    near = h(lo) >= 0
+    return np.where(near, np.minimum(pinf + 0.5 * np.maximum(pinf - p, 0.0), 1.0), root)
+
+
+def dF_accurate(flux: Flux, phi: ArrayLike) -> FloatArray:
+    """F′(φ), for the cubic in the form A[(1 − φ)(1 − 3γφ) − (1 − γ)φ], exact at φ = 1."""
+    p = np.asarray(phi, dtype=float)
+    if isinstance(flux, CubicFlux):
+        g = flux.gamma
+        return flux.A * ((1.0 - p) * (1.0 - 3.0 * g * p) - (1.0 - g) * p)
+    return flux.dF(p)
 
 
 def tangent_intercept(flux: Flux, phi: ArrayLike) -> FloatArray:
@@ -96,7 +124,8 @@ def tangent_intercept(flux: Flux, phi: ArrayLike) -> FloatArray:
     p = np.asarray(phi, dtype=float)
     if isinstance(flux, CubicFlux):
         g = flux.gamma
-        return flux.A * p * p * (1.0 + g - 2.0 * g * p)
+        # 1 + γ − 2γφ written as (1 − γφ) + γ(1 − φ): exact A_γ(1 − γ) at φ = 1
+        return flux.A * p * p * ((1.0 - g * p) + g * (1.0 - p))
     return flux.F(p) - p * flux.dF(p)
 
 
@@ -134,7 +163,7 @@ def slopes(flux: Flux, phi0: ArrayLike, Sr: float) -> dict[str, FloatArray]:
     code = structure_codes(flux, p)
     sA = Sr * _lower_rate(flux, p)  # (5.2)
     sB = Sr * _upper_rate(flux, p)  # (5.3)
-    c1 = np.full_like(p, -Sr * float(flux.dF(1.0)))  # (5.7) at φ = 1
+    c1 = np.full_like(p, Sr * minus_dF1(flux))  # −S_r F′(1), (5.7) at φ = 1
     top = np.full_like(p, np.nan)
     semi = code == 1
     if np.any(semi):
@@ -143,7 +172,7 @@ def slopes(flux: Flux, phi0: ArrayLike, Sr: float) -> dict[str, FloatArray]:
     nz = code > 0
     cE = np.full_like(p, np.nan)
     if np.any(nz):
-        cE[nz] = -Sr * flux.dF(top[nz])  # (5.6); φ₀ replaces φ₀° in §5.3
+        cE[nz] = -Sr * dF_accurate(flux, top[nz])  # (5.6); φ₀ replaces φ₀° in §5.3
     return {"code": code, "sA": sA, "sB": sB, "c1": c1, "phi_top": top, "cE": cE}
 
 
