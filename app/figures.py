@@ -37,6 +37,8 @@ __all__ = [
     "style_figures",
     "csv_download",
     "figure_grid",
+    "caption",
+    "button_style",
 ]
 
 
@@ -254,15 +256,28 @@ def csv_download(
     def _callback() -> StringIO:
         return StringIO(make_text())
 
+    style = (
+        {"color": "light"} if "color" in pn.widgets.FileDownload.param else {"button_type": "light"}
+    )
     return pn.widgets.FileDownload(
         callback=_callback,
         filename=filename,
         label=label,
         embed=False,
-        button_type="light",
         width=kwargs.pop("width", 170),
+        **style,
         **kwargs,
     )
+
+
+def caption(widget_cls: type, text: str) -> dict[str, str]:
+    """The caption keyword of a widget: ``label`` on Panel ≥ 1.11, ``name`` on Panel 1.9."""
+    return {"label": text} if "label" in widget_cls.param else {"name": text}
+
+
+def button_style(widget_cls: type, style: str) -> dict[str, str]:
+    """The colour keyword of a button: ``color`` on Panel ≥ 1.11, ``button_type`` before."""
+    return {"color": style} if "color" in widget_cls.param else {"button_type": style}
 
 
 def figure_grid(items: Iterable[Any], min_px: int = 440) -> pn.Column:

@@ -28,7 +28,7 @@ import panel as pn
 import param
 
 from ..controls import Controls
-from ..figures import style_figures
+from ..figures import caption, style_figures
 
 __all__ = ["Scene", "slider", "selector"]
 
@@ -88,7 +88,7 @@ class Scene(pn.viewable.Viewer):
             "", alert_type="danger", visible=False, sizing_mode="stretch_width", margin=(5, 10)
         )
         self.preset = pn.widgets.Select(
-            name="Reproduce a figure of the paper",
+            **caption(pn.widgets.Select, "Reproduce a figure of the paper"),
             options=[_NO_PRESET, *self.presets],
             value=_NO_PRESET,
             sizing_mode="stretch_width",

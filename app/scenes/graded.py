@@ -20,7 +20,7 @@ from bokeh.models import ColumnDataSource, Label, Span
 from segcore.solution import Solution
 
 from .. import plots
-from ..figures import csv_download, make_figure
+from ..figures import button_style, caption, csv_download, make_figure
 from .base import slider
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
@@ -267,7 +267,9 @@ class GradedScene(InflowScene):
 
         self.estimate_md = pn.pane.Markdown("", sizing_mode="stretch_width")
         self.apply_button = pn.widgets.Button(
-            name="Set γ to the estimate", button_type="primary", sizing_mode="stretch_width"
+            **caption(pn.widgets.Button, "Set γ to the estimate"),
+            **button_style(pn.widgets.Button, "primary"),
+            sizing_mode="stretch_width",
         )
         self.apply_button.on_click(self._apply_estimate)
         self._estimate: float | None = None
