@@ -73,27 +73,25 @@ class GodunovKernel:
         self.phi_inf = None if pi is None or not (0.0 < pi < 1.0) else float(pi)
         self.dF_inf = None if self.phi_inf is None else abs(float(flux.dF(np.array(self.phi_inf))))
         self.max_speed = self.Sr * float(flux.max_abs_dF)
-        # S_r F = p (c1 + p (c2 + p c3)) for the cubic (3.4) and the quadratic (2.14)
+        # S_r F = (S_r A) p (1 − p)(1 − γp) for the cubic (3.4) and the quadratic (2.14),
+        # in factored form so that F(0) = F(1) = 0 exactly (zero wall fluxes)
         if isinstance(flux, CubicFlux):
-            A, g = flux.A, flux.gamma
-            self._poly: tuple[float, float, float] | None = (
-                self.Sr * A,
-                -self.Sr * A * (1.0 + g),
-                self.Sr * A * g,
-            )
+            self._cubic: tuple[float, float] | None = (self.Sr * flux.A, flux.gamma)
         else:
-            self._poly = None
+            self._cubic = None
 
     def _srF(self, p: FloatArray) -> FloatArray:
-        """S_r F(p) into a new array (Horner form, in place, for the cubic)."""
-        if self._poly is None:
+        """S_r F(p) into a new array (in place arithmetic for the cubic)."""
+        if self._cubic is None:
             return self.Sr * self.F(p)
-        c1, c2, c3 = self._poly
-        t = p * c3
-        t += c2
+        k, g = self._cubic
+        t = 1.0 - p
         t *= p
-        t += c1
-        t *= p
+        if g != 0.0:
+            u = p * (-g)
+            u += 1.0
+            t *= u
+        t *= k
         return t
 
     def __call__(self, ul: FloatArray, ur: FloatArray) -> FloatArray:
