@@ -1,0 +1,116 @@
+"""The Dockerfile's CMD, run exactly as written, outside Docker, on loopback.
+
+No Docker engine runs here, so this test parses the Dockerfile, checks the image contract
+(python:3.12-slim, a non-root USER, pinned requirements, a HEALTHCHECK on /liveness), then
+starts the CMD's argv unchanged from the project root (the image's WORKDIR layout) and checks
+that ``/liveness`` and the app page answer 200 on 127.0.0.1:5006.  If port 5006 is taken the
+test fails with a clear message instead of silently serving somewhere else.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shlex
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+DOCKERFILE = ROOT / "Dockerfile"
+
+
+def instructions() -> list[tuple[str, str]]:
+    """(INSTRUCTION, arguments) pairs of the Dockerfile, continuation lines joined."""
+    text = DOCKERFILE.read_text()
+    text = re.sub(r"\\\n", " ", text)
+    out = []
+    for line in text.splitlines():
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        word, _, rest = line.partition(" ")
+        out.append((word.upper(), rest.strip()))
+    return out
+
+
+def cmd_argv() -> list[str]:
+    cmds = [rest for word, rest in instructions() if word == "CMD"]
+    assert len(cmds) == 1, "the Dockerfile must have exactly one CMD"
+    rest = cmds[0]
+    return json.loads(rest) if rest.startswith("[") else shlex.split(rest)
+
+
+def test_dockerfile_contract():
+    ins = instructions()
+    words = [w for w, _ in ins]
+    assert ins[0] == ("FROM", "python:3.12-slim")
+    user = [rest for w, rest in ins if w == "USER"]
+    assert user and user[-1] not in ("root", "0")
+    assert words.index("USER") < words.index("CMD")
+    health = " ".join(rest for w, rest in ins if w == "HEALTHCHECK")
+    assert "/liveness" in health
+    runs = " ".join(rest for w, rest in ins if w == "RUN")
+    assert "requirements-app.lock" in runs
+    lock = (ROOT / "requirements-app.lock").read_text().splitlines()
+    pins = [ln for ln in lock if ln and not ln.startswith("#")]
+    assert pins and all(re.fullmatch(r"[A-Za-z0-9_.\-]+==[A-Za-z0-9_.+\-]+", ln) for ln in pins)
+    names = {ln.split("==")[0] for ln in pins}
+    assert {"panel", "bokeh", "param", "numpy", "scipy", "contourpy"} <= names
+    argv = cmd_argv()
+    assert argv[:3] == ["panel", "serve", "app"]
+    for flag in ("--address", "--port", "--liveness", "--allow-websocket-origin"):
+        assert flag in argv, flag
+    assert argv[argv.index("--port") + 1] == "5006"
+
+
+def _get(url: str) -> int:
+    with urllib.request.urlopen(url, timeout=10) as r:
+        return r.status
+
+
+def test_cmd_serves_liveness_and_app():
+    argv = cmd_argv()
+    port = int(argv[argv.index("--port") + 1])
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError:
+            pytest.fail(
+                f"port {port} (from the Dockerfile CMD) is busy on 127.0.0.1; stop whatever "
+                f"listens there and rerun — the test runs the CMD unchanged and will not move it"
+            )
+    env = dict(os.environ)
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    env.pop("BOKEH_ALLOW_WS_ORIGIN", None)
+    proc = subprocess.Popen(
+        argv, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT
+    )
+    try:
+        deadline = time.monotonic() + 90
+        status = None
+        while time.monotonic() < deadline:
+            if proc.poll() is not None:
+                out = proc.stdout.read().decode(errors="replace") if proc.stdout else ""
+                pytest.fail(f"the CMD exited with {proc.returncode}:\n{out[-3000:]}")
+            try:
+                status = _get(f"http://127.0.0.1:{port}/liveness")
+                break
+            except OSError:
+                time.sleep(0.5)
+        assert status == 200
+        assert _get(f"http://127.0.0.1:{port}/app") == 200
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
