@@ -89,7 +89,7 @@ class ConeScene(ConeSimViews, Scene):
         self._fits = BoundedCache(max_items=16)
         self.result: ConeSimResult | None = None
         self._doc: Any = None
-        self.runner = SimRunner(self._on_progress, self._on_done, self._on_cancel, max_items=8)
+        self.runner = SimRunner(self._on_progress, self._on_done, self._on_cancel, max_items=16)
         self.sim_points: dict[float, float] = {}  # Q → simulated r_thin (mm), bounded below
         self._build_steady()
         self._build_rcrit()
@@ -352,7 +352,7 @@ class ConeScene(ConeSimViews, Scene):
 
     def main(self) -> Any:
         controls = pn.Column(
-            pn.Row(self.run_button, self.cancel_button),
+            pn.Row(self.run_button, self.sweep_button, self.cancel_button),
             self.progress,
             self.status,
             self.player,

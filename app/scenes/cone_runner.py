@@ -84,23 +84,64 @@ class SimRunner:
         t = self._thread
         return t is not None and t.is_alive()
 
-    def submit(self, key: Hashable, config: ConeSimConfig) -> int:
-        """Start (or fetch from the cache) the run of ``config``; returns its generation."""
+    def _next(self) -> tuple[int, threading.Event]:
         with self._lock:
             self._generation += 1
-            gen = self._generation
             self._event.set()  # whatever runs now is stale
-            self._event = ev = threading.Event()
+            self._event = threading.Event()
+            return self._generation, self._event
+
+    def _start(self, target: Callable[..., None], *args: Any) -> None:
+        t = threading.Thread(target=target, args=args, daemon=True, name=f"cone-sim-{args[0]}")
+        self._thread = t
+        t.start()
+
+    def submit(self, key: Hashable, config: ConeSimConfig) -> int:
+        """Start (or fetch from the cache) the run of ``config``; returns its generation."""
+        gen, ev = self._next()
         hit = self.cache.get(key)
         if hit is not None:
             self.on_done(gen, hit, True)
             return gen
-        t = threading.Thread(
-            target=self._work, args=(gen, ev, key, config), daemon=True, name=f"cone-sim-{gen}"
-        )
-        self._thread = t
-        t.start()
+        self._start(self._work, gen, ev, key, config)
         return gen
+
+    def submit_many(
+        self,
+        jobs: list[tuple[Hashable, ConeSimConfig]],
+        on_each: Callable[[int, ConeSimResult | None], None],
+    ) -> int:
+        """Run ``jobs`` one after another in one worker (a sweep); ``on_each(gen, None)`` ends it."""
+        gen, ev = self._next()
+        self._start(self._work_many, gen, ev, list(jobs), on_each)
+        return gen
+
+    def _work_many(
+        self,
+        gen: int,
+        ev: threading.Event,
+        jobs: list[tuple[Hashable, ConeSimConfig]],
+        on_each: Callable[[int, ConeSimResult | None], None],
+    ) -> None:
+        def stale() -> bool:
+            return ev.is_set() or gen != self._generation
+
+        n = len(jobs)
+        for i, (key, cfg) in enumerate(jobs):
+            res = self.cache.get(key)
+            if res is None:
+
+                def progress(f: float, i: int = i) -> None:
+                    if not stale():
+                        self.on_progress(gen, (i + f) / n)
+
+                res = ConeSimulation(cfg).run(progress=progress, cancel=stale)
+                if res.cancelled or stale():
+                    self.on_cancel(gen)
+                    return
+                self.cache.put(key, res)
+            on_each(gen, res)
+        on_each(gen, None)
 
     def cancel(self) -> None:
         """Stop the current run (its result is discarded)."""

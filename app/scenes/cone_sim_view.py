@@ -10,6 +10,7 @@ session's document with ``add_next_tick_callback``.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import partial
 from typing import Any
 
@@ -18,7 +19,7 @@ import panel as pn
 from bokeh.models import ColumnDataSource, LinearColorMapper, Span
 
 from segcore.cone.material import Material, table_a_material
-from segcore.cone.simulation import RIM_RADIUS, ConeSimResult
+from segcore.cone.simulation import RIM_RADIUS, ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
 from ..figures import make_figure
@@ -28,6 +29,13 @@ __all__ = ["ConeSimViews"]
 
 _A = table_a_material()
 _CHUTE_SPEED_MM_S = 148.0  # fig. 5.3: planar-chute front speed, §5.1.2
+#: Fluxes (cm³/s) of the sweep button, spanning Table B.
+SWEEP_Q = (8.0, 12.0, 16.0, 20.0, 24.0, 28.0, 32.0, 36.0)
+
+
+def _key(cfg: ConeSimConfig) -> tuple[Any, ...]:
+    """Cache key of a run (the config is frozen; floats rounded against slider noise)."""
+    return (round(cfg.Q, 12), cfg.t_end, cfg.n, round(cfg.r0, 9), cfg.material, cfg.dt_out)
 
 
 class ConeSimViews:
@@ -95,6 +103,8 @@ class ConeSimViews:
         self.run_button = pn.widgets.Button(label="Run simulation", color="primary")
         self.cancel_button = pn.widgets.Button(label="Cancel", color="warning", disabled=True)
         self.run_button.on_click(lambda e: self.run_simulation())
+        self.sweep_button = pn.widgets.Button(label="Simulate the Table B range of Q")
+        self.sweep_button.on_click(lambda e: self.run_sweep())
         self.cancel_button.on_click(lambda e: self.cancel_simulation())
         self.player = pn.widgets.Player.from_param(
             self.param.frame, start=0, end=1, interval=80, loop_policy="once", width=380
@@ -180,11 +190,43 @@ class ConeSimViews:
         """Start a run with the current parameters (superseding any running one)."""
         cfg = self.config()
         self._doc = pn.state.curdoc
-        key = (round(cfg.Q, 12), cfg.t_end, cfg.n, round(cfg.r0, 9), cfg.material, cfg.dt_out)
+        key = _key(cfg)
         self.progress.value = 0
         self.status.object = f"Running Q = {self.Q:g} cm³/s, {cfg.n} cells, {cfg.t_end:g} s …"
         self.cancel_button.disabled = False
         return self.runner.submit(key, cfg)
+
+    def run_sweep(self, Qs: tuple[float, ...] = SWEEP_Q, n: int = 100, t_end: float = 12.0) -> int:
+        """Simulate r(h < h_start) for the fluxes ``Qs`` (cm³/s) in the background."""
+        base = self.config()
+        cfgs = [replace(base, Q=q * 1e-6, n=n, t_end=t_end, dt_out=0.5) for q in Qs]
+        self._doc = pn.state.curdoc
+        self.progress.value = 0
+        self.status.object = f"Sweeping {len(cfgs)} fluxes ({n} cells, {t_end:g} s each) …"
+        self.cancel_button.disabled = False
+        return self.runner.submit_many([(_key(c), c) for c in cfgs], self._on_point)
+
+    def _on_point(self, gen: int, res: ConeSimResult | None) -> None:
+        self._schedule(partial(self._point, gen, res))
+
+    def _point(self, gen: int, res: ConeSimResult | None) -> None:
+        if gen != self.runner.generation:
+            return
+        if res is None:
+            self.progress.value = 100
+            self.cancel_button.disabled = True
+            self.status.object = f"Sweep finished: {len(self.sim_points)} simulated points."
+        else:
+            self._add_point(res)
+
+    def _add_point(self, res: ConeSimResult) -> None:
+        """Add a run's r(h < h_start) to the r_crit plot (at most 32 points kept)."""
+        if res.r_thin is not None:
+            self.sim_points[round(res.config.Q * 1e6, 3)] = res.r_thin * 1e3
+            while len(self.sim_points) > 32:
+                self.sim_points.pop(next(iter(self.sim_points)))
+        qs = sorted(self.sim_points)
+        self.src_simpred.data = {"Q": qs, "r": [self.sim_points[q] for q in qs]}
 
     def cancel_simulation(self) -> None:
         self.runner.cancel()
@@ -219,13 +261,7 @@ class ConeSimViews:
         self.param.frame.bounds = (0, nt - 1)
         self.player.end = nt - 1
         self.src_front.data = cp.front_columns(res)
-        Qc = round(res.config.Q * 1e6, 3)
-        if res.r_thin is not None:
-            self.sim_points[Qc] = res.r_thin * 1e3
-            while len(self.sim_points) > 32:  # bounded
-                self.sim_points.pop(next(iter(self.sim_points)))
-        qs = sorted(self.sim_points)
-        self.src_simpred.data = {"Q": qs, "r": [self.sim_points[q] for q in qs]}
+        self._add_point(res)
         self.progress.value = 100
         self.cancel_button.disabled = True
         rt = "not reached" if res.r_thin is None else f"{res.r_thin * 1e3:.1f} mm"

@@ -155,3 +155,20 @@ def test_sessions_do_not_share_state():
     a.Q = 33.0
     assert b.Q == 20.0
     assert a.runner is not b.runner and a.runner.cache is not b.runner.cache
+
+
+def test_sweep_adds_simulated_points(scene):
+    from segcore.cone.simulation import simulate
+
+    qs = (12.0, 24.0)
+    scene.run_sweep(Qs=qs, n=60, t_end=6.0)
+    assert scene.wait(120)
+    pts = scene.src_simpred.data
+    assert list(pts["Q"]) == list(qs)
+    # each plotted point is the simulation's r(h < h_start) for that flux, run independently
+    ref = simulate(24e-6, 6.0, n=60, dt_out=0.5, r0=scene.r0_mm * 1e-3)
+    assert pts["r"][1] == pytest.approx(ref.r_thin * 1e3, rel=1e-12)
+    assert "Sweep finished" in scene.status.object and scene.progress.value == 100
+    # the slope of the simulated points is close to the steady theory's (5.63)
+    slope = (pts["r"][1] - pts["r"][0]) / (qs[1] - qs[0])
+    assert slope == pytest.approx(1 / (2 * np.pi * M.U0 * M.h_start**2.5) * 1e-3, rel=0.1)
