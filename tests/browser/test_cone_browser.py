@@ -56,14 +56,13 @@ def cone_url():
 
 
 @pytest.fixture(scope="module")
-def chromium_page():
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
-        page = browser.new_page(viewport={"width": 1400, "height": 1000})
-        yield page
-        browser.close()
+def chromium_page(playwright):
+    # pytest-playwright's session ``playwright`` fixture: one driver per worker, shared with
+    # the other browser tests
+    browser = playwright.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    yield page
+    browser.close()
 
 
 def test_cone_short_simulation_runs_in_browser(cone_url, chromium_page):
