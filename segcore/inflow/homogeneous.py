@@ -50,6 +50,17 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 
 
+def _compact(a: FloatArray) -> FloatArray:
+    """Drop the stride-0 (broadcast) axes of a view to length 1: same values under
+    broadcasting, but numpy's contiguous loops apply (about 3× faster on a raster)."""
+    a = np.asarray(a, dtype=float)
+    idx = tuple(
+        slice(0, 1) if (st == 0 and n > 1) else slice(None)
+        for st, n in zip(a.strides, a.shape, strict=True)
+    )
+    return a[idx]
+
+
 def _none_if_nonfinite(v: float) -> float | None:
     return float(v) if math.isfinite(v) else None
 
@@ -134,11 +145,13 @@ def homogeneous(
             ]
 
         def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:
-            x = np.maximum(xi, 0.0)
-            p = np.clip(psi, 0.0, 1.0)
+            shape = np.broadcast(xi, psi).shape
+            x = np.maximum(_compact(xi), 0.0)
+            p = np.clip(_compact(psi), 0.0, 1.0)
             lower = p < np.minimum(sA * x, p0)  # below AF, or below FG: φ = 1
             upper = p > np.maximum(1.0 - sB * x, p0)  # above BF, or above FG: φ = 0
-            return np.where(lower, 1.0, np.where(upper, 0.0, p0))
+            # masks combined arithmetically (much faster than nested np.where)
+            return np.broadcast_to(p0 + (1.0 - p0) * lower - p0 * upper, shape)
 
         ef = None
     else:
@@ -171,18 +184,27 @@ def homogeneous(
             if "F" in pts:
                 feats.append(line("FG", "shock", pts["F"], (xi_max, p0)))  # (5.5)
 
+        whole = isinstance(fl, CubicFlux)  # closed-form inverse: evaluate on the full array
+
         def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:
-            x = np.maximum(xi, 0.0)
-            p = np.clip(psi, 0.0, 1.0)
-            out = np.zeros(np.broadcast(x, p).shape)
-            x, p = np.broadcast_arrays(x, p)
-            out[p < np.minimum(c1 * x, p0)] = 1.0  # below the fan edge AF, or below FG
-            out[(p >= cE * x) & (p <= 1.0 - sB * x)] = p0  # the homogeneous region
-            fan = (p >= c1 * x) & (p < cE * x)
+            shape = np.broadcast(xi, psi).shape
+            x = np.maximum(_compact(xi), 0.0)
+            p = np.clip(_compact(psi), 0.0, 1.0)
+            low = p < np.minimum(c1 * x, p0)  # below the fan edge AF, or below FG: φ = 1
+            hom = (p >= cE * x) & (p <= 1.0 - sB * x)  # the homogeneous region: φ₀
+            fan = (p >= c1 * x) & (p < cE * x)  # inside the fan AEFA (5.7), ξ > 0 there
+            if whole:
+                ph, q = inv(p / np.maximum(x, 1e-200))
+                fan = fan & ef.inside(x, ph, q)  # below EF (5.12)
+                return np.broadcast_to(1.0 * low + p0 * hom + ph * fan, shape)
+            out = 1.0 * low + p0 * hom
+            out = np.array(np.broadcast_to(out, shape))
+            fan = np.broadcast_to(fan, out.shape)
             if np.any(fan):
-                xf = x[fan]
-                ph, q = inv(p[fan] / xf)  # (5.7); xf > 0 wherever ψ < cE ξ
-                out[fan] = np.where(ef.inside(xf, ph, q), ph, 0.0)  # below EF (5.12)
+                xb, pb = np.broadcast_arrays(x, p)
+                xf = xb[fan]
+                ph, q = inv(pb[fan] / xf)
+                out[fan] = ph * ef.inside(xf, ph, q)  # below EF (5.12), else φ = 0
             return out
 
     if trivial:

@@ -40,15 +40,23 @@ def fan_inverse(
         qmax = 1.0 - phi_top
 
         def inv(c: FloatArray) -> tuple[FloatArray, FloatArray]:
-            s = -c / (Sr * A)  # F′/A on the branch: s ≤ F′(1)/A = −(1 − γ)
-            C = np.maximum(-((1.0 - g) + s), 0.0)
+            # in-place arithmetic: few fresh temporaries on a raster-sized array
+            C = np.array(c, dtype=float)  # a fresh (possibly 0-d) array, used in place
+            C *= 1.0 / (Sr * A)  # −s, s = F′/A ≤ −(1 − γ) on the branch
+            C -= 1.0 - g
+            np.maximum(C, 0.0, out=C)  # C = −((1 − γ) + s) ≥ 0
             mb = 4.0 * g - 2.0  # −b ≥ 0 for γ ≥ 1/2
-            den = mb + np.sqrt(np.maximum(mb * mb - 12.0 * g * C, 0.0))
-            q = np.zeros_like(den)
-            np.divide(2.0 * C, den, out=q, where=den > 0)
-            q = np.where(den > 0, q, qmax)
-            q = np.clip(q, 0.0, qmax)
-            return 1.0 - q, q
+            den = np.empty_like(C)
+            np.multiply(C, -12.0 * g, out=den)
+            den += mb * mb
+            np.maximum(den, 0.0, out=den)
+            np.sqrt(den, out=den)
+            den += mb
+            np.maximum(den, 1e-300, out=den)
+            C *= 2.0
+            C /= den  # q = 2C/(−b + √(b² − 12γC)), the smaller root
+            np.clip(C, 0.0, qmax, out=C)
+            return 1.0 - C, C
 
         return inv
 
