@@ -57,3 +57,32 @@ def test_gate_depth_keeps_invariant(q, h0, u0):
     if hb > hc * (1 + 1e-9):  # subcritical: the outgoing invariant is carried to the gate
         lhs = q / hb - 2 * np.sqrt(GN * hb)
         assert lhs == pytest.approx(u0 - 2 * np.sqrt(GN * h0), abs=1e-10)
+
+
+def _viscous_part(n, a):
+    """Relative max error of the discrete viscous term for u ∝ r^a on a uniform layer."""
+    from segcore.cone.simulation import ConeSimConfig, ConeSimulation
+
+    sims = [
+        ConeSimulation(ConeSimConfig(Q=1e-5, t_end=1.0, n=n, viscous=v), source=False)
+        for v in (True, False)
+    ]
+    out = []
+    for sim in sims:
+        h = np.full(n, 1e-3)
+        q = h * 0.01 * (sim.rc / 0.1) ** a
+        frozen = np.zeros(n - 1, dtype=bool)
+        out.append(sim._rhs(h, q, frozen, False)[1])
+    sim = sims[0]
+    # (5.74) with ∂_θ = 0: (1/r)∂_r(ν h^{3/2} r ∂_r u) − ν h^{3/2} u/r² = ν h^{3/2}(a² − 1) u/r²
+    u = 0.01 * (sim.rc / 0.1) ** a
+    exact = sim.visc * 1e-3**1.5 * (a * a - 1) * u / sim.rc**2
+    inner = slice(2, -2)
+    return np.abs(out[0] - out[1] - exact)[inner].max() / np.abs(exact[inner]).max()
+
+
+def test_viscous_term_second_order():
+    # observed orders 1.57, 1.75, 1.86, 1.93 for n = 50 → 800 (the limit is 2)
+    e1, e2 = _viscous_part(200, 2.5), _viscous_part(400, 2.5)
+    assert e2 < 1e-4
+    assert np.log2(e1 / e2) == pytest.approx(2.0, abs=0.25)
