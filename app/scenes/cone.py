@@ -74,7 +74,7 @@ class ConeScene(ConeSimViews, Scene):
     _material_names = ("zeta", "zeta1", "zeta2", "zeta3", "L_mm", "d_mm", "beta_f", "nu")
     _sim_names = ("Q", "r0_mm", "sim_T", "sim_n", *_material_names)
     local_watch = (*_sim_names, "frame")
-    url_parameters = ("Q", "zeta", "r0_mm", "sim_T")
+    url_parameters = ("Q", "zeta", "r0_mm", "sim_T", "sim_n")
     explanation = _EXPLANATION
     presets = {
         "Fig. 5.10: run 64 (Q = 28.1 cm³/s), Table A": {"Q": 28.1},
