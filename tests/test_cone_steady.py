@@ -88,3 +88,13 @@ def test_bad_radius_and_height():
         s.r_at_height(0.0)
     with pytest.raises(ValueError, match="z"):
         bagnold_velocity(M, 1e-3, 2e-3)
+
+
+def test_559_balances_gravity_and_basal_friction():
+    # leading-order steady momentum (5.49): μ_b(h, Fr) = tan ζ along the whole profile where
+    # Fr ≥ β (i.e. h ≥ h_stop, §5.3.2)
+    s = SteadyCone(22e-6)
+    r = np.linspace(0.04, s.r_stop(), 40)
+    p = s.profiles(r)
+    assert np.all(p["Fr"] >= M.beta * (1 - 1e-12))
+    np.testing.assert_allclose(M.mu_basal(p["h"], p["Fr"]), np.tan(M.zeta), rtol=1e-12)
