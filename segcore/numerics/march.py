@@ -174,7 +174,10 @@ def march_xi(
         while xi < xi_end * (1.0 - 1e-15):
             s = op.max_speed(phi)
             dxi = xi_end - xi if s == 0.0 else min(nu * dpsi / s, xi_end - xi)
-            kahan_add(phi, comp, ssp_increment(lambda v, h=dxi: h * op(v), phi, sch.rk))
+            if sch.rk == "hancock":
+                kahan_add(phi, comp, op.hancock_increment(phi, dxi))
+            else:
+                kahan_add(phi, comp, ssp_increment(lambda v, h=dxi: h * op(v), phi, sch.rk))
             xi += dxi
             steps += 1
             if max_steps is not None and steps > max_steps:

@@ -129,6 +129,38 @@ class SegregationOperator:
         ur = phi[1:] - s[1:]
         return self.kernel(ul, ur)
 
+    def hancock_fluxes(self, phi: FloatArray, dt: float) -> FloatArray:
+        """Interior face fluxes of the one-step MUSCL–Hancock scheme (van Leer 1984; Toro §14.4).
+
+        The limited face values φ_i ∓ σ_i/2 are evolved by half a step with the cell's own
+        flux difference, φ̄ = φ − (Δt/2Δz)(f(φ_i + σ_i/2) − f(φ_i − σ_i/2)), clipped to [0, 1]
+        (which keeps the fluxes single valued, so conservation is untouched), and the exact
+        Godunov flux is taken between the evolved states.
+        """
+        s = limited_slopes(self._extend(phi), self.limiter)
+        s *= 0.5
+        lo = phi - s
+        hi = phi + s
+        k = self.kernel
+        df = k._srF(lo)
+        df -= k._srF(hi)  # f(hi) − f(lo) with f = −S_r F
+        df *= 0.5 * dt / self.dz
+        lo -= df
+        hi -= df
+        np.clip(lo, 0.0, 1.0, out=lo)
+        np.clip(hi, 0.0, 1.0, out=hi)
+        return k(hi[:-1], lo[1:])
+
+    def hancock_increment(self, phi: FloatArray, dt: float) -> FloatArray:
+        """Δφ of one MUSCL–Hancock step (zero wall fluxes)."""
+        G = self.hancock_fluxes(phi, dt)
+        out = np.empty_like(phi)
+        out[0] = -G[0]
+        np.subtract(G[:-1], G[1:], out=out[1:-1])
+        out[-1] = G[-1]
+        out *= dt / self.dz
+        return out
+
     def face_fluxes(self, phi: FloatArray) -> FloatArray:
         """The N + 1 face fluxes G (walls included, exactly zero there)."""
         G = np.zeros((phi.shape[0] + 1,) + phi.shape[1:])

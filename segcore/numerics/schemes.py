@@ -1,8 +1,10 @@
 """Named finite-volume schemes: the reconstruction, the SSP step and the CFL limit.
 
-A scheme name is ``"godunov"`` (first order) or ``"muscl-<limiter>"`` with an optional
-``"-rk3"`` suffix (SSP-RK(3,3) instead of SSP-RK(2,2)).  The CFL limit is the one that keeps
-0 ≤ φ ≤ 1: 1 for the first-order scheme, 1/2 for MUSCL with a TVD limiter.
+A scheme name is ``"godunov"`` (first order), ``"muscl-<limiter>"`` with an optional
+``"-rk3"`` suffix (SSP-RK(3,3) instead of SSP-RK(2,2)), or ``"hancock-minmod"``, the
+one-step MUSCL–Hancock scheme.  The CFL limit is the one that keeps 0 ≤ φ ≤ 1: 1 for the
+first-order scheme, 1/2 for MUSCL with a TVD limiter and SSP Runge–Kutta; MUSCL–Hancock has
+no such proof and is limited to the CFL numbers at which the stress tests confirm the bounds.
 """
 
 from __future__ import annotations
@@ -33,9 +35,15 @@ class Scheme:
 
 
 #: Every accepted scheme name.
-SCHEME_NAMES = ["godunov"] + [
-    f"muscl-{lim}{suf}" for lim in LIMITERS if lim != "none" for suf in ("", "-rk3")
-]
+SCHEME_NAMES = (
+    ["godunov"]
+    + [f"muscl-{lim}{suf}" for lim in LIMITERS if lim != "none" for suf in ("", "-rk3")]
+    + ["hancock-minmod"]
+)
+#: MUSCL–Hancock is offered with the minmod limiter only: with van Leer or MC slopes it
+#: undershoots (φ ≈ −3e-4 at CFL 0.9 on homogeneous inflow γ = 0.9) and at CFL 1 its L1
+#: error stalls under refinement; with minmod the bounds hold in the stress tests up to 1.
+HANCOCK_CFL_MAX = 1.0
 
 
 def parse_scheme(name: str) -> Scheme:
@@ -49,6 +57,8 @@ def parse_scheme(name: str) -> Scheme:
             rest, rk = rest[: -len("-rk3")], "ssprk3"
         if rest in LIMITERS and rest != "none":
             return Scheme(name, rest, rk, 0.5, 0.45)
+    if name == "hancock-minmod":
+        return Scheme(name, "minmod", "hancock", HANCOCK_CFL_MAX, 0.9)
     raise ValueError(f"scheme must be one of {', '.join(SCHEME_NAMES)}, got {name!r}")
 
 
