@@ -1,0 +1,99 @@
+"""``segcore solve`` and ``segcore sweep``: JSON contract, tidy tables, refusals."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from segcore.cli import main
+
+KEYS = {"runtime_s", "steps", "l1_error", "mass_drift", "min_phi", "max_phi"}
+
+
+def _json(capsys, argv):
+    assert main(argv + ["--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_solve_homogeneous_json(capsys):
+    d = _json(capsys, ["solve", "homogeneous", "--gamma", "0.9", "--phi0", "0.8", "--Sr", "0.5",
+                       "--xi", "4", "--n", "100"])  # fmt: skip
+    assert KEYS <= set(d) and d["structure"] == "fan"
+    assert 0 < d["l1_error"] < 2e-3 and abs(d["mass_drift"]) < 1e-13
+    assert d["steps"] > 0 and 0 <= d["min_phi"] <= d["max_phi"] <= 1
+    prof = d["profile"]
+    assert len(prof["psi"]) == len(prof["phi"]) == len(prof["phi_exact"]) == 100
+    # the cell mean of φ is the inflow concentration (mass (3.16)-like invariant of (4.3))
+    assert np.mean(prof["phi"]) == pytest.approx(0.8, abs=1e-13)
+
+
+def test_solve_graded_with_scheme_and_cfl(capsys):
+    d = _json(capsys, ["solve", "graded", "--gamma", "0.65", "--psiA", "0.5", "--xi", "1.2",
+                       "--n", "80", "--scheme", "hancock-minmod", "--cfl", "1.0"])  # fmt: skip
+    assert d["scheme"] == "hancock-minmod" and d["structure"] == "nonconvex-shock"
+    assert d["l1_error"] < 5e-3
+
+
+def test_solve_shearbox_json(capsys):
+    d = _json(capsys, ["solve", "shearbox", "--kappa", "0.89", "--Phi", "0.5", "--Sr", "0.03",
+                       "--Dr", "0.001", "--t", "50", "--n", "40"])  # fmt: skip
+    assert KEYS <= set(d)
+    assert d["l1_error"] is None and d["l1_steady"] > 0  # no exact transient with D_r > 0
+    assert len(d["profile"]["z"]) == 40
+    assert d["profile"]["z"][-1] == pytest.approx(np.sqrt(3) * (1 - 0.5 / 40))
+    d0 = _json(capsys, ["solve", "shearbox", "--kappa", "0.89", "--Phi", "0.5", "--Sr", "0.03",
+                        "--t", "20", "--n", "40"])  # fmt: skip
+    assert d0["l1_error"] is not None and d0["l1_error"] < 0.03  # n = 40, semi-shock
+
+
+def test_solve_breaking_wave_json(capsys):
+    d = _json(capsys, ["solve", "breaking-wave", "--gamma", "0.0", "--alpha", "0.5", "--t", "3",
+                       "--n", "12"])  # fmt: skip
+    assert KEYS <= set(d) and d["structure"] == "convex-lens"
+    f = d["field"]
+    assert np.array(f["phi"]).shape == (12, 24) and len(f["x"]) == 24
+    assert abs(d["mass_drift"]) < 1e-12
+
+
+def test_solve_readable_summary(capsys):
+    assert main(["solve", "homogeneous", "--gamma", "0.5", "--phi0", "0.3", "--xi", "0.5",
+                 "--n", "20"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "L1 error" in out and "steps" in out
+
+
+@pytest.mark.parametrize("fmt", ["csv", "parquet"])
+def test_sweep_tidy_table(tmp_path, capsys, fmt):
+    pd = pytest.importorskip("pandas")
+    out = tmp_path / f"sweep.{fmt}"
+    argv = ["sweep", "homogeneous", "--gamma", "0.9", "--Sr", "0.5", "--xi", "1",
+            "--grid", "phi0=0.2,0.8", "--n", "50,100", "--scheme", "godunov,muscl-mc",
+            "--out", str(out), "--workers", "1", "--threads"]  # fmt: skip
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "8/8 runs done" in err
+    df = pd.read_csv(out) if fmt == "csv" else pd.read_parquet(out)
+    assert len(df) == 8
+    assert {"phi0", "n", "scheme", "l1_error", "runtime_s", "mass_drift"} <= set(df.columns)
+    assert df["error"].isna().all()
+    assert sorted(df["structure"].unique()) == ["fan", "semi-shock-fan"]
+    # finer grids are more accurate, for each (scheme, φ₀)
+    for _, g in df.groupby(["scheme", "phi0"]):
+        g = g.sort_values("n")
+        assert g["l1_error"].iloc[1] < g["l1_error"].iloc[0]
+
+
+def test_sweep_linspace_grid_and_refusals(tmp_path, capsys):
+    from segcore.cli.sweep import parse_values
+
+    assert parse_values("phi0", "0.1:0.9:5") == pytest.approx([0.1, 0.3, 0.5, 0.7, 0.9])
+    assert main(["sweep", "graded", "--gamma", "0.5", "--xi", "1", "--grid", "bogus=1",
+                 "--out", str(tmp_path / "a.csv")]) == 2  # fmt: skip
+    assert "--grid NAME" in capsys.readouterr().err
+    assert main(["sweep", "graded", "--gamma", "0.5", "--xi", "1", "--grid", "psiA=a,b",
+                 "--out", str(tmp_path / "a.csv")]) == 2  # fmt: skip
+    assert "psiA" in capsys.readouterr().err
+    assert main(["sweep", "graded", "--gamma", "0.5", "--xi", "1", "--out", "x.txt"]) == 2
+    assert "--out" in capsys.readouterr().err
