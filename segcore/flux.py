@@ -230,7 +230,9 @@ class Flux:
             pc = float(self.phi_crit)  # type: ignore[arg-type]
             # g(0) = F′(1) ≤ 0 and g(φ_C) > 0; F′(1) = 0 gives φ_D = 0 (the cubic at γ = 1)
             g0 = g(0.0)
-            self._cache["phi_D"] = 0.0 if g0 >= 0 else float(optimize.brentq(g, 0.0, pc, xtol=1e-15))
+            self._cache["phi_D"] = (
+                0.0 if g0 >= 0 else float(optimize.brentq(g, 0.0, pc, xtol=1e-15))
+            )
         return self._cache["phi_D"]
 
     @property
@@ -494,7 +496,9 @@ class TunuguntlaFlux(_NormalisedFlux):
         k = self.r - 1.0
         d = 1.0 + k * p
         # F = A(p − p²)/d ; F'' = A[-2/d − 2k(1−2p)/d² + 2k²(p − p²)/d³]
-        return self.A * (-2.0 / d - 2.0 * k * (1.0 - 2.0 * p) / d**2 + 2.0 * k * k * p * (1 - p) / d**3)
+        return self.A * (
+            -2.0 / d - 2.0 * k * (1.0 - 2.0 * p) / d**2 + 2.0 * k * k * p * (1 - p) / d**3
+        )
 
 
 class CustomFlux(Flux):

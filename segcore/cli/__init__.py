@@ -20,7 +20,18 @@ from ..solution import jsonable
 __all__ = ["main", "build_parser", "emit", "COMMAND_MODULES"]
 
 #: Subcommand modules (each one registers its own subparsers).
-COMMAND_MODULES = ["flux", "homogeneous", "graded", "shearbox", "map", "breaking_wave", "paths", "solve", "sweep", "cone"]
+COMMAND_MODULES = [
+    "flux",
+    "homogeneous",
+    "graded",
+    "shearbox",
+    "map",
+    "breaking_wave",
+    "paths",
+    "solve",
+    "sweep",
+    "cone",
+]
 
 
 class _Parser(argparse.ArgumentParser):
