@@ -86,3 +86,19 @@ def test_bad_input_exit_2(capsys, argv, word):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert word in err and "error" in err
+
+
+def test_metric_option(capsys):
+    d = _json(capsys, ["cone-fit", "--metric", "cone"])
+    from segcore.cone.material import table_a_material
+
+    m = table_a_material()
+    k = d["k_mm_per_cm3s"] * 1e3
+    assert d["h_crit_mm"] * 1e-3 == pytest.approx(
+        (2 * np.pi * k * m.U0 * np.cos(m.zeta)) ** -0.4, rel=1e-12
+    )
+    assert d["metric"] == "cone"
+    with pytest.raises(SystemExit) as exc:  # argparse's own choice check, also exit code 2
+        main(["cone", "--Q", "10", "--metric", "flat"])
+    assert exc.value.code == 2
+    assert "metric" in capsys.readouterr().err

@@ -141,3 +141,13 @@ def test_bad_config(kw, name):
     base.update(kw)
     with pytest.raises(ValueError, match=name):
         ConeSimConfig(**base)
+
+
+def test_conical_metric_delivers_the_hopper_volume():
+    V = 30e-6
+    res = simulate(20e-6, 2.5, n=80, V=V, metric="cone")
+    # per-radian volumes in r dr; the cone surface element is r cos ζ dr dθ
+    assert 2 * np.pi * np.cos(M.zeta) * res.mass_in == pytest.approx(V, rel=1e-12)
+    assert res.mass_error < 1e-12
+    with pytest.raises(ValueError, match="metric"):
+        ConeSimConfig(Q=1e-5, t_end=1.0, metric="flat")

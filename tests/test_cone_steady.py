@@ -98,3 +98,18 @@ def test_559_balances_gravity_and_basal_friction():
     p = s.profiles(r)
     assert np.all(p["Fr"] >= M.beta * (1 - 1e-12))
     np.testing.assert_allclose(M.mu_basal(p["h"], p["Fr"]), np.tan(M.zeta), rtol=1e-12)
+
+
+def test_conical_metric_variant():
+    # with M = r cos ζ (5.6b) the flux through the circle of slant radius r is 2π r cos ζ ū h
+    s = SteadyCone(18e-6, M, "cone")
+    r = np.linspace(0.05, 0.5, 9)
+    np.testing.assert_allclose(2 * np.pi * r * np.cos(M.zeta) * s.u(r) * s.h(r), 18e-6, rtol=1e-12)
+    # the printed (5.59) is the same profile in the plan-view radius r cos ζ
+    np.testing.assert_allclose(s.h(r), SteadyCone(18e-6, M).h(r * np.cos(M.zeta)), rtol=1e-12)
+    k = 5.485e3
+    hc = h_crit_from_slope(k, M, "cone")
+    assert hc == pytest.approx((2 * np.pi * k * M.U0 * np.cos(M.zeta)) ** -0.4, rel=1e-12)
+    assert theory_slope(M, hc, "cone") == pytest.approx(k, rel=1e-12)
+    with pytest.raises(ValueError, match="metric"):
+        SteadyCone(1e-5, M, "flat")

@@ -16,7 +16,7 @@ import numpy as np
 from ..cone.fits import cone_fit
 from ..cone.material import Material, table_a_material
 from ..cone.simulation import GATE_RADIUS, ConeSimConfig, ConeSimulation
-from ..cone.steady import SteadyCone, check_flux
+from ..cone.steady import METRICS, SteadyCone, check_flux
 from . import emit
 
 _DEFAULT_R_MM = [50.0, 100.0, 150.0, 200.0, 300.0, 400.0]
@@ -33,6 +33,12 @@ def _material_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--d", type=float, default=a.d * 1e3, help="grain size (mm)")
     g.add_argument("--beta", type=float, default=a.beta, help="β")
     g.add_argument("--nu", type=float, default=a.nu, help="solids volume fraction ν")
+    g.add_argument(
+        "--metric",
+        choices=METRICS,
+        default="thesis",
+        help="thesis: (5.58) as printed (r = plan radius); cone: slant r with M = r cos ζ",
+    )
 
 
 def _material(args: argparse.Namespace) -> Material:
@@ -77,7 +83,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run_fit(args: argparse.Namespace) -> int:
-    fit = cone_fit(args.data, _material(args), args.level)
+    fit = cone_fit(args.data, _material(args), args.level, args.metric)
     d = fit.to_dict()
     lines = [
         f"r_crit = k Q + e: k = {d['k_mm_per_cm3s']:.4g} mm/(cm³/s) "
@@ -100,14 +106,14 @@ def run_steady(args: argparse.Namespace) -> int:
     if np.any(~np.isfinite(r_mm)) or np.any(r_mm <= 0):
         raise ValueError("--r must be positive distances from the apex in (0, inf) mm")
     if args.h_crit is None:
-        hc = cone_fit(None, m).h_crit
+        hc = cone_fit(None, m, metric=args.metric).h_crit
     else:
         if not (np.isfinite(args.h_crit) and args.h_crit > 0):
             raise ValueError(
                 f"--h-crit must be a positive height in (0, inf) mm, got {args.h_crit}"
             )
         hc = args.h_crit * 1e-3
-    s = SteadyCone(Q, m)
+    s = SteadyCone(Q, m, args.metric)
     pr = s.profiles(r_mm * 1e-3)
     d = {
         "Q_cm3s": args.Q,
@@ -149,9 +155,10 @@ def run_sim(args: argparse.Namespace) -> int:
         V=args.V * 1e-6,
         order=args.order,
         dt_out=min(args.dt_out, args.t),
+        metric=args.metric,
     )
     res = ConeSimulation(cfg).run()
-    steady = SteadyCone(Q, m)
+    steady = SteadyCone(Q, m, args.metric)
     d = {
         "Q_cm3s": args.Q,
         "n": args.n,

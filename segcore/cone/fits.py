@@ -150,6 +150,7 @@ class ConeFit:
     h_crit_ci: tuple[float, float]  # m, from the k interval
     theory_slope: float  # s m⁻², 1/(2πU₀h_start^{5/2})
     runs: FingeringRuns
+    metric: str = "thesis"
 
     def to_dict(self) -> dict[str, object]:
         """The JSON summary used by ``segcore cone-fit``."""
@@ -175,6 +176,7 @@ class ConeFit:
             "width_pooled_std_mm": self.widths.pooled_std,
             "width_slope_mm_per_cm3s": self.widths.width_vs_Q.slope,
             "width_slope_ci_mm_per_cm3s": list(self.widths.width_vs_Q.slope_ci),
+            "metric": self.metric,
             "n_runs": k.n,
             "level": k.level,
         }
@@ -184,8 +186,13 @@ def cone_fit(
     data: str | Path | None = None,
     material: Material | None = None,
     level: float = 0.95,
+    metric: str = "thesis",
 ) -> ConeFit:
-    """Fit Tables B and C (from ``data``: a Table B CSV or a directory; default: package data)."""
+    """Fit Tables B and C (from ``data``: a Table B CSV or a directory; default: package data).
+
+    ``metric`` selects the printed (5.63)–(5.64) or the conical-metric forms for h_crit and the
+    theory slope (see :data:`segcore.cone.steady.METRICS`).
+    """
     m = table_a_material() if material is None else material
     runs = load_fingering_runs(data)
     try:
@@ -198,7 +205,8 @@ def cone_fit(
     if k_si <= 0:
         raise ValueError("the fitted slope k is not positive; h_crit is undefined")
     lo, hi = (max(v, 1e-12) * _MM_PER_CM3S for v in kfit.slope_ci)
-    hc = h_crit_from_slope(k_si, m)
+    hc = h_crit_from_slope(k_si, m, metric)
     # h_crit decreases with k: the upper k bound gives the lower h_crit bound
-    hc_ci = (h_crit_from_slope(hi, m), h_crit_from_slope(lo, m))
-    return ConeFit(kfit, ffit, width_stats(widths, level), m, hc, hc_ci, theory_slope(m), runs)
+    hc_ci = (h_crit_from_slope(hi, m, metric), h_crit_from_slope(lo, m, metric))
+    slope = theory_slope(m, None, metric)
+    return ConeFit(kfit, ffit, width_stats(widths, level), m, hc, hc_ci, slope, runs, metric)

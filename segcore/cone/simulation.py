@@ -31,7 +31,7 @@ import numpy as np
 
 from .fv import gate_depth, hll_flux, hoop, reconstruct, viscous_face_flux
 from .material import Material, table_a_material
-from .steady import check_flux
+from .steady import check_flux, metric_factor
 
 __all__ = ["ConeSimConfig", "ConeSimResult", "ConeSimulation", "simulate", "GATE_RADIUS"]
 
@@ -67,6 +67,9 @@ class ConeSimConfig:
         Include the depth-averaged viscous term (5.70)–(5.72).
     h_front, dt_out : float
         Thickness (m) that marks the front r_f; interval of the stored snapshots (s).
+    metric : str
+        "thesis": r₀ q_in = Q/2π as (5.58) is printed; "cone": r₀ q_in cos ζ = Q/2π, the
+        conical metric M = r cos ζ (see :data:`segcore.cone.steady.METRICS`).
     """
 
     Q: float
@@ -81,6 +84,7 @@ class ConeSimConfig:
     viscous: bool = True
     h_front: float = 5e-5
     dt_out: float = 0.1
+    metric: str = "thesis"
 
     def __post_init__(self) -> None:
         check_flux(self.Q)
@@ -102,6 +106,7 @@ class ConeSimConfig:
             raise ValueError(f"h_front must be a positive thickness, got {self.h_front}")
         if not (self.dt_out > 0):
             raise ValueError(f"dt_out must be a positive interval, got {self.dt_out}")
+        metric_factor(self.material, self.metric)
 
 
 @dataclass
@@ -149,7 +154,7 @@ class ConeSimulation:
         self.gn = self.m.g_normal
         self.tan = self.m.tan_zeta
         self.visc = self.m.viscosity if c.viscous else 0.0
-        self.Q0 = c.Q / (2.0 * np.pi)
+        self.Q0 = c.Q / (2.0 * np.pi * metric_factor(self.m, c.metric))
         # inflow state at the gate: the Bagnold depth carrying the flux, (5.56)+(5.58)
         self.q_in = self.Q0 / c.r0
         self.h_in = (self.q_in / self.m.U0) ** 0.4

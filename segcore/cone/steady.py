@@ -13,6 +13,11 @@ with depth average ū = U₀ h^{3/2} (5.56), U₀ = (2I_ζ/5d)√(νg cos ζ) (5
 and the Froude number Fr = ū/√(g h cos ζ) (5.60).  If fingering starts where h reaches a critical
 height, Q = (2π U₀ h_crit^{5/2}) r_crit (5.63).  With the fitted slope k of r_crit = kQ + e,
 h_crit = (2π k U₀)^{−2/5} (erratum 1 to (5.64)).  SI units throughout.
+
+Metric: §5.3.1 says M = r + O(ε), but (5.6b)/(5.30c) give M = r cos ζ, so the flux per radian
+is r cos ζ ū h and (5.58) should read r ū h cos ζ = Q/2π.  ``metric="thesis"`` (default) keeps
+the printed forms, which are exact when r is read as the plan-view radius r cos ζ;
+``metric="cone"`` uses the slant radius with the conical metric.
 """
 
 from __future__ import annotations
@@ -24,6 +29,8 @@ import numpy as np
 from .material import Material, table_a_material
 
 __all__ = [
+    "METRICS",
+    "metric_factor",
     "SteadyCone",
     "check_flux",
     "check_radius",
@@ -31,6 +38,18 @@ __all__ = [
     "theory_slope",
     "bagnold_velocity",
 ]
+
+
+#: "thesis": (5.58) as printed, r ū h = Q/2π (correct if r is the plan-view radius r cos ζ);
+#: "cone": the conical metric M = r cos ζ of (5.6b), r ū h cos ζ = Q/2π with r the slant radius.
+METRICS = ("thesis", "cone")
+
+
+def metric_factor(material: Material, metric: str = "thesis") -> float:
+    """cos ζ for the conical metric, 1 for the thesis's (5.58) (new erratum, docs/notes/cone.md)."""
+    if metric not in METRICS:
+        raise ValueError(f"metric must be one of {METRICS}, got {metric!r}")
+    return float(np.cos(material.zeta)) if metric == "cone" else 1.0
 
 
 def check_flux(Q: float) -> float:
@@ -61,19 +80,23 @@ def bagnold_velocity(material: Material, h: float, z: np.ndarray | float) -> np.
     return a * (h**1.5 - (h - z) ** 1.5)  # (5.53), part 5
 
 
-def theory_slope(material: Material, h_crit: float | None = None) -> float:
-    """Slope dr_crit/dQ = 1/(2π U₀ h_crit^{5/2}) of (5.63) in s m⁻² (default h_crit = h_start)."""
+def theory_slope(material: Material, h_crit: float | None = None, metric: str = "thesis") -> float:
+    """Slope dr_crit/dQ = 1/(2π c U₀ h_crit^{5/2}) of (5.63) in s m⁻² (default h_crit = h_start).
+
+    c = 1 as printed, c = cos ζ with the conical metric (see :data:`METRICS`).
+    """
     h = material.h_start if h_crit is None else float(h_crit)
     if not (np.isfinite(h) and h > 0):
         raise ValueError(f"h_crit must be a positive thickness in (0, inf), got {h}")
-    return 1.0 / (2.0 * np.pi * material.U0 * h**2.5)
+    return 1.0 / (2.0 * np.pi * metric_factor(material, metric) * material.U0 * h**2.5)
 
 
-def h_crit_from_slope(k: float, material: Material) -> float:
-    """h_crit = (2π k U₀)^{−2/5} (erratum 1 to (5.64)); k in s m⁻², result in m."""
+def h_crit_from_slope(k: float, material: Material, metric: str = "thesis") -> float:
+    """h_crit = (2π c k U₀)^{−2/5} (erratum 1 to (5.64), c as in :func:`theory_slope`), in m."""
     if not (np.isfinite(k) and k > 0):
         raise ValueError(f"k must be a positive slope in (0, inf) s/m², got {k}")
-    return float((2.0 * np.pi * k * material.U0) ** (-0.4))
+    c = metric_factor(material, metric)
+    return float((2.0 * np.pi * c * k * material.U0) ** (-0.4))
 
 
 @dataclass(frozen=True)
@@ -89,14 +112,16 @@ class SteadyCone:
 
     Q: float
     material: Material = field(default_factory=table_a_material)
+    metric: str = "thesis"
 
     def __post_init__(self) -> None:
         check_flux(self.Q)
+        metric_factor(self.material, self.metric)
 
     @property
     def Q0(self) -> float:
-        """Flux per radian Q/2π (m³ s⁻¹ rad⁻¹), (5.58)."""
-        return self.Q / (2.0 * np.pi)
+        """The constant r ū h of (5.58): Q/2π as printed, Q/(2π cos ζ) for the conical metric."""
+        return self.Q / (2.0 * np.pi * metric_factor(self.material, self.metric))
 
     def h(self, r: np.ndarray | float) -> np.ndarray:
         """Thickness h(r) = (Q₀/U₀)^{2/5} r^{−2/5} (5.59a)."""
