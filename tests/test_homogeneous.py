@@ -372,10 +372,19 @@ def test_named_points_lie_on_their_curves(name, p0):
 
 
 @pytest.mark.parametrize(
-    "name,p0", [("cubic", 0.08), ("cubic", 0.5), ("cubic", 0.85), ("quartic", 0.3)]
+    "name,p0",
+    [
+        ("cubic", 0.08),
+        ("cubic", 0.5),
+        ("cubic", 0.85),
+        ("quartic", 0.3),
+        ("quartic", 0.6),
+        ("tunuguntla", 0.5),
+        ("cubic-1", 0.5),  # γ = 1: F at infinity, EF unbounded
+    ],
 )
 def test_characteristics_are_straight_lines_of_constant_phi(name, p0):
-    fl = registry_flux(name)
+    fl = CubicFlux(1.0) if name == "cubic-1" else registry_flux(name)
     sol = homogeneous(p0, SR, flux=fl)
     chars = sol.characteristics(24)
     assert len(chars) >= 12 and all(c.kind == "characteristic" for c in chars)
@@ -387,6 +396,9 @@ def test_characteristics_are_straight_lines_of_constant_phi(name, p0):
         assert np.ptp(ph) < 1e-9
         slope = (c.psi[-1] - c.psi[0]) / (c.xi[-1] - c.xi[0])
         assert slope == pytest.approx(-SR * float(fl.dF(ph[0])), rel=1e-9, abs=1e-12)  # (4.7)
+        if c.xi[-1] < sol.domain[1] * (1 - 1e-9):  # it ends where it meets a shock
+            beyond = sol.phi(c.xi[-1] + 1e-7, c.psi[-1] + 1e-7 * slope)
+            assert abs(beyond - ph[0]) > 1e-6
 
 
 def test_ode_route_agrees_with_first_integral():

@@ -29,6 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..flux import CubicFlux, Flux, check_unit, make_flux
 from ..solution import Feature, Solution, line
+from .homogeneous_characteristics import characteristics_factory
 from .homogeneous_curves import (
     check_Sr,
     homogeneous_structure,
@@ -36,7 +37,7 @@ from .homogeneous_curves import (
     resolve_flux,
     xi_F_curve,
 )
-from .homogeneous_fan import characteristics_factory, ef_shock, fan_inverse
+from .homogeneous_fan import ef_shock, fan_inverse
 from .homogeneous_geometry import STRUCTURES, nonconvex_points, shock_distances
 
 __all__ = [
@@ -232,7 +233,7 @@ def homogeneous(
         domain=(0.0, xi_max, 0.0, 1.0),
         flux=fl,
     )
-    sol.characteristics_fn = characteristics_factory(sol, d, ef, xi_max)
+    sol.characteristics_fn = characteristics_factory(fl, sr, p0, d, ef, xi_max)
     return sol
 
 

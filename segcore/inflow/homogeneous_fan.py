@@ -3,7 +3,7 @@
 Gajjar & Gray (2014), J. Fluid Mech. 757 (part 2 of the reference), §5.2–5.3: the fan
 (5.7) centred at A, in which φ is constant on rays ψ = −S_r F′(φ) ξ, and the shock EF
 between the fan and the large-particle layer, governed by the ODE (5.11) with the first
-integral (5.12).  Also the family of characteristics (4.7) drawn in fig. 7.
+integral (5.12).
 """
 
 from __future__ import annotations
@@ -17,10 +17,9 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from ..flux import CubicFlux, Flux, vbisect
-from ..solution import Feature, Solution
 from .homogeneous_geometry import minus_dF1, tangent_intercept
 
-__all__ = ["EFShock", "ef_shock", "fan_inverse", "characteristics_factory"]
+__all__ = ["EFShock", "ef_shock", "fan_inverse"]
 
 FloatArray = NDArray[np.float64]
 
@@ -188,77 +187,3 @@ def ef_shock(
 ) -> EFShock:
     """Build the :class:`EFShock` of a fan structure."""
     return EFShock(flux, Sr, phi0, phi_top, xi_E, method)
-
-
-def characteristics_factory(
-    sol: Solution, d: dict[str, float], ef: EFShock | None, xi_max: float
-) -> Callable[[int], list[Feature]]:
-    """``characteristics(n)`` for fig. 7: straight lines (4.7) clipped where they end.
-
-    Four families: from the inflow ξ = 0 (φ₀), from the base ψ = 0 (φ = 1), from the
-    surface ψ = 1 (φ = 0) and, for the fan structures, the fan rays from A.  Each line runs
-    until the solution's φ first differs from its value (it has met a shock); the end is
-    located by vectorised bisection.
-    """
-    flux, Sr, p0 = sol.flux, float(sol.params["Sr"]), float(sol.params["phi0"])
-
-    def build(n: int = 20) -> list[Feature]:
-        n = max(int(n), 4)
-        k = max(n // 4, 1)
-        starts: list[tuple[FloatArray, FloatArray, float | FloatArray, float | FloatArray]] = []
-        c0 = -Sr * float(flux.dF(0.0))
-        c1 = Sr * minus_dF1(flux)
-        c_in = -Sr * float(flux.dF(p0))
-        psi_in = (np.arange(k) + 0.5) / k
-        starts.append((np.zeros(k), psi_in, c_in, p0))
-        xs = (np.arange(k) + 0.5) / k * xi_max
-        if c1 > 1e-12:
-            starts.append((xs, np.zeros(k), c1, 1.0))
-        starts.append((xs, np.ones(k), c0, 0.0))
-        if ef is not None and d["code"] > 0 and ef.top < 1.0:
-            phs = ef.top + (np.arange(k) + 0.5) / k * (1.0 - ef.top)
-            starts.append((np.zeros(k), np.zeros(k), -Sr * flux.dF(phs), phs))
-        out: list[Feature] = []
-        m = 256
-        t = np.linspace(0.0, 1.0, m)[None, 1:]
-        for x0, y0, c, val in starts:
-            x0 = np.asarray(x0, dtype=float)
-            c = np.broadcast_to(np.asarray(c, dtype=float), x0.shape)
-            val = np.broadcast_to(np.asarray(val, dtype=float), x0.shape)
-            # the parameter runs over ξ until the domain edge or ψ leaves [0, 1]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                lim_psi = np.where(c > 0, (1.0 - y0) / np.where(c > 0, c, 1.0), np.inf)
-                lim_psi = np.where(c < 0, -y0 / np.where(c < 0, c, -1.0), lim_psi)
-            L = np.minimum(xi_max - x0, lim_psi)
-
-            def matches(s: FloatArray, x0=x0, y0=y0, c=c, val=val) -> FloatArray:
-                xs_ = x0[:, None] + s
-                ps_ = y0[:, None] + c[:, None] * s
-                return np.abs(sol.phi(xs_, ps_) - val[:, None]) < 1e-9
-
-            s = L[:, None] * t
-            ok = matches(s)
-            bad = ~ok
-            first = np.where(bad.any(axis=1), bad.argmax(axis=1), m - 1)
-            lo = np.where(first > 0, s[np.arange(len(x0)), np.maximum(first - 1, 0)], 0.0)
-            hi = np.where(bad.any(axis=1), s[np.arange(len(x0)), np.minimum(first, m - 2)], L)
-            for _ in range(40):
-                mid = 0.5 * (lo + hi)
-                good = matches(mid[:, None])[:, 0]
-                lo = np.where(good, mid, lo)
-                hi = np.where(good, hi, mid)
-            end = np.where(bad.any(axis=1), 0.5 * (lo + hi), L)
-            for j in range(len(x0)):
-                if end[j] <= 0:
-                    continue
-                out.append(
-                    Feature(
-                        f"c{val[j]:.4g}",
-                        "characteristic",
-                        np.array([x0[j], x0[j] + end[j]]),
-                        np.array([y0[j], y0[j] + c[j] * end[j]]),
-                    )
-                )
-        return out
-
-    return build
