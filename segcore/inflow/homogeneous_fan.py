@@ -164,16 +164,25 @@ class EFShock:
         if end <= top or not math.isfinite(self.xi_E) or x_end <= self.xi_E:
             ph = np.array([top])
         else:
-            # half the samples uniform in φ, half uniform in ξ (root of ξ_EF(φ) = ξ)
+            # half the samples uniform in φ, half about uniform in ξ (φ picked by
+            # interpolating a fine table of the monotone ξ_EF(φ); each sample is then an
+            # exact point of EF), and the end at ξ = x_end by bisection
             ph1 = np.linspace(top, end, n // 2)
+            t = np.linspace(0.0, 1.0, 4001)
+            grid = top + (end - top) * (1.0 - (1.0 - t) ** 2)
+            xg = np.minimum(self.xi_of(grid), 1e300)
             xs = np.linspace(self.xi_E, x_end, n - n // 2)
-            ph2 = vbisect(
-                lambda p: np.minimum(self.xi_of(p), 1e300) - xs,
-                np.full_like(xs, top),
-                np.full_like(xs, end),
-                xtol=1e-14,
-            )
-            ph = np.unique(np.concatenate([ph1, ph2]))
+            ph2 = np.interp(xs, xg, grid)
+            if math.isfinite(self.xi_F) and x_end >= self.xi_F:
+                ph_end = np.array([1.0])
+            else:
+                ph_end = vbisect(
+                    lambda p: np.minimum(self.xi_of(p), 1e300) - x_end,
+                    np.array([top]),
+                    np.array([end]),
+                    xtol=1e-15,
+                )
+            ph = np.unique(np.concatenate([ph1, ph2, ph_end]))
             ph = ph[np.concatenate([[True], np.diff(ph) > 1e-12 * (end - top)])]
         xi = self.xi_of(ph)
         keep = xi <= x_end * (1 + 1e-12)
