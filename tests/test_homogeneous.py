@@ -16,7 +16,7 @@ from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 
-from segcore.flux import FLUXES, CubicFlux, QuarticFlux, TunuguntlaFlux, make_flux
+from segcore.flux import FLUXES, CubicFlux, CustomFlux, QuarticFlux, TunuguntlaFlux, make_flux
 from segcore.inflow.homogeneous import (
     STRUCTURES,
     homogeneous,
@@ -519,3 +519,25 @@ def test_property_square(family, gamma, p0, frac):
         assert m == pytest.approx(p0, abs=1e-9)
     else:
         assert np.all(raw == p0)
+
+
+@pytest.mark.parametrize("p0", [0.05, 0.3, 0.5, 0.8])
+def test_user_flux_with_F_only_reproduces_the_cubic_closed_forms(p0):
+    # CustomFlux with finite-difference derivatives goes through every numerical fallback
+    # (root-found image point, Newton fan inverse, integrated (5.11)); compare with (5.14)
+    # and (5.8) written out for the cubic with an independently maximised A_γ
+    g = 0.9
+    sol = homogeneous(p0, SR, flux=CustomFlux(lambda p: p * (1 - p) * (1 - g * p)))
+    A = A_independent(g)
+    pD = (1 - g) / g
+    xi_F = 1 / (SR * A * (1 - g * p0)) if p0 <= pD else p0 / (SR * A * (1 - g))
+    assert sol.values["xi_F"] == pytest.approx(xi_F, rel=1e-8)
+    if p0 > pD:
+        top = 0.5 * ((1 + g) / g - p0) if p0 < (1 + g) / (3 * g) else p0  # (3.7)
+        F0 = A * p0 * (1 - p0) * (1 - g * p0)
+        dtop = A * (3 * g * top**2 - 2 * (1 + g) * top + 1)
+        assert sol.values["xi_E"] == pytest.approx(p0 / (SR * (F0 - p0 * dtop)), rel=1e-8)
+    for xi in [0.5, 2.0, 5.0]:
+        br = ref.crossings(CubicFlux(g), p0, SR, xi)
+        m = ref.piecewise_integral(lambda p, xi=xi: sol.phi(np.full_like(p, xi), p), br, 0, 1)
+        assert m == pytest.approx(p0, abs=1e-7)
