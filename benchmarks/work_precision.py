@@ -145,6 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="benchmarks/results")
     ap.add_argument("--static", default="static")
     ap.add_argument("--no-pyclaw", action="store_true")
+    ap.add_argument("--keep-log", action="store_true", help="keep clawpack's pyclaw.log")
     args = ap.parse_args(argv)
     rows: list[dict] = []
     for problem, structure, p in CASES:
@@ -172,6 +173,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{structure:22s} {name:16s} n={n:5d} L1={row['l1_error']:.3e} "
                       f"cpu={cpu:.3f}s", file=sys.stderr, flush=True)  # fmt: skip
             n *= 2
+        _write(rows, args.out)  # keep what is measured so far
     # the shear box: segcore only (PyClaw's classic solver has no implicit diffusion)
     H = box_height()
     flux, Sr, Dr, Phi, T = CubicFlux(0.89), 0.03, 0.03 / 29.6, 0.5, 2500.0
@@ -187,17 +189,23 @@ def main(argv: list[str] | None = None) -> int:
                          "max_phi": r.max_phi, "exact_cpu_s": None, "repeats": 1})  # fmt: skip
             print(f"shearbox {scheme:16s} n={n:5d} L1={rows[-1]['l1_error']:.3e} cpu={cpu:.3f}s",
                   file=sys.stderr, flush=True)  # fmt: skip
-    os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "work_precision.csv"), "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    _write(rows, args.out)
     summary = summarise(rows)
     with open(os.path.join(args.out, "work_precision.json"), "w") as fh:
         json.dump(summary, fh, indent=1)
     plot(rows, args.static)
     print(json.dumps(summary, indent=1))
+    if os.path.exists("pyclaw.log") and not args.keep_log:
+        os.remove("pyclaw.log")  # written by clawpack's logger on import
     return 0
+
+
+def _write(rows: list[dict], out: str) -> None:
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "work_precision.csv"), "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
 
 
 def summarise(rows: list[dict]) -> dict:

@@ -51,6 +51,9 @@ SCENES: list[SceneSpec] = [
     SceneSpec("homogeneous", "Homogeneous inflow", "app.scenes.homogeneous:HomogeneousScene"),
     SceneSpec("graded", "Normally graded inflow", "app.scenes.graded:GradedScene"),
     SceneSpec("cone", "Cone spreading", "app.scenes.cone:ConeScene"),
+    SceneSpec("solver-lab", "Solver lab", "app.scenes.solver_lab:SolverLabScene"),
+    SceneSpec("shearbox", "Shear-box evolution", "app.scenes.shearbox_evolution:ShearBoxScene"),
+    SceneSpec("wave-formation", "Breaking-wave formation", "app.scenes.wave_formation:WaveFormationScene"),
 ]
 
 

@@ -130,6 +130,7 @@ def march_xi(
     scheme: str = DEFAULT_SCHEME,
     cfl: float | None = None,
     max_steps: int | None = None,
+    progress=None,
 ) -> MarchResult:
     """March cell averages ``phi0`` on N equal cells of ψ ∈ [0, 1] from ξ = 0 to ``xi_end``.
 
@@ -149,6 +150,9 @@ def march_xi(
         CFL number in (0, limit]; the scheme's default when omitted.
     max_steps : int, optional
         Safety cap on the number of steps (``ValueError`` when exceeded).
+    progress : callable, optional
+        ``progress(fraction)`` every 200 steps; returning ``False`` cancels the march
+        (``history['cancelled']`` is then True and ``t`` < ``xi_end``).
 
     Returns
     -------
@@ -168,7 +172,7 @@ def march_xi(
     op = SegregationOperator(GodunovKernel(flux, Sr), n, dpsi, sch.limiter)
     mass0 = float(np.sum(phi) * dpsi)
     comp = np.zeros_like(phi)
-    xi, steps = 0.0, 0
+    xi, steps, cancelled = 0.0, 0, False
     t0 = time.perf_counter()
     with np.errstate(under="ignore"):  # gradual underflow of tiny slopes is harmless
         while xi < xi_end * (1.0 - 1e-15):
@@ -182,5 +186,10 @@ def march_xi(
             steps += 1
             if max_steps is not None and steps > max_steps:
                 raise ValueError(f"max_steps={max_steps} exceeded at xi={xi:g}")
+            if progress is not None and steps % 200 == 0 and progress(xi / xi_end) is False:
+                cancelled = True
+                break
     runtime = time.perf_counter() - t0
-    return MarchResult(phi, steps, xi, runtime, mass0, float(np.sum(phi) * dpsi), sch.name)
+    mass = float(np.sum(phi) * dpsi)
+    hist = {"cancelled": cancelled}
+    return MarchResult(phi, steps, xi, runtime, mass0, mass, sch.name, hist)

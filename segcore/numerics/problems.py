@@ -63,12 +63,13 @@ def _summary(res, l1: float | None, exact_time: float | None) -> dict[str, Any]:
         "max_phi": res.max_phi,
         "exact_time_s": exact_time,
         "scheme": res.scheme,
+        "cancelled": bool(res.history.get("cancelled", False)),
     }
 
 
-def _inflow(problem: str, value: float, Sr: float, xi: float, n: int, flux: Flux, scheme, cfl):
+def _inflow(problem, value, Sr, xi, n, flux, scheme, cfl, progress=None):
     phi0 = inflow_cells(problem, value, n)
-    res = march_xi(flux, Sr, phi0, xi, scheme, cfl)
+    res = march_xi(flux, Sr, phi0, xi, scheme, cfl, progress=progress)
     t0 = time.perf_counter()
     sol = exact_inflow(problem, value, Sr, flux)
     ref = cell_mean(lambda p: sol.phi(xi, p), n, 0.0, 1.0)
@@ -118,7 +119,7 @@ def run_problem(
             raise ValueError(f"{key} is required (a number in [0, 1])")
         if xi is None:
             raise ValueError("xi is required (a number >= 0)")
-        out = _inflow(problem, val, Sr, xi, n, flux, scheme, cfl)
+        out = _inflow(problem, val, Sr, xi, n, flux, scheme, cfl, progress)
         out["params"] = {key: val, "Sr": Sr, "xi": xi, **flux.params, "family": flux.name}
         return out
     if problem == "shearbox":

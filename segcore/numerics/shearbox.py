@@ -128,6 +128,10 @@ def solve_shearbox(
             return dt * op(v)
         return diff.solve(dt * (op(v) + diff.apply(v)), dt)
 
+    def hancock(v: FloatArray, dt: float) -> FloatArray:  # one-step MUSCL–Hancock + BE diffusion
+        d = op.hancock_increment(v, dt)
+        return d if diff is None else diff.solve(d + dt * diff.apply(v), dt)
+
     out_t = list(np.linspace(0.0, t_end, snapshots + 1)[1:]) if snapshots > 0 else []
     hist_t, hist_phi = [0.0], [phi.copy()]
     comp = np.zeros_like(phi)
@@ -139,7 +143,10 @@ def solve_shearbox(
             s = op.max_speed(phi)
             target = out_t[0] if out_t else t_end
             dt = target - t if s == 0.0 else min(nu * dz / s, target - t)
-            kahan_add(phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk))
+            if sch.rk == "hancock":
+                kahan_add(phi, comp, hancock(phi, dt))
+            else:
+                kahan_add(phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk))
             t += dt
             steps += 1
             if out_t and t >= out_t[0] * (1.0 - 1e-15):

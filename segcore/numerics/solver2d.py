@@ -158,6 +158,10 @@ def solve_2d(
         ``u_frame``, ``inflow`` (net mass inflow) and the snapshots.
     """
     sch = parse_scheme(scheme)
+    if sch.rk == "hancock":
+        raise ValueError(
+            f"scheme {scheme!r} is 1D only; use godunov or muscl-<limiter>[-rk3] in 2D"
+        )
     nu = check_cfl(cfl, sch)
     Sr = check_positive("Sr", Sr)
     Dr = check_positive("Dr", Dr, allow_zero=True)

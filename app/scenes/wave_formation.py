@@ -1,0 +1,157 @@
+"""Breaking-wave formation: the 2D solve of part 4 (1.12) from a monotone interface (fig. 9).
+
+A monotone interface between large grains above and small grains below steepens, breaks
+(fig. 9a–c) and forms a recirculating breaking size-segregation wave that oscillates and
+settles (fig. 9d) to the steady structure of part 4 §2, drawn on top with its shocks, fan
+edges and compression edges.  The solve runs in the wave frame (belt configuration, inflow
+at H_up upstream and H_down downstream) in the background, with progress and cancel; the
+frames are animated with the player.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import panel as pn
+import param
+from bokeh.models import ColorBar, ColumnDataSource, LinearColorMapper
+
+from segcore.flux import check_unit
+from segcore.numerics.march import check_cells, check_positive
+from segcore.numerics.problems import run_problem
+from segcore.profiles import LinearProfile
+from segcore.waves.breaking import breaking_wave
+
+from ..figures import figure_grid, make_figure
+from .base import Scene, slider
+from .solver_common import BackgroundSolve
+
+__all__ = ["WaveFormationScene"]
+
+_EXPLANATION = r"""
+### Breaking-wave formation
+
+$$\partial_t\phi + \partial_x(\phi\,\hat u(z)) - \partial_z(S_r F(\phi)) = \partial_z(D_r\partial_z\phi)$$
+(1.1) with the linear shear û = α + 2(1−α)z − u_wave (2.40), (1.13), in the frame of the
+wave. Small particles enter below H_up on the left and below H_down on the right. The thin
+lines are the exact steady wave (part 4 §2); the L1 distance to it is given for the last
+frame (aligned in x, where the steady position is neutral).
+"""
+
+
+def _num(default, soft, step, label, hard=(-1e3, 1e3)):
+    return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
+
+
+class WaveFormationScene(BackgroundSolve, Scene):
+    """Animated φ(x, z, t) with the exact steady wave overlaid."""
+
+    gamma = _num(0.0, (0.0, 1.0), 0.01, "γ (flux asymmetry)")
+    alpha = _num(0.5, (0.0, 0.95), 0.01, "α (basal slip)")
+    Sr = _num(1.0, (0.2, 3.0), 0.05, "S_r")
+    t_end = _num(20.0, (1.0, 60.0), 0.5, "t end")
+    n = param.Integer(40, bounds=(-10, 2000), softbounds=(16, 128), label="cells in z")
+    frame = param.Integer(0, bounds=(0, 10_000), label="frame")
+
+    local_watch = ("gamma", "alpha", "Sr", "t_end", "n", "frame")
+    url_parameters = ("gamma", "alpha", "Sr", "t_end", "n")
+    explanation = _EXPLANATION
+    presets = {
+        "Fig. 9: quadratic flux, a lens forms (γ = 0)": {"gamma": 0.0, "alpha": 0.5},
+        "Fig. 12(b): non-convex lens (γ = 0.65)": {"gamma": 0.65, "alpha": 0.5},
+        "Fig. 12(c): lens-tail (γ = 0.9)": {"gamma": 0.9, "alpha": 0.5},
+    }
+    n_frames = 60
+
+    def _build(self) -> None:
+        self._build_runner()
+        self.mapper = LinearColorMapper(palette="Viridis256", low=0.0, high=1.0)
+        self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
+        f = make_figure("φ(x, z, t)", "x (wave frame)", "z", height=380)
+        f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
+                color_mapper=self.mapper)  # fmt: skip
+        f.add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
+        self.src_feat = ColumnDataSource({"xs": [], "ys": [], "kind": []})
+        f.multi_line("xs", "ys", source=self.src_feat, line_color="#ffffff", line_width=1.5)
+        self.fig = f
+        self.figures = [self.fig]
+        self.player = pn.widgets.Player(start=0, end=1, value=0, loop_policy="once",
+                                        interval=120, sizing_mode="stretch_width")  # fmt: skip
+        self.player.link(self, value="frame")
+        self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
+
+    def job_key(self) -> tuple:
+        return tuple(round(float(getattr(self, k)), 12) for k in self.url_parameters)
+
+    def job(self):
+        check_unit("gamma", self.gamma)
+        LinearProfile(self.alpha)  # validates α ∈ [0, 1)
+        check_positive("Sr", self.Sr)
+        check_positive("t", self.t_end)
+        check_cells(self.n, "cells in z")
+        kw = dict(n=int(self.n), gamma=self.gamma, alpha=self.alpha, Sr=self.Sr, t=self.t_end,
+                  snapshots=self.n_frames)  # fmt: skip
+
+        def run(progress):
+            r = run_problem("breaking-wave", progress=progress, **kw)
+            sol = breaking_wave(gamma=kw["gamma"], alpha=kw["alpha"], Sr=kw["Sr"])
+            feats = [f for f in sol.to_physical().features if f.kind != "boundary"]
+            r["features"] = {"xs": [list(f.xi + (r["shift"] or 0.0)) for f in feats],
+                             "ys": [list(f.psi) for f in feats],
+                             "kind": [f.kind for f in feats]}  # fmt: skip
+            return r
+
+        return run
+
+    def update(self, changed: set[str]) -> None:
+        if changed == {"frame"}:
+            if self.result is not None:
+                self._show_frame(self.frame)
+            return
+        self.start_run()
+
+    def _show_frame(self, k: int) -> None:
+        r = self.result
+        hist = np.asarray(r["history"]["phi"])
+        k = int(np.clip(k, 0, hist.shape[0] - 1))
+        x = np.asarray(r["field"]["x"])
+        dx = x[1] - x[0]
+        self.src_img.data = {"image": [hist[k]], "x": [x[0] - dx / 2], "y": [0.0],
+                             "dw": [x[-1] - x[0] + dx], "dh": [1.0]}  # fmt: skip
+        self.fig.title.text = f"φ(x, z, t) at t = {r['history']['t'][k]:.2f}  ({r['structure']})"
+
+    def show_result(self, r: dict) -> None:
+        self.src_feat.data = r["features"]
+        last = len(r["history"]["t"]) - 1
+        self.player.end = last
+        self._show_frame(last)
+        self.player.value = last  # linked to ``frame``
+        rows = [
+            ("steady structure", r["structure"]),
+            ("L1 distance to the steady wave (last frame)", f"{r['l1_error']:.3e}"),
+            ("mass balance (relative)", f"{r['mass_drift']:.1e}"),
+            ("run time", f"{r['runtime_s']:.2f} s, {r['steps']} steps"),
+        ]
+        self.summary.object = "| quantity | value |\n|---|---|\n" + "\n".join(
+            f"| {a} | {b} |" for a, b in rows
+        )
+
+    def sidebar(self) -> list[Any]:
+        return [self.preset, *(slider(self, k) for k in ("gamma", "alpha", "Sr", "t_end")),
+                pn.widgets.EditableIntSlider.from_param(self.param.n, start=16, end=128, step=4,
+                                                        sizing_mode="stretch_width")]  # fmt: skip
+
+    def main(self) -> Any:
+        controls = pn.Column(pn.Row(self.run_button, self.cancel_button), self.progress,
+                             self.status, self.player, sizing_mode="stretch_width")  # fmt: skip
+        return pn.Column(
+            self.alert,
+            pn.Row(
+                pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
+                pn.Column(self.summary, controls, sizing_mode="stretch_width"),
+                sizing_mode="stretch_width",
+            ),  # fmt: skip
+            figure_grid(self.figures, min_px=600),
+            sizing_mode="stretch_width",
+        )
