@@ -541,3 +541,20 @@ def test_user_flux_with_F_only_reproduces_the_cubic_closed_forms(p0):
         br = ref.crossings(CubicFlux(g), p0, SR, xi)
         m = ref.piecewise_integral(lambda p, xi=xi: sol.phi(np.full_like(p, xi), p), br, 0, 1)
         assert m == pytest.approx(p0, abs=1e-7)
+
+
+@pytest.mark.parametrize("name", sorted(FLUXES))
+@pytest.mark.parametrize("Sr", [1e-6, 0.5, 3.0, 1e6])
+def test_Sr_only_rescales_xi(name, Sr):
+    # (4.3): φ(ξ, ψ; S_r) = φ(S_r ξ, ψ; 1), so ξ_F, ξ_E scale as 1/S_r and the fields agree
+    fl = registry_flux(name)
+    for p0 in [0.3, 0.8]:
+        a, b = homogeneous(p0, Sr, flux=fl), homogeneous(p0, 1.0, flux=fl)
+        assert a.values["xi_F"] == pytest.approx(b.values["xi_F"] / Sr, rel=1e-9)
+        if b.values["xi_E"] is not None:
+            assert a.values["xi_E"] == pytest.approx(b.values["xi_E"] / Sr, rel=1e-9)
+        xi = np.linspace(0, b.domain[1], 97)[None, :]
+        psi = np.linspace(0, 1, 61)[:, None]
+        fa, fb = a.phi(xi / Sr, psi), b.phi(xi, psi)
+        assert np.all(np.isfinite(fa))
+        assert np.mean(np.abs(fa - fb) > 1e-7) < 2e-3  # only samples on a discontinuity

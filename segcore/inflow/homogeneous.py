@@ -25,7 +25,7 @@ import math
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from ..flux import CubicFlux, Flux, check_unit, make_flux
 from ..solution import Feature, Solution, line
@@ -195,7 +195,8 @@ def homogeneous(
             hom = (p >= cE * x) & (p <= 1.0 - sB * x)  # the homogeneous region: φ₀
             fan = (p >= c1 * x) & (p < cE * x)  # inside the fan AEFA (5.7), ξ > 0 there
             if whole:
-                ph, q = inv(p / np.maximum(x, 1e-200))
+                # slopes beyond the fan top are irrelevant: clip them to cE (no overflow)
+                ph, q = inv(np.minimum(p / np.maximum(x, 1e-200), cE))
                 fan = fan & ef.inside(x, ph, q)  # below EF (5.12)
                 return np.broadcast_to(1.0 * low + p0 * hom + ph * fan, shape)
             out = 1.0 * low + p0 * hom
@@ -242,9 +243,3 @@ def homogeneous_from_family(
 ) -> Solution:
     """:func:`homogeneous` for a registered flux family, e.g. ``("quartic", 0.6, gamma=0.9)``."""
     return homogeneous(phi0, Sr, flux=make_flux(family, **flux_params))
-
-
-def phi_profile(sol: Solution, xi: float, psi: ArrayLike) -> FloatArray:
-    """φ(ξ, ψ) at one ξ for an array of ψ (a convenience for plots and tests)."""
-    p = np.asarray(psi, dtype=float)
-    return sol.phi(np.full_like(p, float(xi)), p)
