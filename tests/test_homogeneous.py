@@ -205,6 +205,9 @@ FV_CASES = [
     (QuarticFlux(0.9), 0.3, 2.0),  # non-cubic, semi-shock-fan, integrated (5.11)
     (QuarticFlux(0.9), 0.6, 2.0),  # non-cubic, fan
     (TunuguntlaFlux(2.0), 0.5, 0.8),  # non-cubic, convex
+    (CubicFlux(1.0), 0.5, 4.0),  # γ = 1: F′(1) = 0, the fan is infinitely wide
+    (QuarticFlux(1.0), 0.4, 3.0),  # the same through the general-flux path
+    (CubicFlux(0.5), 0.7, 1.0),  # γ = 1/2: φ_inf = φ_D = 1, three shocks
 ]
 
 
