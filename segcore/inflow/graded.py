@@ -147,14 +147,13 @@ class GradedSolution(Solution):
             t = np.linspace(a, b, 401)
             x, p = fn(t)
             d = x - xi
-            for j in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) <= 0)[0]:
-                if d[j] == 0.0:
-                    out.append(float(p[j]))
-                    continue
-                if d[j + 1] == 0.0:
-                    continue
+            out.extend(float(v) for v in p[d == 0.0])
+            for j in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0]:
                 r = optimize.brentq(
-                    lambda u, fn=fn: float(fn(np.array([u]))[0][0] - xi), t[j], t[j + 1], xtol=1e-15
+                    lambda u, fn=fn: float(fn(np.array([u]))[0][0] - xi),
+                    t[j],
+                    t[j + 1],
+                    xtol=1e-15,
                 )
                 out.append(float(fn(np.array([r]))[1][0]))
         return sorted(out)
@@ -200,7 +199,7 @@ def graded(
         "phi_C": None if f.convex else float(f.phi_crit),  # type: ignore[arg-type]
         "phi_D": geo.phi_D,
         "phi_E": geo.phi_E,
-        "xi_C_formula": geo.xi_C_formula if 0 < pa < 1 else None,
+        "xi_C_formula": None if geo.uniform else geo.xi_C_formula,
     }
     for k in ("D", "E"):
         if k in geo.pts:

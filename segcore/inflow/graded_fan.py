@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy import optimize
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline
 
@@ -52,6 +53,18 @@ def upper_image(flux: Flux, s: ArrayLike) -> FloatArray:
     def T(t: FloatArray) -> FloatArray:
         return flux.F(t) + flux.dF(t) * (s - t) - flux.F(s)
 
+    if s.size == 1:  # scalar path (ODE right-hand sides): Brent's method
+        sv = float(s.reshape(-1)[0])
+
+        def t1(t: float) -> float:
+            return float(flux.F(t) + flux.dF(t) * (sv - t) - flux.F(sv))
+
+        lo_v, hi_v = t1(pinf), t1(1.0)
+        if hi_v >= 0.0:
+            return np.ones_like(s)
+        if lo_v <= 0.0:
+            return np.full_like(s, pinf)
+        return np.full_like(s, optimize.brentq(t1, pinf, 1.0, xtol=1e-15, rtol=1e-15))
     return vbisect(T, np.full_like(s, pinf), np.ones_like(s))
 
 
@@ -299,7 +312,8 @@ def fan_shock(
         sa = np.array([s])
         p = fan.p(sa)
         den = f.chord(np.array([c]), p) - f.dF(p)
-        return f.d2F(p) * fan.dp(sa) * (y[0] - fan.xi_DE(sa)) / den
+        num = f.d2F(p) * fan.dp(sa) * (y[0] - fan.xi_DE(sa))
+        return num / np.where(den != 0, den, 1e-300)
 
     events = []
     if psi_stop is not None:
@@ -329,9 +343,13 @@ def fan_shock(
     s_stop = float(sol.t[-1])
     if sol.status == 1:
         s_stop = min((float(te[0]) for te in sol.t_events if len(te)), key=lambda t: abs(t - s0))
-    grid = np.linspace(s0, s_stop, n)
+    # tabulate on the solver's own (adaptive) steps, subdivided, plus a uniform grid
+    ts = sol.t[np.abs(sol.t - s0) <= abs(s_stop - s0)]
+    ts = np.append(ts, s_stop)
+    sub = ts[:-1, None] + np.diff(ts)[:, None] * np.linspace(0.0, 1.0, 6)[None, :-1]
+    grid = np.unique(np.concatenate([sub.ravel(), [s_stop], np.linspace(s0, s_stop, n)]))
     xi = sol.sol(grid)[0]
     p = fan.p(grid)
     den = f.chord(np.full_like(grid, c), p) - f.dF(p)
-    dxi = f.d2F(p) * fan.dp(grid) * (xi - fan.xi_DE(grid)) / den
+    dxi = f.d2F(p) * fan.dp(grid) * (xi - fan.xi_DE(grid)) / np.where(den != 0, den, 1e-300)
     return FanShock(grid, xi, dxi, fan), s_stop

@@ -39,16 +39,17 @@ def build_features(
     """Feature curves (kind-tagged, with the paper's names), their parametrisations, ξ_end."""
     pfn: dict[str, tuple[Param, float, float]] = {}
     kinds: dict[str, str] = {}
-    pa = geo.psiA
     finite_F = math.isfinite(geo.xi_F)
-    if 0.0 < pa < 1.0:
-        base = max(geo.xi_F if finite_F else 0.0, geo.xi_C, geo.xi_B)
+    if not geo.uniform:
+        cands = [geo.xi_F, geo.xi_C, geo.xi_B, geo.xi_C_formula]
+        base = max(v for v in cands if math.isfinite(v))
         if not finite_F:
-            base = 2.5 * max(geo.xi_C, geo.pts.get("E", (0.0, 0.0))[0], geo.xi_B)
+            ends = [geo.xi_C, geo.xi_C_formula, geo.pts.get("E", (0.0, 0.0))[0], geo.xi_B]
+            base = 2.5 * max(v for v in ends if math.isfinite(v))
         xi_end = 1.25 * base
     else:
         xi_end = 1.25 * geo.xi_F if 0.0 < geo.xi_F < math.inf else 1.0
-    if not 0.0 < pa < 1.0:
+    if geo.uniform:
         return [], pfn, xi_end
     A, B, F = geo.pts["A"], geo.pts["B"], geo.pts["F"]
     pfn["AB"] = _segment(A, B)
@@ -81,7 +82,7 @@ def build_features(
         if geo.variant is None:
             pfn["CE"] = (centred("c"), float(geo.phi_E), geo.s_top)
             kinds["CE"] = "shock"
-        names = ["EF"] if geo.variant is None else ["CF", "EC"]
+        names = ["EF"] if geo.variant is None else ["CF", "EC"][-len(geo.shocks) :]
         for name, (lo, hi, sh) in zip(names, geo.shocks, strict=True):
             smin = lo
             if not finite_F:  # F at infinity: stop the curve at the domain end
@@ -115,7 +116,7 @@ def characteristics_factory(
     f, pa, Sr = geo.flux, geo.psiA, geo.Sr
 
     def build(n: int) -> list[Feature]:
-        if not 0.0 < pa < 1.0:
+        if geo.uniform:
             return []
         starts: list[tuple[float, float, float, float]] = []  # ξ0, ψ0, slope, value
         k = max(int(n), 2)

@@ -28,9 +28,18 @@ from scipy import optimize
 from ..flux import CubicFlux, Flux, vbisect
 from .graded_fan import ClosedFormEF, FanShock, NonCentredFan, fan_shock
 
+_TINY = 1e-12
+
 __all__ = ["GradedGeometry", "phi_F_of", "xi_F_of", "structure_of", "f_top", "f_bot"]
 
 FloatArray = NDArray[np.float64]
+
+
+def _div(num: float, den: FloatArray) -> FloatArray:
+    """num/den with +inf where den = 0 (the end of a characteristic at infinity)."""
+    den = np.asarray(den, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(den > 0, num / np.where(den > 0, den, 1.0), np.inf)
 
 
 def f_top(flux: Flux, s: FloatArray) -> FloatArray:
@@ -91,7 +100,8 @@ def xi_F_of(flux: Flux, psiA: FloatArray, Sr: float) -> FloatArray:
     """
     psiA = np.atleast_1d(np.asarray(psiA, dtype=float))
     d1 = -float(flux.dF(1.0))
-    out = np.where(psiA >= 1.0, 1.0 / (Sr * float(flux.dF(0.0))), 0.0)
+    top = 1.0 / (Sr * float(flux.dF(0.0))) if (flux.convex or d1 > 0) else np.inf
+    out = np.where(psiA >= 1.0, top, 0.0)
     out = np.where(psiA <= 0.0, 1.0 / (Sr * d1) if d1 > 0 else np.inf, out)
     inner = (psiA > 0.0) & (psiA < 1.0)
     if not inner.any():
@@ -135,7 +145,9 @@ class GradedGeometry:
         self.pts: dict[str, tuple[float, float]] = {"A": (0.0, pa)}
         self.phi_D = None if f.convex else float(f.phi_D)  # type: ignore[arg-type]
         self.phi_E: float | None = None
-        if pa <= 0.0 or pa >= 1.0:
+        #: ψ_A within 1e-12 of 0 or 1 is treated as the uniform limit (mass error < 1e-12)
+        self.uniform = pa < _TINY or pa > 1.0 - _TINY
+        if self.uniform:
             self._degenerate()
             return
         self.phi_F = float(phi_F_of(f, np.array(pa)))
@@ -154,29 +166,30 @@ class GradedGeometry:
     def _degenerate(self) -> None:
         """ψ_A = 0 or 1: φ is uniform; ξ_F and φ_F are the one-sided limits ψ_A → 0, 1."""
         f, Sr = self.flux, self.Sr
-        if self.psiA >= 1.0:  # no small particles: lim ξ_F = lim ξ_B, φ_F → 0
-            self.xi_F = 1.0 / (Sr * self.dF0)
+        d1 = -float(f.dF(1.0))
+        if self.psiA > 0.5:  # no small particles: lim ξ_F = lim ξ_B, φ_F → 0
+            # (when F′(1) = 0 the approach ψ_A → 1 is through the semi-shock side: ∞)
+            self.xi_F = 1.0 / (Sr * self.dF0) if (f.convex or d1 > 0) else math.inf
             self.phi_F = 0.0
-            self.xi_B = None  # type: ignore[assignment]
-            self.xi_C = 0.0
-            self.pts["C"] = (0.0, 1.0)
+            self.xi_B = None if self.psiA >= 1.0 else self.xi_F  # type: ignore[assignment]
+            self.xi_C = (1.0 - self.psiA) / (-Sr * self.dFtop)
+            self.pts["C"] = (self.xi_C, 1.0)
         else:  # no large particles: lim ξ_F = 1/(−S_r F′(1)), φ_F → 1
-            d1 = -float(f.dF(1.0))
             self.xi_F = 1.0 / (Sr * d1) if d1 > 0 else math.inf
             self.phi_F = 1.0
-            self.xi_B = 0.0
-            self.xi_C = None  # type: ignore[assignment]
-            self.pts["B"] = (0.0, 0.0)
+            self.xi_B = self.psiA / (Sr * self.dF0)
+            self.xi_C = None if self.psiA <= 0.0 else self.xi_F  # type: ignore[assignment]
+            self.pts["B"] = (self.xi_B, 0.0)
         self.pts["F"] = (self.xi_F, self.psi_F)
 
     # -- the closed-form shocks of the centred fan (6.6), (6.8) -------------------------
     def xi_cf(self, s: FloatArray) -> FloatArray:
         """ξ where the centred characteristic s meets CF/CE (6.6a)."""
-        return (1.0 - self.psiA) / (self.Sr * f_top(self.flux, s))
+        return _div(1.0 - self.psiA, self.Sr * f_top(self.flux, s))
 
     def xi_bf(self, s: FloatArray) -> FloatArray:
         """ξ where the centred characteristic s meets BF/BD (6.8a)."""
-        return self.psiA / (self.Sr * f_bot(self.flux, s))
+        return _div(self.psiA, self.Sr * f_bot(self.flux, s))
 
     def on_char(self, s: FloatArray, xi: FloatArray) -> FloatArray:
         """ψ at ξ on the centred characteristic s (6.2)."""
@@ -193,7 +206,7 @@ class GradedGeometry:
         self.s_split = pD
         d1 = -float(f.dF(1.0))
         self.xi_F = self.xi_D + (1.0 - pa - self.psi_D) / (Sr * d1) if d1 > 0 else math.inf
-        xi_cap = None if d1 > 0 else 50.0 * max(self.xi_C_formula, 1.0)
+        xi_cap = None if d1 > 0 else 1e4 * max(self.xi_C_formula, 1.0)
 
         def gap(s: float) -> float:
             return float(fan.xi_DE(np.array(s)) - self.xi_cf(np.array(s)))
@@ -216,12 +229,17 @@ class GradedGeometry:
             self.phi_E = pC
             xiE = float(fan.xi_DE(np.array(pC)))
             self.pts["E"] = (xiE, float(fan.psi_DE(np.array(pC))))
-            ec, sC = fan_shock(fan, 1.0, pC, xiE, pD, psi_stop=1.0)
-            xiC = float(ec.xi(sC))
+            s_end = pD + 1e-12 if d1 <= 0 else pD
+            ec, sC = fan_shock(fan, 1.0, pC, xiE, s_end, psi_stop=1.0, xi_cap=xi_cap)
+            if abs(float(ec.psi(sC)) - 1.0) < 1e-9:
+                xiC = float(ec.xi(sC))
+                cf, _ = fan_shock(fan, 0.0, sC, xiC, s_end, xi_cap=xi_cap)
+                self.shocks = [(pD, sC, cf), (sC, pC, ec)]
+            else:  # F′(1) = 0 and tiny ψ_A: EC never reaches the surface
+                xiC = math.inf
+                self.shocks = [(pD, pC, ec)]
             self.xi_C = xiC
             self.pts["C"] = (xiC, 1.0)
-            cf, _ = fan_shock(fan, 0.0, sC, xiC, pD + 1e-12 if d1 <= 0 else pD, xi_cap=xi_cap)
-            self.shocks = [(pD, sC, cf), (sC, pC, ec)]
             self.s_cfan_split = pC
         self.pts["F"] = (self.xi_F, self.psi_F)
         self.psi_fan_max = max(self.pts["E"][1], self.pts["C"][1] if self.variant else 0.0)
@@ -249,10 +267,8 @@ class GradedGeometry:
     def phi(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
         """φ(ξ, ψ), vectorised: region masks plus closed-form/bracketed inverses."""
         f, pa, Sr = self.flux, self.psiA, self.Sr
-        if pa <= 0.0:
-            return np.ones_like(xi)
-        if pa >= 1.0:
-            return np.zeros_like(xi)
+        if self.uniform:
+            return np.full_like(xi, 1.0 if pa < 0.5 else 0.0)
         pos = xi > 0.0
         xs = np.where(pos, xi, 1.0)
         sl = (pa - psi) / (Sr * xs)  # F′ of the centred characteristic through the point
