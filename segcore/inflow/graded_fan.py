@@ -214,12 +214,13 @@ class NonCentredFan:
         b = 3.0 * self.K / xs
         P, Q = -b, -a * a / 8.0
         disc = Q * Q / 4.0 + P**3 / 27.0
-        sq = np.sqrt(np.abs(disc))
-        m_card = np.cbrt(-Q / 2.0 + sq) + np.cbrt(-Q / 2.0 - sq)
-        r = np.sqrt(-P / 3.0)
-        cosarg = np.clip((3.0 * Q / (2.0 * P)) * np.sqrt(-3.0 / P), -1.0, 1.0)
-        m_trig = 2.0 * r * np.cos(np.arccos(cosarg) / 3.0)
-        m = np.where(disc >= 0, m_card, m_trig)
+        m = np.empty_like(disc)
+        one = disc >= 0  # one real root: Cardano; three: the largest, trigonometric form
+        sq = np.sqrt(disc[one])
+        m[one] = np.cbrt(-Q[one] / 2.0 + sq) + np.cbrt(-Q[one] / 2.0 - sq)
+        Pt, Qt = P[~one], Q[~one]
+        cosarg = np.clip((1.5 * Qt / Pt) * np.sqrt(-3.0 / Pt), -1.0, 1.0)
+        m[~one] = 2.0 * np.sqrt(-Pt / 3.0) * np.cos(np.arccos(cosarg) / 3.0)
         r2m = np.sqrt(2.0 * m)
         u = 0.5 * (r2m + np.sqrt(np.maximum(-2.0 * m - 2.0 * a / r2m, 0.0)))
         u = np.maximum(u, umin)

@@ -220,7 +220,12 @@ class GradedGeometry:
                 ef = ClosedFormEF(fan, self.phi_E, xiE)
             else:
                 ef, _ = fan_shock(
-                    fan, 0.0, self.phi_E, xiE, pD + 1e-12 if d1 <= 0 else pD, xi_cap=xi_cap
+                    fan,
+                    0.0,
+                    self.phi_E,
+                    xiE,
+                    pD + 1e-12 if d1 <= 0 else pD,
+                    xi_cap=None if xi_cap is None else 10.0 * xiE,
                 )
             self.shocks = [(pD, self.phi_E, ef)]
             self.s_cfan_split = self.phi_E
@@ -233,7 +238,8 @@ class GradedGeometry:
             ec, sC = fan_shock(fan, 1.0, pC, xiE, s_end, psi_stop=1.0, xi_cap=xi_cap)
             if abs(float(ec.psi(sC)) - 1.0) < 1e-9:
                 xiC = float(ec.xi(sC))
-                cf, _ = fan_shock(fan, 0.0, sC, xiC, s_end, xi_cap=xi_cap)
+                cap2 = None if xi_cap is None else 10.0 * xiC  # F at infinity: draw range
+                cf, _ = fan_shock(fan, 0.0, sC, xiC, s_end, xi_cap=cap2)
                 self.shocks = [(pD, sC, cf), (sC, pC, ec)]
             else:  # F′(1) = 0 and tiny ψ_A: EC never reaches the surface
                 xiC = math.inf
@@ -265,34 +271,42 @@ class GradedGeometry:
 
     # -- φ(ξ, ψ) ---------------------------------------------------------------------------
     def phi(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
-        """φ(ξ, ψ), vectorised: region masks plus closed-form/bracketed inverses."""
+        """φ(ξ, ψ), vectorised: region masks plus closed-form/bracketed inverses.
+
+        Each point is classified by the centred characteristic through it (6.2) and, in the
+        semi-shock structure, by the non-centred one (6.19); the inverses run only on the
+        points that can lie in a fan.
+        """
         f, pa, Sr = self.flux, self.psiA, self.Sr
+        shape = np.shape(xi)
         if self.uniform:
-            return np.full_like(xi, 1.0 if pa < 0.5 else 0.0)
-        pos = xi > 0.0
-        xs = np.where(pos, xi, 1.0)
-        sl = (pa - psi) / (Sr * xs)  # F′ of the centred characteristic through the point
-        below0 = np.where(pos, sl >= self.dF0, psi < pa)
-        above1 = np.where(pos, sl <= self.dFtop, psi >= pa)
-        # uniform regions: initial triangles, then the final layers split at ψ_F
-        out = np.where(below0, 0.0, np.where(above1, 1.0, 1.0))
-        rest = ~(below0 | above1)
-        top_layer = rest & (psi > self.psi_F) & (xi >= self.xi_C)
-        out = np.where(top_layer, 0.0, out)
-        # centred fan (6.2)
-        s = f.dF_inverse(np.where(rest, sl, self.dF0))
-        in_c = rest & (xi <= self.end_centred(s))
-        out = np.where(in_c, s, out)
+            return np.full(shape, 1.0 if pa < 0.5 else 0.0)
+        x = np.ravel(xi)
+        p = np.ravel(psi)
+        # uniform regions: the initial triangles, then the final layers split at ψ_F
+        out = np.where((p > self.psi_F) & (x >= self.xi_C), 0.0, 1.0)
+        below0 = p < pa - Sr * self.dF0 * x  # below the φ = 0 characteristic AB
+        above1 = p >= pa - Sr * self.dFtop * x  # above AC (fan edge or semi-shock)
+        out[below0] = 0.0
+        out[above1 & ~below0 & (x <= self.xi_C_formula)] = 1.0
+        idx = np.flatnonzero(~(below0 | above1) & (x > 0.0))
+        # centred fan (6.2): F′(φ) = (ψ_A − ψ)/(S_r ξ), up to the end of its characteristic
+        xr = x[idx]
+        s = f.dF_inverse((pa - p[idx]) / (Sr * xr))
+        inc = xr <= self.end_centred(s)
+        out[idx[inc]] = s[inc]
         if self.fan is not None:  # non-centred fan DEFD (6.19)
             d1 = -float(f.dF(1.0))
-            cand = ~in_c & (xi >= self.xi_D) & (xi <= self.xi_F) & (psi <= self.psi_fan_max)
-            cand &= psi >= self.psi_D + Sr * d1 * (xi - self.xi_D)  # above DF
-            if cand.any():
-                xc, pc = xi[cand], psi[cand]
+            cand = np.ones(x.shape, dtype=bool)
+            cand[idx[inc]] = False
+            cand &= (x >= self.xi_D) & (x <= self.xi_F) & (p <= self.psi_fan_max)
+            cand &= p >= self.psi_D + Sr * d1 * (x - self.xi_D)  # above DF
+            ci = np.flatnonzero(cand)
+            if ci.size:
+                xc, pc = x[ci], p[ci]
                 sn = self.fan.invert(xc, pc, self.s_cfan_split)
                 ok = np.isfinite(sn)
                 sv = np.where(ok, sn, self.phi_D)
                 ok &= xc <= self.end_noncentred(sv)
-                val = out[cand]
-                out[cand] = np.where(ok, self.fan.p(sv), val)
-        return out
+                out[ci[ok]] = self.fan.p(sv[ok])
+        return out.reshape(shape)
