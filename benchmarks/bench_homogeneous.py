@@ -50,14 +50,18 @@ FV_CASES = [
 ]
 
 
-def median_ms(fn, repeat: int) -> float:
+def timings_ms(fn, repeat: int) -> list[float]:
     fn()
     ts = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         fn()
         ts.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(ts)
+    return ts
+
+
+def median_ms(fn, repeat: int) -> float:
+    return statistics.median(timings_ms(fn, repeat))
 
 
 def bench_raster(repeat: int) -> list[dict[str, object]]:
@@ -71,6 +75,7 @@ def bench_raster(repeat: int) -> list[dict[str, object]]:
                 "phi0": p0,
                 "structure": sol.structure,
                 "raster_xz_ms": median_ms(lambda s=sol: s.raster(400, 200, prof), repeat),
+                "raster_xz_min_ms": min(timings_ms(lambda s=sol: s.raster(400, 200, prof), repeat)),
                 "raster_xipsi_ms": median_ms(lambda s=sol: s.raster(400, 200), repeat),
                 "build_ms": median_ms(lambda f=fl, p=p0: homogeneous(p, SR, flux=f), repeat),
                 "characteristics_ms": median_ms(lambda s=sol: s.characteristics(24), repeat),
@@ -108,13 +113,13 @@ def main() -> None:
     quick = "--quick" in sys.argv
     raster = bench_raster(5 if quick else 30)
     print(
-        f"{'flux':<14} {'phi0':>6} {'structure':<15} {'φ(x,z) ms':>9} {'φ(ξ,ψ) ms':>9} "
+        f"{'flux':<14} {'phi0':>6} {'structure':<15} {'φ(x,z) ms':>9} {'min':>6} {'φ(ξ,ψ) ms':>9} "
         f"{'build ms':>8} {'chars ms':>8}"
     )
     for r in raster:
         print(
             f"{r['flux']:<14} {r['phi0']:>6} {r['structure']:<15} {r['raster_xz_ms']:>9.2f} "
-            f"{r['raster_xipsi_ms']:>9.2f} {r['build_ms']:>8.2f} {r['characteristics_ms']:>8.2f}"
+            f"{r['raster_xz_min_ms']:>6.2f} {r['raster_xipsi_ms']:>9.2f} {r['build_ms']:>8.2f} {r['characteristics_ms']:>8.2f}"
         )
     ns = [200, 400, 800] if quick else [200, 400, 800, 1600, 3200]
     fv = bench_fv(ns)
