@@ -45,3 +45,10 @@ def test_seeded_run_conserves_mass_and_total_flux():
 def test_bad_2d_options(kw, name):
     with pytest.raises(ValueError, match=name):
         ConeSimulation2D(CFG, **kw)
+
+
+def test_restarted_runs_keep_mass_accounting():
+    sim = ConeSimulation2D(CFG, n_theta=4, seed=0.05)
+    a = sim.run(0.5, dt_out=0.5)
+    b = sim.run(1.0, dt_out=0.5)
+    assert a.mass_error < 1e-12 and b.mass_error < 1e-12

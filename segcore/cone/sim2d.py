@@ -272,7 +272,7 @@ class ConeSimulation2D:
     def run(self, t_end: float, dt_out: float = 0.5) -> Cone2DResult:
         """Advance to t_end, storing snapshots every dt_out (no outflow accounting: R ≫ r_f)."""
         start = time.perf_counter()
-        m0 = self.mass()
+        m0, in0 = self.mass(), self.mass_in
         t_out = np.arange(self.t, t_end + 1e-9, dt_out)
         H, UR, UT = [], [], []
         for k, tk in enumerate(t_out):
@@ -281,7 +281,8 @@ class ConeSimulation2D:
             H.append(self.h.copy())
             UR.append(self._vel(self.h, self.qr))
             UT.append(self._vel(self.h, self.qt))
-        err = abs(self.mass() - m0 - self.mass_in) / max(m0 + self.mass_in, 1e-30)
+        added = self.mass_in - in0
+        err = abs(self.mass() - m0 - added) / max(m0 + added, 1e-30)
         return Cone2DResult(
             self.rc.copy(), self.theta.copy(), t_out, np.array(H), np.array(UR), np.array(UT),
             err, self.steps, time.perf_counter() - start,
