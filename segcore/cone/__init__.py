@@ -5,7 +5,8 @@
   Pouliquen–Forterre basal friction;
 * :mod:`~segcore.cone.steady` — the steady axisymmetric theory of §5.3, (5.53)–(5.64);
 * :mod:`~segcore.cone.fits` — least-squares fits of Tables B and C;
-* :mod:`~segcore.cone.simulation` — the time-dependent axisymmetric depth-averaged model of §5.4.
+* :mod:`~segcore.cone.simulation` — the time-dependent axisymmetric depth-averaged model of §5.4;
+* :mod:`~segcore.cone.sim2d` — an exploratory (r, θ) version on a periodic wedge.
 """
 
 from __future__ import annotations
@@ -13,19 +14,23 @@ from __future__ import annotations
 from .data import load_channel_widths, load_fingering_runs, load_parameters, table_a_si
 from .fits import ConeFit, LinearFit, cone_fit, linear_fit, width_stats
 from .material import Material, table_a_material
+from .sim2d import ConeSimulation2D, front_modulation
 from .simulation import ConeSimConfig, ConeSimResult, ConeSimulation, simulate
-from .steady import SteadyCone, bagnold_velocity, h_crit_from_slope, theory_slope
+from .steady import METRICS, SteadyCone, bagnold_velocity, h_crit_from_slope, theory_slope
 
 __all__ = [
     "ConeFit",
     "ConeSimConfig",
     "ConeSimResult",
     "ConeSimulation",
+    "ConeSimulation2D",
+    "METRICS",
     "LinearFit",
     "Material",
     "SteadyCone",
     "bagnold_velocity",
     "cone_fit",
+    "front_modulation",
     "h_crit_from_slope",
     "linear_fit",
     "load_channel_widths",
