@@ -1,4 +1,4 @@
-"""The centred fan AEFA and the curved shock EF of homogeneous inflow, and characteristics.
+"""The centred fan AEFA and the curved shock EF of homogeneous inflow.
 
 Gajjar & Gray (2014), J. Fluid Mech. 757 (part 2 of the reference), §5.2–5.3: the fan
 (5.7) centred at A, in which φ is constant on rays ψ = −S_r F′(φ) ξ, and the shock EF
@@ -61,7 +61,7 @@ def fan_inverse(
 
     d_lo, d_hi = (float(v) for v in flux.dF(np.array([phi_top, 1.0])))
 
-    def inv_general(c: FloatArray) -> FloatArray:
+    def inv_general(c: FloatArray) -> tuple[FloatArray, FloatArray]:
         # safeguarded Newton on F′(φ) = s inside the shrinking bracket [a, b]
         s = np.clip(-np.asarray(c, dtype=float) / Sr, d_lo, d_hi)
         a = np.full_like(s, phi_top)
@@ -73,7 +73,7 @@ def fan_inverse(
             a = np.where(f < 0, x, a)
             b = np.where(f > 0, x, b)
             d2 = flux.d2F(x)
-            newton = np.full_like(x, np.nan)
+            newton = np.zeros_like(x)  # the step f/F″ (0 where F″ ≤ 0: bisect instead)
             np.divide(f, d2, out=newton, where=d2 > 0)
             newton = x - newton
             ok = (d2 > 0) & (newton >= a) & (newton <= b)
