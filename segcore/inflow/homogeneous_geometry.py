@@ -136,7 +136,9 @@ def _lower_rate(flux: Flux, p: FloatArray) -> FloatArray:
     one_m = 1.0 - p
     ok = one_m > 1e-7
     safe = np.where(ok, one_m, 1.0)
-    return np.where(ok, flux.F(np.where(ok, p, 0.5)) / safe, -flux.dF(np.ones_like(p)))
+    one = np.ones_like(p)
+    limit = -flux.dF(one) + 0.5 * flux.d2F(one) * one_m  # Taylor series about φ = 1
+    return np.where(ok, flux.F(np.where(ok, p, 0.5)) / safe, limit)
 
 
 def _upper_rate(flux: Flux, p: FloatArray) -> FloatArray:
@@ -145,7 +147,9 @@ def _upper_rate(flux: Flux, p: FloatArray) -> FloatArray:
         return flux.A * (1.0 - p) * (1.0 - flux.gamma * p)
     ok = p > 1e-7
     safe = np.where(ok, p, 1.0)
-    return np.where(ok, flux.F(np.where(ok, p, 0.5)) / safe, flux.dF(np.zeros_like(p)))
+    zero = np.zeros_like(p)
+    limit = flux.dF(zero) + 0.5 * flux.d2F(zero) * p  # Taylor series about φ = 0
+    return np.where(ok, flux.F(np.where(ok, p, 0.5)) / safe, limit)
 
 
 def slopes(flux: Flux, phi0: ArrayLike, Sr: float) -> dict[str, FloatArray]:
