@@ -19,14 +19,14 @@ from bokeh.models import ColumnDataSource, Span, Whisker
 from segcore.cone.data import load_channel_widths, load_fingering_runs
 from segcore.cone.fits import cone_fit
 from segcore.cone.material import Material, table_a_material
-from segcore.cone.simulation import GATE_RADIUS, RIM_RADIUS, ConeSimConfig, ConeSimResult
+from segcore.cone.simulation import GATE_RADIUS, ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
 from ..figures import figure_grid, make_figure
 from . import cone_plots as cp
 from .base import Scene, slider
 from .cone_runner import BoundedCache, SimRunner
-from .cone_sim_view import ConeSimViews
+from .cone_sim_view import PLAN_RIM_MM, ConeSimViews
 
 __all__ = ["ConeScene"]
 
@@ -49,7 +49,8 @@ balance $$Q/2\pi = r\bar u h$$ (5.58) gives $$h = (Q_0/U_0)^{2/5} r^{-2/5}$$ (5.
 thins as it spreads. If fingering starts at a critical height, $$Q = 2\pi U_0 h_{crit}^{5/2}
 r_{crit}$$ (5.63); the fitted slope k of Table B gives $$h_{crit} = (2\pi k U_0)^{-2/5}$$
 (erratum 1), close to $$h_{start}$$. The simulation solves (5.73)–(5.74) with ∂_θ = 0 and
-reports where the layer first thins below h_start.
+reports where the layer first thins below h_start. Radii are read as plan-view radii, as the
+printed (5.58) implies and as the overhead photographs of Table B measure.
 """
 
 
@@ -271,6 +272,7 @@ class ConeScene(ConeSimViews, Scene):
             n=int(self.sim_n),
             material=self.material(),
             r0=self.r0_mm * 1e-3,
+            R=PLAN_RIM_MM * 1e-3,
             dt_out=max(float(self.sim_T) / 100.0, 0.05),
         )
 
@@ -308,7 +310,7 @@ class ConeScene(ConeSimViews, Scene):
         fit = self.fit(m)
         self.src_Qnow.data = {"Q": [self.Q], "r": [rc]}
         if self.result is None:
-            r = np.linspace(self.r0_mm, min(rs, RIM_RADIUS * 1e3), 200)
+            r = np.linspace(self.r0_mm, min(rs, PLAN_RIM_MM), 200)
             self._plan(r, np.asarray(s.h(r * 1e-3)) * 1e3, m)
         else:
             self._circles(m)

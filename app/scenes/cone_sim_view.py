@@ -18,8 +18,9 @@ import numpy as np
 import panel as pn
 from bokeh.models import ColumnDataSource, LinearColorMapper, Span
 
+from segcore.cone.data import load_parameters
 from segcore.cone.material import Material, table_a_material
-from segcore.cone.simulation import RIM_RADIUS, ConeSimConfig, ConeSimResult
+from segcore.cone.simulation import ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
 from ..figures import make_figure
@@ -29,6 +30,9 @@ __all__ = ["ConeSimViews"]
 
 _A = table_a_material()
 _CHUTE_SPEED_MM_S = 148.0  # fig. 5.3: planar-chute front speed, §5.1.2
+#: Basal (plan-view) radius of the cone, §5.1.1: the scene reads all radii as plan radii, as
+#: the printed (5.58) implies and as Table B's overhead photographs measure.
+PLAN_RIM_MM = float(load_parameters()["R_base"].value)
 #: Fluxes (cm³/s) of the sweep button, spanning Table B.
 SWEEP_Q = (8.0, 12.0, 16.0, 20.0, 24.0, 28.0, 32.0, 36.0)
 
@@ -141,11 +145,11 @@ class ConeSimViews:
         self.fig_plan = f
 
     def _circles(self, m: Material, r_sim: float | None = None) -> None:
-        cz = float(np.cos(m.zeta))
+        cz = 1.0  # radii are read as plan-view radii (printed (5.58); see docs/notes/cone.md)
         s = SteadyCone(self.Q * 1e-6, m)
         fit = self.fit(m)
         items = [
-            (RIM_RADIUS * 1e3, "cone rim", "#777777", "solid"),
+            (PLAN_RIM_MM, "cone rim (basal radius)", "#777777", "solid"),
             (self.r0_mm, "gate", "#333333", "solid"),
             (s.r_crit(fit.h_crit) * 1e3, "r_crit, steady theory", "#1f4e9c", "solid"),
             (float(fit.r_crit(self.Q)), "r_crit, fit of Table B", "#111111", "dashed"),
@@ -167,8 +171,7 @@ class ConeSimViews:
         return None if res is None or res.r_thin is None else res.r_thin * 1e3
 
     def _plan(self, r_mm: np.ndarray, h_mm: np.ndarray, m: Material) -> None:
-        cz = float(np.cos(m.zeta))
-        self.src_plan.data = cp.plan_image(r_mm, h_mm, cz, RIM_RADIUS * 1e3 * cz * 1.02)
+        self.src_plan.data = cp.plan_image(r_mm, h_mm, 1.0, PLAN_RIM_MM * 1.02)
         self._circles(m)
 
     def _show_frame(self, res: ConeSimResult, k: int) -> None:

@@ -92,11 +92,13 @@ def test_bad_input_shows_alert_and_keeps_plots(scene):
 def test_plan_view(scene):
     scene.Q = 20.0
     names = scene.src_circles.data["name"]
-    assert "r_crit, steady theory" in names and "cone rim" in names
+    assert "r_crit, steady theory" in names and "cone rim (basal radius)" in names
     i = names.index("r_crit, fit of Table B")
     xs = np.asarray(scene.src_circles.data["xs"][i])
     fit = cone_fit()
-    assert xs.max() == pytest.approx(float(fit.r_crit(20.0)) * np.cos(M.zeta), rel=1e-6)
+    assert xs.max() == pytest.approx(float(fit.r_crit(20.0)), rel=1e-6)  # a plan-view radius
+    rim = names.index("cone rim (basal radius)")
+    assert np.asarray(scene.src_circles.data["xs"][rim]).max() == pytest.approx(446.4)
     img = scene.src_plan.data["image"][0]
     assert np.isfinite(img).any() and np.nanmax(img) > M.h_start * 1e3
 
@@ -166,7 +168,7 @@ def test_sweep_adds_simulated_points(scene):
     pts = scene.src_simpred.data
     assert list(pts["Q"]) == list(qs)
     # each plotted point is the simulation's r(h < h_start) for that flux, run independently
-    ref = simulate(24e-6, 6.0, n=60, dt_out=0.5, r0=scene.r0_mm * 1e-3)
+    ref = simulate(24e-6, 6.0, n=60, dt_out=0.5, r0=scene.r0_mm * 1e-3, R=0.4464)
     assert pts["r"][1] == pytest.approx(ref.r_thin * 1e3, rel=1e-12)
     assert "Sweep finished" in scene.status.object and scene.progress.value == 100
     # the slope of the simulated points is close to the steady theory's (5.63)
