@@ -173,10 +173,14 @@ def march_xi(
     mass0 = float(np.sum(phi) * dpsi)
     comp = np.zeros_like(phi)
     xi, steps, cancelled = 0.0, 0, False
+    smax, saturated = op.kernel.max_speed, False
     t0 = time.perf_counter()
     with np.errstate(under="ignore"):  # gradual underflow of tiny slopes is harmless
         while xi < xi_end * (1.0 - 1e-15):
-            s = op.max_speed(phi)
+            # the local bound can never exceed the global one: once it is reached, stop
+            # evaluating it (the pure phases at the walls make this happen within steps)
+            s = smax if saturated else op.max_speed(phi)
+            saturated = saturated or s >= smax
             dxi = xi_end - xi if s == 0.0 else min(nu * dpsi / s, xi_end - xi)
             if sch.rk == "hancock":
                 kahan_add(phi, comp, op.hancock_increment(phi, dxi))

@@ -137,10 +137,14 @@ def solve_shearbox(
     comp = np.zeros_like(phi)
     mass0 = float(np.sum(phi) * dz)
     t, steps, cancelled = 0.0, 0, False
+    smax, saturated = op.kernel.max_speed, False
     t0 = time.perf_counter()
     with np.errstate(under="ignore"):
         while t < t_end * (1.0 - 1e-15):
-            s = op.max_speed(phi)
+            # the local bound can never exceed the global one: once it is reached, stop
+            # evaluating it (the pure phases at the walls make this happen within steps)
+            s = smax if saturated else op.max_speed(phi)
+            saturated = saturated or s >= smax
             target = out_t[0] if out_t else t_end
             dt = target - t if s == 0.0 else min(nu * dz / s, target - t)
             if sch.rk == "hancock":
