@@ -146,7 +146,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--static", default="static")
     ap.add_argument("--no-pyclaw", action="store_true")
     ap.add_argument("--keep-log", action="store_true", help="keep clawpack's pyclaw.log")
+    ap.add_argument("--replot", action="store_true",
+                    help="redraw the diagrams and the summary from the stored CSV only")  # fmt: skip
     args = ap.parse_args(argv)
+    if args.replot:
+        return replot(args)
     rows: list[dict] = []
     for problem, structure, p in CASES:
         flux = CubicFlux(p["gamma"])
@@ -200,6 +204,22 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def replot(args: argparse.Namespace) -> int:
+    """Summary and diagrams from ``work_precision.csv`` (no new measurements)."""
+    with open(os.path.join(args.out, "work_precision.csv"), newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        r["n"] = int(r["n"])
+        for k in ("cpu_s", "l1_error", "exact_cpu_s"):
+            r[k] = float(r[k]) if r[k] not in ("", "None") else None
+    summary = summarise(rows)
+    with open(os.path.join(args.out, "work_precision.json"), "w") as fh:
+        json.dump(summary, fh, indent=1)
+    plot(rows, args.static)
+    print(json.dumps(summary, indent=1))
+    return 0
+
+
 def _write(rows: list[dict], out: str) -> None:
     os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "work_precision.csv"), "w", newline="") as fh:
@@ -247,9 +267,9 @@ def plot(rows: list[dict], static: str) -> None:
     for ax, (problem, structure, _) in zip(axes.ravel(), CASES, strict=True):
         rs = [r for r in rows if r["structure"] == structure]
         for m, st in style.items():
-            pts = sorted((r["l1_error"], r["cpu_s"]) for r in rs if r["method"] == m)
-            if pts:
-                ax.loglog([a for a, _ in pts], [b for _, b in pts], st, label=m, ms=4)
+            pts = sorted((r["n"], r["l1_error"], r["cpu_s"]) for r in rs if r["method"] == m)
+            if pts:  # joined in the order of the resolution N
+                ax.loglog([a for _, a, _ in pts], [b for _, _, b in pts], st, label=m, ms=4)
         ex = statistics.median(r["exact_cpu_s"] for r in rs if r["method"] == "godunov")
         ax.axhline(ex, color="k", lw=0.8, ls=":", label="exact solution")
         ax.axvline(1e-3, color="0.6", lw=0.6)
@@ -264,8 +284,8 @@ def plot(rows: list[dict], static: str) -> None:
     fig, ax = plt.subplots(figsize=(5.5, 4.2), constrained_layout=True)
     rs = [r for r in rows if r["problem"] == "shearbox"]
     for m in OURS:
-        pts = sorted((r["l1_error"], r["cpu_s"]) for r in rs if r["method"] == m)
-        ax.loglog([a for a, _ in pts], [b for _, b in pts], style[m], label=m, ms=4)
+        pts = sorted((r["n"], r["l1_error"], r["cpu_s"]) for r in rs if r["method"] == m)
+        ax.loglog([a for _, a, _ in pts], [b for _, _, b in pts], style[m], label=m, ms=4)
     ax.set_xlabel("L1 error to the steady profile (3.14)")
     ax.set_ylabel("CPU time to t̂ = 2500 [s]")
     ax.set_title("Shear box, κ = 0.89, S_r/D_r = 29.6")
