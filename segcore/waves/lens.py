@@ -163,7 +163,7 @@ class LensStructure:
     def characteristics(self, n: int) -> list[Feature]:
         """Rays of both fans, each ending on its shock (fig. 10a,b)."""
         out: list[Feature] = []
-        for p in np.linspace(0.0, self.phi_R, max(n // 2, 2))[1:-1]:
+        for p in np.linspace(0.0, self.phi_R, max(n // 2, 3))[1:-1]:
             xe = float(self.xi_DA(p))
             out.append(
                 Feature(
@@ -173,7 +173,7 @@ class LensStructure:
                     np.array([self.psi_R, float(self.psi_lower_fan(p, xe))]),
                 )
             )
-        for p in np.linspace(self.phi_R, self.phi_top, max(n // 2, 2))[1:-1]:
+        for p in np.linspace(self.phi_R, self.phi_top, max(n // 2, 3))[1:-1]:
             xe = float(self.xi_BC(p))
             out.append(
                 Feature(

@@ -77,17 +77,28 @@ class LensTailStructure(LensStructure):
         self.finite_tail = np.isfinite(self.xi_F)
         self.phi_Ro = float(upper_image(flux, np.asarray(self.phi_R)))
         self.phi_Roo = float(flux.image(np.asarray(self.phi_Ro)))
-        self._integrate_AG(n_table)
         # (2.36) with the sign fixed: 𝒢 = (ξ_A − ξ_C) F(φ_R)
         self.Gc = (self.xi_A - self.xi_C) * self.F_R
-        self.phi_B = float(
-            optimize.brentq(
-                lambda p: float(self.psi_upper_fan(np.asarray(p), self.xi_BC(np.asarray(p)))),
-                self.phi_R + 1e-12,
-                self.phi_G,
-                xtol=1e-15,
+        # just above Γ the tail is O((φ_R − φ_E)²) long and (B 11) is ill-conditioned: AG
+        # shrinks to A and GB to the φ_R°° ray from A (the semi-shock AB of §2.2 at γ = Γ)
+        self.degenerate = (self.phi_R - self.phi_E) < 1e-4
+        if self.degenerate:
+            self.ag_left = np.array([self.phi_Ro, 1.0])
+            self.ag_right = np.array([self.phi_Roo, self.phi_Roo])
+            self.ag_xi = np.array([self.xi_A, self.xi_A])
+            self.ag_psi = np.array([pR, pR])
+            self.phi_G, self.xi_G, self.psi_G = self.phi_Roo, self.xi_A, pR
+            self.phi_B = self.phi_Roo
+        else:
+            self._integrate_AG(n_table)
+            self.phi_B = float(
+                optimize.brentq(
+                    lambda p: float(self.psi_upper_fan(np.asarray(p), self.xi_BC(np.asarray(p)))),
+                    self.phi_R + 1e-12,
+                    self.phi_G,
+                    xtol=1e-15,
+                )
             )
-        )
         self.xi_B = float(self.xi_BC(np.asarray(self.phi_B)))
         self.phi_top = self.phi_Roo
 
@@ -95,12 +106,16 @@ class LensTailStructure(LensStructure):
     def _tabulate_EA(self, n: int) -> None:
         """Integrate (2.24) for ln(ξ_C − ξ) from E (φ_E) to A (φ_R) for a general flux."""
         f = self.flux
+        grid = np.linspace(self.phi_E, self.phi_R, n)
+        # the image map φ → φ° and its inverse, tabulated once (monotone decreasing)
+        po_grid = upper_image(f, grid)
+        self._img_spline = interpolate.CubicSpline(grid, po_grid)
+        self._inv_img_spline = interpolate.CubicSpline(po_grid[::-1], grid[::-1])
 
         def rhs(p: float, y: FloatArray) -> list[float]:
-            po = upper_image(f, np.asarray(p))
+            po = self._img_spline(p)
             return [float(f.d2F(p) / (f.dF(po) - f.dF(p)))]
 
-        grid = np.linspace(self.phi_E, self.phi_R, n)
         sol = integrate.solve_ivp(
             rhs,
             (self.phi_E, self.phi_R),
@@ -111,7 +126,7 @@ class LensTailStructure(LensStructure):
             method="DOP853",
         )
         self._ea_spline = interpolate.CubicSpline(grid, sol.y[0])
-        po = upper_image(f, grid)
+        po = po_grid
         xfa = self._xi_FA_from(grid, po, self.xi_C - np.exp(sol.y[0]))
         self._fa_spline = interpolate.CubicSpline(grid, xfa)
 
@@ -148,7 +163,9 @@ class LensTailStructure(LensStructure):
 
     def phio(self, phi: FloatArray) -> FloatArray:
         """The image concentration φ° of a semi-shock concentration φ (1.9)."""
-        return upper_image(self.flux, phi)
+        if self.cubic:
+            return upper_image(self.flux, phi)
+        return self._img_spline(np.asarray(phi, dtype=float))
 
     def xi_FA(self, phi: FloatArray) -> FloatArray:
         """Where the φ° characteristic from EA meets ψ = ψ_R (2.28)."""
@@ -161,6 +178,15 @@ class LensTailStructure(LensStructure):
                 - self.psi_R * g / self.flux.dF(self.phio(p)) * np.cbrt(4.0 / (2 * g - 1)) / c2
             )
         return self._fa_spline(p)
+
+    def slope_FA(self, phi: FloatArray) -> FloatArray:
+        """F′(φ°)(ξ_FA − ξ_C), finite even where F′(φ°) → 0 and ξ_FA → −∞ (γ = 1), (2.28)."""
+        p = np.asarray(phi, dtype=float)
+        if self.cubic:
+            g = self.flux.gamma
+            c2 = np.cbrt((3 * g * p - (1 + g)) ** 2)
+            return -self.psi_R * g * np.cbrt(4.0 / (2 * g - 1)) / c2
+        return self.flux.dF(self.phio(p)) * (self._fa_spline(p) - self.xi_C)
 
     def dxi_FA(self, phi: FloatArray) -> FloatArray:
         """dξ_FA/dφ (from (B 13) for the cubic, via dφ°/dφ = −1/2)."""
@@ -184,11 +210,7 @@ class LensTailStructure(LensStructure):
         if self.cubic:
             g = self.flux.gamma
             return (1.0 + g) / g - 2.0 * q
-        return vbisect(
-            lambda p: upper_image(self.flux, p) - q,
-            np.full_like(q, self.phi_E),
-            np.full_like(q, self.phi_R),
-        )
+        return self._inv_img_spline(q)
 
     # -- shock AG (2.31)–(2.32) / (B 11) --------------------------------------------------
     def _integrate_AG(self, n: int) -> None:
@@ -201,11 +223,7 @@ class LensTailStructure(LensStructure):
 
         def xtp(q: float) -> float:
             p = self.phi_of_image(np.asarray(q))
-            dpdq = (
-                1.0 / float((upper_image(f, p + 1e-7) - upper_image(f, p - 1e-7)) / 2e-7)
-                if not self.cubic
-                else -2.0
-            )
+            dpdq = 1.0 / float(self._img_spline(p, 1)) if not self.cubic else -2.0
             return float(self.dxi_FA(p)) * dpdq
 
         def rhs(q: float, y: FloatArray) -> list[float]:
@@ -223,7 +241,7 @@ class LensTailStructure(LensStructure):
         k = 2.0 * float(dF(q0) - dF(rA)) / (3.0 * (q0 - rA) * float(d2F(rA)))
         q1 = 1.0 if self.finite_tail else 1.0 - 1e-6
         r0 = rA + k * d
-        qs = np.linspace(q0 + d, q1, n)
+        qs = q0 + d + (q1 - q0 - d) * np.linspace(0.0, 1.0, n) ** 2  # clustered at A
         sol = integrate.solve_ivp(
             rhs, (q0 + d, q1), [r0], t_eval=qs, rtol=1e-11, atol=1e-13, method="DOP853"
         )
@@ -277,7 +295,7 @@ class LensTailStructure(LensStructure):
 
     def _g_fgaf(self, s: FloatArray, x: FloatArray, p: FloatArray) -> FloatArray:
         """Residual of (2.30) for semi-shock concentration s at the point (x, p)."""
-        return self.psi_R - self.flux.dF(self.phio(s)) * (x - self.xi_FA(s)) - p
+        return self.psi_R - self.flux.dF(self.phio(s)) * (x - self.xi_C) + self.slope_FA(s) - p
 
     def _solve(
         self, g, x: FloatArray, p: FloatArray, lo: FloatArray, hi: FloatArray
@@ -393,7 +411,9 @@ class LensTailStructure(LensStructure):
             Feature("DE", "shock", x_de, self.psi_lower_fan(p_de, x_de)),
             Feature("EA", "semi-shock", x_ea, self.psi_lower_fan(p_ea, x_ea)),
             Feature("AG", "shock", self.ag_xi.copy(), self.ag_psi.copy()),
-            Feature("GB", "shock", x_gb, self.psi_upper_fan(p_gb, x_gb)),
+            Feature("GB", "shock", x_gb, self.psi_upper_fan(p_gb, x_gb))
+            if not self.degenerate
+            else Feature("GB", "shock", np.array([self.xi_G, self.xi_B]), np.array([pR, 0.0])),
             Feature("BC", "shock", x_bc, self.psi_upper_fan(p_bc, x_bc)),
             Feature("CD", "fan-edge", np.array([self.xi_C, self.xi_D]), np.array([pR, 0.0])),
             Feature("EF", "fan-edge", np.array([self.xi_E, self.xi_F]), np.array([self.psi_E, pR])),
@@ -409,7 +429,7 @@ class LensTailStructure(LensStructure):
 
     def characteristics(self, n: int) -> list[Feature]:
         """Rays of both fans, the EAFE and FGAF families (fig. 10c)."""
-        m = max(n // 4, 2)
+        m = max(n // 4, 3)
         out: list[Feature] = []
         for p in np.linspace(0.0, self.phi_R, m)[1:-1]:
             xe = float(self.xi_DA(p)) if p <= self.phi_E else float(self.xi_EA(p))

@@ -241,9 +241,13 @@ class _Paths:
             pieces.append(self.fan_piece("small", st.xi_A, K, top, st.phi_R, True, n))  # (3.5)
             return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n)
         if psi_e >= st.psi_G:  # enter across GB (3.15)
-            pg = self.first_root(lambda p: self._psi_GB(p) - psi_e, st.phi_B, st.phi_G)
-            pg = st.phi_G if pg is None else pg
-            xi_in = float(st.xi_GB(np.asarray(pg)))
+            if st.degenerate:  # GB is the φ_R°° ray from A, as AB in (3.14)
+                pg = st.phi_G
+                xi_in = st.xi_A - (psi_e - pR) / float(f.dF(pg))
+            else:
+                pg = self.first_root(lambda p: self._psi_GB(p) - psi_e, st.phi_B, st.phi_G)
+                pg = st.phi_G if pg is None else pg
+                xi_in = float(st.xi_GB(np.asarray(pg)))
             K = (xi_in - st.xi_A) * float(self.G("small", pg))
             pieces.append(self.fan_piece("small", st.xi_A, K, pg, st.phi_R, True, n))
             return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n)
