@@ -52,3 +52,13 @@ def test_restarted_runs_keep_mass_accounting():
     a = sim.run(0.5, dt_out=0.5)
     b = sim.run(1.0, dt_out=0.5)
     assert a.mass_error < 1e-12 and b.mass_error < 1e-12
+
+
+def test_heterogeneous_bed_conserves_mass_and_breaks_symmetry():
+    sim = ConeSimulation2D(CFG, n_theta=8, bed_noise=0.02, rng_seed=5)
+    assert np.ptp(sim.fric) > 0 and np.abs(sim.fric - 1).max() <= 0.02
+    res = sim.run(1.0, dt_out=0.5)
+    assert res.mass_error < 1e-12
+    assert np.abs(res.ut).max() > 0
+    with pytest.raises(ValueError, match="bed_noise"):
+        ConeSimulation2D(CFG, bed_noise=0.7)

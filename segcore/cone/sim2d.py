@@ -101,7 +101,9 @@ class ConeSimulation2D:
     """The (r, θ) solver on a periodic wedge of angle ``wedge`` with ``n_theta`` cells.
 
     ``seed`` is the relative amplitude of a random azimuthal modulation of the gate flux
-    (zero mean, so the total flux stays Q); ``rng_seed`` makes it reproducible.
+    (zero mean, so the total flux stays Q); ``bed_noise`` that of a static random factor
+    1 + ε ξ(r, θ) on every basal friction coefficient (a heterogeneous bed, ξ uniform in
+    [−1, 1] per cell); ``rng_seed`` makes both reproducible.
     """
 
     def __init__(
@@ -111,6 +113,7 @@ class ConeSimulation2D:
         wedge: float = np.pi / 8,
         seed: float = 0.0,
         rng_seed: int = 0,
+        bed_noise: float = 0.0,
     ) -> None:
         if not (isinstance(n_theta, int) and n_theta >= 4):
             raise ValueError(f"n_theta must be an integer number of cells ≥ 4, got {n_theta}")
@@ -118,6 +121,8 @@ class ConeSimulation2D:
             raise ValueError(f"wedge must be an angle in (0, 2π], got {wedge}")
         if not (0 <= seed < 1):
             raise ValueError(f"seed must be a relative amplitude in [0, 1), got {seed}")
+        if not (0 <= bed_noise < 0.5):
+            raise ValueError(f"bed_noise must be a relative amplitude in [0, 0.5), got {bed_noise}")
         self.cfg = c = config
         self.m: Material = c.material
         self.cz = float(np.cos(self.m.zeta))
@@ -131,7 +136,9 @@ class ConeSimulation2D:
         self.h, self.qr, self.qt = np.zeros(shape), np.zeros(shape), np.zeros(shape)
         self.gn, self.tan, self.h_dry = self.m.g_normal, self.m.tan_zeta, 1e-9
         self.visc = self.m.viscosity if c.viscous else 0.0
-        noise = np.random.default_rng(rng_seed).standard_normal(n_theta)
+        rng = np.random.default_rng(rng_seed)
+        self.fric = 1.0 + bed_noise * rng.uniform(-1.0, 1.0, shape) if bed_noise else 1.0
+        noise = rng.standard_normal(n_theta)
         noise = noise - noise.mean()
         noise = noise / max(np.abs(noise).max(), 1e-300)
         # per unit face length, as in the axisymmetric solver: r₀ q_in = Q/2π on average
@@ -231,18 +238,19 @@ class ConeSimulation2D:
         A = np.hypot(ar, at)
         c = np.sqrt(gn * hs)
         us = m.beta * hs * c / m.L
-        b = A - dt * gn * m.mu1
-        B = us - b + dt * gn * (m.mu2 - m.mu1)
+        f = self.fric  # heterogeneous bed: μ_b → f μ_b
+        b = A - dt * gn * m.mu1 * f
+        B = us - b + dt * gn * (m.mu2 - m.mu1) * f
         disc = np.sqrt(B * B + 4.0 * np.maximum(b, 0.0) * us)
         u_dyn = np.where(b > 0, 2.0 * np.maximum(b, 0.0) * us / np.maximum(B + disc, 1e-300), 0.0)
         u_dyn = np.where((b > 0) & (B < 0), 0.5 * (disc - B), u_dyn)
         Fr = u_dyn / c
         mu_int = m.mu_basal(hs, np.minimum(Fr, m.beta * (1 - 1e-12)))
-        u_int = np.clip(A - dt * gn * mu_int, 0.0, m.beta * c)
+        u_int = np.clip(A - dt * gn * mu_int * f, 0.0, m.beta * c)
         u = np.where(Fr >= m.beta, u_dyn, u_int)
-        u = np.where((static & (A <= dt * gn * m.mu_start(hs))) | ~wet, 0.0, u)
-        f = np.where(A > 0, u / np.where(A > 0, A, 1.0), 0.0)
-        return h * ar * f, h * at * f
+        u = np.where((static & (A <= dt * gn * m.mu_start(hs) * f)) | ~wet, 0.0, u)
+        g = np.where(A > 0, u / np.where(A > 0, A, 1.0), 0.0)
+        return h * ar * g, h * at * g
 
     def step(self, dt_max: float) -> float:
         h0, r0_, t0_ = self.h, self.qr, self.qt
