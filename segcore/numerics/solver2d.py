@@ -178,8 +178,7 @@ def solve_2d(
     zf = np.linspace(0.0, 1.0, nz + 1)
     ubar = np.diff(profile.psi(zf)) / dz - u_frame  # exact cell averages of û
     zc = 0.5 * (zf[1:] + zf[:-1])
-    left = (zc < Hup).astype(float) if bc == "belt" else None
-    right = (zc < Hdown).astype(float) if bc == "belt" else None
+    left = right = None
     if bc == "belt":  # exact cell averages of the inflow columns
         left = np.clip((np.minimum(zf[1:], Hup) - zf[:-1]) * nz, 0.0, 1.0)
         right = np.clip((np.minimum(zf[1:], Hdown) - zf[:-1]) * nz, 0.0, 1.0)
@@ -190,7 +189,7 @@ def solve_2d(
         if phi.shape != (nz, nx) or not (phi.min() >= 0.0 and phi.max() <= 1.0):
             raise ValueError(f"phi0 must have shape (nz, nx) = ({nz}, {nx}) with values in [0, 1]")
     seg = SegregationOperator(GodunovKernel(flux, Sr), nz, dz, sch.limiter)
-    adv = _XAdvection(ubar, dx, sch.limiter if sch.limiter != "none" else "none", bc, left, right)
+    adv = _XAdvection(ubar, dx, sch.limiter, bc, left, right)
     diff = Diffusion(Dr, nz, dz) if Dr > 0.0 else None
     umax = float(np.max(np.abs(ubar)))
     stage_flux: list[float] = []
