@@ -420,3 +420,31 @@ def test_characteristics_and_feature_kinds():
             v = sol.phi(xi, ps, sol.branch[c.name])
             assert np.ptp(v) < 1e-7, c.name
         assert sol.characteristics_xz(8)
+
+
+# -- the time-dependent finite-volume solve ----------------------------------------------
+
+
+def fv_error(g, n, t=40.0):
+    """L1 distance of the belt-frame FV solve of (1.12) at time t to the exact wave."""
+    from segcore.numerics.problems import run_problem
+
+    out = run_problem("breaking-wave", n=n, gamma=g, alpha=0.5, Sr=1.0, Hup=0.9, Hdown=0.1, t=t)
+    assert out["structure"] == breaking_wave(g, **FIG12).structure
+    return out["l1_error"]
+
+
+@pytest.mark.parametrize("g", [0.35, 0.9])
+def test_fv_steady_state_converges_to_exact_wave(g):
+    """segcore.numerics.solver2d run to (near) steady state: the error falls with refinement."""
+    e1, e2 = fv_error(g, 12), fv_error(g, 24)
+    assert e2 < 0.8 * e1
+    assert e2 < 0.02
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("g", [0.35, 0.65, 0.9])
+def test_fv_steady_state_converges_to_exact_wave_fine(g):
+    e1, e2 = fv_error(g, 24), fv_error(g, 48)
+    assert e2 < 0.8 * e1
+    assert e2 < 0.01

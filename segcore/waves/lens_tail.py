@@ -261,11 +261,32 @@ class LensTailStructure(LensStructure):
 
     def xi_AG_right(self, phi: FloatArray) -> FloatArray:
         """ξ on AG where the fan concentration (right state) is φ ∈ [φ_G, φ_R°°]."""
-        return np.interp(phi, self.ag_right[::-1], self.ag_xi[::-1])
+        return self._ag_splines()[0](np.clip(phi, self.ag_right[-1], self.ag_right[0]))
 
     def xi_AG_left(self, q: FloatArray) -> FloatArray:
         """ξ on AG where the compression-wave concentration (left state) is q ∈ [φ_R°, 1]."""
-        return np.interp(q, self.ag_left, self.ag_xi)
+        return self._ag_splines()[1](np.clip(q, self.ag_left[0], self.ag_left[-1]))
+
+    def ag_right_of_left(self, q: FloatArray) -> FloatArray:
+        """The fan state φ_right on AG where the compression state is φ_left = q (2.32)."""
+        return self._ag_splines()[2](np.clip(q, self.ag_left[0], self.ag_left[-1]))
+
+    def _ag_splines(self) -> tuple[Any, Any, Any]:
+        """Monotone cubic interpolants of the AG table (ξ(φ_right), ξ(φ_left), φ_right(φ_left))."""
+        sp = getattr(self, "_ag_sp", None)
+        if sp is None:
+            if self.degenerate:
+                c = lambda v: lambda x: np.full_like(np.asarray(x, dtype=float), v)  # noqa: E731
+                sp = (c(self.xi_A), c(self.xi_A), c(self.phi_Roo))
+            else:
+                P = interpolate.PchipInterpolator
+                sp = (
+                    P(self.ag_right[::-1], self.ag_xi[::-1]),
+                    P(self.ag_left, self.ag_xi),
+                    P(self.ag_left, self.ag_right),
+                )
+            self._ag_sp = sp
+        return sp
 
     def xi_GB(self, phi: FloatArray) -> FloatArray:
         """Shock GB, φ ∈ [φ_B, φ_G] (2.34a)."""

@@ -208,7 +208,7 @@ class _Paths:
         def h(p):
             return K - self.G(species, p) * (shock(p) - X)
 
-        a = p0 + 1e-12 * (p1 - p0)
+        a = p0 + 1e-7 * (p1 - p0)  # not the shock it started on
         r = self.first_root(h, a, p1, n=96)
         return p1 if r is None else r
 
@@ -265,7 +265,7 @@ class _Paths:
         if c_ag is not None and (c_fa is None or c_ag <= c_fa):  # (3.23) then across AG
             pieces.append(self.tail_piece("small", K, st.phi_E, c_ag, True, n))
             xi_ag = float(pieces[-1].xi[-1])
-            r = float(np.interp(st.phio(c_ag), st.ag_left, st.ag_right))
+            r = float(st.ag_right_of_left(st.phio(c_ag)))
             Ka = (xi_ag - st.xi_A) * float(self.G("small", r))
             pieces.append(self.fan_piece("small", st.xi_A, Ka, r, st.phi_R, True, n))
             return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n)
@@ -328,7 +328,7 @@ class _Paths:
         c_ag = st.phi_R if c_ag is None else c_ag
         pieces.append(self.tail_piece("large", Kt, c_fa, c_ag, True, n))
         xi_ag = float(pieces[-1].xi[-1])
-        r = float(np.interp(st.phio(c_ag), st.ag_left, st.ag_right))
+        r = float(st.ag_right_of_left(st.phio(c_ag)))
         Ka = (xi_ag - st.xi_A) * float(self.G("large", r))  # (3.31)
         return pieces + self._large_upper_fan(Ka, r, n)
 
