@@ -201,7 +201,7 @@ def field_raster(
 ) -> ColumnData:
     """φ on a regular raster, as the columns of a Bokeh ``image`` glyph.
 
-    Returns ``image`` (list holding one nz×nx array), ``x``, ``y``, ``dw``, ``dh`` (lists of
+    Returns ``image`` (list holding one nz×nx float32 array), ``x``, ``y``, ``dw``, ``dh`` (lists of
     one float), and the axes ``xs`` and ``zs`` for the contour lines.  The raster is in
     (x, z) when ``profile`` is given and in (ξ, ψ) otherwise.
     """
@@ -209,7 +209,8 @@ def field_raster(
     dx = (x[-1] - x[0]) / max(nx - 1, 1)
     dz = (z[-1] - z[0]) / max(nz - 1, 1)
     return {
-        "image": [np.ascontiguousarray(phi)],
+        # float32 halves what travels to the browser; φ ∈ [0, 1] keeps ~1e-7 absolute accuracy
+        "image": [np.ascontiguousarray(phi, dtype=np.float32)],
         "x": [float(x[0] - 0.5 * dx)],
         "y": [float(z[0] - 0.5 * dz)],
         "dw": [float(x[-1] - x[0] + dx)],

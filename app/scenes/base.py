@@ -145,7 +145,10 @@ class Scene(pn.viewable.Viewer):
             changed |= set(self.watch) | set(self.local_watch)
         t0 = time.perf_counter()
         try:
-            self.update(changed)
+            # one combined message to the browser per update: every source of every figure
+            # changes in the same render pass instead of one pass per source
+            with pn.io.hold():
+                self.update(changed)
         except ValueError as exc:
             self.show_error(str(exc))
             self.stale = set(changed)

@@ -146,7 +146,8 @@ def test_physical_field_is_the_exact_solution(hom):
     z = np.linspace(0, 1, nz)
     prof = BagnoldProfile()
     ref = sol.phi(x[None, :], prof.psi(z)[:, None])
-    np.testing.assert_allclose(img, ref, atol=1e-12)
+    assert img.dtype == np.float32  # sent to the browser in single precision
+    np.testing.assert_allclose(img, ref, atol=1e-7)  # float32 rounding of φ ∈ [0, 1]
     # mass: ∫φ dψ at the outflow equals φ₀ (the Bagnold map's Jacobian is u(z))
     col = img[:, -1]
     u = prof.u(z)
