@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import integrate, interpolate, optimize
+from scipy import integrate, interpolate
 
 from ..flux import CubicFlux
 from .breaking import BreakingWaveSolution
@@ -181,22 +181,41 @@ class _Paths:
     # -- root helpers -------------------------------------------------------------------
     @staticmethod
     def first_root(fun, a: float, b: float, n: int = 64) -> float | None:
-        """The first sign change of ``fun`` from ``a`` towards ``b`` (vectorised scan + brentq)."""
+        """The first sign change of ``fun`` from ``a`` towards ``b``.
+
+        A vectorised coarse scan brackets it, a vectorised fine scan narrows the bracket to
+        ~1e-4 of the range, and Illinois steps polish it to ~1e-15 (a few scalar calls).
+        """
         t = np.linspace(a, b, n)
-        with np.errstate(all="ignore"):
-            v = np.asarray(fun(t), dtype=float)
-        s = np.sign(v)
-        if s[0] == 0:
-            return float(a)
-        idx = np.nonzero((s[1:] * s[:-1] <= 0) & np.isfinite(v[1:]) & np.isfinite(v[:-1]))[0]
-        if idx.size == 0:
-            return None
-        j = int(idx[0])
-        if s[j + 1] == 0:
-            return float(t[j + 1])
-        return float(
-            optimize.brentq(lambda u: float(fun(np.asarray(u))), t[j], t[j + 1], xtol=1e-15)
-        )
+        for level in range(2):
+            with np.errstate(all="ignore"):
+                v = np.asarray(fun(t), dtype=float)
+            s = np.sign(v)
+            if s[0] == 0:
+                return float(t[0])
+            ok = np.isfinite(v[1:]) & np.isfinite(v[:-1])
+            idx = np.nonzero((s[1:] * s[:-1] <= 0) & ok)[0]
+            if idx.size == 0:
+                return None
+            j = int(idx[0])
+            if s[j + 1] == 0:
+                return float(t[j + 1])
+            lo, hi, flo, fhi = float(t[j]), float(t[j + 1]), float(v[j]), float(v[j + 1])
+            if level == 0:
+                t = np.linspace(lo, hi, 48)
+        for _ in range(40):  # Illinois regula falsi on the fine bracket
+            x = hi - fhi * (hi - lo) / (fhi - flo)
+            fx = float(fun(np.asarray(x)))
+            if fx == 0.0 or abs(hi - lo) < 1e-15 * (1.0 + abs(x)):
+                return x
+            if (fx > 0) == (fhi > 0):
+                flo *= 0.5
+            else:
+                lo, flo = hi, fhi
+            hi, fhi = x, fx
+            if abs(hi - lo) < 4e-16 * (1.0 + abs(x)):
+                break
+        return hi
 
     def fan_exit(self, species: str, X: float, K: float, p0: float, p1: float, shock) -> float:
         """Where a fan path ξ − X = K/G(φ) leaving φ = p0 towards p1 meets ``shock``(φ).
