@@ -171,11 +171,12 @@ class InflowScene(Scene):
         )
         self.field_xi = FieldLayer(fxi, colorbar=False, contours=False)
         self.field_xi.renderer.glyph.global_alpha = 0.5
-        self.feat_xi = FeatureLayer(fxi)
+        kinds = ("shock", "semi-shock", "fan-edge", "characteristic", "boundary")
+        self.feat_xi = FeatureLayer(fxi, kinds=kinds)
         self.pts_xi = PointLayer(fxi)
         fxz = make_figure("Physical (x, z): concentration φ", "x (downstream)", "z (height)")
         self.field_xz = FieldLayer(fxz)
-        self.feat_xz = FeatureLayer(fxz, legend=False)
+        self.feat_xz = FeatureLayer(fxz, kinds=kinds, legend=False)
         self.pts_xz = PointLayer(fxz)
         self.fig_xi, self.fig_xz = fxi, fxz
         self.figures.extend([fxi, fxz])
