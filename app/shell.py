@@ -25,6 +25,17 @@ log = logging.getLogger(__name__)
 #: The project's static directory (logo, screenshot, css).
 STATIC = Path(__file__).resolve().parent.parent / "static"
 
+#: Phone layout: the sidebar stacks above the plots instead of squeezing them.
+PHONE_CSS = """
+@media (max-width: 720px) {
+  #content { flex-direction: column !important; flex-wrap: nowrap !important; overflow: auto !important; }
+  #sidebar { max-width: 100% !important; width: 100% !important; height: auto !important;
+             border-right: none !important; border-bottom: 1px solid var(--bs-border-color); }
+  #main { width: 100% !important; max-width: 100% !important; }
+  a.title { font-size: 1.05rem !important; white-space: normal !important; }
+}
+"""
+
 _ABOUT = """
 **segcore explorer** — exact solutions of the continuum theory of particle-size
 segregation in dense granular flows (Gajjar & Gray 2014, *J. Fluid Mech.* 757;
@@ -153,6 +164,11 @@ class Explorer(param.Parameterized):
     def template(self) -> pn.template.BaseTemplate:
         """The page: a responsive BootstrapTemplate (sidebar collapses on phones)."""
         logo = STATIC / "logo.svg"
+        agent = ""
+        try:
+            agent = str(pn.state.headers.get("User-Agent", "")) if pn.state.curdoc else ""
+        except Exception:  # no request (tests, scripts)
+            agent = ""
         tmpl = pn.template.BootstrapTemplate(
             title="segcore explorer · particle-size segregation",
             sidebar=[self.sidebar_box, self.display_box, self.about],
@@ -161,5 +177,7 @@ class Explorer(param.Parameterized):
             sidebar_width=330,
             logo=str(logo) if logo.exists() else "",
             favicon=str(logo) if logo.exists() else "",
+            collapsed_sidebar="Mobi" in agent,  # phones open on the plots; ☰ shows the controls
         )
+        tmpl.config.raw_css.append(PHONE_CSS)
         return tmpl

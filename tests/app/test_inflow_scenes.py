@@ -151,7 +151,8 @@ def test_physical_field_is_the_exact_solution(hom):
     # mass: ∫φ dψ at the outflow equals φ₀ (the Bagnold map's Jacobian is u(z))
     col = img[:, -1]
     u = prof.u(z)
-    mass = np.trapezoid(col * u, z)
+    trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2 spells it trapz
+    mass = trapezoid(col * u, z)
     assert mass == pytest.approx(0.5, abs=2e-2)
 
 
