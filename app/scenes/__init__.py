@@ -53,7 +53,9 @@ SCENES: list[SceneSpec] = [
     SceneSpec("cone", "Cone spreading", "app.scenes.cone:ConeScene"),
     SceneSpec("solver-lab", "Solver lab", "app.scenes.solver_lab:SolverLabScene"),
     SceneSpec("shearbox", "Shear-box evolution", "app.scenes.shearbox_evolution:ShearBoxScene"),
-    SceneSpec("wave-formation", "Breaking-wave formation", "app.scenes.wave_formation:WaveFormationScene"),
+    SceneSpec(
+        "wave-formation", "Breaking-wave formation", "app.scenes.wave_formation:WaveFormationScene"
+    ),
 ]
 
 

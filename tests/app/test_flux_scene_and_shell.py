@@ -59,7 +59,9 @@ def test_special_points_closed_forms(flux_scene, g):
     pc = 1 / (2 * g)
     assert slope == pytest.approx(-(F(pc + h) - F(pc - h)) / (2 * h), rel=1e-6, abs=1e-9)
     (x0, x1), (y0, y1) = by["φ_D–1 (tangent at 1)"]
-    assert (y1 - y0) / (x1 - x0) == pytest.approx(-(F(1.0 + h) - F(1.0 - h)) / (2 * h), rel=1e-6, abs=1e-9)
+    assert (y1 - y0) / (x1 - x0) == pytest.approx(
+        -(F(1.0 + h) - F(1.0 - h)) / (2 * h), rel=1e-6, abs=1e-9
+    )
 
 
 def test_convex_flux_has_no_semi_shock_points(flux_scene):
@@ -121,7 +123,9 @@ def test_flux_presets(flux_scene):
     # the last preset (part 4 fig. 7b) puts the probe at φ_R = φ_max of γ = 0.9
     from scipy import optimize
 
-    res = optimize.minimize_scalar(lambda p: -p * (1 - p) * (1 - 0.9 * p), bounds=(0, 1), method="bounded")
+    res = optimize.minimize_scalar(
+        lambda p: -p * (1 - p) * (1 - 0.9 * p), bounds=(0, 1), method="bounded"
+    )
     assert flux_scene.probe == pytest.approx(res.x, abs=1e-4)
 
 

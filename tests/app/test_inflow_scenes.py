@@ -151,7 +151,7 @@ def test_physical_field_is_the_exact_solution(hom):
     # mass: ∫φ dψ at the outflow equals φ₀ (the Bagnold map's Jacobian is u(z))
     col = img[:, -1]
     u = prof.u(z)
-    trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy < 2 spells it trapz
+    trapezoid = getattr(np, "trapezoid", None) or np.trapz  # noqa: NPY201  (numpy < 2)
     mass = trapezoid(col * u, z)
     assert mass == pytest.approx(0.5, abs=2e-2)
 
