@@ -56,6 +56,7 @@ SCENES: list[SceneSpec] = [
     SceneSpec(
         "wave-formation", "Breaking-wave formation", "app.scenes.wave_formation:WaveFormationScene"
     ),
+    SceneSpec("breaking", "Breaking waves", "app.scenes.breaking:BreakingScene"),
 ]
 
 

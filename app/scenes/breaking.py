@@ -1,0 +1,292 @@
+"""Breaking size-segregation waves scene (Gajjar et al. 2016, J. Fluid Mech. 794, part 4).
+
+The (ξ, ψ) characteristics diagram of fig. 10 (the two branches of ψ unfolded), the physical
+(x, z) concentration of fig. 12 with shocks, semi-shocks, fan and compression edges, particle
+paths of fig. 13 (tap the field to launch a large or small particle at that height), the
+recirculation-time curve of fig. 16, and a γ strip with the three structures (γ = 1/2, Γ).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import panel as pn
+import param
+from bokeh.events import Tap
+from bokeh.models import ColumnDataSource, Span
+
+from segcore.waves.breaking import GAMMA_TAIL, breaking_wave
+from segcore.waves.paths import default_x_start, entry_range, particle_path, recirculation_times
+
+from ..controls import profile_spec
+from ..figures import FeatureLayer, FieldLayer, PointLayer, figure_grid, make_figure
+from .base import Scene, slider
+from .cache import cached_flux, cached_profile
+
+__all__ = ["BreakingScene", "unfold"]
+
+_EXPLANATION = r"""
+### Breaking size-segregation waves
+
+In the wave frame (2.1) and the coordinates $$\xi = \hat x,\ \psi = \int_0^{\hat z}\hat u\,d\hat z'$$ (2.4)
+the steady segregation equation is $$\partial_\xi\phi - \partial_\psi F(\phi) = 0$$ (2.5), with straight
+characteristics $$d\psi/d\xi = -F'(\phi)$$ (2.6) and shocks $$d\psi/d\xi = -[\![F]\!]/[\![\phi]\!]$$ (2.7).
+The lens has length $$-4\psi_R = (1-\alpha)(H_{up}-H_{down})^2/S_r$$ (2.16), (2.21); for
+Γ = (5+√5)/10 < γ ≤ 1 a tail EFGAE forms upstream (§2.3). Particles follow
+$$d\psi^l/d\xi = F/(1-\phi),\ d\psi^s/d\xi = -F/\phi$$ (3.3). **Tap the field** to launch a particle.
+"""
+
+STRUCTURE_LABEL = {
+    "convex-lens": "convex lens (γ ≤ 1/2, fig. 10a)",
+    "nonconvex-lens": "non-convex lens (1/2 < γ ≤ Γ, fig. 10b)",
+    "lens-tail": "lens-tail (Γ < γ ≤ 1, fig. 10c)",
+}
+
+
+def unfold(sol, psi: np.ndarray, upper: bool) -> np.ndarray:
+    """Height in the characteristics diagram: −ψ below z_R, ψ − 2ψ_R above (fig. 10)."""
+    psi = np.asarray(psi, dtype=float)
+    return psi - 2.0 * sol.frame.psi_R if upper else -psi
+
+
+def _num(default, soft, step, label, hard=(-1e3, 1e3)):
+    return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
+
+
+class BreakingScene(Scene):
+    """Figs 10, 12, 13 and 16 of part 4, live."""
+
+    # γ, S_r, the profile (α, β) and the flux family are the session's shared controls
+    Hup = _num(0.9, (0.0, 1.0), 0.01, "H_up")
+    Hdown = _num(0.1, (0.0, 1.0), 0.01, "H_down")
+    species = param.Selector(
+        default="large", objects=["large", "small"], label="particle to launch"
+    )
+    launched = param.List(default=[], label="launched particles (species, z)")
+
+    watch = ("gamma", "alpha", "beta", "Sr", "profile", "family")
+    local_watch = ("Hup", "Hdown", "species", "launched")
+    url_parameters = ("Hup", "Hdown", "species")
+    explanation = _EXPLANATION
+    presets = {
+        "Fig. 12a / 13a: convex lens, γ = 0.35": {
+            "family": "cubic",
+            "gamma": 0.35,
+            "alpha": 0.5,
+            "Hup": 0.9,
+            "Hdown": 0.1,
+            "Sr": 1.0,
+            "profile": "linear",
+        },
+        "Fig. 12b / 13b: non-convex lens, γ = 0.65": {
+            "family": "cubic",
+            "gamma": 0.65,
+            "alpha": 0.5,
+            "Hup": 0.9,
+            "Hdown": 0.1,
+            "Sr": 1.0,
+            "profile": "linear",
+        },
+        "Fig. 12c / 13c: lens-tail, γ = 0.9": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "alpha": 0.5,
+            "Hup": 0.9,
+            "Hdown": 0.1,
+            "Sr": 1.0,
+            "profile": "linear",
+        },
+    }
+    n_paths = 5
+    n_curve = 40
+
+    def _build(self) -> None:
+        self.fig_char = make_figure(
+            "characteristics in (ξ, ψ)  (fig. 10)", "ξ", "−ψ (lower) | ψ − 2ψ_R (upper)"
+        )
+        self.char_src = ColumnDataSource({"xs": [], "ys": []})
+        self.fig_char.multi_line(
+            "xs", "ys", source=self.char_src, line_color="#777777", line_width=0.8
+        )
+        self.char_features = FeatureLayer(self.fig_char, legend=False)
+        self.char_line = Span(
+            location=0.0, dimension="width", line_dash="dotted", line_color="#444444"
+        )
+        self.fig_char.add_layout(self.char_line)
+        self.fig_field = make_figure(
+            "φ(x, z) in the wave frame — tap to launch  (figs 12–13)",
+            "x",
+            "z",
+            tools="tap,pan,wheel_zoom,box_zoom,reset,save",
+        )
+        self.field = FieldLayer(self.fig_field, contours=False)
+        self.field_features = FeatureLayer(self.fig_field)
+        self.points = PointLayer(self.fig_field)
+        self.path_src = ColumnDataSource({"xs": [], "ys": [], "species": [], "color": []})
+        self.fig_field.multi_line(
+            "xs", "ys", source=self.path_src, line_color="color", line_width=2
+        )
+        self.fig_field.on_event(Tap, self._on_tap)
+        self.fig_time = make_figure("recirculation time  (fig. 16)", "z_enter", "t")
+        self.time_src = ColumnDataSource({"z": [], "t": [], "z_exit": []})
+        self.fig_time.line("z", "t", source=self.time_src, line_width=2, color="#1f4e9c")
+        self.fig_strip = make_figure("structure against γ", "γ", "", height=150)
+        self.fig_strip.yaxis.visible = False
+        bands = {
+            "left": [0.0, 0.5, GAMMA_TAIL],
+            "right": [0.5, GAMMA_TAIL, 1.0],
+            "color": ["#fde9d2", "#f6c08a", "#e38b4a"],
+            "label": ["convex lens", "non-convex lens", "lens-tail"],
+        }
+        self.strip_src = ColumnDataSource(bands)
+        self.fig_strip.quad(
+            left="left",
+            right="right",
+            bottom=0,
+            top=1,
+            color="color",
+            source=self.strip_src,
+            legend_field="label",
+        )
+        self.strip_marker = ColumnDataSource({"x": [self.controls.gamma], "y": [0.5]})
+        self.fig_strip.scatter(
+            "x", "y", source=self.strip_marker, size=14, marker="inverted_triangle", color="#111111"
+        )
+        for v in (0.5, GAMMA_TAIL):
+            self.fig_strip.add_layout(
+                Span(location=v, dimension="height", line_color="#111111", line_width=2)
+            )
+        self.structure_label = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
+        self.figures = [self.fig_field, self.fig_char, self.fig_time, self.fig_strip]
+        self.sol = None
+
+    # -- computation ---------------------------------------------------------------------
+    def _wave(self):
+        c = self.controls
+        prof = cached_profile(profile_spec(c.profile, c.alpha, c.beta))
+        return breaking_wave(
+            flux=cached_flux(c.family, c.gamma),
+            profile=prof,
+            Hup=self.Hup,
+            Hdown=self.Hdown,
+            Sr=c.Sr,
+        )
+
+    def default_heights(self, sol, species: str) -> np.ndarray:
+        lo, hi = entry_range(sol, species)
+        return lo + (hi - lo) * np.linspace(0.1, 0.9, self.n_paths)
+
+    def update(self, changed: set[str]) -> None:
+        wave_params = {"gamma", "alpha", "Hup", "Hdown", "Sr", "profile", "beta", "family"}
+        if changed & wave_params or self.sol is None:
+            self.sol = self._wave()
+            self._draw_wave()
+            changed = changed | {"species"}
+        if changed & {"species", "launched"} or changed & wave_params:
+            self._draw_paths()
+
+    def _draw_wave(self) -> None:
+        sol = self.sol
+        fr = sol.frame
+        x0, x1 = sol.x_range(0.1)
+        if not np.isfinite(x0):
+            x0 = fr.x_of_xi(sol.struct.xi_A) - 1.5 * sol.values["lens_length"]
+        x, z, phi = sol.raster(240, 120, xlim=(x0, x1))
+        self.field.update({"image": [phi], "x": [x0], "y": [0.0], "dw": [x1 - x0], "dh": [1.0]})
+        phys = sol.to_physical()
+        lines: dict[str, dict[str, list]] = {}
+        clines: dict[str, dict[str, list]] = {}
+        for ft_p, ft in zip(phys.features, sol.features, strict=True):
+            ok = np.isfinite(ft_p.xi)
+            d = lines.setdefault(ft.kind, {"xs": [], "ys": [], "name": []})
+            (
+                d["xs"].append(list(ft_p.xi[ok])),
+                d["ys"].append(list(ft_p.psi[ok])),
+                d["name"].append(ft.name),
+            )
+            c = clines.setdefault(ft.kind, {"xs": [], "ys": [], "name": []})
+            up = sol.branch.get(ft.name, False)
+            (
+                c["xs"].append(list(ft.xi[ok])),
+                c["ys"].append(list(unfold(sol, ft.psi[ok], up))),
+                c["name"].append(ft.name),
+            )
+        self.field_features.update(lines)
+        self.char_features.update(clines)
+        pts = {k: v for k, v in phys.points.items() if np.isfinite(v[0])}
+        self.points.update(
+            {
+                "x": [v[0] for v in pts.values()],
+                "y": [v[1] for v in pts.values()],
+                "label": list(pts),
+            }
+        )
+        chars = sol.characteristics(24)
+        self.char_src.data = {
+            "xs": [list(c.xi) for c in chars],
+            "ys": [list(unfold(sol, c.psi, sol.branch.get(c.name, False))) for c in chars],
+        }
+        self.char_line.location = -fr.psi_R
+        self.strip_marker.data = {"x": [self.controls.gamma], "y": [0.5]}
+        v = sol.values
+        wl = v["wave_length"]
+        self.structure_label.object = (
+            f"**Structure:** {STRUCTURE_LABEL[sol.structure]} — lens length {v['lens_length']:.4g}, "
+            f"wave length {'∞' if not np.isfinite(wl) else f'{wl:.4g}'}, u_wave = {v['u_wave']:.4g}, "
+            f"z_R = {v['z_R']:.4g}"
+        )
+
+    def _draw_paths(self) -> None:
+        sol = self.sol
+        colors = {"large": "#111111", "small": "#c0392b"}
+        items = [(self.species, float(z)) for z in self.default_heights(sol, self.species)]
+        items += [(s, float(z)) for s, z in self.launched]
+        xs, ys, sp, col = [], [], [], []
+        for s, z in items:
+            lo, hi = entry_range(sol, s)
+            if not lo < z < hi:
+                continue
+            p = particle_path(sol, s, z, n=60)
+            xs.append(list(p.x)), ys.append(list(p.z)), sp.append(s), col.append(colors[s])
+        self.path_src.data = {"xs": xs, "ys": ys, "species": sp, "color": col}
+        lo, hi = entry_range(sol, self.species)
+        zz = lo + (hi - lo) * np.linspace(0.01, 0.99, self.n_curve)
+        t, ze = recirculation_times(sol, self.species, zz, default_x_start(sol, self.species), n=30)
+        self.time_src.data = {"z": zz, "t": t, "z_exit": ze}
+        self.fig_time.title.text = f"recirculation time of {self.species} particles  (fig. 16)"
+
+    def launch(self, z: float) -> None:
+        """Launch a particle of the selected species at height z (what a tap does)."""
+        self.launched = [*self.launched, (self.species, float(z))][-10:]
+
+    def _on_tap(self, event: Any) -> None:
+        if self.sol is None or event.y is None:
+            return
+        lo, hi = entry_range(self.sol, self.species)
+        if lo < event.y < hi:
+            self.launch(event.y)
+        else:
+            self.show_error(f"{self.species} particles enter between z = {lo:.3g} and {hi:.3g}")
+
+    # -- layout --------------------------------------------------------------------------
+    def sidebar(self) -> list[Any]:
+        c = self.controls
+        return [
+            self.preset,
+            *(slider(c, k) for k in ("gamma", "alpha", "Sr")),
+            *(slider(self, k) for k in ("Hup", "Hdown")),
+            pn.widgets.Select.from_param(c.param.profile, sizing_mode="stretch_width"),
+            slider(c, "beta"),
+            pn.widgets.Select.from_param(c.param.family, sizing_mode="stretch_width"),
+            pn.widgets.RadioButtonGroup.from_param(self.param.species, sizing_mode="stretch_width"),
+        ]
+
+    def main(self) -> Any:
+        return pn.Column(
+            self.alert,
+            pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
+            self.structure_label,
+            figure_grid(self.figures, min_px=520),
+            sizing_mode="stretch_width",
+        )

@@ -1,0 +1,97 @@
+"""Headless tests of the breaking-waves scene: the plotted data against segcore."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from app.controls import Controls
+from app.scenes import scene_spec
+from app.scenes.breaking import BreakingScene, unfold
+from segcore.waves.breaking import GAMMA_TAIL, breaking_wave
+from segcore.waves.paths import default_x_start, particle_path, recirculation_times
+
+
+@pytest.fixture(scope="module")
+def scene():
+    s = BreakingScene(Controls())
+    s.activate()
+    return s
+
+
+def test_registered():
+    assert scene_spec("breaking").load() is BreakingScene
+
+
+def test_field_and_features_match_segcore(scene):
+    scene.controls.param.update(family="cubic", gamma=0.9, alpha=0.5, Sr=1.0, profile="linear")
+    scene.param.update(Hup=0.9, Hdown=0.1)
+    sol = breaking_wave(0.9, 0.5, 0.9, 0.1, 1.0)
+    assert "lens-tail" in scene.structure_label.object
+    img = scene.field.source.data
+    x0, dw = img["x"][0], img["dw"][0]
+    x, z, phi = sol.raster(240, 120, xlim=(x0, x0 + dw))
+    np.testing.assert_array_equal(img["image"][0], phi)
+    shocks = scene.field_features.sources["shock"].data
+    phys = sol.to_physical()
+    ag = next(f for f in phys.features if f.name == "AG")
+    i = shocks["name"].index("AG")
+    np.testing.assert_allclose(shocks["xs"][i], ag.xi)
+    np.testing.assert_allclose(shocks["ys"][i], ag.psi)
+    labels = scene.points.source.data["label"]
+    assert set(labels) == set("ABCDEFG")
+    # the characteristics diagram uses the unfolded ψ: the upper shock BC lies above −ψ_R
+    cs = scene.char_features.sources["shock"].data
+    j = cs["name"].index("BC")
+    assert min(cs["ys"][j]) >= -sol.frame.psi_R - 1e-12
+    np.testing.assert_allclose(cs["ys"][j], unfold(sol, sol.feature("BC").psi, True))
+
+
+def test_structure_label_follows_gamma_across_half_and_Gamma(scene):
+    seen = []
+    for g in (0.3, 0.6, GAMMA_TAIL + 0.01, 0.95):
+        scene.controls.gamma = g
+        seen.append(scene.structure_label.object)
+        assert scene.strip_marker.data["x"] == [g]
+    assert "convex lens" in seen[0] and "non-convex lens" in seen[1]
+    assert "lens-tail" in seen[2] and "lens-tail" in seen[3]
+
+
+def test_paths_and_recirculation_curve(scene):
+    scene.controls.param.update(family="cubic", gamma=0.9, alpha=0.5, Sr=1.0, profile="linear")
+    scene.param.update(Hup=0.9, Hdown=0.1, species="large")
+    sol = breaking_wave(0.9, 0.5, 0.9, 0.1, 1.0)
+    d = scene.path_src.data
+    zs = scene.default_heights(sol, "large")
+    assert len(d["xs"]) == len(zs)
+    p = particle_path(sol, "large", float(zs[0]), n=60)
+    np.testing.assert_allclose(d["xs"][0], p.x)
+    np.testing.assert_allclose(d["ys"][0], p.z)
+    t = scene.time_src.data
+    ref, _ = recirculation_times(
+        sol, "large", np.asarray(t["z"]), default_x_start(sol, "large"), n=30
+    )
+    np.testing.assert_allclose(t["t"], ref)
+    # a tap launches one more particle at that height
+    n0 = len(d["xs"])
+    scene.launch(0.102)
+    d = scene.path_src.data
+    assert len(d["xs"]) == n0 + 1
+    assert d["ys"][-1][0] == pytest.approx(0.102)
+
+
+def test_bad_input_shows_alert_and_keeps_plots(scene):
+    scene.param.update(Hup=0.9, Hdown=0.1)
+    before = scene.field.source.data["image"][0].copy()
+    scene.Hdown = 0.95
+    assert scene.alert.visible and "Hdown" in scene.alert.object
+    np.testing.assert_array_equal(scene.field.source.data["image"][0], before)
+    scene.Hdown = 0.1
+    assert not scene.alert.visible
+
+
+def test_presets_reproduce_fig12(scene):
+    for label, g in zip(scene.presets, (0.35, 0.65, 0.9), strict=True):
+        scene.apply_preset(label)
+        assert scene.controls.gamma == g
+        assert scene.sol.structure == breaking_wave(g, 0.5).structure
