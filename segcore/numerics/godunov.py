@@ -100,8 +100,11 @@ class GodunovKernel:
             # f = −S_r F has a single minimum at c = φ_max, so min over [ul, ur] (ul ≤ ur)
             # and max over [ur, ul] (ul > ur) are both max(f(max(ul, c)), f(min(ur, c))).
             c = self.crit[0]
-            G = self._srF(np.maximum(ul, c))
-            np.minimum(G, self._srF(np.minimum(ur, c)), out=G)
+            w = np.empty((2,) + np.shape(ul))  # both arguments in one evaluation of F
+            np.maximum(ul, c, out=w[0])
+            np.minimum(ur, c, out=w[1])
+            Fw = self._srF(w)
+            G = np.minimum(Fw[0], Fw[1])
             np.negative(G, out=G)
             return G
         return godunov_flux(self.flux, self.Sr, ul, ur)

@@ -139,17 +139,16 @@ class SegregationOperator:
         """
         s = limited_slopes(self._extend(phi), self.limiter)
         s *= 0.5
-        lo = phi - s
-        hi = phi + s
+        b = np.empty((2,) + phi.shape)  # b[0] = φ − σ/2 (lower face), b[1] = φ + σ/2 (upper)
+        np.subtract(phi, s, out=b[0])
+        np.add(phi, s, out=b[1])
         k = self.kernel
-        df = k._srF(lo)
-        df -= k._srF(hi)  # f(hi) − f(lo) with f = −S_r F
+        Fb = k._srF(b)
+        df = Fb[0] - Fb[1]  # f(hi) − f(lo) with f = −S_r F
         df *= 0.5 * dt / self.dz
-        lo -= df
-        hi -= df
-        np.clip(lo, 0.0, 1.0, out=lo)
-        np.clip(hi, 0.0, 1.0, out=hi)
-        return k(hi[:-1], lo[1:])
+        b -= df
+        np.clip(b, 0.0, 1.0, out=b)
+        return k(b[1, :-1], b[0, 1:])
 
     def hancock_increment(self, phi: FloatArray, dt: float) -> FloatArray:
         """Δφ of one MUSCL–Hancock step (zero wall fluxes)."""
