@@ -445,6 +445,7 @@ def test_fv_steady_state_converges_to_exact_wave(g):
 @pytest.mark.slow
 @pytest.mark.parametrize("g", [0.35, 0.65, 0.9])
 def test_fv_steady_state_converges_to_exact_wave_fine(g):
-    e1, e2 = fv_error(g, 24), fv_error(g, 48)
+    # the lenses' transient decays more slowly than the lens-tail's: run to t = 80
+    e1, e2 = fv_error(g, 24, t=80.0), fv_error(g, 48, t=80.0)
     assert e2 < 0.8 * e1
     assert e2 < 0.01
