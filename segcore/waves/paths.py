@@ -217,19 +217,21 @@ class _Paths:
                 break
         return hi
 
-    def fan_exit(self, species: str, X: float, K: float, p0: float, p1: float, shock) -> float:
+    def fan_exit(
+        self, species: str, X: float, K: float, p0: float, p1: float, shock, start: bool = True
+    ) -> float | None:
         """Where a fan path ξ − X = K/G(φ) leaving φ = p0 towards p1 meets ``shock``(φ).
 
         Solved as K − G(φ)(ξ_shock(φ) − X) = 0, which stays finite where G → 0 (φ_M, 1 or 0,
-        where the path would run off to infinity); the start point itself is excluded.
+        where the path would run off to infinity); the start point itself is excluded when
+        ``start``.  Returns None if the path does not meet it in the range.
         """
 
         def h(p):
             return K - self.G(species, p) * (shock(p) - X)
 
-        a = p0 + 1e-7 * (p1 - p0)  # not the shock it started on
-        r = self.first_root(h, a, p1, n=96)
-        return p1 if r is None else r
+        a = p0 + 1e-7 * (p1 - p0) if start else p0  # not the shock it started on
+        return self.first_root(h, a, p1, n=48)
 
     # -- building blocks ----------------------------------------------------------------
     def fan_piece(
@@ -314,7 +316,8 @@ class _Paths:
             lo = st.phi_E
         else:
             lo = st.phi_R
-        pd = self.fan_exit("small", st.xi_C, K, lo, 0.0, st.xi_DA) if lo > 0 else 0.0
+        pd = self.fan_exit("small", st.xi_C, K, lo, 0.0, st.xi_DA, start=False) if lo > 0 else 0.0
+        pd = 0.0 if pd is None else pd
         if self.tail and pd >= lo:  # (exactly through E)
             pd = lo
         return [self.fan_piece("small", st.xi_C, K, st.phi_R, pd, False, n)]
@@ -356,8 +359,26 @@ class _Paths:
         st = self.st
         # the path runs towards φ_M (= 1° where F + (1−φ)F′ = 0; 1 for a convex flux)
         pm = 1.0 if st.convex else float(self.f.phi_crit)
-        shock = st.xi_upper_shock if self.tail else st.xi_BC
-        pb = self.fan_exit("large", st.xi_A, Ka, p0, pm, shock)
+        if not self.tail:
+            pb = self.fan_exit("large", st.xi_A, Ka, p0, pm, st.xi_BC)
+            pb = pm if pb is None else pb
+            return [self.fan_piece("large", st.xi_A, Ka, p0, pb, True, n)]
+        # the rays end on BC (φ ≤ φ_B), GB (φ_B..φ_G) or AG (φ ≥ φ_G): scan each range with its
+        # own shock, in the order the path meets them
+        bounds = sorted(
+            {p0, pm, *(b for b in (st.phi_B, st.phi_G) if min(p0, pm) < b < max(p0, pm))},
+            reverse=p0 > pm,
+        )
+        pb = pm
+        for a, b in zip(bounds[:-1], bounds[1:], strict=True):
+            mid = 0.5 * (a + b)
+            shock = (
+                st.xi_BC if mid <= st.phi_B else (st.xi_GB if mid <= st.phi_G else st.xi_AG_right)
+            )
+            r = self.fan_exit("large", st.xi_A, Ka, a, b, shock, start=(a == p0))
+            if r is not None:
+                pb = r
+                break
         return [self.fan_piece("large", st.xi_A, Ka, p0, pb, True, n)]
 
 
