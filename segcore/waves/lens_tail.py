@@ -302,11 +302,19 @@ class LensTailStructure(LensStructure):
 
     def xi_upper_shock(self, phi: FloatArray) -> FloatArray:
         """The shock ending the A-fan ray of concentration φ: BC, GB or AG."""
-        return np.where(
-            phi <= self.phi_B,
-            self.xi_BC(phi),
-            np.where(phi <= self.phi_G, self.xi_GB(phi), self.xi_AG_right(phi)),
-        )
+        phi = np.asarray(phi, dtype=float)
+        if phi.ndim == 0:
+            return np.asarray(self.xi_upper_shock(phi[None])[0])
+        out = np.empty(phi.shape)
+        bc = phi <= self.phi_B
+        ag = phi > self.phi_G
+        gb = ~bc & ~ag
+        out[bc] = self.xi_BC(phi[bc])  # each shock only on its own rays
+        if np.any(gb):
+            out[gb] = self.xi_GB(phi[gb])
+        if np.any(ag):
+            out[ag] = self.xi_AG_right(phi[ag])
+        return out
 
     # -- implicit characteristic families of the tail ------------------------------------
     def _g_eafe(self, s: FloatArray, x: FloatArray, p: FloatArray) -> FloatArray:
