@@ -184,6 +184,7 @@ class InflowScene(Scene):
         self._last: dict[str, Any] = {}
         self._last_update_time = 0.0
         self._refine_pending = False
+        self._refine_doc: Any = None
         self.fast_path = True
         stem = self.problem
         self.downloads = pn.FlexBox(
@@ -240,20 +241,24 @@ class InflowScene(Scene):
             return full
         if not self._refine_pending:
             self._refine_pending = True
+            self._refine_doc = doc
             doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
         return max(full[0] // 2, 20), max(full[1] // 2, 10)
 
     def _refine(self) -> None:
+        """Timeout callback: redraw at full resolution once the drag has paused."""
+        from panel.io.state import set_curdoc
+
+        doc = self._refine_doc
         self._refine_pending = False
         if time.monotonic() - self._last_update_time < DRAG_INTERVAL:
-            doc = pn.state.curdoc
-            if doc is not None:  # still dragging: look again later
-                self._refine_pending = True
-                doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
+            self._refine_pending = True  # still dragging: look again later
+            doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
             return
         if self.active:
             self._last_update_time = 0.0
-            self.refresh({"raster"})
+            with set_curdoc(doc):  # so that pn.io.hold() and Panel see this session
+                self.refresh({"raster"})
 
     def _summary(self, sol: Solution) -> str:
         label = self.structure_names.get(sol.structure, sol.structure)

@@ -62,7 +62,9 @@ def test_page_loads_without_errors(page, explorer_url):
 def test_slider_drag_redraws_in_place(page, explorer_url):
     con = open_scene(page, explorer_url, "scene=homogeneous&gamma=0.9&phi0=0.5&Sr=0.5")
     assert marker(page, "gamma", "phi0") == (0.9, 0.5)
-    before = dict((i, s) for i, _, s in page.evaluate(IMAGE_SUMS_JS))
+    sums0 = page.evaluate(IMAGE_SUMS_JS)
+    before = dict((i, s) for i, _, s in sums0)
+    full_before = next(s for _, n, s in sums0 if n == 400 * 200)
     handles = page.locator(".noUi-handle")
     assert handles.count() >= 2
     handle = handles.nth(1)  # γ, then φ₀ in the sidebar
@@ -76,8 +78,15 @@ def test_slider_drag_redraws_in_place(page, explorer_url):
     )
     g, p0 = marker(page, "gamma", "phi0")
     assert g == 0.9 and p0 == pytest.approx(0.55, abs=1e-9)
-    page.wait_for_timeout(800)  # the full-resolution redraw after the drag pauses
-    after = dict((i, s) for i, _, s in page.evaluate(IMAGE_SUMS_JS))
+    # the drag drew the (x, z) field at half resolution; full resolution follows the pause
+    page.wait_for_function(
+        "([js, s0]) => eval(js)().some(([id, n, s]) => n === 80000 && Math.abs(s - s0) > 1)",
+        arg=[IMAGE_SUMS_JS, full_before],
+        timeout=15000,
+    )
+    page.wait_for_timeout(300)
+    sums = page.evaluate(IMAGE_SUMS_JS)
+    after = dict((i, s) for i, _, s in sums)
     assert set(after) == set(before)  # the same image sources (updated in place)
     assert any(abs(after[i] - before[i]) > 1.0 for i in before)
     # ξ_F marker follows (5.13): ξ_F = φ₀/(−S_r F′(1)) for φ₀ > φ_D
