@@ -24,8 +24,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
-from ..flux import vbisect
 from ..profiles import LinearProfile, VelocityProfile
+from ._roots import illinois
 
 __all__ = ["WaveFrame"]
 
@@ -102,7 +102,10 @@ class WaveFrame:
         lo = np.where(up, self.z_R, self.Hdown)
         hi = np.where(up, self.Hup, self.z_R)
         sign = np.where(up, 1.0, -1.0)
-        z = vbisect(lambda z: sign * (self.psi_of_z(z) - p), lo, hi, xtol=1e-14)
+        pf, sf = p.ravel(), sign.ravel()
+        z = illinois(
+            lambda z, i: sf[i] * (self.psi_of_z(z) - pf[i]), lo.ravel(), hi.ravel(), xtol=1e-14
+        ).reshape(p.shape)
         # exactly on the no-mean-flow line (points A, C, F): ψ − ψ_R ~ (z − z_R)² is ill-posed
         return np.where(p == self.psi_R, self.z_R, np.asarray(z, dtype=float))
 

@@ -508,8 +508,15 @@ def particle_path(
     )
     t_hat = 0.0
     xi_all, psi_all, up_all, z_all = [], [], [], []
-    for pc in pieces:
-        z = fr.z_of_psi(pc.psi, pc.upper)
+    # one inversion z(ψ) for the whole path (each point on its branch)
+    sizes = np.cumsum([pc.psi.size for pc in pieces])[:-1]
+    z_cat = fr.z_of_psi(
+        np.concatenate([pc.psi for pc in pieces]),
+        np.concatenate([np.full(pc.psi.shape, pc.upper) for pc in pieces]),
+    )
+    z_parts = np.split(z_cat, sizes)
+    z_parts[0][:] = float(z_enter)  # the start height itself (exact, not re-inverted)
+    for pc, z in zip(pieces, z_parts, strict=True):
         if pc.region == "outside":
             u = float(fr.uhat(z[0]))
             t_hat += abs((pc.xi[-1] - pc.xi[0]) / u) if u != 0 else np.inf
