@@ -20,7 +20,8 @@ from segcore.waves.breaking import GAMMA_TAIL, breaking_wave
 from segcore.waves.paths import default_x_start, entry_range, particle_path, recirculation_times
 
 from ..controls import profile_spec
-from ..figures import FeatureLayer, FieldLayer, PointLayer, figure_grid, make_figure
+from ..figures import FeatureLayer, FieldLayer, PointLayer, csv_download, figure_grid, make_figure
+from ..plots import columns_to_csv
 from .base import Scene, slider
 from .cache import cached_flux, cached_profile
 
@@ -282,10 +283,44 @@ class BreakingScene(Scene):
             pn.widgets.RadioButtonGroup.from_param(self.param.species, sizing_mode="stretch_width"),
         ]
 
+    # -- export --------------------------------------------------------------------------
+    def csv_field(self) -> str:
+        """The plotted φ(x, z) raster in long form."""
+        d = self.field.source.data
+        img = np.asarray(d["image"][0], dtype=float)
+        nz, nx = img.shape
+        x = d["x"][0] + d["dw"][0] * np.linspace(0.0, 1.0, nx)
+        z = np.linspace(0.0, 1.0, nz)
+        X, Z = np.meshgrid(x, z)
+        return columns_to_csv(
+            {"x": X.ravel(), "z": Z.ravel(), "phi": img.ravel()}, header=self.structure_label.object
+        )
+
+    def csv_paths(self) -> str:
+        """The plotted particle paths (one row per sample)."""
+        d = self.path_src.data
+        rows: dict[str, list[Any]] = {"path": [], "species": [], "x": [], "z": []}
+        for k, (xs, zs, sp) in enumerate(zip(d["xs"], d["ys"], d["species"], strict=True)):
+            rows["path"] += [k] * len(xs)
+            rows["species"] += [sp] * len(xs)
+            rows["x"] += list(xs)
+            rows["z"] += list(zs)
+        return columns_to_csv(rows, header=self.structure_label.object)
+
+    def csv_times(self) -> str:
+        """The recirculation-time curve (fig. 16)."""
+        return columns_to_csv(dict(self.time_src.data), header=f"{self.species} particles")
+
     def main(self) -> Any:
+        downloads = pn.Row(
+            csv_download(self.csv_field, "breaking_wave_field.csv", "φ(x, z) (CSV)"),
+            csv_download(self.csv_paths, "breaking_wave_paths.csv", "paths (CSV)"),
+            csv_download(self.csv_times, "recirculation_times.csv", "fig. 16 (CSV)"),
+        )
         return pn.Column(
             self.alert,
             pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
+            downloads,
             self.structure_label,
             figure_grid(self.figures, min_px=520),
             sizing_mode="stretch_width",

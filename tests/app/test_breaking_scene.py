@@ -95,3 +95,18 @@ def test_presets_reproduce_fig12(scene):
         scene.apply_preset(label)
         assert scene.controls.gamma == g
         assert scene.sol.structure == breaking_wave(g, 0.5).structure
+
+
+def test_csv_export(scene):
+    scene.controls.param.update(family="cubic", gamma=0.9, alpha=0.5, Sr=1.0, profile="linear")
+    field = scene.csv_field().splitlines()
+    rows = [ln for ln in field if ln and not ln.startswith("#")]
+    assert rows[0].replace(" ", "") == "x,z,phi"
+    assert len(rows) - 1 == scene.field.source.data["image"][0].size
+    vals = np.array([[float(v) for v in ln.split(",")] for ln in rows[1:]])
+    assert vals[:, 2].min() >= 0 and vals[:, 2].max() <= 1
+    paths = [ln for ln in scene.csv_paths().splitlines() if ln and not ln.startswith("#")]
+    assert len(paths) - 1 == sum(len(x) for x in scene.path_src.data["xs"])
+    times = [ln for ln in scene.csv_times().splitlines() if ln and not ln.startswith("#")]
+    assert len(times) - 1 == len(scene.time_src.data["t"])
+    assert scene.main() is not None and scene.sidebar()
