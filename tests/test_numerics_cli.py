@@ -66,7 +66,7 @@ def test_solve_readable_summary(capsys):
 
 @pytest.mark.parametrize("fmt", ["csv", "parquet"])
 def test_sweep_tidy_table(tmp_path, capsys, fmt):
-    pd = pytest.importorskip("pandas")
+    import pandas as pd  # a test dependency (the sweep extra)
     out = tmp_path / f"sweep.{fmt}"
     argv = ["sweep", "homogeneous", "--gamma", "0.9", "--Sr", "0.5", "--xi", "1",
             "--grid", "phi0=0.2,0.8", "--n", "50,100", "--scheme", "godunov,muscl-mc",
@@ -97,3 +97,19 @@ def test_sweep_linspace_grid_and_refusals(tmp_path, capsys):
     assert "psiA" in capsys.readouterr().err
     assert main(["sweep", "graded", "--gamma", "0.5", "--xi", "1", "--out", "x.txt"]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_sweep_on_an_existing_scheduler(tmp_path, capsys):
+    import pandas as pd  # a test dependency (the sweep extra)
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster:  # fmt: skip
+        out = tmp_path / "s.csv"
+        argv = ["sweep", "shearbox", "--kappa", "0.89", "--Sr", "0.03", "--Dr", "0.001",
+                "--t", "20", "--grid", "Phi=0.25,0.75", "--n", "20", "--out", str(out),
+                "--scheduler", cluster.scheduler_address]  # fmt: skip
+        assert main(argv) == 0
+    df = pd.read_csv(out)
+    assert len(df) == 2 and df["error"].isna().all()
+    assert (df["mass_drift"].abs() < 1e-12).all() and df["l1_error"].isna().all()

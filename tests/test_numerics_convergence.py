@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from segcore.flux import FLUXES
 from segcore.numerics.problems import run_problem
 
 CASES = [
@@ -91,3 +92,17 @@ def test_hancock_converges_up_to_3200(problem, structure, params):
     errs, slope, _ = _study(problem, params, "hancock-minmod", ns)
     assert slope >= 0.75, (errs, slope)
     assert errs[-1] < errs[3] / 2.0, errs
+
+
+@pytest.mark.parametrize("family", sorted(FLUXES))
+@pytest.mark.parametrize(("problem", "params"), [("homogeneous", {"phi0": 0.6}),
+                                                 ("graded", {"psiA": 0.4})])  # fmt: skip
+def test_every_registered_flux_converges(family, problem, params):
+    """Any flux of the class (numerical fallbacks for the quartic and Tunuguntla forms)."""
+    defaults = FLUXES[family][1]
+    errs = [
+        run_problem(problem, n=n, family=family, Sr=1.0, xi=0.8, **defaults, **params)["l1_error"]
+        for n in (100, 400)
+    ]
+    assert errs[1] < errs[0] / 2.4, errs  # at least order ~0.63 over a factor 4
+    assert errs[1] < 2.5e-3
