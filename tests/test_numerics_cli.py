@@ -67,6 +67,7 @@ def test_solve_readable_summary(capsys):
 @pytest.mark.parametrize("fmt", ["csv", "parquet"])
 def test_sweep_tidy_table(tmp_path, capsys, fmt):
     import pandas as pd  # a test dependency (the sweep extra)
+
     out = tmp_path / f"sweep.{fmt}"
     argv = ["sweep", "homogeneous", "--gamma", "0.9", "--Sr", "0.5", "--xi", "1",
             "--grid", "phi0=0.2,0.8", "--n", "50,100", "--scheme", "godunov,muscl-mc",
