@@ -114,3 +114,22 @@ def test_mass_conserved_over_1e6_steps():
     assert r.steps >= 1_000_000
     assert abs(r.mass_drift) < 1e-12
     assert np.all(np.isfinite(r.phi))
+
+
+@pytest.mark.parametrize("kappa", [0.0, 0.89])
+def test_agrees_with_segcore_shearbox_after_rescaling_the_height(kappa):
+    """segcore.shearbox works on 0 ≤ ẑ ≤ 1 as (3.3) is printed; the box here is H = 1/tan θ_max.
+
+    With ẑ = H ẑ′ the balance (3.12) becomes S_r F + (D_r/H) φ_ẑ′ = 0, so the steady profile
+    on [0, H] is the unit-height one with D_r/H, and the non-diffuse t̂_s scales with H.
+    """
+    from segcore import shearbox as sb
+
+    Sr, Dr, Phi, n = 0.03, 0.03 / 29.6, 0.5, 80
+    r = solve_shearbox(CubicFlux(kappa), Sr, Dr, Phi, 2500.0, n)
+    z1, phi1, _ = sb.steady_profile(Phi, Sr, Dr / H, kappa=kappa, n=4001)
+    ref = np.interp(r.history["z"] / H, z1, phi1)  # point values at the cell centres
+    assert np.sum(np.abs(r.phi - ref)) * H / n < 2e-3
+    # unit height: t̂_s(Φ) = ξ_F(ψ_A = 1 − Φ) ((3.6) is (4.3)); the box here needs H t̂_s
+    ts = sb.segregation_time(0.3, 0.5, kappa=kappa)
+    assert ts == pytest.approx(graded(0.7, 0.5, gamma=kappa).values["xi_F"], rel=1e-9)
