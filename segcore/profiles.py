@@ -132,7 +132,9 @@ class BagnoldProfile(VelocityProfile):
         z = vbisect(lambda z: self.psi(z) - p, np.zeros_like(p), np.ones_like(p), xtol=1e-13)
         for _ in range(2):
             uz = self.u(z)
-            z = np.where(uz > 1e-12, np.clip(z - (self.psi(z) - p) / np.where(uz > 1e-12, uz, 1), 0, 1), z)
+            z = np.where(
+                uz > 1e-12, np.clip(z - (self.psi(z) - p) / np.where(uz > 1e-12, uz, 1), 0, 1), z
+            )
         return z
 
 

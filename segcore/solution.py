@@ -66,7 +66,9 @@ class Feature:
             raise ValueError(f"feature {self.name}: xi and psi differ in shape")
 
 
-def line(name: str, kind: str, p0: tuple[float, float], p1: tuple[float, float], n: int = 2) -> Feature:
+def line(
+    name: str, kind: str, p0: tuple[float, float], p1: tuple[float, float], n: int = 2
+) -> Feature:
     """A straight feature from p0 to p1 (ξ, ψ) sampled at ``n`` points."""
     t = np.linspace(0.0, 1.0, n)
     return Feature(name, kind, p0[0] + t * (p1[0] - p0[0]), p0[1] + t * (p1[1] - p0[1]))
@@ -157,18 +159,27 @@ class Solution:
         """A family of about ``n`` characteristics for drawing (kind ``"characteristic"``)."""
         return [] if self.characteristics_fn is None else self.characteristics_fn(n)
 
-    def profile_at(self, xi: float, n: int = 101, profile: CoordinateMap | None = None) -> dict[str, Any]:
+    def profile_at(
+        self, xi: float, n: int = 101, profile: CoordinateMap | None = None
+    ) -> dict[str, Any]:
         """φ on ``n`` points spread evenly in ψ over [0, 1] at fixed ξ (the CLI's profile)."""
         if int(n) < 2:
             raise ValueError(f"n must be an integer >= 2, got {n!r}")
         psi = np.linspace(self.domain[2], self.domain[3], int(n))
-        out: dict[str, Any] = {"xi": float(xi), "psi": psi, "phi": self.phi(np.full_like(psi, xi), psi)}
+        out: dict[str, Any] = {
+            "xi": float(xi),
+            "psi": psi,
+            "phi": self.phi(np.full_like(psi, xi), psi),
+        }
         if profile is not None:
             out["z"] = profile.z_of_psi(psi)
         return out
 
     def raster(
-        self, nx: int = 400, nz: int = 200, profile: CoordinateMap | None = None,
+        self,
+        nx: int = 400,
+        nz: int = 200,
+        profile: CoordinateMap | None = None,
         xlim: tuple[float, float] | None = None,
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """φ on a regular (x, z) raster (or (ξ, ψ) when ``profile`` is None): (x, z, φ[nz, nx])."""
