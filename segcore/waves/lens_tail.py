@@ -18,16 +18,15 @@ then reads ψ_BC = ψ_R + F′𝒢/(F − φF′), as (2.17) requires.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 from numpy.typing import NDArray
 from scipy import integrate, interpolate, optimize
 
 from ..flux import CubicFlux, Flux, vbisect
-from ..solution import Feature
 from ._roots import illinois
 from .lens import LensStructure
+from .lens_tail_features import LensTailDescription
+from .shock_ag import ShockAG
 
 __all__ = ["LensTailStructure", "upper_image"]
 
@@ -47,7 +46,7 @@ def upper_image(flux: Flux, phi: FloatArray) -> FloatArray:
     return vbisect(g, np.full_like(p, pi), np.ones_like(p))
 
 
-class LensTailStructure(LensStructure):
+class LensTailStructure(LensTailDescription, ShockAG, LensStructure):
     """The lens-tail of §2.3 (shares the lower fan and shock BC formulas with the lens)."""
 
     def __init__(self, flux: Flux, psi_R: float, xi_C: float, n_table: int = 801) -> None:
@@ -212,82 +211,6 @@ class LensTailStructure(LensStructure):
             return (1.0 + g) / g - 2.0 * q
         return self._inv_img_spline(q)
 
-    # -- shock AG (2.31)–(2.32) / (B 11) --------------------------------------------------
-    def _integrate_AG(self, n: int) -> None:
-        f = self.flux
-        F, dF, d2F = f.F, f.dF, f.d2F
-        X = self.xi_A  # the fan AGBCA is centred at A (erratum: printed ξ_F)
-
-        def xt(q: float) -> float:
-            return float(self.xi_FA(self.phi_of_image(np.asarray(q))))
-
-        def xtp(q: float) -> float:
-            p = self.phi_of_image(np.asarray(q))
-            dpdq = 1.0 / float(self._img_spline(p, 1)) if not self.cubic else -2.0
-            return float(self.dxi_FA(p)) * dpdq
-
-        def rhs(q: float, y: FloatArray) -> list[float]:
-            r = y[0]
-            c = -(F(q) - F(r)) / (q - r)  # (B 3)
-            fq, fr, f2q, f2r = dF(q), dF(r), d2F(q), d2F(r)
-            br = fr * f2q / (fq * f2r) - (fq - fr) / f2r * xtp(q) / (xt(q) - X)
-            return [float((c + fr) / (c + fq) * br)]  # (B 11)
-
-        q0, rA = self.phi_Ro, self.phi_Roo
-        # AG leaves A tangent to the fan (entropy condition), so (B 11) is 0·∞ there: start a
-        # little along it with the limiting slope dφ_right/dφ_left = (2/3) d(φ°)/dφ at A, from
-        # ξ̃_FA − ξ_A ~ δ² (ξ′_FA(φ_R) = 0); deviations decay like δ⁻² away from A.
-        d = 1e-3 * (1.0 - q0)
-        k = 2.0 * float(dF(q0) - dF(rA)) / (3.0 * (q0 - rA) * float(d2F(rA)))
-        q1 = 1.0 if self.finite_tail else 1.0 - 1e-6
-        r0 = rA + k * d
-        qs = q0 + d + (q1 - q0 - d) * np.linspace(0.0, 1.0, n) ** 2  # clustered at A
-        sol = integrate.solve_ivp(
-            rhs, (q0 + d, q1), [r0], t_eval=qs, rtol=1e-11, atol=1e-13, method="DOP853"
-        )
-        if not sol.success or sol.y.shape[1] != n:
-            raise RuntimeError(f"integration of shock AG (B 11) failed: {sol.message}")
-        rs = sol.y[0]
-        qs = np.concatenate([[q0], qs])
-        rs = np.concatenate([[self.phi_Roo], rs])
-        xtq = np.array([xt(q) for q in qs])
-        fq, fr = dF(qs), dF(rs)
-        self.ag_left, self.ag_right = qs, rs
-        self.ag_xi = (fq * xtq - fr * X) / (fq - fr)  # (2.31a)
-        self.ag_psi = self.psi_R - fq * fr / (fq - fr) * (xtq - X)  # (2.31b)
-        self.ag_xi[0], self.ag_psi[0] = X, self.psi_R
-        self.phi_G = float(rs[-1])
-        self.xi_G, self.psi_G = float(self.ag_xi[-1]), float(self.ag_psi[-1])
-
-    def xi_AG_right(self, phi: FloatArray) -> FloatArray:
-        """ξ on AG where the fan concentration (right state) is φ ∈ [φ_G, φ_R°°]."""
-        return self._ag_splines()[0](np.clip(phi, self.ag_right[-1], self.ag_right[0]))
-
-    def xi_AG_left(self, q: FloatArray) -> FloatArray:
-        """ξ on AG where the compression-wave concentration (left state) is q ∈ [φ_R°, 1]."""
-        return self._ag_splines()[1](np.clip(q, self.ag_left[0], self.ag_left[-1]))
-
-    def ag_right_of_left(self, q: FloatArray) -> FloatArray:
-        """The fan state φ_right on AG where the compression state is φ_left = q (2.32)."""
-        return self._ag_splines()[2](np.clip(q, self.ag_left[0], self.ag_left[-1]))
-
-    def _ag_splines(self) -> tuple[Any, Any, Any]:
-        """Monotone cubic interpolants of the AG table (ξ(φ_right), ξ(φ_left), φ_right(φ_left))."""
-        sp = getattr(self, "_ag_sp", None)
-        if sp is None:
-            if self.degenerate:
-                c = lambda v: lambda x: np.full_like(np.asarray(x, dtype=float), v)  # noqa: E731
-                sp = (c(self.xi_A), c(self.xi_A), c(self.phi_Roo))
-            else:
-                P = interpolate.PchipInterpolator
-                sp = (
-                    P(self.ag_right[::-1], self.ag_xi[::-1]),
-                    P(self.ag_left, self.ag_xi),
-                    P(self.ag_left, self.ag_right),
-                )
-            self._ag_sp = sp
-        return sp
-
     def xi_GB(self, phi: FloatArray) -> FloatArray:
         """Shock GB, φ ∈ [φ_B, φ_G] (2.34a)."""
         F, dF = self.flux.F, self.flux.dF
@@ -387,129 +310,3 @@ class LensTailStructure(LensStructure):
             vals[ok] = sub
             out[cand] = vals
         return out
-
-    # -- description --------------------------------------------------------------------
-    def points(self) -> dict[str, tuple[float, float]]:
-        pR = self.psi_R
-        return {
-            "A": (self.xi_A, pR),
-            "B": (self.xi_B, 0.0),
-            "C": (self.xi_C, pR),
-            "D": (self.xi_D, 0.0),
-            "E": (self.xi_E, self.psi_E),
-            "F": (self.xi_F, pR),
-            "G": (self.xi_G, self.psi_G),
-        }
-
-    def branches(self) -> dict[str, bool]:
-        return {
-            "A": False,
-            "B": True,
-            "C": False,
-            "D": False,
-            "E": False,
-            "F": False,
-            "G": True,
-            "DE": False,
-            "EA": False,
-            "EF": False,
-            "CD": False,
-            "FA": False,
-            "AC": False,
-            "FG": True,
-            "AG": True,
-            "GB": True,
-            "BC": True,
-            "fan-A": True,
-            "fan-C": False,
-            "tail-EAFE": False,
-            "tail-FGAF": True,
-        }
-
-    def features(self, n: int = 201) -> list[Feature]:
-        pR = self.psi_R
-        p_de = np.linspace(0.0, self.phi_E, n)
-        x_de = self.xi_DA(p_de)
-        p_ea = np.linspace(self.phi_E, self.phi_R, n)
-        x_ea = self.xi_EA(p_ea)
-        p_gb = np.linspace(self.phi_G, self.phi_B, n)
-        x_gb = self.xi_GB(p_gb)
-        p_bc = np.linspace(self.phi_B, self.phi_R, n)
-        x_bc = self.xi_BC(p_bc)
-        return [
-            Feature("DE", "shock", x_de, self.psi_lower_fan(p_de, x_de)),
-            Feature("EA", "semi-shock", x_ea, self.psi_lower_fan(p_ea, x_ea)),
-            Feature("AG", "shock", self.ag_xi.copy(), self.ag_psi.copy()),
-            Feature("GB", "shock", x_gb, self.psi_upper_fan(p_gb, x_gb))
-            if not self.degenerate
-            else Feature("GB", "shock", np.array([self.xi_G, self.xi_B]), np.array([pR, 0.0])),
-            Feature("BC", "shock", x_bc, self.psi_upper_fan(p_bc, x_bc)),
-            Feature("CD", "fan-edge", np.array([self.xi_C, self.xi_D]), np.array([pR, 0.0])),
-            Feature("EF", "fan-edge", np.array([self.xi_E, self.xi_F]), np.array([self.psi_E, pR])),
-            Feature(
-                "FG",
-                "compression-edge",
-                np.array([self.xi_F, self.xi_G]),
-                np.array([pR, self.psi_G]),
-            ),
-            Feature("FA", "boundary", np.array([self.xi_F, self.xi_A]), np.array([pR, pR])),
-            Feature("AC", "boundary", np.array([self.xi_A, self.xi_C]), np.array([pR, pR])),
-        ]
-
-    def characteristics(self, n: int) -> list[Feature]:
-        """Rays of both fans, the EAFE and FGAF families (fig. 10c)."""
-        m = max(n // 4, 3)
-        out: list[Feature] = []
-        for p in np.linspace(0.0, self.phi_R, m)[1:-1]:
-            xe = float(self.xi_DA(p)) if p <= self.phi_E else float(self.xi_EA(p))
-            out.append(
-                Feature(
-                    "fan-C",
-                    "characteristic",
-                    np.array([self.xi_C, xe]),
-                    np.array([self.psi_R, float(self.psi_lower_fan(p, xe))]),
-                )
-            )
-        for p in np.linspace(self.phi_R, self.phi_Roo, m)[1:-1]:
-            xe = float(self.xi_upper_shock(np.asarray(p)))
-            out.append(
-                Feature(
-                    "fan-A",
-                    "characteristic",
-                    np.array([self.xi_A, xe]),
-                    np.array([self.psi_R, float(self.psi_upper_fan(p, xe))]),
-                )
-            )
-        for p in np.linspace(self.phi_E, self.phi_R, m)[1:-1]:
-            xe, xf = float(self.xi_EA(p)), float(self.xi_FA(p))
-            out.append(
-                Feature(
-                    "tail-EAFE",
-                    "characteristic",
-                    np.array([xe, xf]),
-                    np.array([float(self.psi_EA(p)), self.psi_R]),
-                )
-            )
-            q = float(self.phio(p))
-            xg = float(self.xi_AG_left(np.asarray(q)))
-            out.append(
-                Feature(
-                    "tail-FGAF",
-                    "characteristic",
-                    np.array([xf, xg]),
-                    np.array([self.psi_R, self.psi_R - float(self.flux.dF(q)) * (xg - xf)]),
-                )
-            )
-        return out
-
-    def values(self) -> dict[str, Any]:
-        return {
-            "phi_R": self.phi_R,
-            "phi_M": self.phi_M,
-            "phi_E": self.phi_E,
-            "phi_Ro": self.phi_Ro,
-            "phi_Roo": self.phi_Roo,
-            "phi_G": self.phi_G,
-            "phi_B": self.phi_B,
-            "lens_length_xi": self.xi_C - self.xi_A,
-        }

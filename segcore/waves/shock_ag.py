@@ -1,0 +1,100 @@
+"""Shock AG of the lens-tail: (2.31)–(2.32) / (B 11) integrated numerically.
+
+Gajjar et al. (2016), J. Fluid Mech. 794 (part 4 of the reference), §2.3 and appendix B.  The
+compression wave FGAF (2.30) meets the fan AGBCA about A (2.17) in the shock AG; (B 11) gives
+the fan state φ_right along it as a function of the compression state φ_left from A (φ_R°,
+φ_R°°) to G (φ_left = 1).  Erratum: (B 2), (B 6), (2.31) and (B 11) carry ξ_F where the fan
+is centred at ξ_A.  A mixin of :class:`~segcore.waves.lens_tail.LensTailStructure`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import integrate, interpolate
+
+__all__ = ["ShockAG"]
+
+FloatArray = NDArray[np.float64]
+
+
+class ShockAG:
+    """Integration and interpolation of the shock AG (needs the tail geometry of its host)."""
+
+    # -- shock AG (2.31)–(2.32) / (B 11) --------------------------------------------------
+    def _integrate_AG(self, n: int) -> None:
+        f = self.flux
+        F, dF, d2F = f.F, f.dF, f.d2F
+        X = self.xi_A  # the fan AGBCA is centred at A (erratum: printed ξ_F)
+
+        def xt(q: float) -> float:
+            return float(self.xi_FA(self.phi_of_image(np.asarray(q))))
+
+        def xtp(q: float) -> float:
+            p = self.phi_of_image(np.asarray(q))
+            dpdq = 1.0 / float(self._img_spline(p, 1)) if not self.cubic else -2.0
+            return float(self.dxi_FA(p)) * dpdq
+
+        def rhs(q: float, y: FloatArray) -> list[float]:
+            r = y[0]
+            c = -(F(q) - F(r)) / (q - r)  # (B 3)
+            fq, fr, f2q, f2r = dF(q), dF(r), d2F(q), d2F(r)
+            br = fr * f2q / (fq * f2r) - (fq - fr) / f2r * xtp(q) / (xt(q) - X)
+            return [float((c + fr) / (c + fq) * br)]  # (B 11)
+
+        q0, rA = self.phi_Ro, self.phi_Roo
+        # AG leaves A tangent to the fan (entropy condition), so (B 11) is 0·∞ there: start a
+        # little along it with the limiting slope dφ_right/dφ_left = (2/3) d(φ°)/dφ at A, from
+        # ξ̃_FA − ξ_A ~ δ² (ξ′_FA(φ_R) = 0); deviations decay like δ⁻² away from A.
+        d = 1e-3 * (1.0 - q0)
+        k = 2.0 * float(dF(q0) - dF(rA)) / (3.0 * (q0 - rA) * float(d2F(rA)))
+        q1 = 1.0 if self.finite_tail else 1.0 - 1e-6
+        r0 = rA + k * d
+        qs = q0 + d + (q1 - q0 - d) * np.linspace(0.0, 1.0, n) ** 2  # clustered at A
+        sol = integrate.solve_ivp(
+            rhs, (q0 + d, q1), [r0], t_eval=qs, rtol=1e-11, atol=1e-13, method="DOP853"
+        )
+        if not sol.success or sol.y.shape[1] != n:
+            raise RuntimeError(f"integration of shock AG (B 11) failed: {sol.message}")
+        rs = sol.y[0]
+        qs = np.concatenate([[q0], qs])
+        rs = np.concatenate([[self.phi_Roo], rs])
+        xtq = np.array([xt(q) for q in qs])
+        fq, fr = dF(qs), dF(rs)
+        self.ag_left, self.ag_right = qs, rs
+        self.ag_xi = (fq * xtq - fr * X) / (fq - fr)  # (2.31a)
+        self.ag_psi = self.psi_R - fq * fr / (fq - fr) * (xtq - X)  # (2.31b)
+        self.ag_xi[0], self.ag_psi[0] = X, self.psi_R
+        self.phi_G = float(rs[-1])
+        self.xi_G, self.psi_G = float(self.ag_xi[-1]), float(self.ag_psi[-1])
+
+    def xi_AG_right(self, phi: FloatArray) -> FloatArray:
+        """ξ on AG where the fan concentration (right state) is φ ∈ [φ_G, φ_R°°]."""
+        return self._ag_splines()[0](np.clip(phi, self.ag_right[-1], self.ag_right[0]))
+
+    def xi_AG_left(self, q: FloatArray) -> FloatArray:
+        """ξ on AG where the compression-wave concentration (left state) is q ∈ [φ_R°, 1]."""
+        return self._ag_splines()[1](np.clip(q, self.ag_left[0], self.ag_left[-1]))
+
+    def ag_right_of_left(self, q: FloatArray) -> FloatArray:
+        """The fan state φ_right on AG where the compression state is φ_left = q (2.32)."""
+        return self._ag_splines()[2](np.clip(q, self.ag_left[0], self.ag_left[-1]))
+
+    def _ag_splines(self) -> tuple[Any, Any, Any]:
+        """Monotone cubic interpolants of the AG table (ξ(φ_right), ξ(φ_left), φ_right(φ_left))."""
+        sp = getattr(self, "_ag_sp", None)
+        if sp is None:
+            if self.degenerate:
+                c = lambda v: lambda x: np.full_like(np.asarray(x, dtype=float), v)  # noqa: E731
+                sp = (c(self.xi_A), c(self.xi_A), c(self.phi_Roo))
+            else:
+                P = interpolate.PchipInterpolator
+                sp = (
+                    P(self.ag_right[::-1], self.ag_xi[::-1]),
+                    P(self.ag_left, self.ag_xi),
+                    P(self.ag_left, self.ag_right),
+                )
+            self._ag_sp = sp
+        return sp
