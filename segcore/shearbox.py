@@ -20,6 +20,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import integrate, optimize
+from scipy.interpolate import CubicHermiteSpline
 
 from .flux import CubicFlux, Flux, check_unit, vbisect
 from .inflow.graded import transition_psiA
@@ -105,6 +106,10 @@ def _log_sigmoid(x: FloatArray) -> tuple[FloatArray, FloatArray]:
     return -np.logaddexp(0.0, -x), -np.logaddexp(0.0, x)
 
 
+def _closed_form(f: Flux) -> bool:
+    return isinstance(f, CubicFlux) and (f.gamma < 1.0 - 1e-3 or f.gamma == 1.0)
+
+
 def G_integral(x: ArrayLike, kappa: float | None = None, flux: Flux | None = None) -> FloatArray:
     """G = ∫ dφ/F(φ) at φ = 1/(1+e^{−x}) (the logit x keeps both ends resolved).
 
@@ -113,7 +118,7 @@ def G_integral(x: ArrayLike, kappa: float | None = None, flux: Flux | None = Non
     """
     f = _flux(kappa, flux)
     x = np.asarray(x, dtype=float)
-    if isinstance(f, CubicFlux) and (f.gamma < 1.0 - 1e-3 or f.gamma == 1.0):
+    if _closed_form(f):
         k, A = f.gamma, f.A
         lp, lq = _log_sigmoid(x)
         if k == 1.0:  # (3.14), κ = 1 (printed "ẑ = 1", ERRATA 4)
@@ -122,56 +127,47 @@ def G_integral(x: ArrayLike, kappa: float | None = None, flux: Flux | None = Non
         phi = np.exp(lp)
         l1k = np.log1p(-k * phi)
         return ((1.0 - k) * lp + k * l1k - lq) / (A * (1.0 - k))  # (3.14), κ ≠ 1
-    return _G_table(f)(x)
+    return _G_general(f, x)
 
 
-_TABLES: dict[tuple, object] = {}
+_TABLES: dict[tuple, CubicHermiteSpline] = {}
 
 
-def _G_table(f: Flux):
+def _rate(f: Flux, x: FloatArray) -> FloatArray:
+    """dG/dx = σ(1−σ)/F(σ), finite at both ends (→ 1/F′(0) and 1/(−F′(1)))."""
+    lp, lq = _log_sigmoid(np.asarray(x, dtype=float))
+    return np.exp(lp + lq) / f.F(np.exp(lp))
+
+
+def _G_table(f: Flux) -> CubicHermiteSpline:
+    """G(x) tabulated on x ∈ [−30, 30] by 8-point Gauss–Legendre quadrature per cell.
+
+    (Fixed-node quadrature, not an adaptive ODE solver: near |x| = 30 a user's F(φ) is only
+    as accurate as 1 − φ can be resolved, and an adaptive step control stalls on that noise.)
+    """
     key = f.key()
     if key in _TABLES:
         return _TABLES[key]  # type: ignore[return-value]
     L = 30.0  # φ = σ(±30) is still resolved in double precision
+    x = np.linspace(-L, L, 24001)
+    gx, gw = np.polynomial.legendre.leggauss(8)
+    h = x[1] - x[0]
+    nodes = x[:-1, None] + 0.5 * h * (gx[None, :] + 1.0)
+    cells = 0.5 * h * np.sum(_rate(f, nodes) * gw[None, :], axis=1)
+    g = np.concatenate([[0.0], np.cumsum(cells)])
+    g -= g[x.size // 2]  # G(x = 0) = 0
+    tab = CubicHermiteSpline(x, g, _rate(f, x))
+    _TABLES[key] = tab
+    return tab
 
-    def rate(x: FloatArray) -> FloatArray:
-        lp, lq = _log_sigmoid(np.asarray(x, dtype=float))
-        s = np.exp(lp)
-        return np.exp(lp + lq) / f.F(s)
 
-    sol = integrate.solve_ivp(
-        lambda t, y: rate(np.array([t])),
-        (0.0, L),
-        [0.0],
-        method="DOP853",
-        rtol=1e-12,
-        atol=1e-14,
-        dense_output=True,
-    )
-    soln = integrate.solve_ivp(
-        lambda t, y: rate(np.array([t])),
-        (0.0, -L),
-        [0.0],
-        method="DOP853",
-        rtol=1e-12,
-        atol=1e-14,
-        dense_output=True,
-    )
-    r_hi, r_lo = float(rate(np.array(L))), float(rate(np.array(-L)))
-    g_hi, g_lo = float(sol.sol(L)[0]), float(soln.sol(-L)[0])
-
-    def G(x: FloatArray) -> FloatArray:
-        x = np.asarray(x, dtype=float)
-        xc = np.clip(x, -L, L)
-        flat = xc.ravel()
-        val = np.where(
-            flat >= 0, sol.sol(np.maximum(flat, 0.0))[0], soln.sol(np.minimum(flat, 0.0))[0]
-        )
-        val = val.reshape(x.shape)
-        return np.where(x > L, g_hi + r_hi * (x - L), np.where(x < -L, g_lo + r_lo * (x + L), val))
-
-    _TABLES[key] = G
-    return G
+def _G_general(f: Flux, x: FloatArray) -> FloatArray:
+    tab = _G_table(f)
+    L = float(tab.x[-1])
+    xc = np.clip(x, -L, L)
+    val = tab(xc)
+    r_hi, r_lo = float(_rate(f, np.array(L))), float(_rate(f, np.array(-L)))
+    return np.where(x > L, val + r_hi * (x - L), np.where(x < -L, val + r_lo * (x + L), val))
 
 
 class SteadyProfile:
@@ -184,14 +180,24 @@ class SteadyProfile:
         """x(ẑ) with φ = σ(x): the root of C − λ G(x) = ẑ (G increasing in x)."""
         z = np.asarray(z, dtype=float)
         target = (self.C - z) / self.lam
+        f = self.flux
+        if not _closed_form(f):  # monotone table: interpolate, then polish by Newton
+            tab = _G_table(f)
+            gx = tab(tab.x)
+            x = np.interp(target, gx, tab.x)
+            lo_r, hi_r = float(_rate(f, tab.x[:1])[0]), float(_rate(f, tab.x[-1:])[0])
+            x = np.where(target < gx[0], tab.x[0] + (target - gx[0]) / lo_r, x)
+            x = np.where(target > gx[-1], tab.x[-1] + (target - gx[-1]) / hi_r, x)
+            L = float(tab.x[-1])
+            for _ in range(3):
+                x = x - (G_integral(x, flux=f) - target) / _rate(f, np.clip(x, -L, L))
+            return x
         lo = np.full_like(z, -1.0)
         hi = np.full_like(z, 1.0)
         for _ in range(12):  # expand the bracket geometrically
-            glo = G_integral(lo, flux=self.flux)
-            ghi = G_integral(hi, flux=self.flux)
-            lo = np.where(glo > target, lo * 2.0, lo)
-            hi = np.where(ghi < target, hi * 2.0, hi)
-        return vbisect(lambda x: G_integral(x, flux=self.flux) - target, lo, hi, xtol=1e-14)
+            lo = np.where(G_integral(lo, flux=f) > target, lo * 2.0, lo)
+            hi = np.where(G_integral(hi, flux=f) < target, hi * 2.0, hi)
+        return vbisect(lambda x: G_integral(x, flux=f) - target, lo, hi, xtol=1e-14)
 
     def __call__(self, z: ArrayLike) -> FloatArray:
         x = self.logit(z)
