@@ -81,6 +81,9 @@ class Explorer(param.Parameterized):
         self.about = pn.pane.Markdown(
             _ABOUT, sizing_mode="stretch_width", styles={"font-size": "0.92em"}
         )
+        self.url_alert = pn.pane.Alert(
+            "", alert_type="warning", visible=False, sizing_mode="stretch_width", margin=(5, 10)
+        )
         self._current: str | None = None
         self.tabs.param.watch(self._on_tab, "active")
         self.param.watch(self._on_scene, "scene")
@@ -93,13 +96,33 @@ class Explorer(param.Parameterized):
         if loc is None:
             return
         try:
-            loc.sync(self.controls, {p: p for p in URL_PARAMETERS})
+            loc.sync(
+                self.controls,
+                {p: p for p in URL_PARAMETERS},
+                on_error=lambda values: self.apply_url_values(self.controls, values),
+            )
         except Exception as exc:  # a malformed query must not kill the session
             log.warning("could not apply URL parameters: %s", exc)
         try:
             loc.sync(self, {"scene": "scene"})
         except Exception as exc:
             log.warning("could not apply URL scene: %s", exc)
+
+    def apply_url_values(self, target: param.Parameterized, values: dict[str, Any]) -> list[str]:
+        """Apply URL values one by one (after a failed batch); report the rejected ones.
+
+        Returns the messages shown in the warning above the tabs (empty if all applied).
+        """
+        bad = []
+        for name, value in values.items():
+            try:
+                setattr(target, name, value)
+            except Exception as exc:
+                bad.append(f"`{name}={value!r}` ({exc})")
+        if bad:
+            self.url_alert.object = "**Ignored URL parameters:** " + "; ".join(bad)
+            self.url_alert.visible = True
+        return bad
 
     # -- scenes ------------------------------------------------------------------------
     def _spec(self, slug: str) -> SceneSpec:
@@ -129,7 +152,11 @@ class Explorer(param.Parameterized):
         loc = pn.state.location
         if loc is not None and getattr(scene, "url_parameters", ()):
             try:
-                loc.sync(scene, {p: p for p in scene.url_parameters})
+                loc.sync(
+                    scene,
+                    {p: p for p in scene.url_parameters},
+                    on_error=lambda values: self.apply_url_values(scene, values),
+                )
             except Exception as exc:
                 log.warning("could not apply URL parameters of %s: %s", slug, exc)
         holder.objects = [scene]
@@ -172,7 +199,7 @@ class Explorer(param.Parameterized):
         tmpl = pn.template.BootstrapTemplate(
             title="segcore explorer · particle-size segregation",
             sidebar=[self.sidebar_box, self.display_box, self.about],
-            main=[self.tabs],
+            main=[pn.Column(self.url_alert, self.tabs, sizing_mode="stretch_width")],
             header_background="#7a3410",
             sidebar_width=330,
             logo=str(logo) if logo.exists() else "",

@@ -189,6 +189,14 @@ def test_broken_scene_shows_error_in_its_tab():
     assert ex.scenes["flux"].active
 
 
+def test_bad_url_values_are_reported_one_by_one():
+    ex = Explorer(specs=[scene_spec("flux")])
+    bad = ex.apply_url_values(ex.controls, {"gamma": "abc", "phi0": 0.3})
+    assert ex.controls.phi0 == 0.3  # the good value is applied
+    assert len(bad) == 1 and "gamma" in bad[0]
+    assert ex.url_alert.visible and "gamma" in ex.url_alert.object
+
+
 def test_controls_url_parameters():
     c = Controls()
     for p in URL_PARAMETERS:
