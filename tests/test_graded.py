@@ -492,3 +492,22 @@ def test_degenerate_inflows_are_uniform_with_limit_values():
                 graded(1e-9, SR, gamma=g).values["xi_F"], rel=1e-3
             )
     assert isinstance(CubicFlux(0.5).convex, bool)
+
+
+@pytest.mark.parametrize("g,pa", [(1.0, 0.05), (0.9, 0.03)])
+def test_fv_confirms_C_when_DE_meets_AC(g, pa):
+    # small ψ_A: DE reaches the semi-shock AC before C, so the first large particle reaches
+    # the surface later than (6.13) says; the FV top cell agrees with the constructed C
+    sol = graded(pa, 1.0, gamma=g)
+    assert sol.params["variant"] == "DE meets AC"
+    assert sol.values["xi_C"] > 1.15 * sol.values["xi_C_formula"]
+    n = 1600
+    phi = cell_averages(lambda p: np.where(p >= pa, 1.0, 0.0), n)
+    x, dx, xc = 0.0, sol.values["xi_C"] / 400, None
+    while x < 2 * sol.values["xi_C"]:
+        phi, _ = march_xi_first_order(sol.flux, 1.0, phi, dx)
+        x += dx
+        if phi[-1] < 0.5:
+            xc = x
+            break
+    assert xc == pytest.approx(sol.values["xi_C"], rel=0.015)
