@@ -297,13 +297,16 @@ class GradedGeometry:
         out[idx[inc]] = s[inc]
         if self.fan is not None:  # non-centred fan DEFD (6.19)
             d1 = -float(f.dF(1.0))
-            cand = np.ones(x.shape, dtype=bool)
-            cand[idx[inc]] = False
-            cand &= (x >= self.xi_D) & (x <= self.xi_F) & (p <= self.psi_fan_max)
-            cand &= p >= self.psi_D + Sr * d1 * (x - self.xi_D)  # above DF
-            ci = np.flatnonzero(cand)
+            # candidates: beyond the end of their centred characteristic, or (sub-case) above
+            # the line of AC beyond E
+            ci = idx[~inc]
+            if self.variant is not None:
+                ci = np.union1d(ci, np.flatnonzero(above1 & (x > self.pts["E"][0])))
+            xc, pc = x[ci], p[ci]
+            keep = (xc >= self.xi_D) & (xc <= self.xi_F) & (pc <= self.psi_fan_max)
+            keep &= pc >= self.psi_D + Sr * d1 * (xc - self.xi_D)  # above DF
+            ci, xc, pc = ci[keep], xc[keep], pc[keep]
             if ci.size:
-                xc, pc = x[ci], p[ci]
                 sn = self.fan.invert(xc, pc, self.s_cfan_split)
                 ok = np.isfinite(sn)
                 sv = np.where(ok, sn, self.phi_D)
