@@ -32,6 +32,7 @@ __all__ = [
     "KIND_STYLE",
     "make_figure",
     "FeatureLayer",
+    "MergedFeatureLayer",
     "PointLayer",
     "FieldLayer",
     "style_figures",
@@ -155,6 +156,110 @@ class FeatureLayer:
             src.data = dict(data) if data is not None else {"xs": [], "ys": [], "name": []}
 
 
+#: Numeric dash patterns for per-line (vectorised) styles.
+_DASH = {"solid": [], "dashed": [6, 4], "dotted": [2, 4], "dashdot": [6, 4, 2, 4]}
+
+
+class MergedFeatureLayer:
+    """All feature kinds of a figure in ONE multi-line source, styled per line.
+
+    Same look as :class:`FeatureLayer` (styles of :data:`KIND_STYLE`), but an update is one
+    source change instead of one per kind, which is what the browser pays for.  The legend
+    uses static, empty proxy glyphs.  ``lines_by_kind()`` returns the per-kind columns.
+    """
+
+    def __init__(
+        self, fig: figure, kinds: Sequence[str] = FEATURE_KINDS, legend: bool = True
+    ) -> None:
+        self.kinds = tuple(kinds)
+        self.scale = 1.0
+        self.source = ColumnDataSource(self._columns({}))
+        self.renderer = fig.multi_line(
+            "xs",
+            "ys",
+            source=self.source,
+            line_dash={"field": "line_dash"},
+            line_width={"field": "line_width"},
+            line_color={"field": "line_color"},
+            line_alpha={"field": "line_alpha"},
+        )
+        self.renderer.tags = ["merged-features"]
+        fig.add_tools(
+            HoverTool(
+                renderers=[self.renderer],
+                tooltips=[("curve", "@name"), ("kind", "@kind")],
+                line_policy="nearest",
+            )
+        )
+        if legend:
+            for kind in self.kinds:
+                if kind == "boundary":
+                    continue
+                style = dict(KIND_STYLE.get(kind, {}))
+                # one NaN point: nothing is drawn, but the legend shows the style
+                fig.line([np.nan], [np.nan], legend_label=KIND_LABEL.get(kind, kind), **style)
+            if fig.legend:
+                fig.legend.location = "top_right"
+                fig.legend.background_fill_alpha = 0.7
+                fig.legend.label_text_font_size = "9.5pt"
+                fig.legend.spacing = 0
+                fig.legend.padding = 4
+        self._lines: Mapping[str, Mapping[str, Any]] = {}
+
+    def _columns(self, lines: Mapping[str, Mapping[str, Any]]) -> dict[str, list[Any]]:
+        cols: dict[str, list[Any]] = {
+            k: []
+            for k in (
+                "xs",
+                "ys",
+                "name",
+                "kind",
+                "line_dash",
+                "line_width",
+                "line_color",
+                "line_alpha",
+            )
+        }
+        for kind in self.kinds:
+            data = lines.get(kind)
+            if not data:
+                continue
+            st = KIND_STYLE.get(kind, {})
+            n = len(data.get("xs", []))
+            cols["xs"].extend(data["xs"])
+            cols["ys"].extend(data["ys"])
+            cols["name"].extend(list(data.get("name", [""] * n)))
+            cols["kind"].extend([kind] * n)
+            cols["line_dash"].extend([_DASH.get(st.get("line_dash", "solid"), [])] * n)
+            cols["line_width"].extend([float(st.get("line_width", 1.0)) * self.scale] * n)
+            cols["line_color"].extend([st.get("line_color", "#111111")] * n)
+            cols["line_alpha"].extend([float(st.get("line_alpha", 1.0))] * n)
+        return cols
+
+    def update(self, lines: Mapping[str, Mapping[str, Any]]) -> None:
+        """Replace all lines (kinds missing from ``lines`` are cleared)."""
+        self._lines = lines
+        self.source.data = self._columns(lines)
+
+    def set_scale(self, scale: float) -> None:
+        """Scale the line widths (projector mode), in place."""
+        if scale != self.scale:
+            self.scale = float(scale)
+            self.source.data = self._columns(self._lines)
+
+    def lines_by_kind(self) -> dict[str, dict[str, list[Any]]]:
+        """The plotted lines grouped by kind: ``{kind: {xs, ys, name}}``."""
+        d = self.source.data
+        out: dict[str, dict[str, list[Any]]] = {
+            k: {"xs": [], "ys": [], "name": []} for k in self.kinds
+        }
+        for x, y, name, kind in zip(d["xs"], d["ys"], d["name"], d["kind"], strict=True):
+            out[kind]["xs"].append(x)
+            out[kind]["ys"].append(y)
+            out[kind]["name"].append(name)
+        return out
+
+
 class PointLayer:
     """Named points (A, B, …) as markers with text labels."""
 
@@ -238,6 +343,8 @@ def style_figures(figs: Iterable[figure], *, projector: bool = False, svg: bool 
             glyph = getattr(r, "glyph", None)
             if glyph is None or not hasattr(glyph, "line_width"):
                 continue
+            if not isinstance(glyph.line_width, (int, float)):
+                continue  # per-line widths (MergedFeatureLayer.set_scale handles those)
             base = r.tags[0] if r.tags else None
             if base is None:
                 base = glyph.line_width if isinstance(glyph.line_width, (int, float)) else 1.0

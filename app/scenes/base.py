@@ -96,7 +96,7 @@ class Scene(pn.viewable.Viewer):
         self.preset.param.watch(self._on_preset, "value")
         self._holding = False
         self._build()
-        style_figures(self.figures, projector=self.controls.projector, svg=self.controls.svg)
+        self._on_style()
         if self.watch:
             self.controls.param.watch(self._on_change, list(self.watch))
         if self.local_watch:
@@ -173,6 +173,8 @@ class Scene(pn.viewable.Viewer):
 
     def _on_style(self, *events: param.parameterized.Event) -> None:
         style_figures(self.figures, projector=self.controls.projector, svg=self.controls.svg)
+        for layer in getattr(self, "line_layers", ()):
+            layer.set_scale(1.35 if self.controls.projector else 1.0)
 
     def apply_preset(self, label: str) -> None:
         """Set all parameters of a preset at once (one update)."""

@@ -21,7 +21,14 @@ from segcore.solution import Solution
 
 from .. import plots
 from ..controls import profile_spec
-from ..figures import FeatureLayer, FieldLayer, PointLayer, csv_download, figure_grid, make_figure
+from ..figures import (
+    FieldLayer,
+    MergedFeatureLayer,
+    PointLayer,
+    csv_download,
+    figure_grid,
+    make_figure,
+)
 from .base import Scene, selector, slider
 from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, rounded
 
@@ -172,14 +179,15 @@ class InflowScene(Scene):
         self.field_xi = FieldLayer(fxi, colorbar=False, contours=False)
         self.field_xi.renderer.glyph.global_alpha = 0.5
         kinds = ("shock", "semi-shock", "fan-edge", "characteristic", "boundary")
-        self.feat_xi = FeatureLayer(fxi, kinds=kinds)
+        self.feat_xi = MergedFeatureLayer(fxi, kinds=kinds)
         self.pts_xi = PointLayer(fxi)
         fxz = make_figure("Physical (x, z): concentration φ", "x (downstream)", "z (height)")
         self.field_xz = FieldLayer(fxz)
-        self.feat_xz = FeatureLayer(fxz, kinds=kinds, legend=False)
+        self.feat_xz = MergedFeatureLayer(fxz, kinds=kinds, legend=False)
         self.pts_xz = PointLayer(fxz)
         self.fig_xi, self.fig_xz = fxi, fxz
         self.figures.extend([fxi, fxz])
+        self.line_layers = [self.feat_xi, self.feat_xz]
         self.structure_md = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
         self._last: dict[str, Any] = {}
         self._last_update_time = 0.0
@@ -277,8 +285,8 @@ class InflowScene(Scene):
 
     def _csv_xi(self) -> str:
         cols: dict[str, list[Any]] = {"group": [], "curve": [], "name": [], "x": [], "y": []}
-        for kind, src in self.feat_xi.sources.items():
-            part = plots.multiline_to_columns(src.data, kind)
+        for kind, data in self.feat_xi.lines_by_kind().items():
+            part = plots.multiline_to_columns(data, kind)
             for k in cols:
                 cols[k].extend(part[k])
         cols["xi"] = cols.pop("x")

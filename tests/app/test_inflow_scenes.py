@@ -158,17 +158,27 @@ def test_physical_field_is_the_exact_solution(hom):
 
 def test_lines_styled_by_kind(hom):
     hom.controls.param.update(gamma=0.9, phi0=0.5, Sr=0.5)
-    names = {k: list(src.data["name"]) for k, src in hom.feat_xi.sources.items()}
+    by_kind = hom.feat_xi.lines_by_kind()
+    names = {k: list(v["name"]) for k, v in by_kind.items()}
     assert "AE" in names["semi-shock"]
     assert "EF" in names["shock"]
     assert "AF" in names["fan-edge"]
-    r = hom.feat_xi.renderers
-    assert (
-        r["semi-shock"].glyph.line_dash == [6, 4, 2, 4]
-        or r["semi-shock"].glyph.line_dash == "dashdot"
-    )
-    assert r["shock"].glyph.line_width > r["characteristic"].glyph.line_width
-    assert len(hom.feat_xi.sources["characteristic"].data["xs"]) > 5
+    assert len(by_kind["characteristic"]["xs"]) > 5
+    d = hom.feat_xi.source.data
+    style = {
+        k: (list(dash), w)
+        for k, dash, w in zip(d["kind"], d["line_dash"], d["line_width"], strict=True)
+    }
+    assert style["semi-shock"][0] == [6, 4, 2, 4]  # thick dash-dot, as in the paper
+    assert style["fan-edge"][0] == [6, 4]  # thick dashed
+    assert style["shock"][0] == []  # thick solid
+    assert style["shock"][1] > style["characteristic"][1]
+    # the projector mode thickens the lines in place
+    src = hom.feat_xi.source
+    hom.controls.projector = True
+    assert hom.feat_xi.source is src
+    assert max(src.data["line_width"]) == pytest.approx(1.35 * style["shock"][1])
+    hom.controls.projector = False
 
 
 def test_bad_input_shows_alert_and_keeps_plots(hom):
