@@ -103,7 +103,8 @@ def displacement_per_cycle(
 
 def _log_sigmoid(x: FloatArray) -> tuple[FloatArray, FloatArray]:
     """(ln φ, ln(1−φ)) for φ = 1/(1+e^{−x}), without cancellation."""
-    return -np.logaddexp(0.0, -x), -np.logaddexp(0.0, x)
+    with np.errstate(under="ignore"):
+        return -np.logaddexp(0.0, -x), -np.logaddexp(0.0, x)
 
 
 def _closed_form(f: Flux) -> bool:
@@ -118,14 +119,20 @@ def G_integral(x: ArrayLike, kappa: float | None = None, flux: Flux | None = Non
     """
     f = _flux(kappa, flux)
     x = np.asarray(x, dtype=float)
+    with np.errstate(under="ignore"):
+        return _G_eval(f, x)
+
+
+def _G_eval(f: Flux, x: FloatArray) -> FloatArray:
     if _closed_form(f):
         k, A = f.gamma, f.A
         lp, lq = _log_sigmoid(x)
         if k == 1.0:  # (3.14), κ = 1 (printed "ẑ = 1", ERRATA 4)
             with np.errstate(over="ignore"):
                 return (lp - lq + 1.0 + np.exp(np.minimum(x, 700.0))) / A
-        phi = np.exp(lp)
-        l1k = np.log1p(-k * phi)
+        with np.errstate(under="ignore"):
+            phi = np.exp(lp)
+            l1k = np.log1p(-k * phi)
         return ((1.0 - k) * lp + k * l1k - lq) / (A * (1.0 - k))  # (3.14), κ ≠ 1
     return _G_general(f, x)
 
@@ -194,14 +201,15 @@ class SteadyProfile:
             return x
         lo = np.full_like(z, -1.0)
         hi = np.full_like(z, 1.0)
-        for _ in range(12):  # expand the bracket geometrically
+        for _ in range(48):  # expand the bracket geometrically
             lo = np.where(G_integral(lo, flux=f) > target, lo * 2.0, lo)
             hi = np.where(G_integral(hi, flux=f) < target, hi * 2.0, hi)
         return vbisect(lambda x: G_integral(x, flux=f) - target, lo, hi, xtol=1e-14)
 
     def __call__(self, z: ArrayLike) -> FloatArray:
         x = self.logit(z)
-        return np.exp(_log_sigmoid(x)[0])
+        with np.errstate(under="ignore"):
+            return np.exp(_log_sigmoid(x)[0])
 
 
 def _mass(f: Flux, lam: float, C: float) -> float:
@@ -212,10 +220,17 @@ def _mass(f: Flux, lam: float, C: float) -> float:
     def integrand(x: float) -> float:
         lp, lq = _log_sigmoid(np.array(x))
         z = C - lam * float(G_integral(np.array(x), flux=f))
-        return min(max(z, 0.0), 1.0) * float(np.exp(lp + lq))
+        with np.errstate(under="ignore"):
+            return min(max(z, 0.0), 1.0) * float(np.exp(lp + lq))
 
-    val, _ = integrate.quad(integrand, x0, x1, epsabs=1e-14, epsrel=1e-13, limit=400)
-    phi0 = float(np.exp(_log_sigmoid(np.array(x0))[0]))
+    # dφ = σ(1−σ) dx is concentrated in |x| ≲ 40 while ẑ_e varies over |x| ~ 1/λ: split there
+    cuts = sorted({x0, x1, *[c for c in (-40.0, -10.0, 0.0, 10.0, 40.0) if x0 < c < x1]})
+    val = sum(
+        integrate.quad(integrand, a, b, epsabs=1e-15, epsrel=1e-13, limit=400)[0]
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True)
+    )
+    with np.errstate(under="ignore"):
+        phi0 = float(np.exp(_log_sigmoid(np.array(x0))[0]))
     return phi0 + val  # ẑ_e = 1 for φ < φ(ẑ = 1)
 
 

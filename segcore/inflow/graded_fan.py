@@ -314,7 +314,9 @@ def fan_shock(
         p = fan.p(sa)
         den = f.chord(np.array([c]), p) - f.dF(p)
         num = f.d2F(p) * fan.dp(sa) * (y[0] - fan.xi_DE(sa))
-        return num / np.where(den != 0, den, 1e-300)
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            r = num / np.where(den != 0, den, 1e-300)
+        return np.nan_to_num(r, nan=0.0, posinf=1e300, neginf=-1e300)
 
     events = []
     if psi_stop is not None:

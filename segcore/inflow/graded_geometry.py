@@ -206,7 +206,7 @@ class GradedGeometry:
         self.s_split = pD
         d1 = -float(f.dF(1.0))
         self.xi_F = self.xi_D + (1.0 - pa - self.psi_D) / (Sr * d1) if d1 > 0 else math.inf
-        xi_cap = None if d1 > 0 else 1e4 * max(self.xi_C_formula, 1.0)
+        xi_cap = None if d1 > 0 else 1e4 * self.xi_C_formula
 
         def gap(s: float) -> float:
             return float(fan.xi_DE(np.array(s)) - self.xi_cf(np.array(s)))
