@@ -159,14 +159,19 @@ def _quad_mass(prof) -> float:
     return v
 
 
-@pytest.mark.parametrize("P,lam", [(0.3, 0.1), (0.5, 1 / 20.9), (0.8, 0.01), (0.5, 2.0)])
+@pytest.mark.parametrize(
+    "P,lam", [(0.3, 0.1), (0.5, 1 / 20.9), (0.8, 0.01), (0.5, 2.0), (0.3, 1e-4), (0.6, 1e-5)]
+)
 def test_quadratic_steady_state_gray_chugunov(P, lam):
     z, phi, prof = steady_profile(P, 1.0, lam, kappa=0.0, n=101)
     # (3.15) inverted, φ = 1/(1 + e^{(z−C)/λ}), with C from ∫φ dz = Φ in closed form
-    a = math.expm1(P / lam) / (-math.expm1((P - 1) / lam))
-    C = lam * math.log(a)
+    # C = λ ln[(e^{Φ/λ} − 1)/(1 − e^{(Φ−1)/λ})], written without overflow
+    C = P + lam * (math.log(-math.expm1(-P / lam)) - math.log1p(-math.exp((P - 1) / lam)))
     assert prof.C == pytest.approx(C, rel=1e-10, abs=1e-12)
-    assert phi == pytest.approx(1 / (1 + np.exp((z - C) / lam)), abs=1e-12)
+    with np.errstate(over="ignore", under="ignore"):
+        expected = 1 / (1 + np.exp((z - C) / lam))
+    # |dφ/dz| ≤ 1/(4λ): allow a round-off shift of C (≈ 1e-16) at the steepest point
+    assert phi == pytest.approx(expected, abs=max(1e-12, 1e-15 / lam))
 
 
 FLUX_CASES = [CubicFlux(0.5), CubicFlux(0.89), CubicFlux(1.0), CubicFlux(0.9995), QuarticFlux(0.9)]
