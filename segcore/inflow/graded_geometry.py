@@ -250,6 +250,26 @@ class GradedGeometry:
         self.pts["F"] = (self.xi_F, self.psi_F)
         self.psi_fan_max = max(self.pts["E"][1], self.pts["C"][1] if self.variant else 0.0)
 
+    # -- the centred fan (6.2) ---------------------------------------------------------------
+    def fan_inverse(self, slope: FloatArray) -> FloatArray:
+        """φ ∈ [0, s_top] with F′(φ) = slope (clipped): closed form for the cubic; otherwise a
+        monotone table lookup polished by three Newton steps (F″ < 0 on [0, s_top))."""
+        f = self.flux
+        if isinstance(f, CubicFlux):
+            return f.dF_inverse(slope)
+        if not hasattr(self, "_inv_tab"):
+            t = np.linspace(0.0, self.s_top, 4001)
+            self._inv_tab = (t[::-1], f.dF(t)[::-1])
+        t, d = self._inv_tab
+        q = np.clip(slope, d[0], d[-1])
+        s = np.interp(q, d, t)
+        for _ in range(3):
+            d2 = f.d2F(s)
+            ok = d2 < -1e-12
+            s = np.where(ok, s - (f.dF(s) - q) / np.where(ok, d2, -1.0), s)
+            s = np.clip(s, 0.0, self.s_top)
+        return s
+
     # -- ends of characteristics ---------------------------------------------------------
     def end_centred(self, s: FloatArray) -> FloatArray:
         """ξ at which the centred characteristic s ends."""
@@ -292,7 +312,7 @@ class GradedGeometry:
         idx = np.flatnonzero(~(below0 | above1) & (x > 0.0))
         # centred fan (6.2): F′(φ) = (ψ_A − ψ)/(S_r ξ), up to the end of its characteristic
         xr = x[idx]
-        s = f.dF_inverse((pa - p[idx]) / (Sr * xr))
+        s = self.fan_inverse((pa - p[idx]) / (Sr * xr))
         inc = xr <= self.end_centred(s)
         out[idx[inc]] = s[inc]
         if self.fan is not None:  # non-centred fan DEFD (6.19)
