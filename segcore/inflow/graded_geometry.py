@@ -272,13 +272,16 @@ class GradedGeometry:
 
     # -- ends of characteristics ---------------------------------------------------------
     def end_centred(self, s: FloatArray) -> FloatArray:
-        """ξ at which the centred characteristic s ends."""
+        """ξ at which the centred characteristic s ends (each branch on its own subset)."""
+        out = np.empty_like(s)
         lower = s <= self.s_split
-        with np.errstate(divide="ignore", invalid="ignore"):
-            out = np.where(lower, self.xi_bf(s), self.xi_cf(s))
-            if self.fan is not None:
-                mid = (~lower) & (s <= self.s_cfan_split)
-                out = np.where(mid, self.fan.xi_DE(np.clip(s, self.phi_D, self.s_top)), out)
+        out[lower] = self.xi_bf(s[lower])
+        upper = ~lower
+        if self.fan is not None:
+            mid = upper & (s <= self.s_cfan_split)
+            out[mid] = self.fan.xi_DE(s[mid])
+            upper &= ~mid
+        out[upper] = self.xi_cf(s[upper])
         return out
 
     def end_noncentred(self, s: FloatArray) -> FloatArray:
