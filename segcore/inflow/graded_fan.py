@@ -166,10 +166,15 @@ class NonCentredFan:
             w = np.where(xi > 0, (self.K / safe) ** (3.0 / 8.0), np.inf)
             s = ((1.0 + g) - w) / (3.0 * g)
             return np.clip(s, self.s_D, self.s_max)
-        lo = np.full_like(xi, self.s_D)
-        hi = np.full_like(xi, self.s_max)
-        xc = np.clip(xi, float(self.xi_DE(self.s_D)), float(self.xi_DE(self.s_max)))
-        return vbisect(lambda s: self.xi_DE(s) - xc, lo, hi, xtol=1e-14)
+        # ln ξ_DE is tabulated and monotone: interpolate, then two Newton steps
+        knots = self._lnxi.x
+        lnx = self._lnxi(knots)
+        target = np.log(np.clip(xi, float(self.xi_DE(self.s_D)), float(self.xi_DE(self.s_max))))
+        sv = np.interp(target, lnx, knots)
+        for _ in range(2):
+            rate = self._lnxi(sv, 1)
+            sv = np.clip(sv - (self._lnxi(sv) - target) / rate, self.s_D, self.s_max)
+        return sv
 
     # -- the inverse map of the fan (6.19) -----------------------------------------------
     def line_psi(self, s: ArrayLike, xi: ArrayLike) -> FloatArray:
@@ -193,7 +198,14 @@ class NonCentredFan:
         r_lo = self.line_psi(lo, xi) - psi
         r_hi = self.line_psi(top, xi) - psi
         ok = (np.sign(r_lo) * np.sign(r_hi) <= 0) & (xi >= self.xi_D)
-        s = vbisect(lambda t: self.line_psi(t, xi) - psi, lo, np.where(ok, top, lo), xtol=1e-14)
+        s = vbisect(lambda t: self.line_psi(t, xi) - psi, lo, np.where(ok, top, lo), xtol=1e-9)
+        # Newton polish: d/ds of (6.19) at fixed ξ is −S_r F″(p) p′ (ξ − ξ_DE) (DE's slope
+        # is −S_r F′(p)); skipped where it vanishes (at the tangency)
+        for _ in range(2):
+            d = -self.Sr * self.flux.d2F(self.p(s)) * self.dp(s) * (xi - self.xi_DE(s))
+            good = np.abs(d) > 1e-8
+            step = (self.line_psi(s, xi) - psi) / np.where(good, d, 1.0)
+            s = np.where(good, np.clip(s - step, lo, np.where(ok, top, lo)), s)
         return np.where(ok, s, np.nan)
 
     def _invert_cubic(self, xi: FloatArray, psi: FloatArray, s_hi: float) -> FloatArray:
