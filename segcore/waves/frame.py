@@ -99,6 +99,14 @@ class WaveFrame:
             root = np.sqrt(np.clip(1.0 + 4.0 * p / k, 0.0, 1.0))
             zh = np.where(up, 0.5 * (1.0 + root), 0.5 * (1.0 - root))
             return np.where(p == self.psi_R, self.z_R, self.Hdown + zh * self.dH)
+        z = self._z_table(p, up)
+        # exactly on the no-mean-flow line (points A, C, F): ψ − ψ_R ~ (z − z_R)² is ill-posed
+        return np.where(p == self.psi_R, self.z_R, z)
+
+    def z_of_psi_bracketed(self, psi: ArrayLike, upper: ArrayLike) -> FloatArray:
+        """z(ψ) by a bracketed Illinois solve on each branch (reference for the table)."""
+        p = np.clip(np.asarray(psi, dtype=float), self.psi_R, 0.0)
+        up = np.broadcast_to(np.asarray(upper, dtype=bool), p.shape)
         lo = np.where(up, self.z_R, self.Hdown)
         hi = np.where(up, self.Hup, self.z_R)
         sign = np.where(up, 1.0, -1.0)
@@ -106,8 +114,49 @@ class WaveFrame:
         z = illinois(
             lambda z, i: sf[i] * (self.psi_of_z(z) - pf[i]), lo.ravel(), hi.ravel(), xtol=1e-14
         ).reshape(p.shape)
-        # exactly on the no-mean-flow line (points A, C, F): ψ − ψ_R ~ (z − z_R)² is ill-posed
         return np.where(p == self.psi_R, self.z_R, np.asarray(z, dtype=float))
+
+    # -- the tabulated inverse ------------------------------------------------------------
+    def _table(self) -> tuple[FloatArray, FloatArray]:
+        """Monotone table of z against s = ±√(ψ − ψ_R) (− below z_R, + above).
+
+        Near z_R, ψ − ψ_R ≈ ½ψ″(z_R)(z − z_R)², so z(s) is smooth through s = 0 while z(ψ)
+        has a square-root branch point there: linear interpolation in s is accurate to
+        ~1e-7 and two Newton steps on ψ(z) (2.4b) take it to rounding.
+        """
+        tab = getattr(self, "_tab", None)
+        if tab is None:
+            n = self.N_TABLE
+            zl = self.Hdown + (self.z_R - self.Hdown) * np.linspace(0.0, 1.0, n)
+            zu = self.z_R + (self.Hup - self.z_R) * np.linspace(0.0, 1.0, n)[1:]
+            z = np.concatenate([zl, zu])
+            d = np.maximum(np.asarray(self.psi_of_z(z), dtype=float) - self.psi_R, 0.0)
+            s = np.sqrt(d) * np.where(z > self.z_R, 1.0, -1.0)
+            s[n - 1] = 0.0
+            tab = (np.maximum.accumulate(s), z)
+            self._tab = tab
+        return tab
+
+    #: Points per branch of the table behind :meth:`z_of_psi` (general profiles).
+    N_TABLE = 2049
+
+    def _z_table(self, p: FloatArray, up: NDArray[np.bool_]) -> FloatArray:
+        """z(ψ) from the table plus Newton polishing, each point kept on its branch."""
+        s_tab, z_tab = self._table()
+        sgn = np.where(up, 1.0, -1.0)
+        s = sgn * np.sqrt(np.maximum(p - self.psi_R, 0.0))
+        z = np.interp(s, s_tab, z_tab)
+        lo = np.where(up, self.z_R, self.Hdown)
+        hi = np.where(up, self.Hup, self.z_R)
+        for _ in range(2):
+            # (2.4b): dψ/dz = û/ΔH; skip the step where it is not small against z − z_R
+            d = self.uhat(z) / self.dH
+            r = np.asarray(self.psi_of_z(z), dtype=float) - p
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = np.where(d != 0.0, r / d, 0.0)
+            ok = np.abs(step) < 0.25 * np.abs(z - self.z_R)
+            z = np.clip(np.where(ok, z - step, z), lo, hi)
+        return z
 
     def x_of_xi(self, xi: ArrayLike) -> FloatArray:
         """Physical downstream distance x in the wave frame (2.1b)."""
