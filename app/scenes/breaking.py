@@ -8,6 +8,8 @@ recirculation-time curve of fig. 16, and a γ strip with the three structures (�
 
 from __future__ import annotations
 
+import time
+from collections import Counter
 from typing import Any
 
 import numpy as np
@@ -23,9 +25,14 @@ from ..controls import profile_spec
 from ..figures import FeatureLayer, FieldLayer, PointLayer, csv_download, figure_grid, make_figure
 from ..plots import columns_to_csv
 from .base import Scene, slider
-from .cache import cached_flux, cached_profile
+from .cache import cached_flux, cached_profile, rounded
 
 __all__ = ["BreakingScene", "unfold"]
+
+#: Seconds between two updates below which the scene is taken to be dragged.
+DRAG_INTERVAL = 0.3
+#: Milliseconds after the last drag update at which the full picture is drawn.
+REFINE_DELAY_MS = 350
 
 _EXPLANATION = r"""
 ### Breaking size-segregation waves
@@ -161,8 +168,29 @@ class BreakingScene(Scene):
         self.structure_label = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
         self.figures = [self.fig_field, self.fig_char, self.fig_time, self.fig_strip]
         self.sol = None
+        #: what each output was last drawn from (an output is recomputed only if its key moved)
+        self._drawn: dict[str, Any] = {}
+        #: how many times each output was computed (field, lines, paths, curve, wave)
+        self.compute_counts: Counter[str] = Counter()
+        self._last_update_time = 0.0
+        self._refine_pending = False
+        self._refine_doc: Any = None
+        #: None: detect a drag (rapid updates inside a server); True/False: force it
+        self.force_drag: bool | None = None
+        self.fast_path = True
 
     # -- computation ---------------------------------------------------------------------
+    def _wave_key(self) -> tuple[Any, ...]:
+        c = self.controls
+        return (
+            c.family,
+            rounded(c.gamma),
+            profile_spec(c.profile, rounded(c.alpha), rounded(c.beta)),
+            rounded(self.Hup),
+            rounded(self.Hdown),
+            rounded(c.Sr),
+        )
+
     def _wave(self):
         c = self.controls
         prof = cached_profile(profile_spec(c.profile, c.alpha, c.beta))
@@ -179,22 +207,86 @@ class BreakingScene(Scene):
         return lo + (hi - lo) * np.linspace(0.1, 0.9, self.n_paths)
 
     def update(self, changed: set[str]) -> None:
-        wave_params = {"gamma", "alpha", "Hup", "Hdown", "Sr", "profile", "beta", "family"}
-        if changed & wave_params or self.sol is None:
-            self.sol = self._wave()
-            self._draw_wave()
-            changed = changed | {"species"}
-        if changed & {"species", "launched"} or changed & wave_params:
-            self._draw_paths()
+        """Recompute only the outputs whose inputs moved.
 
-    def _draw_wave(self) -> None:
+        The wave and everything drawn from it (field, lines, points, characteristics, γ
+        strip) depend on the wave key; the paths on the wave, the species and the launched
+        particles; the recirculation curve (fig. 16) on the wave and the species only.  While
+        a slider is dragged the field is drawn at half resolution and the curve is left for
+        the release (a timeout redraws both once the drag pauses).
+        """
+        drag = self._dragging()
+        wkey = self._wave_key()
+        if self.sol is None or self._drawn.get("wave") != wkey:
+            self.sol = self._wave()  # raises ValueError naming the parameter on bad input
+            self.compute_counts["wave"] += 1
+            self._drawn = {"wave": wkey}
+            self._draw_lines()
+        shape = (120, 60) if drag else (240, 120)
+        if self._drawn.get("field") != shape:
+            self._draw_field(*shape)
+            self._drawn["field"] = shape
+        pkey = (self.species, tuple((s, float(z)) for s, z in self.launched))
+        if self._drawn.get("paths") != pkey:
+            self._draw_paths()
+            self._drawn["paths"] = pkey
+        if self._drawn.get("curve") != self.species:
+            if drag:
+                self.fig_time.title.text = (
+                    f"recirculation time of {self.species} particles  (fig. 16) — "
+                    "redrawn when the slider is released"
+                )
+            else:
+                self._draw_curve()
+                self._drawn["curve"] = self.species
+
+    def _dragging(self) -> bool:
+        """True while a slider is dragged (updates less than DRAG_INTERVAL apart, in a server).
+
+        Schedules the full redraw (:meth:`_refine`) for when the drag pauses.
+        """
+        now = time.monotonic()
+        rapid = now - self._last_update_time < DRAG_INTERVAL
+        self._last_update_time = now
+        if self.force_drag is not None:
+            return self.force_drag
+        doc = pn.state.curdoc
+        if not (self.fast_path and rapid and doc is not None and doc.session_context is not None):
+            return False
+        if not self._refine_pending:
+            self._refine_pending = True
+            self._refine_doc = doc
+            doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
+        return True
+
+    def _refine(self) -> None:
+        """Timeout callback: full-resolution field and the fig. 16 curve once the drag paused."""
+        from panel.io.state import set_curdoc
+
+        doc = self._refine_doc
+        self._refine_pending = False
+        if time.monotonic() - self._last_update_time < DRAG_INTERVAL:
+            self._refine_pending = True  # still dragging: look again later
+            doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
+            return
+        if self.active:
+            self._last_update_time = 0.0
+            with set_curdoc(doc):  # so that pn.io.hold() and Panel see this session
+                self.refresh({"refine"})
+
+    def _draw_field(self, nx: int, nz: int) -> None:
         sol = self.sol
         fr = sol.frame
         x0, x1 = sol.x_range(0.1)
         if not np.isfinite(x0):
             x0 = fr.x_of_xi(sol.struct.xi_A) - 1.5 * sol.values["lens_length"]
-        x, z, phi = sol.raster(240, 120, xlim=(x0, x1))
+        x, z, phi = sol.raster(nx, nz, xlim=(x0, x1))
         self.field.update({"image": [phi], "x": [x0], "y": [0.0], "dw": [x1 - x0], "dh": [1.0]})
+        self.compute_counts["field"] += 1
+
+    def _draw_lines(self) -> None:
+        sol = self.sol
+        fr = sol.frame
         phys = sol.to_physical()
         lines: dict[str, dict[str, list]] = {}
         clines: dict[str, dict[str, list]] = {}
@@ -229,7 +321,8 @@ class BreakingScene(Scene):
             "ys": [list(unfold(sol, c.psi, sol.branch.get(c.name, False))) for c in chars],
         }
         self.char_line.location = -fr.psi_R
-        self.strip_marker.data = {"x": [self.controls.gamma], "y": [0.5]}
+        if self.strip_marker.data["x"] != [self.controls.gamma]:
+            self.strip_marker.data = {"x": [self.controls.gamma], "y": [0.5]}
         v = sol.values
         wl = v["wave_length"]
         self.structure_label.object = (
@@ -237,6 +330,7 @@ class BreakingScene(Scene):
             f"wave length {'∞' if not np.isfinite(wl) else f'{wl:.4g}'}, u_wave = {v['u_wave']:.4g}, "
             f"z_R = {v['z_R']:.4g}"
         )
+        self.compute_counts["lines"] += 1
 
     def _draw_paths(self) -> None:
         sol = self.sol
@@ -251,11 +345,16 @@ class BreakingScene(Scene):
             p = particle_path(sol, s, z, n=60)
             xs.append(list(p.x)), ys.append(list(p.z)), sp.append(s), col.append(colors[s])
         self.path_src.data = {"xs": xs, "ys": ys, "species": sp, "color": col}
+        self.compute_counts["paths"] += 1
+
+    def _draw_curve(self) -> None:
+        sol = self.sol
         lo, hi = entry_range(sol, self.species)
         zz = lo + (hi - lo) * np.linspace(0.01, 0.99, self.n_curve)
         t, ze = recirculation_times(sol, self.species, zz, default_x_start(sol, self.species), n=30)
         self.time_src.data = {"z": zz, "t": t, "z_exit": ze}
         self.fig_time.title.text = f"recirculation time of {self.species} particles  (fig. 16)"
+        self.compute_counts["curve"] += 1
 
     def launch(self, z: float) -> None:
         """Launch a particle of the selected species at height z (what a tap does)."""

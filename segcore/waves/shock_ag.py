@@ -9,6 +9,7 @@ is centred at ξ_A.  A mixin of :class:`~segcore.waves.lens_tail.LensTailStructu
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -44,6 +45,9 @@ class ShockAG:
             br = fr * f2q / (fq * f2r) - (fq - fr) / f2r * xtp(q) / (xt(q) - X)
             return [float((c + fr) / (c + fq) * br)]  # (B 11)
 
+        if self.cubic:
+            rhs = self._cubic_rhs_AG()  # the same (B 11) in scalar float arithmetic
+
         q0, rA = self.phi_Ro, self.phi_Roo
         # AG leaves A tangent to the fan (entropy condition), so (B 11) is 0·∞ there: start a
         # little along it with the limiting slope dφ_right/dφ_left = (2/3) d(φ°)/dφ at A, from
@@ -61,7 +65,7 @@ class ShockAG:
         rs = sol.y[0]
         qs = np.concatenate([[q0], qs])
         rs = np.concatenate([[self.phi_Roo], rs])
-        xtq = np.array([xt(q) for q in qs])
+        xtq = np.asarray(self.xi_FA(self.phi_of_image(qs)), dtype=float)
         fq, fr = dF(qs), dF(rs)
         self.ag_left, self.ag_right = qs, rs
         self.ag_xi = (fq * xtq - fr * X) / (fq - fr)  # (2.31a)
@@ -69,6 +73,35 @@ class ShockAG:
         self.ag_xi[0], self.ag_psi[0] = X, self.psi_R
         self.phi_G = float(rs[-1])
         self.xi_G, self.psi_G = float(self.ag_xi[-1]), float(self.ag_psi[-1])
+
+    def _cubic_rhs_AG(self) -> Any:
+        """(B 11) for the cubic with ξ̃_FA (2.28) and its derivative (B 13) in closed form.
+
+        With φ = φ_left's preimage on EA, φ° = φ_left (1.9), so ξ̃_FA(q) = ξ_C −
+        ψ_R γ ∛(4/(2γ−1)) / (F′(q) ∛((2(1+γ−3γq))²)) and dξ̃_FA/dq follows from (B 13)
+        with dφ/dq = −2.  Plain floats: ~10× cheaper per call than the array functions.
+        """
+        A, g = float(self.flux.A), float(self.flux.gamma)
+        X, xC, pR = float(self.xi_A), float(self.xi_C), float(self.psi_R)
+        kc = math.cbrt(4.0 / (2.0 * g - 1.0))
+        g1, g2 = 1.0 + g, 2.0 * g - 1.0
+
+        def rhs(q: float, y: FloatArray) -> list[float]:
+            r = float(y[0])
+            Fq = A * q * (1.0 - q) * (1.0 - g * q)
+            Fr = A * r * (1.0 - r) * (1.0 - g * r)
+            fq = A * (3.0 * g * q * q - 2.0 * g1 * q + 1.0)
+            fr = A * (3.0 * g * r * r - 2.0 * g1 * r + 1.0)
+            f2q = A * (6.0 * g * q - 2.0 * g1)
+            f2r = A * (6.0 * g * r - 2.0 * g1)
+            w = g1 - 3.0 * g * q
+            xt = xC - pR * g * kc / (fq * math.cbrt(4.0 * w * w))  # (2.28)
+            xtp = pR * g * (f2q * w - 2.0 * g * fq) / (fq * fq * math.cbrt(g2 * w**5))  # (B 13)
+            c = -(Fq - Fr) / (q - r)  # (B 3)
+            br = fr * f2q / (fq * f2r) - (fq - fr) / f2r * xtp / (xt - X)
+            return [(c + fr) / (c + fq) * br]  # (B 11)
+
+        return rhs
 
     def xi_AG_right(self, phi: FloatArray) -> FloatArray:
         """ξ on AG where the fan concentration (right state) is φ ∈ [φ_G, φ_R°°]."""
