@@ -59,10 +59,11 @@ class BreakingWaveSolution(Solution):
     # -- evaluation ---------------------------------------------------------------------
     def phi(self, xi: ArrayLike, psi: ArrayLike, upper: ArrayLike = False) -> FloatArray:  # type: ignore[override]
         """φ(ξ, ψ) in the lower (``upper`` False) or upper domain, vectorised."""
+        # clip before broadcasting (a raster's ψ is one column)
+        p = np.clip(np.asarray(psi, dtype=float), self.frame.psi_R, 0.0)
         x, p, up = np.broadcast_arrays(
-            np.asarray(xi, dtype=float), np.asarray(psi, dtype=float), np.asarray(upper, dtype=bool)
+            np.asarray(xi, dtype=float), p, np.asarray(upper, dtype=bool)
         )
-        p = np.clip(p, self.frame.psi_R, 0.0)
         out = np.empty(x.shape)
         lo = ~up
         if np.any(lo):
@@ -80,9 +81,11 @@ class BreakingWaveSolution(Solution):
     def phi_xz(self, x: ArrayLike, z: ArrayLike, profile: Any = None) -> FloatArray:  # type: ignore[override]
         """φ(x, z) in the wave frame; pure large above H_up, pure small below H_down."""
         f = self.frame
-        x, z = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(z, dtype=float))
+        x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
+        # ψ(z) and the branch on the heights as given (one column for a raster), then broadcast
         inside = self.phi(f.xi_of_x(x), f.psi_of_z(z), f.upper(z))
-        return np.where(z > f.Hup, 0.0, np.where(z < f.Hdown, 1.0, inside))
+        out = np.where(z > f.Hup, 0.0, np.where(z < f.Hdown, 1.0, inside))
+        return np.array(np.broadcast_to(out, np.broadcast_shapes(x.shape, z.shape)))
 
     def raster(
         self,
