@@ -30,6 +30,7 @@ from segcore.solution import FEATURE_KINDS
 __all__ = [
     "PALETTE",
     "KIND_STYLE",
+    "set_data",
     "make_figure",
     "FeatureLayer",
     "MergedFeatureLayer",
@@ -41,6 +42,37 @@ __all__ = [
     "caption",
     "button_style",
 ]
+
+
+def _same(a: Any, b: Any) -> bool:
+    """True if two column values are equal (arrays, lists of arrays, scalars)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        try:
+            a, b = np.asarray(a), np.asarray(b)
+        except ValueError:  # ragged lists of arrays
+            return False
+        return a.shape == b.shape and a.dtype.kind == b.dtype.kind and bool(np.array_equal(a, b))
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    try:
+        return bool(a == b)
+    except (TypeError, ValueError):
+        return False
+
+
+def set_data(source: ColumnDataSource, data: Mapping[str, Any]) -> bool:
+    """Replace ``source.data`` unless it already holds equal columns; True if it changed.
+
+    A skipped assignment sends nothing to the browser, so a figure whose content did not
+    move (a static curve, the characteristics when only the physical map changed) is not
+    redrawn.  The comparison costs far less than serialising and re-rendering the columns.
+    """
+    new = dict(data)
+    old = source.data
+    if set(old) == set(new) and all(_same(old[k], new[k]) for k in new):
+        return False
+    source.data = new
+    return True
 
 
 def _palette(n: int = 256) -> list[str]:
@@ -153,7 +185,7 @@ class FeatureLayer:
         """Replace the data of each kind present in ``lines`` (others are cleared)."""
         for kind, src in self.sources.items():
             data = lines.get(kind)
-            src.data = dict(data) if data is not None else {"xs": [], "ys": [], "name": []}
+            set_data(src, data if data is not None else {"xs": [], "ys": [], "name": []})
 
 
 #: Numeric dash patterns for per-line (vectorised) styles.
@@ -239,7 +271,7 @@ class MergedFeatureLayer:
     def update(self, lines: Mapping[str, Mapping[str, Any]]) -> None:
         """Replace all lines (kinds missing from ``lines`` are cleared)."""
         self._lines = lines
-        self.source.data = self._columns(lines)
+        set_data(self.source, self._columns(lines))
 
     def set_scale(self, scale: float) -> None:
         """Scale the line widths (projector mode), in place."""
@@ -282,7 +314,7 @@ class PointLayer:
         fig.add_layout(self.labels)
 
     def update(self, data: Mapping[str, Any]) -> None:
-        self.source.data = dict(data)
+        set_data(self.source, data)
 
 
 class FieldLayer:
@@ -324,9 +356,9 @@ class FieldLayer:
             fig.add_layout(self.colorbar, "right")
 
     def update(self, raster: Mapping[str, Any], contours: Mapping[str, Any] | None = None) -> None:
-        self.source.data = {k: raster[k] for k in ("image", "x", "y", "dw", "dh")}
+        set_data(self.source, {k: raster[k] for k in ("image", "x", "y", "dw", "dh")})
         if contours is not None:
-            self.contour_source.data = dict(contours)
+            set_data(self.contour_source, contours)
 
 
 def style_figures(figs: Iterable[figure], *, projector: bool = False, svg: bool = False) -> None:

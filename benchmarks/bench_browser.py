@@ -131,7 +131,7 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def measure(page: Any, url: str, index: int, trials: int, gap_ms: int) -> list[float]:
+def measure(page: Any, url: str, index: int, trials: int, gap_ms: int) -> list[dict[str, float]]:
     page.goto(url, wait_until="networkidle")
     page.wait_for_function("() => window.Bokeh && window.Bokeh.documents.length > 0")
     page.wait_for_timeout(1500)
@@ -140,7 +140,7 @@ def measure(page: Any, url: str, index: int, trials: int, gap_ms: int) -> list[f
         key = "ArrowRight" if (i // 10) % 2 == 0 else "ArrowLeft"
         r = page.evaluate(TRIAL_JS, [index, key, 150])
         if r is not None:
-            out.append(float(r["latency"]))
+            out.append({k: float(v) for k, v in r.items()})
         page.wait_for_timeout(gap_ms)
     return out
 
@@ -151,6 +151,9 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=30)
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument(
+        "--only", default="", help="comma-separated subset of baseline,flux,homogeneous,graded"
+    )
     args = ap.parse_args(argv)
 
     tmp = Path(tempfile.mkdtemp())
@@ -164,37 +167,51 @@ def main(argv: list[str] | None = None) -> None:
         ("homogeneous (φ₀)", f"http://127.0.0.1:{pa}/app?scene=homogeneous", 1),
         ("graded (ψ_A)", f"http://127.0.0.1:{pa}/app?scene=graded", 1),
     ]
+    if args.only:
+        keep = {k.strip() for k in args.only.split(",")} | {"baseline"}
+        targets = [t for t in targets if t[0].split()[0] in keep]
     results: dict[str, dict[str, float]] = {}
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
             # interleave the targets round by round so that machine load hits all of them alike
-            samples: dict[str, list[float]] = {t[0]: [] for t in targets}
+            samples: dict[str, list[dict[str, float]]] = {t[0]: [] for t in targets}
             rounds = 3
             for _ in range(rounds):
                 for label, url, idx in targets:
                     samples[label] += measure(page, url, idx, max(args.trials // rounds, 3), 450)
             browser.close()
-        base = float(np.median(samples[targets[0][0]]))
+        base = float(np.median([r["latency"] for r in samples[targets[0][0]]]))
         for label, _, _ in targets:
-            a = np.asarray(samples[label])
+            a = np.asarray([r["latency"] for r in samples[label]])
             results[label] = {
                 "median_ms": float(np.median(a)),
                 "p90_ms": float(np.percentile(a, 90)),
                 "n": int(a.size),
                 "ratio_to_baseline": float(np.median(a)) / base,
+                # where the time goes: key press → first source change (widget, websocket,
+                # server update, message), first → last change (the message's models applied),
+                # last change → frame (the redraw)
+                "first_change_ms": float(np.median([r["first_change"] for r in samples[label]])),
+                "last_change_ms": float(np.median([r["last_change"] for r in samples[label]])),
+                "changes": float(np.median([r["changes"] for r in samples[label]])),
             }
     finally:
         for pr in procs:
             pr.terminate()
             pr.wait(timeout=20)
     print("\n### Browser slider-to-redraw latency (goal: within 1.3× of the baseline, same run)\n")
-    print("| app | median (ms) | p90 (ms) | trials | ratio to baseline |")
-    print("|---|---|---|---|---|")
+    print(
+        "| app | median (ms) | p90 (ms) | trials | ratio to baseline "
+        "| first change (ms) | last change (ms) | source changes |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
     for label, r in results.items():
         print(
-            f"| {label} | {r['median_ms']:.0f} | {r['p90_ms']:.0f} | {r['n']} | {r['ratio_to_baseline']:.2f} |"
+            f"| {label} | {r['median_ms']:.0f} | {r['p90_ms']:.0f} | {r['n']} "
+            f"| {r['ratio_to_baseline']:.2f} | {r['first_change_ms']:.0f} "
+            f"| {r['last_change_ms']:.0f} | {r['changes']:.0f} |"
         )
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))

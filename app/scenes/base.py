@@ -36,6 +36,9 @@ log = logging.getLogger(__name__)
 
 _NO_PRESET = "— choose a figure —"
 
+#: Milliseconds after the last update at which summary tables and text are set.
+TEXT_DELAY_MS = 120
+
 
 def slider(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widgets.Widget:
     """An editable slider for a numeric parameter (redraws while dragging).
@@ -95,6 +98,9 @@ class Scene(pn.viewable.Viewer):
         )
         self.preset.param.watch(self._on_preset, "value")
         self._holding = False
+        self._text_pending: dict[int, tuple[Any, str]] = {}
+        self._text_doc: Any = None
+        self._text_due = 0.0
         self._build()
         self._on_style()
         if self.watch:
@@ -165,6 +171,41 @@ class Scene(pn.viewable.Viewer):
         if self.alert.visible:
             self.alert.visible = False
         return True
+
+    def set_text(self, pane: Any, text: str) -> None:
+        """Set a Markdown pane's text once the slider is released (or the drag pauses).
+
+        Tables and text change the page's layout, which costs the browser more than
+        redrawing the figures; while a slider is dragged only the figures follow it.  In a
+        server session the text is set :data:`TEXT_DELAY_MS` after the last update (in
+        its own message, after the plots); outside a server (tests, scripts) at once.
+        """
+        doc = pn.state.curdoc
+        if doc is None or doc.session_context is None:
+            if pane.object != text:
+                pane.object = text
+            return
+        self._text_pending[id(pane)] = (pane, text)
+        self._text_due = time.monotonic() + TEXT_DELAY_MS / 1e3
+        if self._text_doc is None:
+            self._text_doc = doc
+            doc.add_timeout_callback(self._flush_text, TEXT_DELAY_MS)
+
+    def _flush_text(self) -> None:
+        """Timeout callback of :meth:`set_text`: apply the pending texts in one message."""
+        from panel.io.state import set_curdoc
+
+        doc = self._text_doc
+        wait = self._text_due - time.monotonic()
+        if wait > 0.005:  # updates kept arriving: the drag goes on
+            doc.add_timeout_callback(self._flush_text, int(wait * 1e3) + 1)
+            return
+        self._text_doc = None
+        pending, self._text_pending = self._text_pending, {}
+        with set_curdoc(doc), pn.io.hold():
+            for pane, text in pending.values():
+                if pane.object != text:
+                    pane.object = text
 
     def show_error(self, message: str) -> None:
         """Show ``message`` in the scene's alert."""

@@ -18,7 +18,7 @@ from bokeh.models import ColumnDataSource, LabelSet, Span
 from segcore.flux import CubicFlux, QuadraticFlux
 
 from .. import plots
-from ..figures import csv_download, figure_grid, make_figure
+from ..figures import csv_download, figure_grid, make_figure, set_data
 from .base import Scene, selector, slider
 from .cache import flux_of
 
@@ -230,30 +230,37 @@ class FluxScene(Scene):
         if not (0.0 <= probe <= 1.0):
             raise ValueError(f"probe concentration phi must lie in [0, 1], got {probe!r}")
         if changed & {"gamma", "family"}:
-            self.src_F.data = plots.flux_curves(flux)
-            self.src_pts.data = plots.flux_special_points(flux)
-            self.src_chords.data = plots.flux_chords(flux)
+            set_data(self.src_F, plots.flux_curves(flux))
+            set_data(self.src_pts, plots.flux_special_points(flux))
             pinf = flux.phi_inf
             self.span_inf.visible = pinf is not None and pinf < 1.0
             self.span_inf.location = float(pinf) if pinf is not None else 0.0
         if changed & {"gamma", "family", "Sr"}:
             w = plots.velocity_curves(flux, Sr)
-            self.src_w.data = w
+            set_data(self.src_w, w)
             i = int(np.argmax(w["wl"]))
-            self.src_wmax.data = {
-                "phi": [float(w["phi"][i]), 0.0],
-                "w": [float(w["wl"][i]), float(w["ws"][0])],
-                "label": ["max |w^l| (φ_C)" if not flux.convex else "max |w^l|", "max |w^s|"],
-            }
+            set_data(
+                self.src_wmax,
+                {
+                    "phi": [float(w["phi"][i]), 0.0],
+                    "w": [float(w["wl"][i]), float(w["ws"][0])],
+                    "label": ["max |w^l| (φ_C)" if not flux.convex else "max |w^l|", "max |w^s|"],
+                },
+            )
         probe_chords = plots.flux_chords(flux, probe)
         n_fixed = 0 if flux.convex else 2
-        self.src_probe_chords.data = {
-            "xs": probe_chords["xs"][n_fixed : n_fixed + 2],
-            "ys": [-y for y in probe_chords["ys"][n_fixed : n_fixed + 2]],
-            "name": probe_chords["name"][n_fixed : n_fixed + 2],
-        }
-        self.src_chords.data = {k: v[:n_fixed] + v[n_fixed + 2 :] for k, v in probe_chords.items()}
-        self.summary.object = self._summary_md(flux, Sr, probe)
+        set_data(
+            self.src_probe_chords,
+            {
+                "xs": probe_chords["xs"][n_fixed : n_fixed + 2],
+                "ys": [-y for y in probe_chords["ys"][n_fixed : n_fixed + 2]],
+                "name": probe_chords["name"][n_fixed : n_fixed + 2],
+            },
+        )
+        set_data(
+            self.src_chords, {k: v[:n_fixed] + v[n_fixed + 2 :] for k, v in probe_chords.items()}
+        )
+        self.set_text(self.summary, self._summary_md(flux, Sr, probe))
 
     def _summary_md(self, flux: Any, Sr: float, probe: float) -> str:
         def fmt(v: float | None) -> str:

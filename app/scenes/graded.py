@@ -20,7 +20,7 @@ from bokeh.models import ColumnDataSource, Label, Span
 from segcore.solution import Solution
 
 from .. import plots
-from ..figures import button_style, caption, csv_download, make_figure
+from ..figures import button_style, caption, csv_download, make_figure, set_data
 from .base import slider
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
@@ -291,32 +291,35 @@ class GradedScene(InflowScene):
 
         c = self.controls
         if "family" in changed or "*" in changed:
-            self.src_diag.data = transition_diagram(c.family)
-        self.src_marker.data = {"gamma": [float(c.gamma)], "psiA": [float(c.psiA)]}
+            set_data(self.src_diag, transition_diagram(c.family))
+        set_data(self.src_marker, {"gamma": [float(c.gamma)], "psiA": [float(c.psiA)]})
         pa = rounded(c.psiA)
         xb, xc = sol.values.get("xi_B"), sol.values.get("xi_C")
         if 0.0 < pa < 1.0:
             d = ratio_curve(c.family, pa)
-            self.src_ratio.data = d
+            set_data(self.src_ratio, d)
             scale = (1.0 - pa) / pa
         else:
-            self.src_ratio.data = {"gamma": [], "ratio": [], "normalised": []}
+            set_data(self.src_ratio, {"gamma": [], "ratio": [], "normalised": []})
             scale = None
         ok = xb is not None and xc is not None and xb > 0
-        self.src_ratio_now.data = {
-            "gamma": [float(c.gamma)] if ok else [],
-            "ratio": [float(xc / xb)] if ok else [],
-        }
+        set_data(
+            self.src_ratio_now,
+            {
+                "gamma": [float(c.gamma)] if ok else [],
+                "ratio": [float(xc / xb)] if ok else [],
+            },
+        )
         # the estimator (§6.3): errors here concern only the estimator, not the solution
         self._estimate = None
         if scale is None:
-            self.estimate_md.object = "The estimator needs 0 < ψ_A < 1."
+            self.set_text(self.estimate_md, "The estimator needs 0 < ψ_A < 1.")
             self.span_estimate.visible = self.span_measured.visible = False
             return
         try:
             est = gamma_from_ratio(self.ratio, pa, normalised=self.normalised)
         except ValueError as exc:
-            self.estimate_md.object = f"⚠ {exc}"
+            self.set_text(self.estimate_md, f"⚠ {exc}")
             self.span_estimate.visible = self.span_measured.visible = False
             return
         self._estimate = float(est)
@@ -324,9 +327,12 @@ class GradedScene(InflowScene):
         self.span_measured.location = float(raw)
         self.span_estimate.location = float(est)
         self.span_estimate.visible = self.span_measured.visible = True
-        self.estimate_md.object = (
-            f"**Estimated γ = {est:.3f}** from ξ_C/ξ_B = {raw:.4g} at ψ_A = {pa:g} "
-            f"(normalised ratio {raw / scale:.4g})."
+        self.set_text(
+            self.estimate_md,
+            (
+                f"**Estimated γ = {est:.3f}** from ξ_C/ξ_B = {raw:.4g} at ψ_A = {pa:g} "
+                f"(normalised ratio {raw / scale:.4g})."
+            ),
         )
 
     def values_rows(self, sol: Solution) -> list[tuple[str, str]]:

@@ -18,7 +18,7 @@ from bokeh.models import ColumnDataSource, Label
 from segcore.solution import Solution
 
 from .. import plots
-from ..figures import csv_download, make_figure
+from ..figures import csv_download, make_figure, set_data
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
 
@@ -272,27 +272,33 @@ class HomogeneousScene(InflowScene):
         c = self.controls
         if "family" in changed or "*" in changed:
             d = phase_diagram(c.family)
-            self.src_phase.data = {k: v for k, v in d.items() if k != "family"}
-        self.src_marker.data = {"gamma": [float(c.gamma)], "phi0": [float(c.phi0)]}
+            set_data(self.src_phase, {k: v for k, v in d.items() if k != "family"})
+        set_data(self.src_marker, {"gamma": [float(c.gamma)], "phi0": [float(c.phi0)]})
         Sr = rounded(c.Sr)
         if changed & {"Sr", "family", "*"} or len(self.src_ref[0.0].data["phi0"]) == 0:
             fam = c.family if c.family in ("cubic", "quartic") else "cubic"
             for gam, src in self.src_ref.items():
                 d = xi_F_family("quadratic" if gam == 0.0 else fam, gam, Sr)
-                src.data = {"phi0": d["phi0"], "xi_F": d["xi_F"]}
+                set_data(src, {"phi0": d["phi0"], "xi_F": d["xi_F"]})
         cur = xi_F_family(c.family, rounded(c.gamma), Sr)
-        self.src_cur.data = {"phi0": cur["phi0"], "xi_F": cur["xi_F"], "xi_E": cur["xi_E"]}
+        set_data(self.src_cur, {"phi0": cur["phi0"], "xi_F": cur["xi_F"], "xi_E": cur["xi_E"]})
         pD, xD = cur["phi_D"], cur["xi_F_at_phi_D"]
-        self.src_circles.data = {
-            "phi0": [] if pD is None else [pD],
-            "xi_F": [] if xD is None else [xD],
-        }
+        set_data(
+            self.src_circles,
+            {
+                "phi0": [] if pD is None else [pD],
+                "xi_F": [] if xD is None else [xD],
+            },
+        )
         xF = sol.values.get("xi_F")
-        self.src_now.data = {
-            "phi0": [float(c.phi0)] if xF is not None else [],
-            "xi": [float(xF)] if xF is not None else [],
-            "label": ["ξ_F"] if xF is not None else [],
-        }
+        set_data(
+            self.src_now,
+            {
+                "phi0": [float(c.phi0)] if xF is not None else [],
+                "xi": [float(xF)] if xF is not None else [],
+                "label": ["ξ_F"] if xF is not None else [],
+            },
+        )
 
     def values_rows(self, sol: Solution) -> list[tuple[str, str]]:
         v = sol.values

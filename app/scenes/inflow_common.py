@@ -230,7 +230,7 @@ class InflowScene(Scene):
             self.fig_xz.title.text = f"Physical (x, z): φ for the {spec} velocity profile"
             self._last["xz"] = xz_key
         self._update_extra(sol, changed)
-        self.structure_md.object = self._summary(sol)
+        self.set_text(self.structure_md, self._summary(sol))
         self._sol = sol
 
     def _raster_shape(self) -> tuple[int, int]:
