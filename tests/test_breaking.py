@@ -373,6 +373,27 @@ def test_profiles_wave_frame(name):
     check_mass(sol)
 
 
+@pytest.mark.parametrize("name", [n for n in PROFILES if n != "plug"])
+@pytest.mark.parametrize("Hup, Hdown", [(0.9, 0.1), (1.0, 0.0), (0.6, 0.5)])
+def test_z_of_psi_inverts_2_4b_on_both_branches(name, Hup, Hdown):
+    """z(ψ) (tabulated + Newton for general profiles) against scalar brentq solves of (2.4b)."""
+    fr = breaking_wave(0.9, profile=make_profile(name), Hup=Hup, Hdown=Hdown).frame
+    d = np.unique(np.concatenate([np.geomspace(1e-16, 1e-3, 40), np.linspace(0.0, 1.0, 301)]))
+    psi = fr.psi_R * (1.0 - d)  # clustered at ψ_R, where z(ψ) has its branch point
+    for up in (False, True):
+        z = fr.z_of_psi(psi, up)
+        assert np.all((z >= fr.z_R) if up else (z <= fr.z_R))
+        assert np.all(np.diff(z) >= 0) if up else np.all(np.diff(z) <= 0)
+        # rounding of (2.4b) itself is ~eps·|∫u dz|/ΔH (ΔH = 0.1 here at worst)
+        np.testing.assert_allclose(fr.psi_of_z(z), psi, rtol=0, atol=1e-14)
+        lo, hi = (fr.z_R, fr.Hup) if up else (fr.Hdown, fr.z_R)
+        for k in range(40, psi.size, 37):  # away from the branch point: well-conditioned
+            zb = optimize.brentq(
+                lambda t, pk=psi[k]: float(fr.psi_of_z(t)) - pk, lo, hi, xtol=1e-15
+            )
+            assert z[k] == pytest.approx(zb, abs=1e-11)
+
+
 def test_gamma_one_has_unbounded_tail():
     sol = breaking_wave(1.0, **FIG12)
     assert sol.structure == "lens-tail"

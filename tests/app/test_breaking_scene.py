@@ -110,3 +110,61 @@ def test_csv_export(scene):
     times = [ln for ln in scene.csv_times().splitlines() if ln and not ln.startswith("#")]
     assert len(times) - 1 == len(scene.time_src.data["t"])
     assert scene.main() is not None and scene.sidebar()
+
+
+def test_drag_recomputes_only_what_moved():
+    """While γ is dragged: the wave, lines, paths and a half-resolution field follow γ, the
+    fig. 16 curve is left untouched until the release; a launch redraws only the paths."""
+    s = BreakingScene(Controls())
+    s.controls.param.update(family="cubic", gamma=0.9, alpha=0.5, Sr=1.0, profile="linear")
+    s.activate()
+    curve = s.time_src.data
+    n0 = dict(s.compute_counts)
+    s.force_drag = True
+    for g in (0.88, 0.86, 0.84):
+        s.controls.gamma = g
+    n1 = s.compute_counts
+    assert n1["wave"] == n0["wave"] + 3 and n1["lines"] == n0["lines"] + 3
+    assert n1["paths"] == n0["paths"] + 3
+    assert n1["curve"] == n0["curve"]
+    assert s.time_src.data is curve  # not even re-sent
+    assert "released" in s.fig_time.title.text
+    assert np.shape(s.field.source.data["image"][0]) == (60, 120)
+    sol = breaking_wave(0.84, 0.5, 0.9, 0.1, 1.0)
+    z0 = float(s.default_heights(sol, "large")[0])
+    np.testing.assert_allclose(s.path_src.data["ys"][0], particle_path(sol, "large", z0, n=60).z)
+    # the release: full-resolution field and the curve of the current wave, wave not rebuilt
+    s.force_drag = False
+    s.refresh({"refine"})
+    n2 = dict(s.compute_counts)
+    assert n2["wave"] == n1["wave"] and n2["curve"] == n0["curve"] + 1
+    assert np.shape(s.field.source.data["image"][0]) == (120, 240)
+    t = s.time_src.data
+    ref, _ = recirculation_times(
+        sol, "large", np.asarray(t["z"]), default_x_start(sol, "large"), n=30
+    )
+    np.testing.assert_allclose(t["t"], ref)
+    assert "released" not in s.fig_time.title.text
+    # a launch recomputes the paths only: field and curve data are the same objects
+    img, tdata = s.field.source.data["image"][0], s.time_src.data
+    s.launch(0.2)
+    assert s.field.source.data["image"][0] is img and s.time_src.data is tdata
+    n3 = dict(s.compute_counts)
+    assert {k: n3[k] - n2[k] for k in n3} == {
+        "wave": 0,
+        "lines": 0,
+        "field": 0,
+        "paths": 1,
+        "curve": 0,
+    }
+    # switching the species: new paths and curve, the wave and its field are kept
+    s.species = "small"
+    n4 = dict(s.compute_counts)
+    assert {k: n4[k] - n3[k] for k in n4} == {
+        "wave": 0,
+        "lines": 0,
+        "field": 0,
+        "paths": 1,
+        "curve": 1,
+    }
+    assert s.field.source.data["image"][0] is img
