@@ -60,8 +60,10 @@ def illinois(
         if act.size == 0:
             break
         d = fb - fa
-        x = b - fb * (b - a) / np.where(d != 0.0, d, 1.0)
-        bad = (d == 0.0) | ~((x > np.minimum(a, b)) & (x < np.maximum(a, b)))
+        ok = d != 0.0
+        x = b - fb * (b - a) / np.where(ok, d, 1.0)
+        # outside the bracket (or no secant): bisect
+        bad = ~ok | ((x - a) * (x - b) >= 0.0)
         if bad.any():
             x[bad] = 0.5 * (a[bad] + b[bad])
         fx = np.asarray(g(x, act), dtype=float)
@@ -69,14 +71,15 @@ def illinois(
         # Anderson–Björck: when the end a is retained, scale f(a) by 1 − f(x)/f(b)
         # (by ½ if that is not positive) — the Illinois idea with a better factor
         m = 1.0 - fx / np.where(fb != 0.0, fb, 1.0)
-        m = np.where(m > 0.0, m, 0.5)
-        fa = np.where(same, fa * m, fb)
+        fa = np.where(same, fa * np.where(m > 0.0, m, 0.5), fb)
         a = np.where(same, a, b)
         step = np.abs(x - b)
         b, fb = x, fx
-        out[act] = b
         done = (np.abs(fb) <= ftol) | (step <= xtol) | (np.abs(b - a) <= xtol)
         if done.any():
+            out[act[done]] = b[done]
             keep = ~done
             act, a, b, fa, fb = act[keep], a[keep], b[keep], fa[keep], fb[keep]
+    if act.size:  # iteration cap: the last iterate
+        out[act] = b
     return out.reshape(shape)
