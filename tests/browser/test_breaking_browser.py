@@ -16,10 +16,17 @@ def strip_gamma(page) -> float:
     return float(rows[0]["x"][0])
 
 
+def curve_times(page) -> list[float]:
+    rows = [d for d in sources(page, "z", "t", "z_exit") if len(d["t"]) > 1]
+    assert rows
+    return [float(v) for v in rows[0]["t"]]
+
+
 def test_drag_gamma_across_Gamma_changes_structure(page, explorer_url):
     con = open_scene(page, explorer_url, "scene=breaking&gamma=0.715&alpha=0.5&Sr=1&profile=linear")
     page.get_by_text("non-convex lens (1/2 < γ ≤ Γ").first.wait_for(timeout=30000)
     assert strip_gamma(page) == pytest.approx(0.715)
+    t_before = curve_times(page)
     handles = page.locator(".noUi-handle")
     for i in range(handles.count()):  # the γ slider is the one that moves the strip marker
         handles.nth(i).focus()
@@ -36,4 +43,11 @@ def test_drag_gamma_across_Gamma_changes_structure(page, explorer_url):
         timeout=20000,
     )
     page.get_by_text("lens-tail (Γ < γ ≤ 1").first.wait_for(timeout=20000)
+    # after the release the fig. 16 curve is redrawn for the new wave (the drag skips it)
+    page.wait_for_function(
+        "([js, t0]) => eval(js)(['z', 't', 'z_exit']).some("
+        "d => d.t.length === t0.length && d.t.some((v, i) => Math.abs(v - t0[i]) > 1e-9))",
+        arg=[FIND_SOURCES_JS, t_before],
+        timeout=20000,
+    )
     assert not con.errors, con.errors
