@@ -269,10 +269,12 @@ class BreakingScene(Scene):
             self._refine_pending = True  # still dragging: look again later
             doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
             return
+        self._last_update_time = 0.0  # the next update is not part of a drag
         if self.active:
-            self._last_update_time = 0.0
             with set_curdoc(doc):  # so that pn.io.hold() and Panel see this session
                 self.refresh({"refine"})
+        else:  # hidden meanwhile: draw the full picture when the tab is shown again
+            self.stale.add("refine")
 
     def _draw_field(self, nx: int, nz: int) -> None:
         sol = self.sol

@@ -168,3 +168,34 @@ def test_drag_recomputes_only_what_moved():
         "curve": 1,
     }
     assert s.field.source.data["image"][0] is img
+
+
+def test_refine_callback_draws_full_picture_after_the_drag_pauses():
+    """The release timeout: full field and curve if shown, else on the next activation."""
+
+    class Doc:  # stands in for the session's document (only the timeout is used)
+        def __init__(self):
+            self.callbacks = []
+
+        def add_timeout_callback(self, fn, ms):
+            self.callbacks.append(fn)
+
+    s = BreakingScene(Controls())
+    s.controls.param.update(family="cubic", gamma=0.9, alpha=0.5, Sr=1.0, profile="linear")
+    s.activate()
+    s.force_drag = True
+    s.controls.gamma = 0.85
+    s.force_drag = None
+    n = s.compute_counts["curve"]
+    s._refine_doc, s._last_update_time = Doc(), 0.0
+    s.deactivate()
+    s._refine()
+    assert s.compute_counts["curve"] == n and "refine" in s.stale
+    s.activate()
+    assert s.compute_counts["curve"] == n + 1
+    assert np.shape(s.field.source.data["image"][0]) == (120, 240)
+    sol = breaking_wave(0.85, 0.5, 0.9, 0.1, 1.0)
+    ref, _ = recirculation_times(
+        sol, "large", np.asarray(s.time_src.data["z"]), default_x_start(sol, "large"), n=30
+    )
+    np.testing.assert_allclose(s.time_src.data["t"], ref)
