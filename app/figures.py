@@ -60,6 +60,22 @@ def _same(a: Any, b: Any) -> bool:
         return False
 
 
+#: Columns that are lists of at most this many small arrays travel as JSON lists.
+_MAX_LISTED = 20000
+
+
+def _wire(col: Any) -> Any:
+    """A list of small arrays (multi-line ``xs``/``ys``) as plain lists of floats.
+
+    Bokeh sends every numpy array as its own binary websocket frame; a figure with 30 lines
+    would cost 60 frames per update, each one a separate message event in the browser.
+    """
+    if isinstance(col, (list, tuple)) and col and all(isinstance(a, np.ndarray) for a in col):
+        if sum(a.size for a in col) <= _MAX_LISTED and all(a.ndim == 1 for a in col):
+            return [a.tolist() for a in col]
+    return col
+
+
 def set_data(source: ColumnDataSource, data: Mapping[str, Any]) -> bool:
     """Replace ``source.data`` unless it already holds equal columns; True if it changed.
 
@@ -67,7 +83,7 @@ def set_data(source: ColumnDataSource, data: Mapping[str, Any]) -> bool:
     move (a static curve, the characteristics when only the physical map changed) is not
     redrawn.  The comparison costs far less than serialising and re-rendering the columns.
     """
-    new = dict(data)
+    new = {k: _wire(v) for k, v in data.items()}
     old = source.data
     if set(old) == set(new) and all(_same(old[k], new[k]) for k in new):
         return False

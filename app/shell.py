@@ -8,7 +8,9 @@ compute; they refresh when shown again (see :class:`app.scenes.base.Scene`).
 
 from __future__ import annotations
 
+import copy
 import logging
+import time
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +20,7 @@ import param
 from .controls import URL_PARAMETERS, Controls
 from .scenes import SCENES, SceneSpec
 
-__all__ = ["Explorer", "STATIC"]
+__all__ = ["Explorer", "STATIC", "UrlMirror"]
 
 log = logging.getLogger(__name__)
 
@@ -45,6 +47,71 @@ Drag a slider: the plots redraw while you drag. The address bar always holds the
 parameters — copy it to share the view. Use the toolbar's save tool for PNG (or SVG, see
 *Display*), and the CSV buttons for the data behind each plot.
 """
+
+
+#: Milliseconds after the last change at which the address bar follows the parameters.
+URL_DELAY_MS = 250
+
+
+class UrlMirror:
+    """The URL side of some parameters of ``target``, written once a slider pauses.
+
+    ``pn.state.location.sync`` rewrites the address bar on every change; while a slider is
+    dragged that is one extra message and one history update per step.  The mirror is a
+    ``Parameterized`` with copies of the target's parameters (same types and bounds, so a
+    malformed URL value is rejected exactly as by the target): the location is synced with
+    the mirror, a URL value reaches the target at once, and the target's values reach the
+    mirror (hence the URL) :data:`URL_DELAY_MS` after the last change in a server session,
+    at once outside one.
+    """
+
+    def __init__(self, target: param.Parameterized, names: tuple[str, ...] | list[str]) -> None:
+        self.target = target
+        self.names = tuple(names)
+        cls = type(
+            f"{type(target).__name__}URL",
+            (param.Parameterized,),
+            {n: copy.copy(type(target).param[n]) for n in self.names},
+        )
+        self.mirror = cls(**{n: getattr(target, n) for n in self.names})
+        self._doc: Any = None
+        self._due = 0.0
+        self.mirror.param.watch(self._to_target, list(self.names))
+        target.param.watch(self._to_mirror, list(self.names))
+
+    def _to_target(self, *events: param.parameterized.Event) -> None:
+        values = {e.name: e.new for e in events if getattr(self.target, e.name) != e.new}
+        if values:
+            self.target.param.update(**values)
+
+    def _to_mirror(self, *_: param.parameterized.Event) -> None:
+        doc = pn.state.curdoc
+        if doc is None or doc.session_context is None:
+            self.flush()
+            return
+        self._due = time.monotonic() + URL_DELAY_MS / 1e3
+        if self._doc is None:
+            self._doc = doc
+            doc.add_timeout_callback(self._on_timeout, URL_DELAY_MS)
+
+    def _on_timeout(self) -> None:
+        from panel.io.state import set_curdoc
+
+        doc = self._doc
+        wait = self._due - time.monotonic()
+        if wait > 0.005:  # the drag goes on
+            doc.add_timeout_callback(self._on_timeout, int(wait * 1e3) + 1)
+            return
+        self._doc = None
+        with set_curdoc(doc):
+            self.flush()
+
+    def flush(self) -> None:
+        """Copy the target's current values to the mirror (and so to the URL)."""
+        values = {n: getattr(self.target, n) for n in self.names}
+        changed = {n: v for n, v in values.items() if getattr(self.mirror, n) != v}
+        if changed:
+            self.mirror.param.update(**changed)
 
 
 class Explorer(param.Parameterized):
@@ -95,11 +162,13 @@ class Explorer(param.Parameterized):
         loc = pn.state.location
         if loc is None:
             return
+        self.url_mirror = UrlMirror(self.controls, URL_PARAMETERS)
+        mirror = self.url_mirror.mirror
         try:
             loc.sync(
-                self.controls,
+                mirror,
                 {p: p for p in URL_PARAMETERS},
-                on_error=lambda values: self.apply_url_values(self.controls, values),
+                on_error=lambda values: self.apply_url_values(mirror, values),
             )
         except Exception as exc:  # a malformed query must not kill the session
             log.warning("could not apply URL parameters: %s", exc)
@@ -151,11 +220,12 @@ class Explorer(param.Parameterized):
         self.scenes[slug] = scene
         loc = pn.state.location
         if loc is not None and getattr(scene, "url_parameters", ()):
+            mirror = UrlMirror(scene, scene.url_parameters).mirror
             try:
                 loc.sync(
-                    scene,
+                    mirror,
                     {p: p for p in scene.url_parameters},
-                    on_error=lambda values: self.apply_url_values(scene, values),
+                    on_error=lambda values: self.apply_url_values(mirror, values),
                 )
             except Exception as exc:
                 log.warning("could not apply URL parameters of %s: %s", slug, exc)
