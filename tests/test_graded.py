@@ -453,7 +453,12 @@ unit = st.one_of(st.sampled_from([0.0, 0.5, 1.0]), st.floats(0.0, 1.0))
 @example(g=1.0, pa=1.0, frac=0.5)
 @example(g=0.0, pa=0.0, frac=0.5)
 @example(g=0.9, pa=float(transition_curve([0.9])[0]), frac=0.7)
+@example(g=1.0, pa=1e-12, frac=0.5)  # used to hang in the EC shock integration
+@example(g=0.999999999, pa=1e-12, frac=0.5)
+@example(g=0.99, pa=1e-12, frac=0.5)
 def test_property_square(g, pa, frac):
+    # every example has bounded work by construction: fan_shock raises after
+    # graded_fan._MAX_RHS right-hand-side evaluations instead of running on
     sol = graded(pa, SR, gamma=g)
     assert sol.structure in STRUCTURES
     for k in ("xi_B", "xi_C", "xi_F", "phi_F"):
@@ -511,3 +516,45 @@ def test_fv_confirms_C_when_DE_meets_AC(g, pa):
             xc = x
             break
     assert xc == pytest.approx(sol.values["xi_C"], rel=0.015)
+
+
+@pytest.mark.parametrize("g", [0.99, 0.999999, 0.999999999, 1.0])
+def test_tiny_psiA_near_gamma_one_is_fast_and_tends_to_the_uniform_limit(g):
+    """ψ_A → 0 with F′(1) → 0: ξ_F → 1/(−S_r F′(1)) = 1/(S_r A (1 − γ)) (the ψ_A = 0 limit,
+    ∞ at γ = 1); ξ_C increases monotonically towards it; 0 ≤ φ ≤ 1."""
+    A = CubicFlux(g).A
+    limit = 1.0 / (SR * A * (1.0 - g)) if g < 1 else math.inf
+    seq = [graded(pa, SR, gamma=g) for pa in (1e-8, 1e-10, 1e-12)]
+    for sol in seq:
+        raw = sol.phi_fn(np.full(65, 1.0), np.linspace(0, 1, 65))
+        assert raw.min() >= 0.0 and raw.max() <= 1.0
+    xf = seq[-1].values["xi_F"]
+    if g < 1:
+        # F′(1) = A(γ − 1) is formed from O(1) terms: relative rounding ~1e-16/(1 − γ)
+        assert xf == pytest.approx(limit, rel=1e-9 + 1e-15 / (1.0 - g))
+    else:
+        assert xf is None or xf == math.inf
+    xc = [s.values["xi_C"] for s in seq]
+    xc = [math.inf if v is None else v for v in xc]
+    assert xc[0] <= xc[1] <= xc[2] <= limit * (1 + 1e-12)
+    if g == 0.99:  # away from the cap, the gap to the limit shrinks with ψ_A
+        assert limit - xc[2] < limit - xc[1] < limit - xc[0]
+
+
+def test_fan_shock_work_is_bounded():
+    """The evaluation budget turns a stalled integration into an error, not a hang."""
+    import segcore.inflow.graded_fan as gf
+
+    sol = graded(1e-3, SR, gamma=1.0)
+    fan = sol.geometry.fan if hasattr(sol, "geometry") else None
+    if fan is None:
+        from segcore.inflow.graded_fan import NonCentredFan
+
+        fan = NonCentredFan(CubicFlux(1.0), 1e-3, SR, 0.5)
+    old = gf._MAX_RHS
+    try:
+        gf._MAX_RHS = 10
+        with pytest.raises(RuntimeError, match="right-hand-side evaluations"):
+            fan_shock(fan, 1.0, 0.5, float(fan.xi_DE(np.array(0.5))), 1e-12, psi_stop=1.0)
+    finally:
+        gf._MAX_RHS = old

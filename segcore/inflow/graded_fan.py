@@ -35,6 +35,8 @@ __all__ = ["NonCentredFan", "FanShock", "ClosedFormEF", "fan_shock", "upper_imag
 FloatArray = NDArray[np.float64]
 _RTOL = 1e-12
 _ATOL = 1e-14
+#: evaluation budget of one shock integration (typical use: 1e3–3e3)
+_MAX_RHS = 50_000
 
 
 def upper_image(flux: Flux, s: ArrayLike) -> FloatArray:
@@ -300,6 +302,25 @@ class ClosedFormEF:
         return self.fan.line_psi(s, self.xi(s))  # (6.24b)
 
 
+def _shock_den(fan: NonCentredFan, c: float, s: FloatArray, p: FloatArray) -> FloatArray:
+    """chord(c, p) − F′(p), the denominator of the shock ODE, along the fan parameter s.
+
+    For the cubic and c ∈ {0, 1} it is factorised in s, so that no digits are lost where
+    p → 1 (s → φ_D): with p = ((1+γ)/γ − s)/2 (3.7),
+    chord(1, p) − F′(p) = −A(1 − p)(1 − 2γp) = A(γs − (1 − γ))(1 − s)/2 and
+    chord(0, p) − F′(p) = A p (1 + γ − 2γp) = Aγ s p.
+    Forming 1 − p from p instead leaves a relative error ~1e-16/(1 − p) in the right-hand
+    side, which stalls the step-size control of the integrator as ψ_A → 0 near γ = 1.
+    """
+    f = fan.flux
+    if fan.cubic and c in (0.0, 1.0):
+        g, A = f.gamma, f.A
+        if c == 1.0:
+            return A * (g * s - (1.0 - g)) * (1.0 - s) / 2.0
+        return A * g * s * p
+    return f.chord(np.full_like(s, c), p) - f.dF(p)
+
+
 def fan_shock(
     fan: NonCentredFan,
     c: float,
@@ -321,10 +342,20 @@ def fan_shock(
     """
     f = fan.flux
 
+    calls = [0]
+
     def rhs(s: float, y: FloatArray) -> FloatArray:
+        # the work is bounded by construction: a smooth right-hand side needs a few thousand
+        # evaluations over the whole span (the step control is scale-free in ln s)
+        calls[0] += 1
+        if calls[0] > _MAX_RHS:
+            raise RuntimeError(
+                f"fan_shock: no convergence within {_MAX_RHS} right-hand-side evaluations "
+                f"(c={c}, s in [{s_end}, {s0}], psi_A={fan.psiA})"
+            )
         sa = np.array([s])
         p = fan.p(sa)
-        den = f.chord(np.array([c]), p) - f.dF(p)
+        den = _shock_den(fan, c, sa, p)
         num = f.d2F(p) * fan.dp(sa) * (y[0] - fan.xi_DE(sa))
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
             r = num / np.where(den != 0, den, 1e-300)
@@ -365,6 +396,6 @@ def fan_shock(
     grid = np.unique(np.concatenate([sub.ravel(), [s_stop], np.linspace(s0, s_stop, n)]))
     xi = sol.sol(grid)[0]
     p = fan.p(grid)
-    den = f.chord(np.full_like(grid, c), p) - f.dF(p)
+    den = _shock_den(fan, c, grid, p)
     dxi = f.d2F(p) * fan.dp(grid) * (xi - fan.xi_DE(grid)) / np.where(den != 0, den, 1e-300)
     return FanShock(grid, xi, dxi, fan), s_stop

@@ -236,8 +236,9 @@ class GradedGeometry:
             self.pts["E"] = (xiE, float(fan.psi_DE(np.array(pC))))
             s_end = pD + 1e-12 if d1 <= 0 else pD
             ec, sC = fan_shock(fan, 1.0, pC, xiE, s_end, psi_stop=1.0, xi_cap=xi_cap)
-            if abs(float(ec.psi(sC)) - 1.0) < 1e-9:
-                xiC = float(ec.xi(sC))
+            xiC = float(ec.xi(sC))
+            # ψ on (6.19) at ξ carries a rounding error ∝ ξ (ξ_C ~ 1/(1 − γ) near γ = 1)
+            if abs(float(ec.psi(sC)) - 1.0) < 1e-9 * max(1.0, xiC):
                 cap2 = None if xi_cap is None else 10.0 * xiC  # F at infinity: draw range
                 cf, _ = fan_shock(fan, 0.0, sC, xiC, s_end, xi_cap=cap2)
                 self.shocks = [(pD, sC, cf), (sC, pC, ec)]
