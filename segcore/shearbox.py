@@ -75,12 +75,17 @@ def segregation_time(
     """Final segregation time t̂_s(Φ) of the non-diffuse shear box (3.7)–(3.10), vectorised.
 
     ``inf`` where the large-particle rise rate vanishes at φ = 1 (κ = 1, Φ > Φ_c).
+    Φ = 0 always lies on the shock branch Φ ≤ Φ_c (also at κ = 1, where Φ_c = 0), and
+    there t̂_s is the limit of (3.7)–(3.8), 1/(S_r F′(0)) (16/27 for the cubic at κ = 1,
+    S_r = 1), which is also the κ → 1 limit at Φ = 0.
     """
     f = _flux(kappa, flux)
     Sr = _positive("Sr", Sr)
     P = _check_Phi(Phi)
     t = xi_F_of(f, 1.0 - np.atleast_1d(P), Sr).reshape(P.shape)  # Φ = 1 − ψ_A
-    # Φ = 0, 1 give the one-sided limits, continuous with (3.7)/(3.10) (1/S_r, quadratic)
+    # Φ = 0, 1 give the one-sided limits, continuous with (3.7)/(3.10) (1/S_r, quadratic);
+    # at Φ = 0 the shock-branch limit holds for every flux: ξ_F → ξ_B = 1/(S_r F′(0)) (6.3)
+    t = np.where(P == 0.0, 1.0 / (Sr * float(f.dF(0.0))), t)
     return float(t) if t.ndim == 0 else t
 
 

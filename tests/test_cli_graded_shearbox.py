@@ -126,7 +126,17 @@ def test_shearbox_json(capsys):
 
 def test_shearbox_kappa_1_is_null(capsys):
     code, out, _ = run(capsys, "shearbox", "--kappa", "1", "--Phi", "0.5", "--json")
-    assert code == 0 and json.loads(out)["t_s"] is None  # never completes (F′(1) = 0)
+    data = json.loads(out)
+    assert code == 0 and data["t_s"] is None  # never completes (F′(1) = 0)
+    assert data["t_s_infinite"] is True  # told apart from "undefined"
+
+
+def test_shearbox_kappa_1_Phi_0_is_the_finite_limit(capsys):
+    """Φ = 0 at κ = 1: the shock-branch limit 1/(S_r F′(0)) = 16/(27 S_r) (A = 27/16)."""
+    code, out, _ = run(capsys, "shearbox", "--kappa", "1", "--Phi", "0", "--Sr", "2", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["t_s_infinite"] is False
+    assert data["t_s"] == pytest.approx(16.0 / 27.0 / 2.0, rel=1e-14)
 
 
 @pytest.mark.parametrize(

@@ -104,6 +104,25 @@ def test_kappa_1_never_completes_above_Phi_c():
     assert np.all(np.isinf(segregation_time([0.1, 0.5, 0.9], 1.0, kappa=1.0)))
 
 
+@pytest.mark.parametrize("k", [0.0, 0.5, 0.9, 0.999, 1.0 - 1e-9, 1.0])
+def test_Phi_0_is_the_limit_of_37_38(k):
+    """Φ → 0 in (3.7)–(3.8): φ_F² ≈ Φ/(1+κ), so t̂_s → 1/(S_r A_κ); 16/27 at κ = 1 (A = 27/16).
+    Φ = 0 lies on the shock branch for every κ (Φ_c(1) = 0), so the value is finite."""
+    Sr = 0.7
+    A = A_of(k) if k > 0 else 1.0
+    t0 = segregation_time(0.0, Sr, kappa=k)
+    assert t0 == pytest.approx(1.0 / (Sr * A), rel=1e-12)
+    if k == 1.0:
+        assert t0 == pytest.approx(16.0 / 27.0 / Sr, rel=1e-14)
+        # κ → 1 at Φ = 0 is continuous
+        assert segregation_time(0.0, Sr, kappa=1.0 - 1e-9) == pytest.approx(t0, rel=1e-8)
+    pc = Phi_c(k)
+    if pc is None or pc > 1e-12:  # Φ → 0⁺ along (3.7)–(3.8) where that branch exists
+        P = 1e-14 if pc is None else min(1e-14, 0.5 * pc)  # approach is O(√Φ)
+        assert ts_37(P, k, Sr) == pytest.approx(t0, rel=1e-6)
+        assert segregation_time(P, Sr, kappa=k) == pytest.approx(t0, rel=1e-6)
+
+
 def _fv_time(f, P, ts, n, delta, chunks=200):
     phi = cell_averages(lambda p: np.where(p >= 1 - P, 1.0, 0.0), n)  # small on top
     final = cell_averages(lambda p: np.where(p < P, 1.0, 0.0), n)

@@ -15,7 +15,12 @@ from . import emit
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("shearbox", help="shear-box segregation time and steady profile (part 3)")
+    p = sub.add_parser(
+        "shearbox",
+        help="shear-box segregation time and steady profile (part 3)",
+        epilog="JSON: t_s is null when segregation never completes; t_s_infinite is then true "
+        "(null values elsewhere mean 'undefined').",
+    )
     p.add_argument("--kappa", type=float, default=None, help="asymmetry parameter in [0, 1]")
     p.add_argument("--Phi", type=float, required=True, help="small-particle fraction in [0, 1]")
     p.add_argument("--Sr", type=float, default=1.0, help="segregation number > 0")
@@ -47,7 +52,8 @@ def run(args: argparse.Namespace) -> int:
         "family": args.family,
         "Phi": Phi,
         "Sr": args.Sr,
-        "t_s": ts,
+        "t_s": ts,  # JSON null when infinite: see t_s_infinite
+        "t_s_infinite": math.isinf(ts),
         "Phi_c": pc,
     }
     lines = [
