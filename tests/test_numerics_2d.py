@@ -49,8 +49,33 @@ def test_mass_balance_and_bounds_for_every_profile(bc, name):
     prof = make_profile(name)  # every registered profile has default parameters
     r = solve_2d(QuadraticFlux(), prof, 1.0, 0.6, 40, 20, bc=bc, Dr=0.01)
     assert abs(r.mass_drift) < 1e-12
-    assert r.min_phi >= -1e-14 and r.max_phi <= 1.0 + 1e-14
+    assert r.min_phi >= 0.0 and r.max_phi <= 1.0  # exactly: the bounds of (1.1)
     assert np.all(np.isfinite(r.phi))
+
+
+def test_breaking_wave_solve_stays_in_0_1_exactly_and_conserves_mass():
+    # used to give min_phi = -4.5e-101 (round-off of the MUSCL reconstruction next to an
+    # empty cell); 0 <= phi <= 1 holds for the exact equation, and mass = initial + inflow
+    out = run_problem("breaking-wave", gamma=0.9, alpha=0.5, Sr=1.0, t=1.0, n=32)
+    assert out["min_phi"] >= 0.0 and out["max_phi"] <= 1.0
+    assert abs(out["mass_drift"]) <= 1e-12
+    prof = LinearProfile(0.5)
+    r = solve_2d(CubicFlux(0.9), prof, 1.0, 1.0, 64, 32, Hup=0.9, Hdown=0.1)
+    assert r.min_phi >= 0.0 and r.max_phi <= 1.0
+    assert abs(r.mass_drift) <= 1e-12
+    assert abs(r.history["flushed"]) <= 1e-12 * r.mass0  # flushing is below round-off
+
+
+def test_flush_leaves_real_bound_violations_visible():
+    from segcore.numerics.solver2d import _flush_roundoff
+
+    up = np.nextafter(1.0, 2.0)  # 1 + ε
+    phi = np.array([-1e-113, -1e-3, 0.5, up, 1.0 + 1e-3])
+    comp = np.full_like(phi, 1e-20)
+    change = _flush_roundoff(phi, comp)
+    assert phi.tolist() == [0.0, -1e-3, 0.5, 1.0, 1.0 + 1e-3]
+    assert change == pytest.approx(1e-113 + (1.0 - up), abs=1e-30)
+    assert comp.tolist() == [0.0, 1e-20, 1e-20, 0.0, 1e-20]
 
 
 def test_monotone_interface_breaks():

@@ -14,8 +14,9 @@ with û = u − u_frame, on x₀ ≤ x ≤ x₁, 0 ≤ z ≤ 1, for any velocity
 The x-advection is a MUSCL upwind flux of the linear flux û φ with the cell-averaged û
 (exact: (ψ(z_{j+½}) − ψ(z_{j−½}))/Δz, (4.2) part 2); the z-segregation is the exact Godunov
 MUSCL operator; diffusion is implicit in z.  The unsplit SSP Runge–Kutta step is
-CFL-adaptive, ν = Δt (max|û|/Δx + S_r max|F′|/Δz) ≤ ½ keeps 0 ≤ φ ≤ 1.  The mass balance
-∫φ − (initial + net inflow) is tracked to round-off.
+CFL-adaptive, ν = Δt (max|û|/Δx + S_r max|F′|/Δz) ≤ ½ keeps 0 ≤ φ ≤ 1 (values outside by
+less than the update's round-off, 4ε, are put back on the bound, see ``_flush_roundoff``).
+The mass balance ∫φ − (initial + net inflow) is tracked to round-off.
 """
 
 from __future__ import annotations
@@ -100,6 +101,33 @@ class _XAdvection:
         if self.bc != "periodic":
             self.boundary_flux = float(np.sum(flux[:, 0] - flux[:, -1]))
         return (flux[:, :-1] - flux[:, 1:]) / self.dx
+
+
+#: |φ| (or |φ − 1|) below which a value outside [0, 1] is round-off of the update: the
+#: stage values are O(1), so one SSP step carries an absolute error of a few ε
+_ROUNDOFF = 4.0 * np.finfo(float).eps
+
+
+def _flush_roundoff(phi: FloatArray, comp: FloatArray) -> float:
+    """Put values outside [0, 1] by less than the update's round-off back on the bound.
+
+    In exact arithmetic the SSP/MUSCL step with ν ≤ ½ keeps 0 ≤ φ ≤ 1.  In floating point a
+    cell at φ = 0 next to cells at φ ~ 1e-100 can receive −1e-113: the reconstruction
+    c + s with s ≈ −c rounds below zero and the upwind flux out of the empty cell is then
+    negative.  Such values are far below the absolute round-off ε·max φ = ε of an O(1)
+    update, so they are set to the bound (and their Kahan compensation cleared).  Larger
+    violations are left untouched so that a real loss of monotonicity stays visible.
+    Returns the mass change Σ(new − old) (per unit cell area), which enters ``mass_drift``.
+    """
+    low = (phi < 0.0) & (phi >= -_ROUNDOFF)
+    high = (phi > 1.0) & (phi <= 1.0 + _ROUNDOFF)
+    if not (low.any() or high.any()):
+        return 0.0
+    change = float(-np.sum(phi[low]) + np.sum(1.0 - phi[high]))
+    phi[low] = 0.0
+    phi[high] = 1.0
+    comp[low | high] = 0.0
+    return change
 
 
 def solve_2d(
@@ -206,7 +234,7 @@ def solve_2d(
     comp = np.zeros_like(phi)
     cell = dx * dz
     mass0 = float(np.sum(phi) * cell)
-    inflow = 0.0
+    inflow = flushed = 0.0
     t, steps, cancelled = 0.0, 0, False
     t0 = time.perf_counter()
     with np.errstate(under="ignore"):
@@ -216,6 +244,7 @@ def solve_2d(
             dt = target - t if rate == 0.0 else min(nu / rate, target - t)
             stage_flux.clear()
             kahan_add(phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk))
+            flushed += _flush_roundoff(phi, comp) * cell
             inflow += sum(b * f for b, f in zip(_B[sch.rk], stage_flux, strict=True))
             t += dt
             steps += 1
@@ -236,6 +265,7 @@ def solve_2d(
         "u_frame": u_frame,
         "inflow": inflow,
         "cancelled": cancelled,
+        "flushed": flushed,  # mass removed by _flush_roundoff (part of mass_drift)
     }
     if snapshots > 0:
         hist["t"] = np.array(hist_t)
