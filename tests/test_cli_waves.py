@@ -69,9 +69,39 @@ def test_breaking_wave_other_profile_and_text(capsys):
     assert rc == 0
     d = json.loads(out)
     assert d["structure"] == "lens-tail" and d["wave_length"] is None  # unbounded tail at γ = 1
-    assert d["points"]["F"][0] is None
+    assert d["wave_length_infinite"] is True
+    assert d["points"]["F"][0] is None and d["points_xz"]["F"][0] is None
     rc, out, _ = run(capsys, ["breaking-wave", "--gamma", "0.35", *WAVE])
     assert rc == 0 and "convex-lens" in out
+    rc, out, _ = run(capsys, ["breaking-wave", "--gamma", "1", *WAVE])
+    assert rc == 0 and "infinite wave length" in out and "F: (xi, psi) = (-inf" in out
+
+
+def test_breaking_wave_finite_length_flag(capsys):
+    rc, out, _ = run(capsys, ["breaking-wave", "--gamma", "0.999", *WAVE, "--json"])
+    d = json.loads(out)
+    assert rc == 0 and d["wave_length_infinite"] is False
+    # ξ_F ∝ 1/F′(1) ∝ 1/(1 − γ): the wave length diverges as γ → 1⁻
+    rc, out, _ = run(capsys, ["breaking-wave", "--gamma", "0.9999", *WAVE, "--json"])
+    d2 = json.loads(out)
+    assert d2["wave_length"] / d["wave_length"] == pytest.approx(10.0, rel=2e-3)
+
+
+def test_paths_small_at_gamma_one(capsys):
+    """The audit's command: exit 0, finite default start line, exit height 1 − z (same ψ)."""
+    base = ["paths", "--gamma", "1", *WAVE, "--species", "small", "--z-enter", "0.7", "--json"]
+    rc, out, _ = run(capsys, base)
+    assert rc == 0
+    d = json.loads(out)
+    assert math.isfinite(d["x_start"]) and d["x_start"] < 0.0  # upstream of the lens centre
+    assert d["paths"][0]["z_exit"] == pytest.approx(0.3, abs=1e-8)
+    assert all(v is not None for v in d["critical_heights"].values())
+    rc, out, _ = run(capsys, [*base, "--x-start", "-0.44"])
+    assert rc == 0
+    p = json.loads(out)["paths"][0]
+    assert p["regions"] == ["tail", "lens", "tail"] and p["z_exit"] == pytest.approx(0.3, abs=1e-8)
+    assert p["x"][0] == pytest.approx(-0.44) and p["x"][-1] == pytest.approx(-0.44)
+    assert math.isfinite(p["recirculation_time"])
 
 
 def test_paths_json(capsys):
@@ -127,6 +157,37 @@ def test_paths_small_default_start(capsys):
         (["breaking-wave", "--gamma", "0.5", "--alpha", "0.5", "--Sr", "0"], "Sr"),
         (["breaking-wave", "--gamma", "0.5", "--alpha", "0.5", "--at-x", "0", "--n", "1"], "--n"),
         (["breaking-wave", "--gamma", "0.5", "--profile", "plug"], "profile"),
+        (["breaking-wave", "--gamma", "0.5", "--alpha", "0.5", "--profile", "bagnold"], "alpha"),
+        (
+            [
+                "paths",
+                "--gamma",
+                "0.9",
+                "--alpha",
+                "0.3",
+                "--profile",
+                "linear:0.5",
+                "--species",
+                "large",
+                "--z-enter",
+                "0.3",
+            ],
+            "alpha",
+        ),
+        (
+            [
+                "paths",
+                "--gamma",
+                "1",
+                *WAVE,
+                "--species",
+                "small",
+                "--z-enter",
+                "0.7",
+                "--x-start=-inf",
+            ],
+            "x_start",
+        ),
         (["paths", "--gamma", "0.9", *WAVE, "--species", "large", "--z-enter", "0.6"], "z_enter"),
         (["paths", "--gamma", "0.9", *WAVE, "--species", "small", "--z-enter", "0.3"], "z_enter"),
         (["paths", "--gamma", "0.9", *WAVE, "--species", "small", "--z-enter", "0.95"], "z_enter"),

@@ -203,3 +203,80 @@ def test_time_converges_with_samples(waves):
 def test_validation(waves, species, z, xs, match):
     with pytest.raises(ValueError, match=match):
         particle_path(waves[0.9], species, z, xs)
+
+
+# -------------------------------------------------------------------------------------
+# γ = 1: F′(1) = 0, ξ_F = −∞, the tail is unbounded and every finite x < x_A lies in it
+# -------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def near_one():
+    return {g: breaking_wave(g, **FIG12) for g in (0.999, 0.9999, 1.0)}
+
+
+@pytest.mark.parametrize(
+    "g,xs,z",
+    [
+        (1.0, XS_SMALL, 0.55),  # tail only
+        (1.0, XS_SMALL, 0.7),  # tail, lens, tail
+        (1.0, XS_SMALL, 0.895),
+        (1.0, -0.3, 0.6),
+        (0.9, -0.3, 0.7),  # γ < 1, start line inside the tail (x_F < −0.3 < x_A)
+    ],
+)
+def test_small_paths_starting_inside_the_tail_agree_with_ode(near_one, waves, g, xs, z):
+    sol = near_one[g] if g == 1.0 else waves[g]
+    p = particle_path(sol, "small", z, xs)
+    o = integrate_path(sol, "small", z, xs)
+    assert p.regions[0] == "tail"
+    assert np.isfinite(p.recirculation_time)
+    assert p.z_exit == pytest.approx(o["z_exit"], abs=2e-5)
+    assert p.recirculation_time == pytest.approx(o["t"], rel=2e-4)
+    assert p.psi_exit == pytest.approx(p.psi_enter, abs=1e-9)  # species-flux invariant
+
+
+@pytest.mark.parametrize("z", [0.55, 0.6, 0.7, 0.85, 0.895])
+def test_gamma_one_paths_are_the_limit_of_gamma_below_one(near_one, z):
+    """Same start line x = −0.44 (inside the tail for γ ≥ 0.999): T(γ) → T(1) linearly."""
+    t = {g: particle_path(near_one[g], "small", z, XS_SMALL).recirculation_time for g in near_one}
+    zx = {g: particle_path(near_one[g], "small", z, XS_SMALL).z_exit for g in near_one}
+    d1, d2 = abs(t[1.0] - t[0.999]), abs(t[1.0] - t[0.9999])
+    assert d2 < 0.2 * d1 + 1e-9  # first order in 1 − γ (ratio 0.1)
+    assert d1 < 2e-3 * t[1.0]
+    assert zx[1.0] == pytest.approx(zx[0.9999], abs=1e-8)
+
+
+def test_gamma_one_critical_heights_are_the_limits(near_one):
+    c = {g: critical_heights(near_one[g]) for g in near_one}
+    c5 = critical_heights(breaking_wave(1 - 1e-5, **FIG12))
+    for k in ("Psi_A_small", "Z_A_small", "Psi_E_small", "Z_E_small", "Z_A_large"):
+        assert c[1.0][k] is not None and np.isfinite(c[1.0][k])
+        d4, d5 = abs(c[1.0][k] - c[0.9999][k]), abs(c[1.0][k] - c5[k])
+        assert d5 <= 0.2 * d4 + 1e-12, k  # converging to the γ = 1 value
+    assert c[1.0]["Z_E_small"] == pytest.approx(FIG12["Hup"])  # G → B: Ψ*_E^s → 0
+    assert c[1.0]["Psi_E_small"] == pytest.approx(c5["Psi_E_small"], abs=1e-10)
+
+
+def test_gamma_one_far_upstream_classification_and_divergent_time(near_one):
+    """Start lines far upstream: Z*_A^s separates tail-only from lens paths, and the time
+    from x_s grows like |x_s| (a particle from x = −∞ never arrives)."""
+    sol = near_one[1.0]
+    zA = critical_heights(sol)["Z_A_small"]
+    t = []
+    for xs in (-1e3, -1e4):
+        below = particle_path(sol, "small", zA - 1e-3, xs)
+        above = particle_path(sol, "small", zA + 1e-3, xs)
+        assert below.regions == ["tail"] and above.regions == ["tail", "lens", "tail"]
+        t.append(below.recirculation_time)
+    assert t[1] / t[0] == pytest.approx(10.0, rel=2e-3)
+
+
+def test_gamma_one_default_start_is_finite_and_infinite_start_rejected(near_one):
+    sol = near_one[1.0]
+    p = particle_path(sol, "small", 0.7)
+    x_A = sol.to_physical().points["A"][0]
+    assert np.isfinite(p.x_start) and p.x_start < x_A
+    assert p.z_exit == pytest.approx(psi_mirror_exit(sol, "small", 0.7), abs=1e-6)
+    with pytest.raises(ValueError, match="x_start"):
+        particle_path(sol, "small", 0.7, -np.inf)

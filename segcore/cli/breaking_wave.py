@@ -28,7 +28,7 @@ def add_wave_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--profile",
         default=None,
-        help="velocity profile: linear:ALPHA, bagnold or exponential:BETA (overrides --alpha)",
+        help="velocity profile: linear:ALPHA, bagnold or exponential:BETA (not with --alpha)",
     )
     p.add_argument(
         "--Hup", type=float, default=0.9, help="top of the wave, in [0, 1] (default 0.9)"
@@ -46,6 +46,11 @@ def wave_from_args(args: argparse.Namespace) -> BreakingWaveSolution:
         raise ValueError("--gamma is required for this flux family (a number in [0, 1])")
     if args.profile is None and args.alpha is None:
         raise ValueError("--alpha (a number in [0, 1)) or --profile is required")
+    if args.profile is not None and args.alpha is not None:
+        raise ValueError(
+            f"--alpha applies only to the linear profile (2.40) and cannot be combined with "
+            f"--profile {args.profile} (give --profile linear:ALPHA or --alpha alone)"
+        )
     flux = make_flux(args.family, gamma=args.gamma, r=args.r)
     return breaking_wave(
         flux=flux,
@@ -61,9 +66,12 @@ def wave_summary(sol: BreakingWaveSolution) -> dict[str, Any]:
     """The JSON keys shared by the wave commands."""
     d = sol.to_dict()
     keys = ("u_wave", "psi_R", "z_R", "lens_length", "lens_length_nominal", "wave_length")
+    wl = sol.values.get("wave_length")
     return {
         "structure": sol.structure,
         **{k: sol.values.get(k) for k in keys},
+        # γ = 1 (F′(1) = 0): ξ_F = −∞, the tail is unbounded; wave_length and x_F are null
+        "wave_length_infinite": wl is not None and not np.isfinite(wl),
         "points": d["points"],
         "points_xz": d["points_xz"],
         "params": d["params"],
@@ -75,8 +83,20 @@ def wave_summary(sol: BreakingWaveSolution) -> dict[str, Any]:
     }
 
 
+def _g(v: float | None) -> str:
+    return "-inf" if v is None else f"{v:.6g}"
+
+
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("breaking-wave", help="steady breaking size-segregation wave (part 4)")
+    p = sub.add_parser(
+        "breaking-wave",
+        help="steady breaking size-segregation wave (part 4)",
+        description=(
+            "Steady breaking size-segregation wave (part 4, section 2). At gamma = 1 (F'(1) = 0) "
+            "the tail is unbounded (xi_F = -inf): wave_length and the x of point F are null "
+            "in the JSON and wave_length_infinite is true."
+        ),
+    )
     add_wave_arguments(p)
     p.add_argument(
         "--at-x",
@@ -95,9 +115,11 @@ def run(args: argparse.Namespace) -> int:
     lines = [f"structure: {sol.structure}"]
     for k in ("u_wave", "psi_R", "z_R", "lens_length", "wave_length"):
         lines.append(f"{k:>12}: {data[k]}")
+    if data["wave_length_infinite"]:
+        lines.append("  (gamma = 1: unbounded tail, xi_F = -inf, infinite wave length)")
     for k, (x, z) in data["points_xz"].items():
         xi, psi = data["points"][k]
-        lines.append(f"  {k}: (xi, psi) = ({xi:.6g}, {psi:.6g})   (x, z) = ({x:.6g}, {z:.6g})")
+        lines.append(f"  {k}: (xi, psi) = ({_g(xi)}, {_g(psi)})   (x, z) = ({_g(x)}, {_g(z)})")
     if args.at_x is not None:
         if args.n < 2:
             raise ValueError(f"--n must be an integer >= 2, got {args.n}")

@@ -31,7 +31,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         type=float,
         default=None,
         dest="x_start",
-        help="start/finish line (default just outside the wave)",
+        help=(
+            "start/finish line, a finite x (default: 10%% of the wave length outside it; small "
+            "particles may also start inside the tail, any x < x_A; at gamma = 1 the tail is "
+            "unbounded, xi_F = -inf, and the default for small particles is "
+            "x_A - 2.3 (x_end - x_A), x_end the downstream end of the wave: -0.8334 for "
+            "alpha = 0.5, Hup/Hdown = 0.9/0.1, Sr = 1)"
+        ),
     )
     p.add_argument("--n", type=int, default=100, help="samples per path piece (>= 4)")
     p.set_defaults(func=run)

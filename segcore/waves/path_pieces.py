@@ -179,7 +179,8 @@ class PathMachinery:
         return Piece("tail", xi, self.tail_psi(c, xi), upper, self.st.phio(c))
 
     # -- the paths ----------------------------------------------------------------------
-    def small(self, psi_e: float, n: int) -> list[Piece]:
+    def small(self, psi_e: float, n: int, xi_s: float | None = None) -> list[Piece]:
+        """Pieces of a small path entering at ψ_e (start line ξ_s, None = upstream of F)."""
         st, f = self.st, self.f
         pR = st.psi_R
         pieces: list[Piece] = []
@@ -199,35 +200,79 @@ class PathMachinery:
                 xi_in = float(st.xi_GB(np.asarray(pg)))
             K = (xi_in - st.xi_A) * float(self.G("small", pg))
             pieces.append(self.fan_piece("small", st.xi_A, K, pg, st.phi_R, True, n))
-            return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n)
-        # enter the compression wave across FG (3.21)
-        xi_in = st.xi_F + (pR - psi_e) / float(f.dF(1.0))
-        K = self.tail_K("small", st.phi_E, xi_in)
+            return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n, xi_s)
+        c0 = self.tail_start(psi_e, xi_s)
+        if c0 is None:  # enter the compression wave across FG (3.21)
+            if float(f.dF(1.0)) == 0.0:  # γ = 1: no FG at finite ξ
+                raise ValueError(
+                    "x_start must be a finite x < x_A (inside the unbounded tail) at gamma = 1"
+                )
+            xi_in = st.xi_F + (pR - psi_e) / float(f.dF(1.0))
+            c0 = st.phi_E
+            K = self.tail_K("small", st.phi_E, xi_in)
+        else:  # the start line itself lies in the tail: start on the characteristic c0
+            K = self.tail_K("small", c0, xi_s)
         c_ag = self.first_root(
             lambda c: self.tail_xi("small", K, c) - st.xi_AG_left(st.phio(c)),
-            st.phi_E + 1e-14,
+            c0 + 1e-14,
             st.phi_R,
         )
         c_fa = self.first_root(
-            lambda c: self.tail_xi("small", K, c) - st.xi_FA(c), st.phi_E + 1e-14, st.phi_R
+            lambda c: self.tail_xi("small", K, c) - st.xi_FA(c), c0 + 1e-14, st.phi_R
         )
         if c_ag is not None and (c_fa is None or c_ag <= c_fa):  # (3.23) then across AG
-            pieces.append(self.tail_piece("small", K, st.phi_E, c_ag, True, n))
+            pieces.append(self.tail_piece("small", K, c0, c_ag, True, n))
             xi_ag = float(pieces[-1].xi[-1])
             r = float(st.ag_right_of_left(st.phio(c_ag)))
             Ka = (xi_ag - st.xi_A) * float(self.G("small", r))
             pieces.append(self.fan_piece("small", st.xi_A, Ka, r, st.phi_R, True, n))
-            return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n)
+            return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n, xi_s)
         c_fa = st.phi_R if c_fa is None else c_fa
-        pieces.append(self.tail_piece("small", K, st.phi_E, c_fa, True, n))  # (3.23)
-        pieces.append(self.tail_piece("small", K, c_fa, st.phi_E, False, n))  # (3.19), retraced
+        pieces.append(self.tail_piece("small", K, c0, c_fa, True, n))  # (3.23)
+        pieces.append(self.tail_piece("small", K, c_fa, c0, False, n))  # (3.19), retraced
         return pieces
+
+    def tail_start(self, psi_e: float, xi_s: float | None) -> float | None:
+        """The tail characteristic c through the start point (ξ_s, ψ_e) on the upper branch.
+
+        None when the start line is upstream of F, or the point lies above FG (pure small
+        phase: the particle then enters the tail across FG, (3.21)).  At γ = 1 (F′(1) = 0,
+        ξ_F = −∞) every finite start line with ξ_s < ξ_A is inside the tail.
+        """
+        st = self.st
+        if xi_s is None or not self.tail or not (st.xi_F < xi_s < st.xi_A):
+            return None
+        c_hi = self.root_towards_E(lambda c: st.xi_FA(c) - xi_s, st.phi_R)  # FA at ξ_s
+        if c_hi is None:
+            return None
+        return self.root_towards_E(lambda c: self.tail_psi(c, xi_s) - psi_e, c_hi)
+
+    def root_towards_E(self, fun, c0: float) -> float | None:
+        """First root of ``fun``(c) from c0 towards φ_E, scanned in log(c − φ_E).
+
+        Near φ_E the tail reaches far upstream (ξ_FA → ξ_F, = −∞ at γ = 1), so a uniform scan
+        in c would miss roots there; in u = log(c − φ_E) the scan resolves them down to
+        c − φ_E = 1e-15 (c − φ_E).
+        """
+        pE = self.st.phi_E
+        d0 = c0 - pE
+        if not d0 > 0:
+            return None
+        u = self.first_root(lambda u: fun(pE + np.exp(u)), np.log(d0), np.log(d0) - 34.5, n=96)
+        return None if u is None else float(pE + np.exp(u))
+
+    def tail_end(self, species: str, K: float, c0: float, c1: float, xi_s: float | None) -> float:
+        """Where the tail path K, running from c0 towards c1 = φ_E, reaches the start line ξ_s."""
+        if xi_s is None or not (self.st.xi_F < xi_s):
+            return c1
+        c = self.root_towards_E(lambda c: self.tail_xi(species, K, c) - xi_s, c0)
+        return c1 if c is None else c
 
     def _psi_GB(self, p: FloatArray) -> FloatArray:
         st = self.st
         return st.psi_upper_fan(p, st.xi_GB(p))
 
-    def _small_lower_fan(self, xi_ac: float, n: int) -> list[Piece]:
+    def _small_lower_fan(self, xi_ac: float, n: int, xi_s: float | None = None) -> list[Piece]:
         """From AC through the C-fan to DA/DE, or EA and the lower tail (3.7)–(3.8), (3.16)."""
         st = self.st
         K = (xi_ac - st.xi_C) * st.F_R
@@ -240,7 +285,8 @@ class PathMachinery:
             ):  # across the semi-shock EA into EAFE, out across EF
                 fan = self.fan_piece("small", st.xi_C, K, st.phi_R, pe, False, n)
                 Kt = self.tail_K("small", pe, float(fan.xi[-1]))
-                return [fan, self.tail_piece("small", Kt, pe, st.phi_E, False, n)]
+                ce = self.tail_end("small", Kt, pe, st.phi_E, xi_s)  # EF, or the start line
+                return [fan, self.tail_piece("small", Kt, pe, ce, False, n)]
             lo = st.phi_E
         else:
             lo = st.phi_R

@@ -104,7 +104,12 @@ def entry_range(sol: BreakingWaveSolution, species: str) -> tuple[float, float]:
 
 
 def default_x_start(sol: BreakingWaveSolution, species: str) -> float:
-    """A start line just outside the wave: upstream for small, downstream for large."""
+    """A start line just outside the wave: upstream for small, downstream for large.
+
+    The margin is 10 % of the wave length.  At γ = 1 (ξ_F = −∞, unbounded tail) the upstream
+    end is replaced by x_A − 2(x_end − x_A), so the small-particle default is the finite
+    x_A − 2.3(x_end − x_A), inside the tail (−0.8334 for the fig. 16 case).
+    """
     x0, x1 = sol.frame.x_of_xi(sol.domain[0]), sol.frame.x_of_xi(sol.domain[1])
     if not np.isfinite(x0):
         x0 = sol.frame.x_of_xi(sol.struct.xi_A) - 2.0 * (x1 - sol.frame.x_of_xi(sol.struct.xi_A))
@@ -129,11 +134,20 @@ def _check(sol: BreakingWaveSolution, species: str, z: float, x_start: float | N
         )
     xs = default_x_start(sol, species) if x_start is None else float(x_start)
     fr = sol.frame
+    if not np.isfinite(xs):
+        raise ValueError(
+            f"x_start must be a finite number, got {x_start!r} (at gamma = 1 the tail is "
+            "unbounded, xi_F = -inf, and a path from x = -inf takes an infinite time)"
+        )
     if species == "small":
         edge = fr.x_of_xi(sol.domain[0])
+        x_A = fr.x_of_xi(sol.struct.xi_A)
+        if machinery(sol).tail and xs < x_A:
+            return xs  # upstream of F, or a start line inside the tail (any x < x_A at γ = 1)
         if not xs <= edge:
             raise ValueError(
-                f"x_start must be <= {edge:.6g} (upstream of the wave) for small particles, got {x_start!r}"
+                f"x_start must be <= {edge:.6g} (upstream of the wave) for small particles, "
+                f"got {x_start!r}"
             )
     else:
         edge = fr.x_of_xi(sol.domain[1])
@@ -183,8 +197,8 @@ def particle_path(
     fr = sol.frame
     upper_in = species == "small"
     psi_e = float(fr.psi_of_z(z_enter))
-    pieces = m.small(psi_e, n) if species == "small" else m.large(psi_e, n)
     xi_s = float(fr.xi_of_x(xs))
+    pieces = m.small(psi_e, n, xi_s) if species == "small" else m.large(psi_e, n)
     # outside: horizontal in the species' own pure phase
     first, last = pieces[0], pieces[-1]
     pure = 1.0 if species == "small" else 0.0
@@ -270,6 +284,8 @@ def critical_heights(sol: BreakingWaveSolution) -> dict[str, float | None]:
     """Ψ*_E^s, Ψ*_A^s (small) and Ψ*_A^l (large) with their physical heights (figs 14–15).
 
     For the lens structures only Ψ*_A^l = 0 is defined (every large particle crosses AC).
+    They are entry heights upstream of F (small) or downstream of the wave (large).  At γ = 1
+    (ξ_F = −∞) the small-particle values are the γ → 1⁻ limits (Ψ*_E^s = 0, Z*_E^s = H_up).
     """
     st, fr = sol.struct, sol.frame
     m = machinery(sol)
@@ -283,6 +299,19 @@ def critical_heights(sol: BreakingWaveSolution) -> dict[str, float | None]:
     out["Psi_A_large"] = float(psi_al)
     out["Z_A_large"] = float(fr.z_of_psi(psi_al, False))
     if not m.tail:
+        return out
+    if float(sol.flux.dF(1.0)) == 0.0:
+        # γ = 1 (F′(1) = 0, ξ_F = −∞): the γ → 1⁻ limits.  G → B and E → D, so the path
+        # through E enters at the top, Ψ*_E^s → 0; the path through A is traced back along
+        # the tail to c → φ_E, where ψ tends to its limit linearly in c − φ_E (Richardson).
+        out["Psi_E_small"] = 0.0
+        out["Z_E_small"] = float(fr.Hup)
+        K = float(m.Gt("small", st.phi_R) * (st.xi_A - st.xi_C) - m.H("small", st.phi_R))
+        c = st.phi_E + np.array([1e-6, 2e-6])
+        ps = m.tail_psi(c, m.tail_xi("small", K, c))
+        psi_as = float(2.0 * ps[0] - ps[1])
+        out["Psi_A_small"] = psi_as
+        out["Z_A_small"] = float(fr.z_of_psi(psi_as, True))
         return out
     # small path through E: back through the C-fan and the A-fan to GB
     Kc = (st.xi_E - st.xi_C) * float(m.G("small", st.phi_E))
