@@ -282,7 +282,7 @@ def parse_profile(spec: str | VelocityProfile | None) -> VelocityProfile:
     if isinstance(spec, VelocityProfile):
         return spec
     text = str(spec).strip().lower()
-    name, _, arg = text.partition(":")
+    name, sep, arg = text.partition(":")
     if name not in PROFILES:
         raise ValueError(
             f"profile must be one of plug, bagnold, linear:ALPHA (0 <= ALPHA < 1), "
@@ -290,12 +290,16 @@ def parse_profile(spec: str | VelocityProfile | None) -> VelocityProfile:
         )
     _, defaults = PROFILES[name]
     if not defaults:
-        if arg:
+        if sep:
             raise ValueError(f"profile {name!r} takes no parameter; got {spec!r}")
         return make_profile(name)
     (pname,) = defaults
-    if not arg:
+    if not sep:  # ``linear`` alone: the default parameter
         return make_profile(name)
+    if not arg.strip():  # ``linear:`` with nothing after the colon is a typo, not a default
+        raise ValueError(
+            f"profile {name}:{pname.upper()} needs a number after the colon, got {spec!r}"
+        )
     try:
         val = float(arg)
     except ValueError:

@@ -75,6 +75,10 @@ def test_sweep_tidy_table(tmp_path, capsys, fmt):
     assert main(argv) == 0
     err = capsys.readouterr().err
     assert "8/8 runs done" in err
+    # one progress line per finished run, each ending in a newline
+    lines = [ln for ln in err.split("\n") if "runs done" in ln]
+    assert [ln.strip() for ln in lines] == [f"sweep: {k}/8 runs done" for k in range(1, 9)]
+    assert "\r" not in err and err.endswith("\n")
     df = pd.read_csv(out) if fmt == "csv" else pd.read_parquet(out)
     assert len(df) == 8
     assert {"phi0", "n", "scheme", "l1_error", "runtime_s", "mass_drift"} <= set(df.columns)
@@ -114,3 +118,25 @@ def test_sweep_on_an_existing_scheduler(tmp_path, capsys):
     df = pd.read_csv(out)
     assert len(df) == 2 and df["error"].isna().all()
     assert (df["mass_drift"].abs() < 1e-12).all() and df["l1_error"].isna().all()
+
+
+@pytest.mark.parametrize(
+    "grid,rng",
+    [
+        ("phi0=0.2,1.5", "[0, 1]"),
+        ("gamma=-0.1", "[0, 1]"),
+        ("Sr=0", "(0, inf)"),
+        ("alpha=1", "[0, 1)"),
+        ("r=0.5", "[1, 100]"),
+    ],
+)
+def test_sweep_rejects_out_of_range_grid_values_up_front(tmp_path, capsys, grid, rng):
+    # φ₀ ∈ [0, 1] etc. are the physical ranges; nothing is run (no Dask cluster starts)
+    out = tmp_path / "bad.csv"
+    argv = ["sweep", "homogeneous", "--gamma", "0.9", "--Sr", "0.5", "--xi", "2",
+            "--grid", grid, "--n", "50", "--threads", "--workers", "1", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    name = grid.split("=")[0]
+    assert len(err) == 1 and f"--grid {name}" in err[0] and rng in err[0]
+    assert not out.exists()

@@ -66,8 +66,17 @@ def test_linear_alpha_to_one_is_plug():
 
 @pytest.mark.parametrize(
     "spec,msg",
-    [("linear:1", "alpha"), ("linear:x", "number"), ("exponential:-1", "beta"), ("zzz", "profile"),
-     ("plug:3", "no parameter")],
+    [
+        ("linear:1", "alpha"),
+        ("linear:x", "number"),
+        ("exponential:-1", "beta"),
+        ("zzz", "profile"),
+        ("plug:3", "no parameter"),
+        ("exponential:", "needs a number after the colon"),
+        ("linear:", "needs a number after the colon"),
+        ("linear: ", "after the colon"),
+        ("bagnold:", "no parameter"),
+    ],
 )
 def test_parse_profile_errors(spec, msg):
     with pytest.raises(ValueError, match=msg):

@@ -17,9 +17,26 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+#: valid range of each flux parameter, for the error messages
+PARAM_RANGES = {"gamma": "[0, 1]", "r": "[1, 100]"}
+
+
+def check_family_params(family: str, **given: float | None) -> None:
+    """``ValueError`` naming the parameters (and ranges) of ``family`` if others were given."""
+    if family not in FLUXES:
+        return  # make_flux names the valid families
+    takes = sorted(FLUXES[family][1])
+    extra = sorted(k for k, v in given.items() if v is not None and k not in takes)
+    if extra and takes:
+        need = ", ".join(f"--{k} in {PARAM_RANGES.get(k, '?')}" for k in takes)
+        got = ", ".join(f"--{k}" for k in extra)
+        raise ValueError(f"flux family {family!r} takes {need}; got {got}")
+
+
 def run(args: argparse.Namespace) -> int:
     if args.family in ("cubic", "quartic") and args.gamma is None:
         raise ValueError("--gamma is required for this family (a number in [0, 1])")
+    check_family_params(args.family, gamma=args.gamma, r=args.r)
     flux = make_flux(args.family, gamma=args.gamma, r=args.r)
     s = flux.summary()
     data = {"gamma": args.gamma, **s}

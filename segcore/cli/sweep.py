@@ -33,6 +33,35 @@ _RESULT_KEYS = ("runtime_s", "steps", "l1_error", "mass_drift", "min_phi", "max_
                 "exact_time_s", "l1_steady", "structure")  # fmt: skip
 
 
+#: valid ranges of the swept values (lo, hi, lo_open, hi_open), checked before any run
+_RANGES: dict[str, tuple[float, float, bool, bool]] = {
+    "gamma": (0.0, 1.0, False, False),
+    "phi0": (0.0, 1.0, False, False),
+    "psiA": (0.0, 1.0, False, False),
+    "Phi": (0.0, 1.0, False, False),
+    "alpha": (0.0, 1.0, False, True),
+    "Hup": (0.0, 1.0, False, False),
+    "Hdown": (0.0, 1.0, False, False),
+    "Sr": (0.0, math.inf, True, True),
+    "Dr": (0.0, math.inf, False, True),
+    "xi": (0.0, math.inf, True, True),
+    "t": (0.0, math.inf, False, True),
+    "r": (1.0, 100.0, False, False),
+    "cfl": (0.0, 1.0, True, False),
+}
+
+
+def check_range(name: str, vals: list[float]) -> None:
+    """``ValueError`` naming ``name`` and its range if a swept value lies outside it."""
+    if name not in _RANGES:
+        return
+    lo, hi, lo_open, hi_open = _RANGES[name]
+    for v in vals:
+        if (v < lo or (lo_open and v == lo)) or (v > hi or (hi_open and v == hi)):
+            rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
+            raise ValueError(f"--grid {name} values must lie in {rng}, got {v!r}")
+
+
 def parse_values(name: str, text: str) -> list[float]:
     """``"a,b,c"`` or ``"start:stop:count"`` → list of floats (``ValueError`` names ``name``)."""
     try:
@@ -64,6 +93,7 @@ def build_tasks(args: argparse.Namespace) -> list[dict[str, Any]]:
         if k not in _GRID_KEYS:
             raise ValueError(f"--grid NAME must be one of {', '.join(_GRID_KEYS)}, got {k!r}")
         axes[k] = parse_values(k, v)
+        check_range(k, axes[k])
     try:
         ns = [int(v) for v in args.n.split(",")]
     except ValueError:
@@ -141,8 +171,7 @@ def run(args: argparse.Namespace) -> int:
         futures = client.map(run_one, [args.problem] * len(tasks), tasks, pure=False)
         for k, fut in enumerate(as_completed(futures), 1):
             rows.append(fut.result())
-            print(f"\rsweep: {k}/{len(tasks)} runs done", end="", file=sys.stderr, flush=True)
-        print(file=sys.stderr)
+            print(f"sweep: {k}/{len(tasks)} runs done", file=sys.stderr, flush=True)
     finally:
         client.close()
         if cluster is not None:
