@@ -9,19 +9,46 @@ alert, naming the parameter and its range.
 
 from __future__ import annotations
 
+import abc
 from functools import partial
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import panel as pn
 
 from ..figures import button_style, caption
 from .solver_runner import JobRunner
 
-__all__ = ["BackgroundSolve"]
+__all__ = ["BackgroundSolve", "SolverHooks"]
+
+
+@runtime_checkable
+class SolverHooks(Protocol):
+    """The three hooks a solver scene supplies to :class:`BackgroundSolve`.
+
+    ``job_key()``
+        A hashable key of the validated parameters (equal keys share a cached result).
+    ``job()``
+        A callable ``job(progress) -> result``; raises ``ValueError`` on bad input before
+        anything is submitted.
+    ``show_result(result)``
+        Pushes a finished result into the scene's figures (runs on the document's tick).
+    """
+
+    def job_key(self) -> tuple: ...
+
+    def job(self) -> Any: ...
+
+    def show_result(self, result: Any) -> None: ...
 
 
 class BackgroundSolve:
-    """Progress bar, status line, run/cancel buttons and the runner of a solver scene."""
+    """Progress bar, status line, run/cancel buttons and the runner of a solver scene.
+
+    A mixin for :class:`~app.scenes.base.Scene` (a ``param.Parameterized``, whose metaclass
+    cannot be combined with ``abc.ABCMeta``), so the hooks of :class:`SolverHooks` are
+    declared with ``abc.abstractmethod`` for readers and type checkers, and raise
+    ``NotImplementedError`` if a subclass forgets one.
+    """
 
     result: Any = None
 
@@ -39,16 +66,21 @@ class BackgroundSolve:
         self.run_button = B(**caption(B, "Run again"), **button_style(B, "primary"))
         self.run_button.on_click(lambda e: self.start_run(use_cache=False))
 
-    # -- to implement ------------------------------------------------------------------
+    # -- to implement (the SolverHooks protocol) -----------------------------------------
+    @abc.abstractmethod
     def job_key(self) -> tuple:
-        raise NotImplementedError
+        """A hashable key of the validated parameters."""
+        raise NotImplementedError  # pragma: no cover - abstract
 
-    def job(self):
+    @abc.abstractmethod
+    def job(self) -> Any:
         """A callable ``job(progress) -> result`` (validated parameters captured)."""
-        raise NotImplementedError
+        raise NotImplementedError  # pragma: no cover - abstract
 
+    @abc.abstractmethod
     def show_result(self, result: Any) -> None:
-        raise NotImplementedError
+        """Push a finished result into the figures."""
+        raise NotImplementedError  # pragma: no cover - abstract
 
     # -- runs --------------------------------------------------------------------------
     def start_run(self, use_cache: bool = True) -> int:
