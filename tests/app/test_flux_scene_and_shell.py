@@ -224,3 +224,43 @@ def test_csv_writer_quotes_and_header():
     assert lines[2] == "a,name"
     assert lines[3] == '1,"x, y"'
     assert len(PALETTE) == 256 and PALETTE[0] == "#ffffff"
+
+
+def test_url_mirror_round_trip_and_rejection():
+    """The URL side of the controls: same validation, values flow both ways."""
+    from app.shell import UrlMirror
+
+    c = Controls()
+    m = UrlMirror(c, URL_PARAMETERS).mirror
+    c.gamma = 0.42  # outside a server the address bar side follows at once
+    assert m.gamma == 0.42
+    m.phi0 = 1.5  # a URL value outside the physical range reaches the controls (and segcore)
+    assert c.phi0 == 1.5
+    with pytest.raises(ValueError):
+        m.gamma = "abc"  # rejected by the mirror exactly as by the controls
+    assert c.gamma == 0.42
+    ex = Explorer(specs=[scene_spec("flux")])
+    bad = ex.apply_url_values(
+        UrlMirror(ex.controls, URL_PARAMETERS).mirror, {"gamma": "abc", "phi0": 0.3}
+    )
+    assert ex.controls.phi0 == 0.3 and len(bad) == 1 and "gamma" in bad[0]
+
+
+def test_set_data_skips_equal_content_only():
+    from bokeh.models import ColumnDataSource
+
+    from app.figures import set_data
+
+    src = ColumnDataSource({"xs": [np.array([0.0, 1.0])], "ys": [np.array([2.0, 3.0])]})
+    assert not set_data(src, {"xs": [np.array([0.0, 1.0])], "ys": [np.array([2.0, 3.0])]})
+    # a change anywhere (values, lengths, keys, ragged lines) is sent
+    assert set_data(src, {"xs": [np.array([0.0, 1.0])], "ys": [np.array([2.0, 3.5])]})
+    assert list(src.data["ys"][0]) == [2.0, 3.5]
+    assert set_data(src, {"xs": [np.array([0.0, 1.0, 2.0])], "ys": [np.array([2.0, 3.5, 4.0])]})
+    assert set_data(
+        src, {"xs": [np.zeros(2), np.zeros(3)], "ys": [np.zeros(2), np.zeros(3)], "k": [1, 2]}
+    )
+    assert len(src.data["xs"]) == 2 and len(src.data["xs"][1]) == 3
+    img = ColumnDataSource({"image": [np.zeros((2, 2))]})
+    assert set_data(img, {"image": [np.ones((2, 2))]})
+    assert not set_data(img, {"image": [np.ones((2, 2))]})
