@@ -558,3 +558,15 @@ def test_fan_shock_work_is_bounded():
             fan_shock(fan, 1.0, 0.5, float(fan.xi_DE(np.array(0.5))), 1e-12, psi_stop=1.0)
     finally:
         gf._MAX_RHS = old
+
+
+@pytest.mark.parametrize("pa", [1e-8, 1e-12])
+def test_tiny_psiA_quartic_gamma_one_is_finite(pa):
+    """F′(1) = 0 for the quartic at γ = 1 too: the EC shock's slope is unbounded at p → 1;
+    the solution must still be built, with 0 ≤ φ ≤ 1 and ξ_F = ∞ (the ψ_A = 0 limit)."""
+    f = QuarticFlux(1.0)
+    assert float(f.dF(1.0)) == pytest.approx(0.0, abs=1e-14)
+    sol = graded(pa, SR, flux=f)
+    raw = sol.phi_fn(np.full(129, 1.0), np.linspace(0, 1, 129))
+    assert np.all(np.isfinite(raw)) and raw.min() >= 0.0 and raw.max() <= 1.0
+    assert sol.values["xi_F"] in (None, math.inf)

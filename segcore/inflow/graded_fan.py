@@ -111,7 +111,14 @@ class NonCentredFan:
         )
         lnxi = sol.sol(s)[0]
         self._lnxi = CubicHermiteSpline(s, lnxi, rate)
-        self._p = CubicHermiteSpline(s, p, self._dp_exact(s, p))
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            dp = self._dp_exact(s, p)
+        # F″(p) = 0 at p = 1 (quartic at γ = 1) makes the exact slope 0/0 at D: use the
+        # tabulated slope there instead of an unbounded Hermite derivative
+        bad = ~np.isfinite(dp) | (np.abs(dp) > 1e6)
+        if bad.any():
+            dp = np.where(bad, np.gradient(p, s), dp)
+        self._p = CubicHermiteSpline(s, p, dp)
         self._xi0 = self.xi_D > 0
 
     # -- the map s → p and the semi-shock DE --------------------------------------------
@@ -354,10 +361,12 @@ def fan_shock(
                 f"(c={c}, s in [{s_end}, {s0}], psi_A={fan.psiA})"
             )
         sa = np.array([s])
-        p = fan.p(sa)
-        den = _shock_den(fan, c, sa, p)
-        num = f.d2F(p) * fan.dp(sa) * (y[0] - fan.xi_DE(sa))
+        # trial points of the step control may leave the range (F′(1) = 0: ξ → ∞); the
+        # result is sanitised below, so floating-point exceptions are not errors here
         with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            p = fan.p(sa)
+            den = _shock_den(fan, c, sa, p)
+            num = f.d2F(p) * fan.dp(sa) * (y[0] - fan.xi_DE(sa))
             r = num / np.where(den != 0, den, 1e-300)
         return np.nan_to_num(r, nan=0.0, posinf=1e300, neginf=-1e300)
 
@@ -365,7 +374,9 @@ def fan_shock(
     if psi_stop is not None:
 
         def hit(s: float, y: FloatArray) -> float:
-            return float(fan.line_psi(np.array([s]), y[0])[0] - psi_stop)
+            with np.errstate(over="ignore", invalid="ignore"):
+                v = float(fan.line_psi(np.array([s]), y[0])[0] - psi_stop)
+            return v if math.isfinite(v) else math.copysign(1e300, v) if v == v else 1e300
 
         hit.terminal = True  # type: ignore[attr-defined]
         events.append(hit)
@@ -397,5 +408,10 @@ def fan_shock(
     xi = sol.sol(grid)[0]
     p = fan.p(grid)
     den = _shock_den(fan, c, grid, p)
-    dxi = f.d2F(p) * fan.dp(grid) * (xi - fan.xi_DE(grid)) / np.where(den != 0, den, 1e-300)
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        dxi = f.d2F(p) * fan.dp(grid) * (xi - fan.xi_DE(grid)) / np.where(den != 0, den, 1e-300)
+    # where p → 1 with F′(1) = 0 the slope is unbounded (den → 0): use the tabulated slope
+    bad = ~np.isfinite(dxi) | (np.abs(dxi) > 1e200)
+    if bad.any():
+        dxi = np.where(bad, np.gradient(xi, grid), dxi)
     return FanShock(grid, xi, dxi, fan), s_stop
