@@ -280,3 +280,19 @@ def test_gamma_one_default_start_is_finite_and_infinite_start_rejected(near_one)
     assert p.z_exit == pytest.approx(psi_mirror_exit(sol, "small", 0.7), abs=1e-6)
     with pytest.raises(ValueError, match="x_start"):
         particle_path(sol, "small", 0.7, -np.inf)
+
+
+@pytest.mark.parametrize("g", [0.9, 0.999, 1.0])
+def test_large_paths_beside_z_R_and_H_down(near_one, waves, g):
+    """Regression: a large path within 1e-4 of z_R meets the shock within ~1e-9 of the fan's
+    first ray (it used to be skipped, sending the path to ξ ~ 1e15); near H_down at γ → 1 the
+    path runs far into the tail and must still close."""
+    sol = near_one[g] if g in near_one else waves[g]
+    t = [particle_path(sol, "large", z, XS_LARGE).recirculation_time for z in (0.499, 0.4999)]
+    # û ∝ z − z_R beside z_R (linear profile): the time of the horizontal legs ∝ 1/(z_R − z)
+    assert t[1] / t[0] == pytest.approx(10.0, rel=2e-3)
+    for z in (0.4999, 0.1 + 1e-5):
+        p = particle_path(sol, "large", z, XS_LARGE)
+        assert p.psi_exit == pytest.approx(p.psi_enter, abs=1e-9)
+        assert p.z_exit == pytest.approx(psi_mirror_exit(sol, "large", z), abs=1e-6)
+        assert np.isfinite(p.recirculation_time)

@@ -315,7 +315,7 @@ class PathMachinery:
             return pieces + self._large_upper_fan(Ka, st.phi_R, n)
         pieces.append(self.fan_piece("large", st.xi_C, K, 0.0, pe, False, n))
         Kt = self.tail_K("large", pe, float(pieces[-1].xi[-1]))  # (3.27)
-        c_fa = self.first_root(lambda c: self.tail_xi("large", Kt, c) - st.xi_FA(c), pe, st.phi_E)
+        c_fa = self.root_towards_E(lambda c: self.tail_xi("large", Kt, c) - st.xi_FA(c), pe)
         c_fa = st.phi_E if c_fa is None else c_fa
         pieces.append(self.tail_piece("large", Kt, pe, c_fa, False, n))
         c_ag = self.first_root(  # (3.30), retraced in the upper domain up to AG
@@ -334,7 +334,9 @@ class PathMachinery:
         # the path runs towards φ_M (= 1° where F + (1−φ)F′ = 0; 1 for a convex flux)
         pm = 1.0 if st.convex else float(self.f.phi_crit)
         if not self.tail:
-            pb = self.fan_exit("large", st.xi_A, Ka, p0, pm, st.xi_BC)
+            # from AC (no shock there): a path beside z_R meets BC within ~(z − z_R)² of p0,
+            # so the start ray is not excluded
+            pb = self.fan_exit("large", st.xi_A, Ka, p0, pm, st.xi_BC, start=False)
             pb = pm if pb is None else pb
             return [self.fan_piece("large", st.xi_A, Ka, p0, pb, True, n)]
         # the rays end on BC (φ ≤ φ_B), GB (φ_B..φ_G) or AG (φ ≥ φ_G): scan each range with its
@@ -349,7 +351,8 @@ class PathMachinery:
             shock = (
                 st.xi_BC if mid <= st.phi_B else (st.xi_GB if mid <= st.phi_G else st.xi_AG_right)
             )
-            r = self.fan_exit("large", st.xi_A, Ka, a, b, shock, start=(a == p0))
+            # exclude the start ray only if the path starts on AG (not from AC at φ_R)
+            r = self.fan_exit("large", st.xi_A, Ka, a, b, shock, start=(a == p0 and p0 != st.phi_R))
             if r is not None:
                 pb = r
                 break
