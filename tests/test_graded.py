@@ -570,3 +570,56 @@ def test_tiny_psiA_quartic_gamma_one_is_finite(pa):
     raw = sol.phi_fn(np.full(129, 1.0), np.linspace(0, 1, 129))
     assert np.all(np.isfinite(raw)) and raw.min() >= 0.0 and raw.max() <= 1.0
     assert sol.values["xi_F"] in (None, math.inf)
+
+
+@pytest.mark.parametrize(
+    "flux,pa",
+    [
+        (CubicFlux(0.35), 0.5),
+        (CubicFlux(0.65), 0.5),
+        (CubicFlux(0.9), 0.5),
+        (CubicFlux(0.9), 0.03),
+        (QuarticFlux(0.7), 0.4),
+    ],
+)
+def test_raster_equals_pointwise_evaluation(flux, pa):
+    """The separable raster path equals φ evaluated one column and one point at a time."""
+    sol = graded(pa, SR, flux=flux)
+    prof = BagnoldProfile()
+    x, z, ph = sol.raster(400, 200, prof)
+    psi = prof.psi(z)
+    cols = np.column_stack([sol.phi(np.full_like(psi, xv), psi) for xv in x])
+    assert np.max(np.abs(ph - cols)) <= 1e-13
+    rng = np.random.default_rng(7)
+    xr = rng.uniform(0.0, sol.domain[1], 300)
+    pr = rng.uniform(0.0, 1.0, 300)
+    single = np.array(
+        [float(sol.phi(np.array([a]), np.array([b]))[0]) for a, b in zip(xr, pr, strict=True)]
+    )
+    assert np.max(np.abs(sol.phi(xr, pr) - single)) <= 1e-13
+    # fan values satisfy their characteristic relations: F′(φ) = (ψ_A − ψ)/(S_r ξ) (6.2) in
+    # the centred fan, the tangent line (6.19) through (ξ, ψ) in the non-centred one
+    geo = sol.geometry
+    X, P = np.broadcast_arrays(x[None, :], psi[:, None])
+    inner = (ph > 1e-9) & (ph < 1.0 - 1e-9) & (X > 0)
+    slope = (pa - P[inner]) / (SR * X[inner])
+    cen = np.abs(flux.dF(ph[inner]) - slope) <= 1e-10
+    assert cen.any()
+    if geo.fan is not None:
+        pn, xn, psn = ph[inner][~cen], X[inner][~cen], P[inner][~cen]
+        assert pn.size > 0
+        # s from p by bracketing (3.6) independently of the fan's own inverse
+        s = np.array(
+            [
+                optimize.brentq(
+                    lambda t, q=q: float(geo.fan.p(np.array([t]))[0]) - q,
+                    geo.fan.s_D,
+                    geo.s_cfan_split,
+                    xtol=1e-15,
+                )
+                for q in pn[:: max(1, pn.size // 200)]
+            ]
+        )
+        sub = slice(None, None, max(1, pn.size // 200))
+        res = geo.fan.line_psi(s, xn[sub]) - psn[sub]
+        assert np.max(np.abs(res)) <= 1e-9

@@ -140,6 +140,16 @@ class GradedSolution(Solution):
 
     params_fn: dict[str, tuple[Param, float, float]]
 
+    def phi(self, xi: ArrayLike, psi: ArrayLike) -> FloatArray:
+        """φ(ξ, ψ), vectorised over broadcastable arrays; result clipped to [0, 1].
+
+        The same values as :meth:`Solution.phi`, without materialising the broadcast
+        inputs: a raster ξ[None, :], ψ[:, None] keeps its separable factors.
+        """
+        x, p = np.asarray(xi, dtype=float), np.asarray(psi, dtype=float)
+        out = np.asarray(self.phi_fn(x, p), dtype=float)
+        return np.clip(out, 0.0, 1.0, out=out)
+
     def crossings(self, xi: float) -> list[float]:
         """Sorted ψ at which feature curves cross the line ξ = const (exact, by root finding)."""
         out: list[float] = []

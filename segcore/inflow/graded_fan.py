@@ -220,6 +220,7 @@ class NonCentredFan:
     def _invert_cubic(self, xi: FloatArray, psi: FloatArray, s_hi: float) -> FloatArray:
         g, A, Sr = self.flux.gamma, self.flux.A, self.Sr
         q = 1.0 - g + g * g
+        K3 = 3.0 * self.K
         # with u = |w|^{2/3}, w = 3γs − (1+γ): ξu⁴ − 4Bu + 3K = 0,
         # B = 3γ(ψ_A − ψ)/(S_r A) + qξ; the valid root is the larger one (tangency left of ξ)
         B = 3.0 * g * (self.psiA - psi) / (Sr * A) + q * xi
@@ -227,29 +228,38 @@ class NonCentredFan:
         good = (xi > 0) & (B > 0)
         xs, Bs = xi[good], B[good]
         umin = np.cbrt(Bs / xs)  # minimum of the convex h(u) = ξu⁴ − 4Bu + 3K
-        has = xs * umin**4 - 4.0 * Bs * umin + 3.0 * self.K <= 0
+        u2 = umin * umin
+        has = xs * (u2 * u2) - 4.0 * Bs * umin + K3 <= 0
         idx = np.flatnonzero(good)[has]
         xs, Bs, umin = xs[has], Bs[has], umin[has]
         # Ferrari: u⁴ + a u + b = 0, a = −4B/ξ, b = 3K/ξ; resolvent m³ − b m − a²/8 = 0
-        a = -4.0 * Bs / xs
-        b = 3.0 * self.K / xs
-        P, Q = -b, -a * a / 8.0
-        disc = Q * Q / 4.0 + P**3 / 27.0
+        rx = 1.0 / xs
+        a = -4.0 * Bs * rx
+        b = K3 * rx
+        P, Q = -b, -0.125 * a * a
+        disc = 0.25 * Q * Q + P * P * P / 27.0
         m = np.empty_like(disc)
         one = disc >= 0  # one real root: Cardano; three: the largest, trigonometric form
-        sq = np.sqrt(disc[one])
-        m[one] = np.cbrt(-Q[one] / 2.0 + sq) + np.cbrt(-Q[one] / 2.0 - sq)
-        Pt, Qt = P[~one], Q[~one]
-        cosarg = np.clip((1.5 * Qt / Pt) * np.sqrt(-3.0 / Pt), -1.0, 1.0)
-        m[~one] = 2.0 * np.sqrt(-Pt / 3.0) * np.cos(np.arccos(cosarg) / 3.0)
+        if one.all():
+            sq = np.sqrt(disc)
+            m = np.cbrt(-0.5 * Q + sq) + np.cbrt(-0.5 * Q - sq)
+        else:
+            sq = np.sqrt(disc[one])
+            m[one] = np.cbrt(-0.5 * Q[one] + sq) + np.cbrt(-0.5 * Q[one] - sq)
+            Pt, Qt = P[~one], Q[~one]
+            cosarg = np.clip((1.5 * Qt / Pt) * np.sqrt(-3.0 / Pt), -1.0, 1.0)
+            m[~one] = 2.0 * np.sqrt(-Pt / 3.0) * np.cos(np.arccos(cosarg) / 3.0)
         r2m = np.sqrt(2.0 * m)
         u = 0.5 * (r2m + np.sqrt(np.maximum(-2.0 * m - 2.0 * a / r2m, 0.0)))
         u = np.maximum(u, umin)
+        B4 = 4.0 * Bs
         for _ in range(2):  # polish (monotone from the right of the larger root)
-            h = xs * u**4 - 4.0 * Bs * u + 3.0 * self.K
-            dh = 4.0 * xs * u**3 - 4.0 * Bs
-            u = np.where(dh > 0, u - h / np.where(dh > 0, dh, 1.0), u)
-        s = ((1.0 + g) - u**1.5) / (3.0 * g)
+            u2 = u * u
+            h = xs * (u2 * u2) - B4 * u + K3
+            dh = 4.0 * xs * (u2 * u) - B4
+            pos = dh > 0
+            u = np.where(pos, u - h / np.where(pos, dh, 1.0), u)
+        s = ((1.0 + g) - u * np.sqrt(u)) / (3.0 * g)
         inside = (s >= self.s_D - 1e-13) & (s <= s_hi + 1e-13)
         out[idx] = np.where(inside, np.clip(s, self.s_D, s_hi), np.nan)
         return out

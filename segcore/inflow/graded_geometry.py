@@ -294,46 +294,85 @@ class GradedGeometry:
         return out
 
     # -- φ(ξ, ψ) ---------------------------------------------------------------------------
+    def _fan_bounds(self) -> tuple[float, float]:
+        """(ξ beyond which no centred characteristic reaches, ξ_D or ∞), cached per geometry.
+
+        The ends of the centred characteristics lie on BF/BD, DE and CF/CE, all at ξ ≤ ξ_F
+        (ξ ≤ ξ_E in the semi-shock structure); the bound is their sampled maximum with the
+        named end points, widened by 1e-9 relative so that it only ever admits extra points.
+        """
+        if not hasattr(self, "_bounds"):
+            s = np.linspace(0.0, self.s_top, 4097)
+            with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+                ends = self.end_centred(s)
+            cands = [float(np.max(ends))]
+            cands += [self.pts[k][0] for k in ("B", "E", "F") if k in self.pts]
+            if self.structure == "nonconvex-semi-shock":
+                cands.remove(self.xi_F)
+            hi = max(cands)
+            hi = hi * (1.0 + 1e-9) if math.isfinite(hi) else math.inf
+            self._bounds = (hi, self.xi_D if self.fan is not None else math.inf)
+        return self._bounds
+
     def phi(self, xi: FloatArray, psi: FloatArray) -> FloatArray:
-        """φ(ξ, ψ), vectorised: region masks plus closed-form/bracketed inverses.
+        """φ(ξ, ψ), vectorised over broadcastable arrays: region masks plus inverses.
 
         Each point is classified by the centred characteristic through it (6.2) and, in the
-        semi-shock structure, by the non-centred one (6.19); the inverses run only on the
-        points that can lie in a fan.
+        semi-shock structure, by the non-centred one (6.19).  The region masks are formed by
+        broadcasting (a raster ξ[None, :], ψ[:, None] costs one comparison per point, the
+        linear boundaries are evaluated once per row or column), and the inverses run only on
+        the points gathered from the regions that can lie in a fan.
         """
         f, pa, Sr = self.flux, self.psiA, self.Sr
-        shape = np.shape(xi)
+        x = np.asarray(xi, dtype=float)
+        p = np.asarray(psi, dtype=float)
+        shape = np.broadcast_shapes(x.shape, p.shape)
         if self.uniform:
             return np.full(shape, 1.0 if pa < 0.5 else 0.0)
-        x = np.ravel(xi)
-        p = np.ravel(psi)
+        # separable raster (ξ along rows, ψ down columns): keep the compact factors
+        grid = x.ndim == 2 and p.ndim == 2 and x.shape[0] == 1 and p.shape[1] == 1
+        if not grid:
+            x, p = (np.ravel(a) for a in np.broadcast_arrays(x, p))
+
+        def gather(mask: NDArray[np.bool_]) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
+            if grid:
+                r, c = np.nonzero(mask)
+                return r * shape[1] + c, x[0, c], p[r, 0]
+            i = np.flatnonzero(mask)
+            return i, x[i], p[i]
+
         # uniform regions: the initial triangles, then the final layers split at ψ_F
         out = np.where((p > self.psi_F) & (x >= self.xi_C), 0.0, 1.0)
+        flat = out.reshape(-1)
         below0 = p < pa - Sr * self.dF0 * x  # below the φ = 0 characteristic AB
         above1 = p >= pa - Sr * self.dFtop * x  # above AC (fan edge or semi-shock)
         out[below0] = 0.0
         out[above1 & ~below0 & (x <= self.xi_C_formula)] = 1.0
-        idx = np.flatnonzero(~(below0 | above1) & (x > 0.0))
+        x_cen, x_nc = self._fan_bounds()
+        xpos = x > 0.0
+        open_fan = ~(below0 | above1)
+        idx, xr, pr = gather(open_fan & xpos & (x <= x_cen))
         # centred fan (6.2): F′(φ) = (ψ_A − ψ)/(S_r ξ), up to the end of its characteristic
-        xr = x[idx]
-        s = self.fan_inverse((pa - p[idx]) / (Sr * xr))
+        s = self.fan_inverse((pa - pr) / (Sr * xr))
         inc = xr <= self.end_centred(s)
-        out[idx[inc]] = s[inc]
+        flat[idx[inc]] = s[inc]
         if self.fan is not None:  # non-centred fan DEFD (6.19)
             d1 = -float(f.dF(1.0))
-            # candidates: beyond the end of their centred characteristic, or (sub-case) above
-            # the line of AC beyond E
-            ci = idx[~inc]
+            # candidates: beyond the end of their centred characteristic (or beyond x_cen),
+            # or (sub-case) above the line of AC beyond E
+            cand = open_fan & xpos
             if self.variant is not None:
-                ci = np.union1d(ci, np.flatnonzero(above1 & (x > self.pts["E"][0])))
-            xc, pc = x[ci], p[ci]
-            keep = (xc >= self.xi_D) & (xc <= self.xi_F) & (pc <= self.psi_fan_max)
-            keep &= pc >= self.psi_D + Sr * d1 * (xc - self.xi_D)  # above DF
-            ci, xc, pc = ci[keep], xc[keep], pc[keep]
+                cand |= above1 & (x > self.pts["E"][0])
+            cand &= (x >= x_nc) & (x <= self.xi_F) & (p <= self.psi_fan_max)
+            cand &= p >= self.psi_D + Sr * d1 * (x - self.xi_D)  # above DF
+            done = np.zeros(out.shape, dtype=bool)
+            done.reshape(-1)[idx[inc]] = True
+            cand &= ~done
+            ci, xc, pc = gather(cand)
             if ci.size:
                 sn = self.fan.invert(xc, pc, self.s_cfan_split)
                 ok = np.isfinite(sn)
                 sv = np.where(ok, sn, self.phi_D)
                 ok &= xc <= self.end_noncentred(sv)
-                out[ci[ok]] = self.fan.p(sv[ok])
+                flat[ci[ok]] = self.fan.p(sv[ok])
         return out.reshape(shape)
