@@ -148,6 +148,8 @@ class GradedSolution(Solution):
         """
         x, p = np.asarray(xi, dtype=float), np.asarray(psi, dtype=float)
         out = np.asarray(self.phi_fn(x, p), dtype=float)
+        if out.ndim == 0:  # a scalar, as from Solution.phi
+            return np.clip(out, 0.0, 1.0)
         return np.clip(out, 0.0, 1.0, out=out)
 
     def crossings(self, xi: float) -> list[float]:

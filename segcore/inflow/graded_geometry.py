@@ -329,21 +329,15 @@ class GradedGeometry:
         shape = np.broadcast_shapes(x.shape, p.shape)
         if self.uniform:
             return np.full(shape, 1.0 if pa < 0.5 else 0.0)
-        # separable raster (ξ along rows, ψ down columns): keep the compact factors
-        grid = x.ndim == 2 and p.ndim == 2 and x.shape[0] == 1 and p.shape[1] == 1
-        if not grid:
-            x, p = (np.ravel(a) for a in np.broadcast_arrays(x, p))
-
-        def gather(mask: NDArray[np.bool_]) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
-            if grid:
-                r, c = np.nonzero(mask)
-                return r * shape[1] + c, x[0, c], p[r, 0]
-            i = np.flatnonzero(mask)
-            return i, x[i], p[i]
-
         # uniform regions: the initial triangles, then the final layers split at ψ_F
         out = np.where((p > self.psi_F) & (x >= self.xi_C), 0.0, 1.0)
-        flat = out.reshape(-1)
+        flat = out.reshape(-1)  # a view: out is a fresh contiguous array
+        bx, bp = np.broadcast_to(x, out.shape), np.broadcast_to(p, out.shape)
+
+        def gather(mask: NDArray[np.bool_]) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
+            # boolean indexing of the broadcast views reads the compact factors directly
+            return np.flatnonzero(mask), bx[mask], bp[mask]
+
         below0 = p < pa - Sr * self.dF0 * x  # below the φ = 0 characteristic AB
         above1 = p >= pa - Sr * self.dFtop * x  # above AC (fan edge or semi-shock)
         out[below0] = 0.0
@@ -365,9 +359,7 @@ class GradedGeometry:
                 cand |= above1 & (x > self.pts["E"][0])
             cand &= (x >= x_nc) & (x <= self.xi_F) & (p <= self.psi_fan_max)
             cand &= p >= self.psi_D + Sr * d1 * (x - self.xi_D)  # above DF
-            done = np.zeros(out.shape, dtype=bool)
-            done.reshape(-1)[idx[inc]] = True
-            cand &= ~done
+            cand.reshape(-1)[idx[inc]] = False  # already in the centred fan
             ci, xc, pc = gather(cand)
             if ci.size:
                 sn = self.fan.invert(xc, pc, self.s_cfan_split)
