@@ -2,7 +2,8 @@
 
 1. Time to evaluate φ(x, z) on a 400×200 raster (goal ≤ 5 ms) per structure, cubic (closed
    forms, Ferrari inverse of the non-centred fan) and quartic (general-flux path), with the
-   Bagnold profile (ψ(z) included) and in (ξ, ψ); build time of the Solution.  Medians.
+   Bagnold profile (ψ(z) included) and in (ξ, ψ); the same 80 000 points passed as flat 1-D
+   arrays (no separable raster); build time of the Solution.  Medians.
 2. L1 error of the first-order Godunov march against exact cell averages, N = 200 … 1600,
    and the observed order (least-squares slope).
 3. Shear box: segregation time (vectorised over 1001 Φ) and one steady profile.
@@ -57,6 +58,9 @@ def bench_raster(repeat: int) -> list[dict]:
     rows = []
     for label, fl, pa in CASES:
         sol = graded(pa, SR, flux=fl)
+        xg = np.linspace(*sol.domain[:2], 400)
+        pg = prof.psi(np.linspace(sol.domain[2], sol.domain[3], 200))
+        xf, pf = (a.ravel().copy() for a in np.broadcast_arrays(xg[None, :], pg[:, None]))
         rows.append(
             {
                 "flux": label,
@@ -65,6 +69,7 @@ def bench_raster(repeat: int) -> list[dict]:
                 "variant": sol.params["variant"],
                 "raster_xz_ms": median_ms(lambda s=sol: s.raster(400, 200, prof), repeat),
                 "raster_xipsi_ms": median_ms(lambda s=sol: s.raster(400, 200), repeat),
+                "flat_ms": median_ms(lambda s=sol, a=xf, b=pf: s.phi(a, b), repeat),
                 "build_ms": median_ms(
                     lambda f=fl, p=pa: graded(p, SR, flux=f), max(3, repeat // 4)
                 ),
@@ -117,13 +122,13 @@ def main() -> None:
     repeat = 5 if quick else 25
     ns = [200, 400, 800] if quick else [200, 400, 800, 1600]
     rast = bench_raster(repeat)
-    print("| flux | ψ_A | structure | φ(x,z) 400×200 ms | φ(ξ,ψ) ms | build ms |")
-    print("|---|---|---|---|---|---|")
+    print("| flux | ψ_A | structure | φ(x,z) 400×200 ms | φ(ξ,ψ) ms | flat 1-D ms | build ms |")
+    print("|---|---|---|---|---|---|---|")
     for r in rast:
         st = r["structure"] + (f" ({r['variant']})" if r["variant"] else "")
         print(
             f"| {r['flux']} | {r['psiA']:g} | {st} | {r['raster_xz_ms']:.2f} | "
-            f"{r['raster_xipsi_ms']:.2f} | {r['build_ms']:.2f} |"
+            f"{r['raster_xipsi_ms']:.2f} | {r['flat_ms']:.2f} | {r['build_ms']:.2f} |"
         )
     fv = bench_fv(ns)
     print("\n| γ | ψ_A | structure | ξ | " + " | ".join(f"L1 N={n}" for n in ns) + " | order |")
