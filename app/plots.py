@@ -147,10 +147,32 @@ def densify(xi: FloatArray, psi: FloatArray, n: int = 48) -> tuple[FloatArray, F
     return np.interp(t, s, xi), np.interp(t, s, psi)
 
 
-def lines_of(features: Iterable[Feature], profile: Any, n_dense: int = 48) -> ColumnData:
+def thin(xi: FloatArray, psi: FloatArray, max_points: int) -> tuple[FloatArray, FloatArray]:
+    """At most ``max_points`` of a polyline's own nodes, evenly spread by index, ends kept.
+
+    The kept points are exact nodes of the curve (no interpolation), so a thinned line
+    still lies on the solution; only the chords between them get longer.
+    """
+    if max_points < 2 or xi.size <= max_points:
+        return xi, psi
+    idx = np.unique(np.round(np.linspace(0.0, xi.size - 1, max_points)).astype(np.intp))
+    return xi[idx], psi[idx]
+
+
+def lines_of(
+    features: Iterable[Feature], profile: Any, n_dense: int = 48, max_points: int = 0
+) -> ColumnData:
+    """Columns ``{xs, ys, name}`` of a multi-line glyph; ψ mapped to z when ``profile``.
+
+    ``max_points > 0`` keeps at most that many nodes of each curve (:func:`thin`): the
+    browser strokes and decodes fewer points per update.
+    """
     feats = [f for f in features if f.xi.size]
     if not feats:
         return empty_lines()
+    if max_points:
+        thinned = [thin(f.xi, f.psi, max_points) for f in feats]
+        feats = [Feature(f.name, f.kind, x, p) for f, (x, p) in zip(feats, thinned, strict=True)]
     if profile is not None:
         dense = [densify(f.xi, f.psi, n_dense) for f in feats]
         feats = [Feature(f.name, f.kind, x, p) for f, (x, p) in zip(feats, dense, strict=True)]

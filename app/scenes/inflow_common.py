@@ -39,6 +39,9 @@ __all__ = ["InflowScene", "cached_solution", "cached_xi_plot", "cached_xz_plot",
 DRAG_INTERVAL = 0.3
 #: Milliseconds after the last drag update at which the full-resolution field is drawn.
 REFINE_DELAY_MS = 350
+#: Nodes kept per drawn characteristic (graded inflow gives up to 400): about one per 6 px
+#: of a 600 px plot, each an exact node of the curve.
+CHAR_POINTS = 96
 
 
 def _solve_homogeneous(x: float, Sr: float, flux: Any) -> Solution:
@@ -80,7 +83,7 @@ def cached_xi_plot(
     sol = cached_solution(problem, x, Sr, family, gamma)
     lines = plots.feature_lines(sol)
     chars = cached_characteristics(problem, x, Sr, family, gamma, n)
-    lines["characteristic"] = plots.lines_of(chars, None)
+    lines["characteristic"] = plots.lines_of(chars, None, max_points=CHAR_POINTS)
     return {
         "lines": lines,
         "points": plots.point_labels(sol),
@@ -106,7 +109,7 @@ def cached_xz_plot(
     draw = cached_drawing_profile(spec)  # tabulated inverse of (4.2) for the curves
     lines = plots.feature_lines(sol, draw)
     chars = cached_characteristics(problem, x, Sr, family, gamma, n)
-    lines["characteristic"] = plots.lines_of(chars, draw)
+    lines["characteristic"] = plots.lines_of(chars, draw, max_points=CHAR_POINTS)
     raster = plots.field_raster(sol, prof, nx, nz)
     img = raster["image"][0]
     # iso-lines from every other raster node: smooth enough, four times cheaper

@@ -329,3 +329,23 @@ def test_graded_presets_apply(grd):
     for label in grd.presets:
         grd.apply_preset(label)
         assert not grd.alert.visible, label
+
+
+def test_thinned_characteristics_are_nodes_of_the_exact_curves():
+    """Drawn (ξ, ψ) characteristics keep ≤ CHAR_POINTS nodes, all exact nodes, ends kept."""
+    from app.scenes.inflow_common import CHAR_POINTS, cached_characteristics, cached_xi_plot
+
+    key = ("graded", 0.5, 0.5, "cubic", 0.9)
+    full = [f for f in cached_characteristics(*key, 24) if f.xi.size]
+    drawn = cached_xi_plot(*key, 24)["lines"]["characteristic"]
+    assert len(drawn["xs"]) == len(full)
+    assert max(f.xi.size for f in full) > CHAR_POINTS  # the thinning is exercised
+    for f, x, y in zip(full, drawn["xs"], drawn["ys"], strict=True):
+        x, y = np.asarray(x), np.asarray(y)
+        assert x.size <= CHAR_POINTS
+        assert (x[0], y[0], x[-1], y[-1]) == (f.xi[0], f.psi[0], f.xi[-1], f.psi[-1])
+        # every drawn point is one of the curve's own nodes, in order
+        idx = [
+            int(np.flatnonzero((f.xi == a) & (f.psi == b))[0]) for a, b in zip(x, y, strict=True)
+        ]
+        assert idx == sorted(idx)
