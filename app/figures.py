@@ -274,9 +274,17 @@ class MergedFeatureLayer:
                 continue
             st = KIND_STYLE.get(kind, {})
             n = len(data.get("xs", []))
-            cols["xs"].extend(data["xs"])
-            cols["ys"].extend(data["ys"])
-            cols["name"].extend(list(data.get("name", [""] * n)))
+            if kind in JOINED_KINDS and n:
+                # one NaN-separated entry: a single binary array per column on the wire
+                # instead of a JSON list of every point (Bokeh encodes lists item by item)
+                cols["xs"].append(_join(data["xs"]))
+                cols["ys"].append(_join(data["ys"]))
+                cols["name"].append(KIND_LABEL.get(kind, kind))
+                n = 1
+            else:
+                cols["xs"].extend(np.asarray(a, dtype=float).tolist() for a in data["xs"])
+                cols["ys"].extend(np.asarray(a, dtype=float).tolist() for a in data["ys"])
+                cols["name"].extend(list(data.get("name", [""] * n)))
             cols["kind"].extend([kind] * n)
             cols["line_dash"].extend([_DASH.get(st.get("line_dash", "solid"), [])] * n)
             cols["line_width"].extend([float(st.get("line_width", 1.0)) * self.scale] * n)
@@ -302,10 +310,39 @@ class MergedFeatureLayer:
             k: {"xs": [], "ys": [], "name": []} for k in self.kinds
         }
         for x, y, name, kind in zip(d["xs"], d["ys"], d["name"], d["kind"], strict=True):
+            if kind in JOINED_KINDS:
+                xs, ys = _split(x), _split(y)
+                out[kind]["xs"].extend(xs)
+                out[kind]["ys"].extend(ys)
+                out[kind]["name"].extend([f"{kind} {i + 1}" for i in range(len(xs))])
+                continue
             out[kind]["xs"].append(x)
             out[kind]["ys"].append(y)
             out[kind]["name"].append(name)
         return out
+
+
+#: Kinds that :class:`MergedFeatureLayer` sends as one NaN-separated line (many thin lines,
+#: no per-line hover name needed).
+JOINED_KINDS = frozenset({"characteristic"})
+
+
+def _join(arrays: Sequence[Any]) -> np.ndarray:
+    """Polylines as one array with a NaN between consecutive lines (a break in the glyph)."""
+    parts: list[np.ndarray] = []
+    for a in arrays:
+        if parts:
+            parts.append(np.array([np.nan]))
+        parts.append(np.asarray(a, dtype=float))
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def _split(a: Any) -> list[np.ndarray]:
+    """Inverse of :func:`_join`: the NaN-separated pieces of ``a``."""
+    a = np.asarray(a, dtype=float)
+    cuts = np.flatnonzero(np.isnan(a))
+    pieces = (p[~np.isnan(p)] for p in np.split(a, cuts)) if a.size else ()
+    return [p for p in pieces if p.size]
 
 
 class PointLayer:

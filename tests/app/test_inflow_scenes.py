@@ -349,3 +349,18 @@ def test_thinned_characteristics_are_nodes_of_the_exact_curves():
             int(np.flatnonzero((f.xi == a) & (f.psi == b))[0]) for a, b in zip(x, y, strict=True)
         ]
         assert idx == sorted(idx)
+
+
+def test_joined_characteristics_split_back_to_the_drawn_lines(hom):
+    """The characteristics travel as one NaN-separated line; lines_by_kind recovers each."""
+    from app.scenes.inflow_common import cached_xi_plot
+
+    hom.controls.param.update(gamma=0.9, phi0=0.5, Sr=0.5)
+    d = hom.feat_xi.source.data
+    assert list(d["kind"]).count("characteristic") == 1
+    drawn = cached_xi_plot(*hom.key(), int(hom.n_characteristics))["lines"]["characteristic"]
+    back = hom.feat_xi.lines_by_kind()["characteristic"]
+    assert len(back["xs"]) == len(drawn["xs"]) > 5
+    for a, b, c, e in zip(back["xs"], back["ys"], drawn["xs"], drawn["ys"], strict=True):
+        np.testing.assert_array_equal(a, c)
+        np.testing.assert_array_equal(b, e)
