@@ -16,7 +16,8 @@ the baseline median measured in the same run.
 
 Usage::
 
-    python benchmarks/bench_browser.py [--trials 30] [--json results.json]
+    python benchmarks/bench_browser.py [--trials 30] [--json results.json] [--only flux,graded]
+        [--compare DIR]   # DIR/app: an earlier version, measured in the same rounds
 """
 
 from __future__ import annotations
@@ -96,9 +97,11 @@ TRIAL_JS = """async ([index, key, quiet]) => {
 }"""
 
 
-def serve(target: str, port: int) -> subprocess.Popen[bytes]:
+def serve(target: str, port: int, root: Path = ROOT) -> subprocess.Popen[bytes]:
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    if root != ROOT:  # another copy of the explorer (A/B against an earlier version)
+        env["PYTHONPATH"] = str(root) + os.pathsep + env.get("PYTHONPATH", "")
     argv = [
         "panel",
         "serve",
@@ -112,7 +115,7 @@ def serve(target: str, port: int) -> subprocess.Popen[bytes]:
         f"127.0.0.1:{port}",
     ]
     proc = subprocess.Popen(
-        argv, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        argv, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
     )
     for _ in range(300):
         try:
@@ -154,6 +157,13 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument(
         "--only", default="", help="comma-separated subset of baseline,flux,homogeneous,graded"
     )
+    ap.add_argument(
+        "--compare",
+        type=Path,
+        default=None,
+        help="directory holding another copy of app/ (e.g. `git archive <rev> app | tar -x`), "
+        "served alongside and measured in the same interleaved rounds as 'before: …'",
+    )
     args = ap.parse_args(argv)
 
     tmp = Path(tempfile.mkdtemp())
@@ -170,6 +180,13 @@ def main(argv: list[str] | None = None) -> None:
     if args.only:
         keep = {k.strip() for k in args.only.split(",")} | {"baseline"}
         targets = [t for t in targets if t[0].split()[0] in keep]
+    if args.compare is not None:
+        pc = free_port()
+        procs.append(serve("app", pc, root=args.compare.resolve()))
+        targets += [
+            (f"before: {label}", url.replace(f":{pa}/", f":{pc}/"), idx)
+            for label, url, idx in targets[1:]
+        ]
     results: dict[str, dict[str, float]] = {}
     try:
         with sync_playwright() as p:
