@@ -17,7 +17,14 @@ from typing import Any
 
 from ..solution import jsonable
 
-__all__ = ["main", "build_parser", "emit", "COMMAND_MODULES"]
+__all__ = [
+    "main",
+    "build_parser",
+    "emit",
+    "add_flux_options",
+    "add_profile_option",
+    "COMMAND_MODULES",
+]
 
 #: Subcommand modules (each one registers its own subparsers).
 COMMAND_MODULES = [
@@ -60,6 +67,21 @@ def _version() -> str:
     from .. import __version__
 
     return __version__
+
+
+def add_flux_options(p: argparse.ArgumentParser) -> None:
+    """The shared ``--family`` and ``--r`` options of the subcommands that take a flux."""
+    from ..flux import FLUXES
+
+    p.add_argument("--family", default="cubic", help=f"one of {', '.join(sorted(FLUXES))}")
+    p.add_argument("--r", type=float, default=None, help="Tunuguntla ratio r in [1, 100]")
+
+
+def add_profile_option(p: argparse.ArgumentParser, default: str | None = "plug") -> None:
+    """The shared ``--profile`` option (4.2): plug, bagnold, linear:ALPHA, exponential:BETA."""
+    p.add_argument(
+        "--profile", default=default, help="plug | bagnold | linear:ALPHA | exponential:BETA"
+    )
 
 
 def emit(args: argparse.Namespace, data: dict[str, Any], summary: str) -> None:

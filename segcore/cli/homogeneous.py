@@ -10,10 +10,10 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..flux import FLUXES, check_unit, make_flux
+from ..flux import check_unit, make_flux
 from ..inflow.homogeneous import homogeneous
 from ..profiles import parse_profile
-from . import emit
+from . import add_flux_options, add_profile_option, emit
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,11 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--gamma", type=float, default=None, help="asymmetry parameter in [0, 1]")
     p.add_argument("--phi0", type=float, required=True, help="inflow concentration in [0, 1]")
     p.add_argument("--Sr", type=float, default=1.0, help="segregation number > 0")
-    p.add_argument("--family", default="cubic", help=f"one of {', '.join(sorted(FLUXES))}")
-    p.add_argument("--r", type=float, default=None, help="Tunuguntla ratio r in [1, 100]")
-    p.add_argument(
-        "--profile", default="plug", help="plug | bagnold | linear:ALPHA | exponential:BETA"
-    )
+    add_flux_options(p)
+    add_profile_option(p)
     p.add_argument("--at-xi", type=float, default=None, help="downstream position ξ >= 0")
     p.add_argument("--n", type=int, default=101, help="number of ψ points (>= 2)")
     p.add_argument("--json", action="store_true")

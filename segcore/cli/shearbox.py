@@ -9,9 +9,9 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..flux import FLUXES, check_unit, make_flux
+from ..flux import check_unit, make_flux
 from ..shearbox import Phi_c, segregation_time, steady_profile
-from . import emit
+from . import add_flux_options, emit
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -26,8 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--Sr", type=float, default=1.0, help="segregation number > 0")
     p.add_argument("--Dr", type=float, default=None, help="diffusive remixing number > 0")
     p.add_argument("--n", type=int, default=101, help="number of heights (>= 2)")
-    p.add_argument("--family", default="cubic", help=f"one of {', '.join(sorted(FLUXES))}")
-    p.add_argument("--r", type=float, default=None, help="Tunuguntla ratio r in [1, 100]")
+    add_flux_options(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run)
 

@@ -11,18 +11,16 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..flux import FLUXES
 from ..numerics.problems import PROBLEMS, run_problem
 from ..numerics.schemes import DEFAULT_SCHEME, SCHEME_NAMES
-from . import emit
+from . import add_flux_options, emit
 
 
 def add_problem_options(p: argparse.ArgumentParser) -> None:
     """The problem parameters shared by ``solve`` and ``sweep``."""
     p.add_argument("--gamma", "--kappa", type=float, default=None, dest="gamma",
                    help="cubic asymmetry γ (κ in part 3) in [0, 1]")  # fmt: skip
-    p.add_argument("--family", default="cubic", help=f"one of {', '.join(sorted(FLUXES))}")
-    p.add_argument("--r", type=float, default=None, help="Tunuguntla ratio r in [1, 100]")
+    add_flux_options(p)
     p.add_argument("--Sr", type=float, default=1.0, help="segregation number > 0")
     p.add_argument("--phi0", type=float, default=None, help="homogeneous inflow φ₀ in [0, 1]")
     p.add_argument("--psiA", type=float, default=None, help="graded inflow interface ψ_A in [0, 1]")
