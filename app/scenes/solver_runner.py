@@ -15,12 +15,12 @@ import threading
 from collections.abc import Callable, Hashable
 from typing import Any
 
-from .cone_runner import BoundedCache
+from .runner import BackgroundRunner
 
 __all__ = ["JobRunner"]
 
 
-class JobRunner:
+class JobRunner(BackgroundRunner):
     """One background worker with generations, cancellation and a result cache.
 
     Parameters
@@ -31,59 +31,19 @@ class JobRunner:
     on_error : callable(generation, exception)
     """
 
+    thread_name = "solver-job"
+
     def __init__(self, on_progress, on_done, on_cancel, on_error, max_items: int = 8) -> None:
-        self.on_progress = on_progress
-        self.on_done = on_done
-        self.on_cancel = on_cancel
+        super().__init__(on_progress, on_done, on_cancel, max_items)
         self.on_error = on_error
-        self.cache = BoundedCache(max_items)
-        self._lock = threading.Lock()
-        self._generation = 0
-        self._event = threading.Event()
-        self._thread: threading.Thread | None = None
-
-    @property
-    def generation(self) -> int:
-        return self._generation
-
-    @property
-    def running(self) -> bool:
-        t = self._thread
-        return t is not None and t.is_alive()
 
     def submit(self, key: Hashable, job: Callable[[Callable[[float], bool]], Any]) -> int:
         """Run ``job`` (or take it from the cache); returns its generation."""
-        with self._lock:
-            self._generation += 1
-            self._event.set()  # the previous run is stale now
-            self._event = threading.Event()
-            gen, ev = self._generation, self._event
-        hit = self.cache.get(key)
-        if hit is not None:
-            self.on_done(gen, hit, True)
-            return gen
-        t = threading.Thread(target=self._work, args=(gen, ev, key, job), daemon=True,
-                             name=f"solver-job-{gen}")  # fmt: skip
-        self._thread = t
-        t.start()
-        return gen
-
-    def cancel(self) -> None:
-        """Stop the current run (its result is discarded)."""
-        with self._lock:
-            self._event.set()
-
-    def wait(self, timeout: float | None = None) -> bool:
-        """Join the current worker; True when it has finished."""
-        t = self._thread
-        if t is None:
-            return True
-        t.join(timeout)
-        return not t.is_alive()
+        return self._submit(key, job)
 
     def _work(self, gen: int, ev: threading.Event, key: Hashable, job) -> None:
         def stale() -> bool:
-            return ev.is_set() or gen != self._generation
+            return self._is_stale(gen, ev)
 
         def progress(frac: float) -> bool:
             if stale():
