@@ -23,6 +23,7 @@ __all__ = [
     "emit",
     "add_flux_options",
     "add_profile_option",
+    "add_profile_output",
     "COMMAND_MODULES",
 ]
 
@@ -82,6 +83,19 @@ def add_profile_option(p: argparse.ArgumentParser, default: str | None = "plug")
     p.add_argument(
         "--profile", default=default, help="plug | bagnold | linear:ALPHA | exponential:BETA"
     )
+
+
+def add_profile_output(
+    sol: Any, xi: float, n: int, prof: Any, data: dict[str, Any], lines: list[str]
+) -> None:
+    """Add φ(ψ) at ``xi`` on ``n`` points even in ψ, with z(ψ) of ``prof``, to the outputs."""
+    pd = sol.profile_at(xi, n, prof)
+    data["profile"] = {"xi": pd["xi"], "psi": pd["psi"], "z": pd["z"], "phi": pd["phi"]}
+    lines.append(f"  profile at xi = {xi:g} ({prof.spec()}):")
+    lines += [
+        f"    psi = {a:.6f}  z = {b:.6f}  phi = {c:.6f}"
+        for a, b, c in zip(pd["psi"], pd["z"], pd["phi"], strict=True)
+    ]
 
 
 def emit(args: argparse.Namespace, data: dict[str, Any], summary: str) -> None:

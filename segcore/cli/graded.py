@@ -14,7 +14,7 @@ import math
 from ..flux import check_unit, make_flux
 from ..inflow.graded import gamma_from_ratio, graded, ratio_xiC_xiB
 from ..profiles import parse_profile
-from . import add_flux_options, add_profile_option, emit
+from . import add_flux_options, add_profile_option, add_profile_output, emit
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -83,13 +83,7 @@ def run(args: argparse.Namespace) -> int:
         + ", ".join(f"{k} = ({p[0]:.6g}, {p[1]:.6g})" for k, p in sol.points.items()),
     ]
     if args.at_xi is not None:
-        pd = sol.profile_at(args.at_xi, args.n, prof)
-        data["profile"] = {"xi": pd["xi"], "psi": pd["psi"], "z": pd["z"], "phi": pd["phi"]}
-        lines.append(f"  profile at xi = {args.at_xi:g} ({prof.spec()}):")
-        lines += [
-            f"    psi = {a:.6f}  z = {b:.6f}  phi = {c:.6f}"
-            for a, b, c in zip(pd["psi"], pd["z"], pd["phi"], strict=True)
-        ]
+        add_profile_output(sol, args.at_xi, args.n, prof, data, lines)
     emit(args, data, "\n".join(lines))
     return 0
 

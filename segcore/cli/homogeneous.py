@@ -13,7 +13,7 @@ import math
 from ..flux import check_unit, make_flux
 from ..inflow.homogeneous import homogeneous
 from ..profiles import parse_profile
-from . import add_flux_options, add_profile_option, emit
+from . import add_flux_options, add_profile_option, add_profile_output, emit
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -56,18 +56,7 @@ def run(args: argparse.Namespace) -> int:
         + ", ".join(f"{k} = ({v[0]:.6g}, {v[1]:.6g})" for k, v in sol.points.items()),
     ]
     if args.at_xi is not None:
-        prof_data = sol.profile_at(args.at_xi, args.n, prof)
-        data["profile"] = {
-            "xi": prof_data["xi"],
-            "psi": prof_data["psi"],
-            "z": prof_data["z"],
-            "phi": prof_data["phi"],
-        }
-        lines.append(f"  profile at xi = {args.at_xi:g} ({prof.spec()}):")
-        lines += [
-            f"    psi = {a:.6f}  z = {b:.6f}  phi = {c:.6f}"
-            for a, b, c in zip(prof_data["psi"], prof_data["z"], prof_data["phi"], strict=True)
-        ]
+        add_profile_output(sol, args.at_xi, args.n, prof, data, lines)
     emit(args, data, "\n".join(lines))
     return 0
 
