@@ -63,8 +63,9 @@ def test_class_constraints(flux):
     F = flux.F(phi)
     assert abs(F[0]) < 1e-15 and abs(F[-1]) < 1e-15
     assert np.all(F[1:-1] > 0)
-    res = optimize.minimize_scalar(lambda p: -float(flux.F(p)), bounds=(0, 1), method="bounded",
-                                   options={"xatol": 1e-12})
+    res = optimize.minimize_scalar(
+        lambda p: -float(flux.F(p)), bounds=(0, 1), method="bounded", options={"xatol": 1e-12}
+    )
     assert -res.fun == pytest.approx(0.25, rel=1e-10)
     assert flux.phi_max == pytest.approx(res.x, abs=1e-6)
     assert 0 < flux.phi_max <= 0.5 + 1e-12
