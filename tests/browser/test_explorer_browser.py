@@ -72,7 +72,7 @@ def test_slider_drag_redraws_in_place(page, explorer_url):
     for _ in range(10):
         page.keyboard.press("ArrowRight")  # 10 steps of 0.005 while "dragging"
     page.wait_for_function(
-        "(js) => { const f = eval(js); return f(['gamma', 'phi0']).some(d => d.phi0.length === 1 && d.phi0[0] > 0.54); }",
+        "(js) => { const f = eval(js); return f(['gamma', 'phi0']).some(d => d.phi0.length === 1 && Math.abs(d.phi0[0] - 0.55) < 1e-9); }",
         arg=FIND_SOURCES_JS,
         timeout=15000,
     )
