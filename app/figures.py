@@ -1,9 +1,13 @@
 """Bokeh building blocks shared by the explorer's scenes.
 
 Each block owns a few ``ColumnDataSource`` objects created once; ``update`` replaces their
-``data`` in place, so figures are never re-created and the user's zoom survives slider moves
-(``DataRange1d`` stops following the data after an interactive pan/zoom; *reset* restores
-auto-ranging).  Line styles follow the papers (Gajjar & Gray 2014, part 2, figs 7, 10, 13):
+``data`` in place, so figures are never re-created and the user's zoom survives slider moves.
+
+What a slider moves is drawn *live*: on Bokeh's ``overlay`` level (:func:`live`), over axes
+that the server fits to the data (:class:`FittedRange`, a ``Range1d`` that changes only when
+the data leave it or shrink well inside it, and never after the user has zoomed or panned).
+BokehJS then repaints only a figure's overlay canvas on a slider step; the grid, axes, titles,
+legends and static curves are painted once.  Line styles follow the papers (Gajjar & Gray 2014, part 2, figs 7, 10, 13):
 shocks thick solid, semi-shocks thick dash-dot, fan edges thick dashed, characteristics thin.
 """
 
@@ -22,6 +26,7 @@ from bokeh.models import (
     HoverTool,
     LabelSet,
     LinearColorMapper,
+    Range1d,
 )
 from bokeh.plotting import figure
 
@@ -32,6 +37,9 @@ __all__ = [
     "KIND_STYLE",
     "set_data",
     "make_figure",
+    "live",
+    "FittedRange",
+    "install_paint_fix",
     "FeatureLayer",
     "MergedFeatureLayer",
     "PointLayer",
@@ -152,8 +160,8 @@ def make_figure(
         sizing_mode="stretch_width",
         tools=tools,
         toolbar_location="above",
-        x_range=kwargs.pop("x_range", DataRange1d(range_padding=0.02, only_visible=True)),
-        y_range=kwargs.pop("y_range", DataRange1d(range_padding=0.02, only_visible=True)),
+        x_range=_range(kwargs.pop("x_range", None)),
+        y_range=_range(kwargs.pop("y_range", None)),
         output_backend="canvas",
         **kwargs,
     )
@@ -164,6 +172,88 @@ def make_figure(
     fig.axis.axis_label_text_font_style = "normal"
     fig.grid.grid_line_alpha = 0.35
     return fig
+
+
+#: BokehJS rewrites every renderer's position stylesheet on every paint, even when the text
+#: is unchanged; the browser then invalidates the styles of the whole figure and each later
+#: ``getComputedStyle`` of the paint forces a style recalculation.  Skipping identical
+#: rewrites changes nothing on screen.  Installed per document by :func:`install_paint_fix`.
+PAINT_FIX_JS = """
+const dom = (window.Bokeh && Bokeh.require) ? Bokeh.require("core/dom") : null;
+const proto = dom && dom.InlineStyleSheet ? dom.InlineStyleSheet.prototype : null;
+if (proto && proto._update && !proto._segcore_same_css) {
+  const update = proto._update;
+  proto._update = function (css) { if (this.el.textContent !== css) update.call(this, css); };
+  proto._segcore_same_css = true;
+}
+"""
+
+
+def install_paint_fix(doc: Any) -> None:
+    """Run :data:`PAINT_FIX_JS` in the browser once ``doc`` is ready (no-op without a doc)."""
+    from bokeh.events import DocumentReady
+    from bokeh.models import CustomJS
+
+    if doc is not None:
+        doc.js_on_event(DocumentReady, CustomJS(code=PAINT_FIX_JS))
+
+
+def _range(spec: Any) -> Any:
+    """``None`` → auto-ranging ``DataRange1d``; ``(lo, hi)`` → a fixed ``Range1d``."""
+    if spec is None:
+        return DataRange1d(range_padding=0.02, only_visible=True)
+    if isinstance(spec, tuple):
+        lo, hi = (float(v) for v in spec)
+        return Range1d(lo, hi, reset_start=lo, reset_end=hi)
+    return spec
+
+
+def live(*items: Any) -> None:
+    """Draw renderers or annotations on the ``overlay`` level, in place.
+
+    A change to an overlay-level renderer makes BokehJS repaint only the figure's overlay
+    canvas, not the grid, axes, title and legend of the primary canvas; the figure's ranges
+    must then be fixed (``Range1d``), since a data range that follows the data repaints
+    everything.  Items are drawn above the static content, in the order of the figure's
+    renderers; a figure's legend should be live too if live curves can pass under it.
+    """
+    for item in items:
+        item.level = "overlay"
+
+
+class FittedRange:
+    """A fixed axis range that the server fits to the data, with hysteresis.
+
+    The range changes only when the data leave it or fill less than ``shrink`` of it, so a
+    slider step normally leaves the axes (and the primary canvas) untouched.  Once the user
+    has panned or zoomed (the browser changed ``start``/``end``), the range is left alone
+    until *reset* brings back the last fitted values.
+    """
+
+    def __init__(self, rng: Range1d, pad: float = 0.04, shrink: float = 0.55) -> None:
+        self.range = rng
+        self.pad = float(pad)
+        self.shrink = float(shrink)
+        self._set = (float(rng.start), float(rng.end))
+
+    @property
+    def zoomed(self) -> bool:
+        """True if the user moved the range away from the last fitted values."""
+        return (float(self.range.start), float(self.range.end)) != self._set
+
+    def fit(self, lo: float, hi: float) -> bool:
+        """Make ``[lo, hi]`` visible (with padding); True if the range changed."""
+        lo, hi = float(lo), float(hi)
+        if not (np.isfinite(lo) and np.isfinite(hi)) or self.zoomed:
+            return False
+        span = max(hi - lo, 1e-12)
+        a, b = self._set
+        if a <= lo and hi <= b and span >= self.shrink * (b - a):
+            return False
+        a, b = lo - self.pad * span, hi + self.pad * span
+        self._set = (a, b)
+        self.range.update(start=a, end=b, reset_start=a, reset_end=b)
+        return True
 
 
 class FeatureLayer:
@@ -292,6 +382,10 @@ class MergedFeatureLayer:
             cols["line_alpha"].extend([float(st.get("line_alpha", 1.0))] * n)
         return cols
 
+    def make_live(self) -> None:
+        """Draw the lines on the overlay level (see :func:`live`)."""
+        live(self.renderer)
+
     def update(self, lines: Mapping[str, Mapping[str, Any]]) -> None:
         """Replace all lines (kinds missing from ``lines`` are cleared)."""
         self._lines = lines
@@ -366,6 +460,10 @@ class PointLayer:
         )
         fig.add_layout(self.labels)
 
+    def make_live(self) -> None:
+        """Draw markers and labels on the overlay level (see :func:`live`)."""
+        live(self.renderer, self.labels)
+
     def update(self, data: Mapping[str, Any]) -> None:
         set_data(self.source, data)
 
@@ -407,6 +505,10 @@ class FieldLayer:
                 major_label_text_font_size="10pt",
             )
             fig.add_layout(self.colorbar, "right")
+
+    def make_live(self) -> None:
+        """Draw the heat map and iso-lines on the overlay level (see :func:`live`)."""
+        live(self.renderer, self.contour_renderer)
 
     def update(self, raster: Mapping[str, Any], contours: Mapping[str, Any] | None = None) -> None:
         set_data(self.source, {k: raster[k] for k in ("image", "x", "y", "dw", "dh")})

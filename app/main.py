@@ -19,8 +19,10 @@ if str(_ROOT) not in sys.path:
 
 import panel as pn  # noqa: E402
 
+from app.figures import install_paint_fix  # noqa: E402
 from app.shell import Explorer  # noqa: E402
 
 pn.extension("katex", sizing_mode="stretch_width", notifications=False)
+install_paint_fix(pn.state.curdoc)
 
 Explorer().template().servable(title="segcore explorer")

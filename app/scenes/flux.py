@@ -18,7 +18,7 @@ from bokeh.models import ColumnDataSource, LabelSet, Span
 from segcore.flux import CubicFlux, QuadraticFlux
 
 from .. import plots
-from ..figures import csv_download, figure_grid, make_figure, set_data
+from ..figures import FittedRange, csv_download, figure_grid, live, make_figure, set_data
 from .base import Scene, selector, slider
 from .cache import flux_of
 
@@ -42,6 +42,10 @@ $$F'(\phi^\circ) = \frac{F(\phi)-F(\phi^\circ)}{\phi-\phi^\circ} \qquad (3.6)$$
 and a semi-shock joins φ to φ°. Two pairs matter: {1, φ_C} with $$\phi_C = 1/2\gamma$$ (3.8) and
 {φ_D, 1} with $$\phi_D = (1-\gamma)/\gamma$$ (3.9).
 """
+
+
+#: φ axis of the three figures (a little wider than [0, 1] so the end points show).
+_PHI_RANGE = (-0.02, 1.02)
 
 
 def _fig7_probe() -> float:
@@ -99,7 +103,15 @@ class FluxScene(Scene):
         quad = plots.flux_curves(QuadraticFlux())
 
         # (a) F(φ) with the quadratic for comparison and the probe chords (part 4 fig. 7b)
-        f1 = make_figure("Flux F(φ)  (part 2 fig. 3a)", "small-particle concentration φ", "F(φ)")
+        # F is normalised to max F = 1/4 (part 2 §3), so fixed axes hold every member; what γ
+        # moves is drawn live (overlay canvas), the quadratic and the axes are painted once
+        f1 = make_figure(
+            "Flux F(φ)  (part 2 fig. 3a)",
+            "small-particle concentration φ",
+            "F(φ)",
+            x_range=_PHI_RANGE,
+            y_range=(-0.01, 0.27),
+        )
         f1.line(
             quad["phi"],
             quad["F"],
@@ -108,33 +120,39 @@ class FluxScene(Scene):
             legend_label="quadratic (2.14)",
         )
         self.src_F = ColumnDataSource({"phi": [], "F": [], "negF": []})
-        f1.line(
+        r_F = f1.line(
             "phi", "F", source=self.src_F, line_color="#111111", line_width=3, legend_label="F(φ)"
         )
         self.src_probe_chords = ColumnDataSource(plots.empty_lines())
-        f1.multi_line(
+        r_pc = f1.multi_line(
             "xs", "ys", source=self.src_probe_chords, line_color="#1f4e9c", line_width=1.6
         )
         self.src_pts = ColumnDataSource({"name": [], "phi": [], "F": [], "negF": []})
-        f1.scatter(
+        r_pts = f1.scatter(
             "phi", "F", source=self.src_pts, size=9, color="#c0392b", legend_label="special points"
         )
-        f1.add_layout(
-            LabelSet(
-                x="phi",
-                y="F",
-                text="name",
-                source=self.src_pts,
-                x_offset=4,
-                y_offset=6,
-                text_font_size="11pt",
-            )
+        lab1 = LabelSet(
+            x="phi",
+            y="F",
+            text="name",
+            source=self.src_pts,
+            x_offset=4,
+            y_offset=6,
+            text_font_size="11pt",
         )
+        f1.add_layout(lab1)
         f1.legend.location = "top_right"
+        live(r_F, r_pc, r_pts, lab1, *f1.legend)
 
         # (b) −F(φ) with the semi-shock chords (part 2 fig. 3b)
-        f2 = make_figure("−F(φ): chords and image points  (part 2 fig. 3b)", "φ", "−F(φ)")
-        f2.line(
+        f2 = make_figure(
+            "−F(φ): chords and image points  (part 2 fig. 3b)",
+            "φ",
+            "−F(φ)",
+            x_range=_PHI_RANGE,
+            y_range=(-0.27, 0.01),
+        )
+        r_nF = f2.line(
             "phi",
             "negF",
             source=self.src_F,
@@ -143,7 +161,7 @@ class FluxScene(Scene):
             legend_label="−F(φ)",
         )
         self.src_chords = ColumnDataSource(plots.empty_lines())
-        f2.multi_line(
+        r_ch = f2.multi_line(
             "xs",
             "ys",
             source=self.src_chords,
@@ -152,18 +170,17 @@ class FluxScene(Scene):
             line_dash="dashdot",
             legend_label="chords",
         )
-        f2.scatter("phi", "negF", source=self.src_pts, size=9, color="#c0392b")
-        f2.add_layout(
-            LabelSet(
-                x="phi",
-                y="negF",
-                text="name",
-                source=self.src_pts,
-                x_offset=4,
-                y_offset=-18,
-                text_font_size="11pt",
-            )
+        r_pts2 = f2.scatter("phi", "negF", source=self.src_pts, size=9, color="#c0392b")
+        lab2 = LabelSet(
+            x="phi",
+            y="negF",
+            text="name",
+            source=self.src_pts,
+            x_offset=4,
+            y_offset=-18,
+            text_font_size="11pt",
         )
+        f2.add_layout(lab2)
         self.span_inf = Span(
             location=0.0,
             dimension="height",
@@ -173,15 +190,19 @@ class FluxScene(Scene):
         )
         f2.add_layout(self.span_inf)
         f2.legend.location = "bottom_right"
+        live(r_nF, r_ch, r_pts2, lab2, self.span_inf, *f2.legend)
 
         # (c) |w^l|, |w^s| (part 2 fig. 4)
         f3 = make_figure(
             "Segregation velocities |w^l|, |w^s|  (part 2 fig. 4)",
             "φ  (1 − φ is the large-particle concentration)",
             "|w| / S_r-scaled",
+            x_range=_PHI_RANGE,
+            y_range=(0.0, 1.0),
         )
+        self.w_range = FittedRange(f3.y_range, shrink=0.6)
         self.src_w = ColumnDataSource({"phi": [], "one_minus_phi": [], "wl": [], "ws": []})
-        f3.line(
+        r_wl = f3.line(
             "phi",
             "wl",
             source=self.src_w,
@@ -189,7 +210,7 @@ class FluxScene(Scene):
             line_width=3,
             legend_label="|w^l| large",
         )
-        f3.line(
+        r_ws = f3.line(
             "phi",
             "ws",
             source=self.src_w,
@@ -198,19 +219,19 @@ class FluxScene(Scene):
             legend_label="|w^s| small",
         )
         self.src_wmax = ColumnDataSource({"phi": [], "w": [], "label": []})
-        f3.scatter("phi", "w", source=self.src_wmax, size=9, color="#c0392b")
-        f3.add_layout(
-            LabelSet(
-                x="phi",
-                y="w",
-                text="label",
-                source=self.src_wmax,
-                x_offset=5,
-                y_offset=5,
-                text_font_size="11pt",
-            )
+        r_wm = f3.scatter("phi", "w", source=self.src_wmax, size=9, color="#c0392b")
+        lab3 = LabelSet(
+            x="phi",
+            y="w",
+            text="label",
+            source=self.src_wmax,
+            x_offset=5,
+            y_offset=5,
+            text_font_size="11pt",
         )
+        f3.add_layout(lab3)
         f3.legend.location = "top_center"
+        live(r_wl, r_ws, r_wm, lab3, *f3.legend)
 
         self.fig_F, self.fig_negF, self.fig_w = f1, f2, f3
         self.figures = [f1, f2, f3]
@@ -238,6 +259,8 @@ class FluxScene(Scene):
         if changed & {"gamma", "family", "Sr"}:
             w = plots.velocity_curves(flux, Sr)
             set_data(self.src_w, w)
+            # the axis follows max |w| (S_r F′(0)) with hysteresis: steady while γ is dragged
+            self.w_range.fit(0.0, float(max(np.max(w["wl"]), np.max(w["ws"])) * 1.12))
             i = int(np.argmax(w["wl"]))
             set_data(
                 self.src_wmax,

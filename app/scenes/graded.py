@@ -20,7 +20,15 @@ from bokeh.models import ColumnDataSource, Label, Span
 from segcore.solution import Solution
 
 from .. import plots
-from ..figures import button_style, caption, csv_download, make_figure, set_data
+from ..figures import (
+    FittedRange,
+    button_style,
+    caption,
+    csv_download,
+    live,
+    make_figure,
+    set_data,
+)
 from .base import slider
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
@@ -171,6 +179,8 @@ class GradedScene(InflowScene):
             "γ (flux asymmetry)",
             "ψ_A (interface height)",
             tools="tap,pan,wheel_zoom,reset,save",
+            x_range=(-0.01, 1.01),
+            y_range=(-0.01, 1.01),
         )
         self.src_diag = ColumnDataSource(transition_diagram("cubic"))
         f.varea(
@@ -218,7 +228,7 @@ class GradedScene(InflowScene):
             legend_label="figs 10, 13",
         )
         self.src_marker = ColumnDataSource({"gamma": [0.9], "psiA": [0.5]})
-        f.scatter(
+        r_marker = f.scatter(
             "gamma",
             "psiA",
             source=self.src_marker,
@@ -228,13 +238,21 @@ class GradedScene(InflowScene):
             line_width=2,
             legend_label="current",
         )
-        f.add_layout(f.legend[0], "right")
+        f.add_layout(f.legend[0], "right")  # beside the frame: static
+        live(r_marker)
         f.on_event(Tap, self._on_tap)
         self.fig_diag = f
 
-        g = make_figure("ξ_C/ξ_B against γ and the γ estimator  (6.28)–(6.29)", "γ", "ξ_C / ξ_B")
+        g = make_figure(
+            "ξ_C/ξ_B against γ and the γ estimator  (6.28)–(6.29)",
+            "γ",
+            "ξ_C / ξ_B",
+            x_range=(-0.02, 1.02),
+            y_range=(0.0, 1.0),
+        )
+        self.ratio_range = FittedRange(g.y_range, pad=0.05, shrink=0.6)
         self.src_ratio = ColumnDataSource({"gamma": [], "ratio": [], "normalised": []})
-        g.line(
+        r_ratio = g.line(
             "gamma",
             "ratio",
             source=self.src_ratio,
@@ -243,7 +261,7 @@ class GradedScene(InflowScene):
             legend_label="(6.28)/(6.29) at current ψ_A",
         )
         self.src_ratio_now = ColumnDataSource({"gamma": [], "ratio": []})
-        g.scatter(
+        r_now = g.scatter(
             "gamma",
             "ratio",
             source=self.src_ratio_now,
@@ -262,6 +280,7 @@ class GradedScene(InflowScene):
         g.add_layout(self.span_measured)
         g.add_layout(self.span_estimate)
         g.legend.location = "top_left"
+        live(r_ratio, r_now, self.span_measured, self.span_estimate, *g.legend)
         self.fig_ratio = g
         self.figures.extend([f, g])
 
@@ -299,6 +318,12 @@ class GradedScene(InflowScene):
             d = ratio_curve(c.family, pa)
             set_data(self.src_ratio, d)
             scale = (1.0 - pa) / pa
+            # the axis holds the curve and the measured ratio, and stays put while ψ_A moves
+            raw = float(self.ratio) * (scale if self.normalised else 1.0)
+            r = np.asarray(d["ratio"], dtype=float)
+            r = np.append(r[np.isfinite(r)], raw if np.isfinite(raw) else [])
+            if r.size:
+                self.ratio_range.fit(float(r.min()), float(r.max()))
         else:
             set_data(self.src_ratio, {"gamma": [], "ratio": [], "normalised": []})
             scale = None

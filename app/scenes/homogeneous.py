@@ -18,7 +18,7 @@ from bokeh.models import ColumnDataSource, Label
 from segcore.solution import Solution
 
 from .. import plots
-from ..figures import csv_download, make_figure, set_data
+from ..figures import FittedRange, csv_download, live, make_figure, set_data
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
 
@@ -151,6 +151,8 @@ class HomogeneousScene(InflowScene):
             "γ (flux asymmetry)",
             "φ₀ (inflow concentration)",
             tools="tap,pan,wheel_zoom,reset,save",
+            x_range=(-0.01, 1.01),
+            y_range=(-0.01, 1.01),
         )
         self.src_phase = ColumnDataSource(
             {k: v for k, v in phase_diagram("cubic").items() if k != "family"}
@@ -200,7 +202,7 @@ class HomogeneousScene(InflowScene):
             legend_label="fig. 7 (a–c)",
         )
         self.src_marker = ColumnDataSource({"gamma": [0.9], "phi0": [0.5]})
-        f.scatter(
+        r_marker = f.scatter(
             "gamma",
             "phi0",
             source=self.src_marker,
@@ -210,18 +212,26 @@ class HomogeneousScene(InflowScene):
             line_width=2,
             legend_label="current",
         )
-        f.add_layout(f.legend[0], "right")
+        f.add_layout(f.legend[0], "right")  # beside the frame: static
+        live(r_marker)
         f.on_event(Tap, self._on_tap)
         self.fig_phase = f
 
-        g = make_figure("Complete-segregation distance ξ_F(φ₀)  (fig. 9)", "φ₀", "ξ_F, ξ_E")
+        g = make_figure(
+            "Complete-segregation distance ξ_F(φ₀)  (fig. 9)",
+            "φ₀",
+            "ξ_F, ξ_E",
+            x_range=(-0.02, 1.02),
+            y_range=(0.0, 1.0),
+        )
+        self.xiF_range = FittedRange(g.y_range, pad=0.03, shrink=0.6)
         self.src_ref = {}
         for gam, label, style in _REFERENCE_GAMMAS:
             src = ColumnDataSource({"phi0": [], "xi_F": []})
             g.line("phi0", "xi_F", source=src, legend_label=label, **style)
             self.src_ref[gam] = src
         self.src_cur = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
-        g.line(
+        r_cur = g.line(
             "phi0",
             "xi_F",
             source=self.src_cur,
@@ -229,7 +239,7 @@ class HomogeneousScene(InflowScene):
             line_width=3.5,
             legend_label="current γ: ξ_F",
         )
-        g.line(
+        r_curE = g.line(
             "phi0",
             "xi_E",
             source=self.src_cur,
@@ -239,7 +249,7 @@ class HomogeneousScene(InflowScene):
             legend_label="current γ: ξ_E (5.8)",
         )
         self.src_circles = ColumnDataSource({"phi0": [], "xi_F": []})
-        g.scatter(
+        r_circ = g.scatter(
             "phi0",
             "xi_F",
             source=self.src_circles,
@@ -248,7 +258,7 @@ class HomogeneousScene(InflowScene):
             legend_label="φ₀ = φ_D",
         )
         self.src_now = ColumnDataSource({"phi0": [], "xi": [], "label": []})
-        g.scatter(
+        r_now = g.scatter(
             "phi0",
             "xi",
             source=self.src_now,
@@ -258,6 +268,7 @@ class HomogeneousScene(InflowScene):
             line_color="white",
         )
         g.legend.location = "top_left"
+        live(r_cur, r_curE, r_circ, r_now, *g.legend)
         self.fig_xiF = g
         self.figures.extend([f, g])
 
@@ -282,6 +293,11 @@ class HomogeneousScene(InflowScene):
                 set_data(src, {"phi0": d["phi0"], "xi_F": d["xi_F"]})
         cur = xi_F_family(c.family, rounded(c.gamma), Sr)
         set_data(self.src_cur, {"phi0": cur["phi0"], "xi_F": cur["xi_F"], "xi_E": cur["xi_E"]})
+        top = [
+            np.nanmax(np.asarray(src.data["xi_F"], dtype=float), initial=0.0)
+            for src in (*self.src_ref.values(), self.src_cur)
+        ]
+        self.xiF_range.fit(0.0, float(max(top)) if max(top) > 0 else 1.0)
         pD, xD = cur["phi_D"], cur["xi_F_at_phi_D"]
         set_data(
             self.src_circles,

@@ -23,10 +23,12 @@ from .. import plots
 from ..controls import profile_spec
 from ..figures import (
     FieldLayer,
+    FittedRange,
     MergedFeatureLayer,
     PointLayer,
     csv_download,
     figure_grid,
+    live,
     make_figure,
 )
 from .base import Scene, selector, slider
@@ -44,45 +46,56 @@ REFINE_DELAY_MS = 350
 CHAR_POINTS = 96
 
 
-def _solve_homogeneous(x: float, Sr: float, flux: Any) -> Solution:
+#: The drawn ξ window is the solution's own domain end times this (room to move) …
+XI_HEADROOM = 1.15
+#: … and is kept while that end stays between this fraction of it and the window's end.
+XI_KEEP = 0.7
+
+
+def _solve_homogeneous(x: float, Sr: float, flux: Any, xi_end: float | None = None) -> Solution:
     from segcore.inflow.homogeneous import homogeneous
 
-    return homogeneous(x, Sr, flux=flux)
+    return homogeneous(x, Sr, flux=flux, xi_end=xi_end)
 
 
-def _solve_graded(x: float, Sr: float, flux: Any) -> Solution:
+def _solve_graded(x: float, Sr: float, flux: Any, xi_end: float | None = None) -> Solution:
     from segcore.inflow.graded import graded
 
-    return graded(x, Sr, flux=flux)
+    return graded(x, Sr, flux=flux, xi_end=xi_end)
 
 
-#: problem name → solver(x, Sr, flux) (x is φ₀ or ψ_A).
+#: problem name → solver(x, Sr, flux, xi_end) (x is φ₀ or ψ_A).
 SOLVERS = {"homogeneous": _solve_homogeneous, "graded": _solve_graded}
 
 
 @lru_cache(maxsize=MAXSIZE)
-def cached_solution(problem: str, x: float, Sr: float, family: str, gamma: float) -> Solution:
-    """The exact solution of ``problem`` (memoised; parameters already rounded)."""
-    return SOLVERS[problem](x, Sr, cached_flux(family, gamma))
+def cached_solution(
+    problem: str, x: float, Sr: float, family: str, gamma: float, xi_end: float | None = None
+) -> Solution:
+    """The exact solution of ``problem`` (memoised; parameters already rounded).
+
+    ``xi_end`` extends the domain to the drawn ξ window (``None``: the solution's own).
+    """
+    return SOLVERS[problem](x, Sr, cached_flux(family, gamma), xi_end)
 
 
 @lru_cache(maxsize=MAXSIZE)
 def cached_characteristics(
-    problem: str, x: float, Sr: float, family: str, gamma: float, n: int
+    problem: str, x: float, Sr: float, family: str, gamma: float, xi_end: float | None, n: int
 ) -> tuple[Any, ...]:
     """The solution's family of about ``n`` characteristics (Feature objects)."""
-    sol = cached_solution(problem, x, Sr, family, gamma)
+    sol = cached_solution(problem, x, Sr, family, gamma, xi_end)
     return tuple(sol.characteristics(n)) if n > 0 else ()
 
 
 @lru_cache(maxsize=MAXSIZE)
 def cached_xi_plot(
-    problem: str, x: float, Sr: float, family: str, gamma: float, n: int
+    problem: str, x: float, Sr: float, family: str, gamma: float, xi_end: float | None, n: int
 ) -> dict[str, Any]:
     """Lines, points and a coarse raster of the (ξ, ψ) diagram."""
-    sol = cached_solution(problem, x, Sr, family, gamma)
+    sol = cached_solution(problem, x, Sr, family, gamma, xi_end)
     lines = plots.feature_lines(sol)
-    chars = cached_characteristics(problem, x, Sr, family, gamma, n)
+    chars = cached_characteristics(problem, x, Sr, family, gamma, xi_end, n)
     lines["characteristic"] = plots.lines_of(chars, None, max_points=CHAR_POINTS)
     return {
         "lines": lines,
@@ -98,17 +111,18 @@ def cached_xz_plot(
     Sr: float,
     family: str,
     gamma: float,
+    xi_end: float | None,
     n: int,
     spec: str,
     nx: int,
     nz: int,
 ) -> dict[str, Any]:
     """Lines, points, raster and iso-lines of the physical (x, z) plot."""
-    sol = cached_solution(problem, x, Sr, family, gamma)
+    sol = cached_solution(problem, x, Sr, family, gamma, xi_end)
     prof = cached_profile(spec)
     draw = cached_drawing_profile(spec)  # tabulated inverse of (4.2) for the curves
     lines = plots.feature_lines(sol, draw)
-    chars = cached_characteristics(problem, x, Sr, family, gamma, n)
+    chars = cached_characteristics(problem, x, Sr, family, gamma, xi_end, n)
     lines["characteristic"] = plots.lines_of(chars, draw, max_points=CHAR_POINTS)
     raster = plots.field_raster(sol, prof, nx, nz)
     img = raster["image"][0]
@@ -124,6 +138,10 @@ def cached_xz_plot(
         "raster": raster,
         "contours": contours,
     }
+
+
+#: ψ and z axes: the unit interval and a margin for the points on the walls.
+_UNIT_RANGE = (-0.03, 1.03)
 
 
 def _copy(d: dict[str, Any]) -> dict[str, Any]:
@@ -170,24 +188,55 @@ class InflowScene(Scene):
         )
 
     def solution(self) -> Solution:
-        """The current exact solution (memoised)."""
-        return cached_solution(*self.key())
+        """The current exact solution on the drawn ξ window (memoised)."""
+        return cached_solution(*self.key(), self._xi_end)
+
+    def _window(self, natural_end: float) -> float | None:
+        """The drawn ξ window: steady while the solution's own domain end stays inside it.
+
+        A slider step then leaves the ξ axis of both solution plots where it was, so the
+        browser repaints only their live (overlay) content; the window is refitted when the
+        domain end leaves ``[XI_KEEP·W, W]``.
+        """
+        W = self._xi_end
+        if W is None or not (XI_KEEP * W <= natural_end <= W):
+            W = rounded(natural_end * XI_HEADROOM)
+        self._xi_end = W
+        return W
 
     # -- construction --------------------------------------------------------------------
     def _build(self) -> None:
         self._build_extra()
+        # ψ and z span [0, 1]; the ξ axis is the steady window of :meth:`_window`
         fxi = make_figure(
-            "(ξ, ψ): characteristics, shocks, fans", "ξ (downstream)", "ψ (streamfunction)"
+            "(ξ, ψ): characteristics, shocks, fans",
+            "ξ (downstream)",
+            "ψ (streamfunction)",
+            x_range=(0.0, 1.0),
+            y_range=_UNIT_RANGE,
         )
         self.field_xi = FieldLayer(fxi, colorbar=False, contours=False)
         self.field_xi.renderer.glyph.global_alpha = 0.5
         kinds = ("shock", "semi-shock", "fan-edge", "characteristic", "boundary")
         self.feat_xi = MergedFeatureLayer(fxi, kinds=kinds)
         self.pts_xi = PointLayer(fxi)
-        fxz = make_figure("Physical (x, z): concentration φ", "x (downstream)", "z (height)")
+        fxz = make_figure(
+            "Physical (x, z): concentration φ",
+            "x (downstream)",
+            "z (height)",
+            x_range=(0.0, 1.0),
+            y_range=_UNIT_RANGE,
+        )
         self.field_xz = FieldLayer(fxz)
         self.feat_xz = MergedFeatureLayer(fxz, kinds=kinds, legend=False)
         self.pts_xz = PointLayer(fxz)
+        for layer in (self.field_xi, self.feat_xi, self.pts_xi):
+            layer.make_live()
+        for layer in (self.field_xz, self.feat_xz, self.pts_xz):
+            layer.make_live()
+        live(*fxi.legend)
+        self.xi_ranges = (FittedRange(fxi.x_range, pad=0.0), FittedRange(fxz.x_range, pad=0.0))
+        self._xi_end: float | None = None
         self.fig_xi, self.fig_xz = fxi, fxz
         self.figures.extend([fxi, fxz])
         self.line_layers = [self.feat_xi, self.feat_xz]
@@ -210,8 +259,12 @@ class InflowScene(Scene):
 
     # -- updates -------------------------------------------------------------------------
     def update(self, changed: set[str]) -> None:
-        key = self.key()
-        sol = cached_solution(*key)  # raises ValueError naming the parameter on bad input
+        natural = cached_solution(*self.key())  # raises ValueError naming the parameter
+        W = self._window(float(natural.domain[1]))
+        for r in self.xi_ranges:
+            r.fit(0.0, W)
+        key = (*self.key(), W)
+        sol = cached_solution(*key)
         c = self.controls
         spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
         n = int(self.n_characteristics)

@@ -172,7 +172,12 @@ class GradedSolution(Solution):
 
 
 def graded(
-    psiA: float, Sr: float = 1.0, gamma: float | None = None, flux: Flux | None = None
+    psiA: float,
+    Sr: float = 1.0,
+    gamma: float | None = None,
+    flux: Flux | None = None,
+    *,
+    xi_end: float | None = None,
 ) -> GradedSolution:
     """The exact normally graded inflow solution (part 2 §6) as a :class:`Solution`.
 
@@ -186,6 +191,10 @@ def graded(
         Cubic asymmetry γ ∈ [0, 1] (used when ``flux`` is not given).
     flux : Flux, optional
         Any admissible flux (numerical fallbacks for non-cubic members).
+    xi_end : float, optional
+        Make the domain reach at least this ξ > 0 (the default end is 1.25 times the last
+        structure distance); the features that reach the domain end (FG, the far fan edge)
+        follow it.
 
     Returns
     -------
@@ -199,7 +208,9 @@ def graded(
     geo = GradedGeometry(f, pa, Sr)
     from .graded_features import build_features, characteristics_factory
 
-    feats, pfns, xi_end = build_features(geo)
+    if xi_end is not None and not (math.isfinite(float(xi_end)) and float(xi_end) > 0.0):
+        raise ValueError(f"xi_end must be a finite number > 0, got {xi_end!r}")
+    feats, pfns, xi_end = build_features(geo, xi_min=xi_end)
     values: dict[str, float | None] = {
         "xi_B": geo.xi_B,
         "xi_C": geo.xi_C,

@@ -34,9 +34,12 @@ def _segment(p0: tuple[float, float], p1: tuple[float, float]) -> tuple[Param, f
 
 
 def build_features(
-    geo: GradedGeometry, n: int = 241
+    geo: GradedGeometry, n: int = 241, xi_min: float | None = None
 ) -> tuple[list[Feature], dict[str, tuple[Param, float, float]], float]:
-    """Feature curves (kind-tagged, with the paper's names), their parametrisations, ξ_end."""
+    """Feature curves (kind-tagged, with the paper's names), their parametrisations, ξ_end.
+
+    ξ_end is 1.25 times the last structure distance, or ``xi_min`` if that is larger.
+    """
     pfn: dict[str, tuple[Param, float, float]] = {}
     kinds: dict[str, str] = {}
     finite_F = math.isfinite(geo.xi_F)
@@ -49,6 +52,8 @@ def build_features(
         xi_end = 1.25 * base
     else:
         xi_end = 1.25 * geo.xi_F if 0.0 < geo.xi_F < math.inf else 1.0
+    if xi_min is not None:
+        xi_end = max(xi_end, float(xi_min))
     if geo.uniform:
         return [], pfn, xi_end
     A, B, F = geo.pts["A"], geo.pts["B"], geo.pts["F"]

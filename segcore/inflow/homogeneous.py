@@ -73,6 +73,7 @@ def homogeneous(
     flux: Flux | None = None,
     *,
     method: str = "auto",
+    xi_end: float | None = None,
 ) -> Solution:
     """The exact homogeneous-inflow solution (part 2 §5) as a :class:`Solution`.
 
@@ -90,6 +91,11 @@ def homogeneous(
         How the curved shock EF is computed: ``"closed"`` uses the first integral (5.12)
         (exact for every F), ``"ode"`` integrates (5.11) with ``solve_ivp``; ``"auto"`` is
         ``"closed"`` for the cubic/quadratic and ``"ode"`` otherwise.
+    xi_end : float, optional
+        Make the domain reach at least this ξ > 0.  The default domain ends at 1.25 ξ_F (or
+        3 ξ_E, or 1.25/S_r); features that reach the domain end (FG, the fan's far
+        characteristics) and the point G follow it.  The explorer keeps its ξ axis steady
+        while a slider moves by drawing every state of a drag on one window.
 
     Returns
     -------
@@ -118,6 +124,11 @@ def homogeneous(
         xi_max = 3.0 * xi_E
     else:
         xi_max = 1.25 / sr
+    if xi_end is not None:
+        xe = float(xi_end)
+        if not (math.isfinite(xe) and xe > 0.0):
+            raise ValueError(f"xi_end must be a finite number > 0, got {xi_end!r}")
+        xi_max = max(xi_max, xe)
     trivial = p0 in (0.0, 1.0)
     sA, sB, c1 = d["sA"], d["sB"], d["c1"]
     pts: dict[str, tuple[float, float]] = {"A": (0.0, 0.0), "B": (0.0, 1.0)}

@@ -335,7 +335,7 @@ def test_thinned_characteristics_are_nodes_of_the_exact_curves():
     """Drawn (ξ, ψ) characteristics keep ≤ CHAR_POINTS nodes, all exact nodes, ends kept."""
     from app.scenes.inflow_common import CHAR_POINTS, cached_characteristics, cached_xi_plot
 
-    key = ("graded", 0.5, 0.5, "cubic", 0.9)
+    key = ("graded", 0.5, 0.5, "cubic", 0.9, None)
     full = [f for f in cached_characteristics(*key, 24) if f.xi.size]
     drawn = cached_xi_plot(*key, 24)["lines"]["characteristic"]
     assert len(drawn["xs"]) == len(full)
@@ -358,7 +358,8 @@ def test_joined_characteristics_split_back_to_the_drawn_lines(hom):
     hom.controls.param.update(gamma=0.9, phi0=0.5, Sr=0.5)
     d = hom.feat_xi.source.data
     assert list(d["kind"]).count("characteristic") == 1
-    drawn = cached_xi_plot(*hom.key(), int(hom.n_characteristics))["lines"]["characteristic"]
+    key = (*hom.key(), hom._xi_end)
+    drawn = cached_xi_plot(*key, int(hom.n_characteristics))["lines"]["characteristic"]
     back = hom.feat_xi.lines_by_kind()["characteristic"]
     assert len(back["xs"]) == len(drawn["xs"]) > 5
     for a, b, c, e in zip(back["xs"], back["ys"], drawn["xs"], drawn["ys"], strict=True):

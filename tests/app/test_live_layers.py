@@ -1,0 +1,121 @@
+"""A slider step repaints only the live (overlay) layer of each figure.
+
+BokehJS repaints a figure's primary canvas (grid, axes, title, legend, static curves) when
+a primary-level renderer or an axis range changes, and only the overlay canvas when only
+overlay-level renderers changed.  These tests step each measured slider of the first three
+scenes and check, on the plotted models, that (1) every data source that changed feeds an
+overlay-level renderer, (2) no axis range moved, and (3) the plotted data still follow the
+step (so nothing was simply frozen).  They also check :class:`FittedRange`'s rules.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from bokeh.models import ColumnDataSource, GlyphRenderer, LabelSet, Range1d
+
+from app.controls import Controls
+from app.figures import FittedRange
+from app.scenes.flux import FluxScene
+from app.scenes.graded import GradedScene
+from app.scenes.homogeneous import HomogeneousScene
+
+
+def _snapshot(figs: list[Any]) -> dict[int, Any]:
+    """The data object of every source of every renderer and label set (by identity)."""
+    out: dict[int, Any] = {}
+    for fig in figs:
+        for m in fig.references():
+            if isinstance(m, ColumnDataSource):
+                out[id(m)] = m.data
+    return out
+
+
+def _levels(figs: list[Any]) -> dict[int, set[str]]:
+    """Source id → levels of the renderers/annotations drawing it."""
+    out: dict[int, set[str]] = {}
+    for fig in figs:
+        for m in fig.references():
+            if isinstance(m, GlyphRenderer):
+                out.setdefault(id(m.data_source), set()).add(m.level)
+            elif isinstance(m, LabelSet) and m.source is not None:
+                out.setdefault(id(m.source), set()).add(m.level)
+    return out
+
+
+def _ranges(figs: list[Any]) -> list[tuple[float, float]]:
+    return [(f.x_range.start, f.x_range.end, f.y_range.start, f.y_range.end) for f in figs]
+
+
+CASES = [
+    (FluxScene, {"gamma": 0.9}, "gamma", 0.005),
+    (HomogeneousScene, {"gamma": 0.9, "phi0": 0.5, "Sr": 0.5}, "phi0", 0.005),
+    (HomogeneousScene, {"gamma": 0.9, "phi0": 0.05, "Sr": 0.5}, "phi0", 0.005),
+    (GradedScene, {"gamma": 0.9, "psiA": 0.5, "Sr": 0.5}, "psiA", 0.005),
+    (GradedScene, {"gamma": 0.35, "psiA": 0.5, "Sr": 0.5}, "psiA", 0.005),
+]
+
+
+@pytest.mark.parametrize(("cls", "start", "name", "step"), CASES)
+def test_slider_step_changes_only_live_layers(cls, start, name, step):
+    scene = cls(Controls())
+    scene.activate()
+    scene.controls.param.update(**start)
+    figs = list(scene.figures)
+    assert all(isinstance(f.x_range, Range1d) and isinstance(f.y_range, Range1d) for f in figs)
+    levels = _levels(figs)
+    for k in range(1, 4):  # a few steps of a drag
+        before, ranges = _snapshot(figs), _ranges(figs)
+        scene.controls.param.update(**{name: start[name] + k * step})
+        after = _snapshot(figs)
+        changed = [i for i in after if after[i] is not before[i]]
+        assert changed, "the step must move something"
+        for i in changed:
+            assert levels.get(i, {"overlay"}) == {"overlay"}, (cls.__name__, name, levels.get(i))
+        assert _ranges(figs) == ranges
+
+
+def test_live_fields_follow_the_step():
+    scene = HomogeneousScene(Controls())
+    scene.activate()
+    scene.controls.param.update(gamma=0.9, phi0=0.5, Sr=0.5)
+    img0 = np.array(scene.field_xz.source.data["image"][0])
+    scene.controls.phi0 = 0.505
+    img1 = np.array(scene.field_xz.source.data["image"][0])
+    assert img0.shape == img1.shape and np.abs(img1 - img0).max() > 0.01
+    # the raster covers the steady ξ window, which contains the solution's own domain
+    d = scene.field_xz.source.data
+    W = scene._xi_end
+    assert d["x"][0] + d["dw"][0] == pytest.approx(W, rel=0.02)
+    sol = scene.solution()
+    assert sol.domain[1] == pytest.approx(W, rel=1e-12)
+    assert (scene.fig_xz.x_range.start, scene.fig_xz.x_range.end) == (0.0, W)
+
+
+def test_window_is_refitted_when_the_domain_leaves_it():
+    scene = HomogeneousScene(Controls())
+    scene.activate()
+    scene.controls.param.update(gamma=0.9, phi0=0.5, Sr=0.5)
+    W0 = scene._xi_end
+    scene.controls.Sr = 0.1  # ξ scales as 1/S_r: five times longer
+    W1 = scene._xi_end
+    natural = scene.solution().values["xi_F"]
+    assert W1 > 4 * W0 and W1 >= 1.25 * natural
+    assert scene.fig_xi.x_range.end == W1
+
+
+def test_fitted_range_rules():
+    r = Range1d(0.0, 1.0)
+    f = FittedRange(r, pad=0.0, shrink=0.5)
+    assert not f.fit(0.0, 0.8)  # inside and filling ≥ half: unchanged
+    assert (r.start, r.end) == (0.0, 1.0)
+    assert f.fit(0.0, 2.0) and (r.start, r.end) == (0.0, 2.0)  # data left the range
+    assert (r.reset_start, r.reset_end) == (0.0, 2.0)  # reset brings back the fit
+    assert f.fit(0.0, 0.5) and r.end == 0.5  # data shrank to a quarter
+    r.update(start=0.1, end=0.3)  # the user zoomed (the browser changed the range)
+    assert f.zoomed and not f.fit(0.0, 5.0) and (r.start, r.end) == (0.1, 0.3)
+    r.update(start=0.0, end=0.5)  # reset
+    assert not f.zoomed and f.fit(0.0, 5.0) and r.end == 5.0
+    assert not f.fit(float("nan"), 1.0)
