@@ -73,12 +73,18 @@ _MAX_LISTED = 20000
 
 
 def _wire(col: Any) -> Any:
-    """A list of small arrays (multi-line ``xs``/``ys``) as plain lists of floats.
+    """A list of more than two small arrays (multi-line ``xs``/``ys``) as lists of floats.
 
     Bokeh sends every numpy array as its own binary websocket frame; a figure with 30 lines
-    would cost 60 frames per update, each one a separate message event in the browser.
+    would cost 60 frames per update, each one a separate message event in the browser.  One
+    or two arrays (e.g. NaN-joined lines, :func:`join_lines`) stay binary: one frame each,
+    and no float-by-float JSON encoding on the server.
     """
-    if isinstance(col, (list, tuple)) and col and all(isinstance(a, np.ndarray) for a in col):
+    if (
+        isinstance(col, (list, tuple))
+        and len(col) > 2
+        and all(isinstance(a, np.ndarray) for a in col)
+    ):
         if sum(a.size for a in col) <= _MAX_LISTED and all(a.ndim == 1 for a in col):
             return [a.tolist() for a in col]
     return col

@@ -30,6 +30,7 @@ __all__ = [
     "point_labels",
     "field_raster",
     "contour_lines",
+    "join_lines",
     "columns_to_csv",
     "multiline_to_columns",
     "empty_lines",
@@ -185,15 +186,19 @@ def lines_of(
 
 
 def feature_lines(
-    solution: Solution, profile: Any = None, kinds: Sequence[str] = FEATURE_KINDS
+    solution: Solution,
+    profile: Any = None,
+    kinds: Sequence[str] = FEATURE_KINDS,
+    max_points: int = 0,
 ) -> dict[str, ColumnData]:
     """Feature curves grouped by kind: ``{kind: {xs, ys, name}}``.
 
     With ``profile`` the ψ coordinate is mapped to z through the inverse of (4.2), part 2
-    (the downstream coordinate is unchanged, x = ξ).
+    (the downstream coordinate is unchanged, x = ξ).  ``max_points > 0`` keeps at most that
+    many exact nodes per curve (:func:`thin`).
     """
     return {
-        k: lines_of((f for f in solution.features if f.kind == k), profile)
+        k: lines_of((f for f in solution.features if f.kind == k), profile, max_points=max_points)
         for k in kinds
         if k != "characteristic"
     }
@@ -260,6 +265,21 @@ def contour_lines(
             out["name"].append(f"φ = {lev:g}")
             out["level"].append(float(lev))
     return out
+
+
+def join_lines(data: Mapping[str, Any], name: str = "") -> ColumnData:
+    """All polylines of ``{xs, ys, …}`` as ONE NaN-separated line (a break in the glyph).
+
+    One float64 array per coordinate travels as one binary frame and is drawn as one path;
+    used for lines that need no per-line hover name (the iso-concentration lines).
+    """
+    xs, ys = list(data.get("xs", [])), list(data.get("ys", []))
+    if not xs:
+        return {"xs": [], "ys": [], "name": [], "level": []}
+    nan = np.array([np.nan])
+    jx = np.concatenate([p for a in xs for p in (nan, np.asarray(a, dtype=float))][1:])
+    jy = np.concatenate([p for a in ys for p in (nan, np.asarray(a, dtype=float))][1:])
+    return {"xs": [jx], "ys": [jy], "name": [name], "level": [np.nan]}
 
 
 # -------------------------------------------------------------------------------------

@@ -44,6 +44,9 @@ REFINE_DELAY_MS = 350
 #: Nodes kept per drawn characteristic (graded inflow gives up to 400): about one per 6 px
 #: of a 600 px plot, each an exact node of the curve.
 CHAR_POINTS = 96
+#: Nodes kept per drawn shock, semi-shock or fan edge (graded inflow integrates up to ~650):
+#: exact nodes of the curve, a few px apart on a 600 px plot.
+FEATURE_POINTS = 160
 
 
 #: The drawn ξ window is the solution's own domain end times this (room to move) …
@@ -94,7 +97,7 @@ def cached_xi_plot(
 ) -> dict[str, Any]:
     """Lines, points and a coarse raster of the (ξ, ψ) diagram."""
     sol = cached_solution(problem, x, Sr, family, gamma, xi_end)
-    lines = plots.feature_lines(sol)
+    lines = plots.feature_lines(sol, max_points=FEATURE_POINTS)
     chars = cached_characteristics(problem, x, Sr, family, gamma, xi_end, n)
     lines["characteristic"] = plots.lines_of(chars, None, max_points=CHAR_POINTS)
     return {
@@ -121,14 +124,18 @@ def cached_xz_plot(
     sol = cached_solution(problem, x, Sr, family, gamma, xi_end)
     prof = cached_profile(spec)
     draw = cached_drawing_profile(spec)  # tabulated inverse of (4.2) for the curves
-    lines = plots.feature_lines(sol, draw)
+    lines = plots.feature_lines(sol, draw, max_points=FEATURE_POINTS)
     chars = cached_characteristics(problem, x, Sr, family, gamma, xi_end, n)
     lines["characteristic"] = plots.lines_of(chars, draw, max_points=CHAR_POINTS)
     raster = plots.field_raster(sol, prof, nx, nz)
     img = raster["image"][0]
     # iso-lines from every other raster node: smooth enough, four times cheaper
+    # one NaN-joined line: two binary frames instead of thousands of JSON floats
     contours = (
-        plots.contour_lines(raster["xs"][::2], raster["zs"][::2], img[::2, ::2])
+        plots.join_lines(
+            plots.contour_lines(raster["xs"][::2], raster["zs"][::2], img[::2, ::2]),
+            "φ = 0.1, 0.3, 0.5, 0.7, 0.9",
+        )
         if np.ptp(img) > 0
         else {"xs": [], "ys": [], "name": [], "level": []}
     )

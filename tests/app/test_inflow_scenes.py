@@ -365,3 +365,50 @@ def test_joined_characteristics_split_back_to_the_drawn_lines(hom):
     for a, b, c, e in zip(back["xs"], back["ys"], drawn["xs"], drawn["ys"], strict=True):
         np.testing.assert_array_equal(a, c)
         np.testing.assert_array_equal(b, e)
+
+
+def test_thinned_features_are_nodes_of_the_exact_curves():
+    """Drawn shocks/semi-shocks/fan edges keep ≤ FEATURE_POINTS exact nodes, ends kept."""
+    from app.scenes.inflow_common import FEATURE_POINTS, cached_solution, cached_xi_plot
+
+    key = ("graded", 0.5, 0.5, "cubic", 0.9, None)
+    sol = cached_solution(*key)
+    drawn = cached_xi_plot(*key, 24)["lines"]
+    by_name = {f.name: f for f in sol.features}
+    assert max(f.xi.size for f in sol.features) > FEATURE_POINTS  # the thinning is exercised
+    n = 0
+    for kind, d in drawn.items():
+        if kind == "characteristic":
+            continue
+        for name, x, y in zip(d["name"], d["xs"], d["ys"], strict=True):
+            f = by_name[name]
+            x, y = np.asarray(x), np.asarray(y)
+            assert x.size <= FEATURE_POINTS and f.kind == kind
+            assert (x[0], y[0], x[-1], y[-1]) == (f.xi[0], f.psi[0], f.xi[-1], f.psi[-1])
+            idx = [
+                int(np.flatnonzero((f.xi == a) & (f.psi == b))[0])
+                for a, b in zip(x, y, strict=True)
+            ]
+            assert idx == sorted(idx)
+            n += 1
+    assert n == len([f for f in sol.features if f.xi.size])
+
+
+def test_joined_iso_lines_split_back_to_the_contours(hom):
+    """The iso-lines travel as one NaN-separated line; its pieces are contourpy's lines."""
+    from app.plots import contour_lines, field_raster
+
+    hom.controls.param.update(gamma=0.9, phi0=0.5, Sr=0.5)
+    d = hom.field_xz.contour_source.data
+    assert len(d["xs"]) == 1
+    x = np.asarray(d["xs"][0])
+    pieces = np.split(x, np.flatnonzero(np.isnan(x)))
+    pieces = [p[~np.isnan(p)] for p in pieces]
+    # independent: contour the same raster again
+    from app.scenes.cache import cached_profile
+
+    r = field_raster(hom.solution(), cached_profile("bagnold"), 400, 200)
+    ref = contour_lines(r["xs"][::2], r["zs"][::2], r["image"][0][::2, ::2])
+    assert len(pieces) == len(ref["xs"]) > 3
+    for a, b in zip(pieces, ref["xs"], strict=True):
+        np.testing.assert_array_equal(a, b)
