@@ -72,14 +72,23 @@ def _same(a: Any, b: Any) -> bool:
 _MAX_LISTED = 20000
 
 
-def _wire(col: Any) -> Any:
-    """A list of more than two small arrays (multi-line ``xs``/``ys``) as lists of floats.
+#: 1-D numeric arrays up to this size travel inside the JSON message, not as a frame.
+_MAX_INLINE = 64
 
-    Bokeh sends every numpy array as its own binary websocket frame; a figure with 30 lines
-    would cost 60 frames per update, each one a separate message event in the browser.  One
-    or two arrays (e.g. NaN-joined lines, :func:`join_lines`) stay binary: one frame each,
-    and no float-by-float JSON encoding on the server.
+
+def _wire(col: Any) -> Any:
+    """A column in the cheapest form for the websocket.
+
+    Bokeh sends every numpy array as its own binary websocket frame, each one a separate
+    message event in the browser.  So a list of more than two small arrays (multi-line
+    ``xs``/``ys``; a figure with 30 lines would cost 60 frames) and a short array (a few
+    markers) become JSON lists; one or two long arrays (e.g. NaN-joined lines,
+    :func:`~app.plots.join_lines`) stay binary: one frame each, and no float-by-float JSON
+    encoding on the server.
     """
+    if isinstance(col, np.ndarray) and col.ndim == 1 and col.size <= _MAX_INLINE:
+        if col.dtype.kind in "fiub":
+            return col.tolist()
     if (
         isinstance(col, (list, tuple))
         and len(col) > 2
@@ -90,18 +99,32 @@ def _wire(col: Any) -> Any:
     return col
 
 
+def _length(col: Any) -> int:
+    return len(col) if hasattr(col, "__len__") else -1
+
+
 def set_data(source: ColumnDataSource, data: Mapping[str, Any]) -> bool:
-    """Replace ``source.data`` unless it already holds equal columns; True if it changed.
+    """Replace the columns of ``source`` that changed; True if any did.
 
     A skipped assignment sends nothing to the browser, so a figure whose content did not
     move (a static curve, the characteristics when only the physical map changed) is not
-    redrawn.  The comparison costs far less than serialising and re-rendering the columns.
+    redrawn.  When only some columns changed and every length is kept (a curve on a fixed
+    grid: the φ axis stays, F(φ) moves), only those columns are sent.  The comparison
+    costs far less than serialising and re-rendering the columns.
     """
     new = {k: _wire(v) for k, v in data.items()}
     old = source.data
-    if set(old) == set(new) and all(_same(old[k], new[k]) for k in new):
+    if set(old) != set(new):
+        source.data = new
+        return True
+    changed = [k for k in new if not _same(old[k], new[k])]
+    if not changed:
         return False
-    source.data = new
+    n = {_length(v) for v in new.values()} | {_length(v) for v in old.values()}
+    if len(changed) < len(new) and len(n) == 1:
+        source.data.update({k: new[k] for k in changed})  # one event naming those columns
+    else:
+        source.data = new
     return True
 
 

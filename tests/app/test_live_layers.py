@@ -23,14 +23,18 @@ from app.scenes.graded import GradedScene
 from app.scenes.homogeneous import HomogeneousScene
 
 
-def _snapshot(figs: list[Any]) -> dict[int, Any]:
-    """The data object of every source of every renderer and label set (by identity)."""
-    out: dict[int, Any] = {}
+def _snapshot(figs: list[Any]) -> dict[int, dict[str, Any]]:
+    """The column objects of every source of every figure (compared by identity)."""
+    out: dict[int, dict[str, Any]] = {}
     for fig in figs:
         for m in fig.references():
             if isinstance(m, ColumnDataSource):
-                out[id(m)] = m.data
+                out[id(m)] = dict(m.data)
     return out
+
+
+def _moved(a: dict[str, Any], b: dict[str, Any]) -> bool:
+    return set(a) != set(b) or any(a[k] is not b[k] for k in a)
 
 
 def _levels(figs: list[Any]) -> dict[int, set[str]]:
@@ -70,7 +74,7 @@ def test_slider_step_changes_only_live_layers(cls, start, name, step):
         before, ranges = _snapshot(figs), _ranges(figs)
         scene.controls.param.update(**{name: start[name] + k * step})
         after = _snapshot(figs)
-        changed = [i for i in after if after[i] is not before[i]]
+        changed = [i for i in after if _moved(before[i], after[i])]
         assert changed, "the step must move something"
         for i in changed:
             assert levels.get(i, {"overlay"}) == {"overlay"}, (cls.__name__, name, levels.get(i))
@@ -119,3 +123,27 @@ def test_fitted_range_rules():
     r.update(start=0.0, end=0.5)  # reset
     assert not f.zoomed and f.fit(0.0, 5.0) and r.end == 5.0
     assert not f.fit(float("nan"), 1.0)
+
+
+def test_set_data_sends_only_the_changed_columns():
+    from bokeh.document import Document
+    from bokeh.document.events import ColumnDataChangedEvent
+
+    from app.figures import set_data
+
+    phi = np.linspace(0.0, 1.0, 401)
+    src = ColumnDataSource({"phi": phi, "F": phi * (1 - phi)})
+    doc = Document()
+    doc.add_root(src)
+    seen: list[Any] = []
+    doc.on_change(lambda e: seen.append(e))
+    kept = src.data["phi"]
+    assert set_data(src, {"phi": phi.copy(), "F": 0.5 * phi * (1 - phi)})
+    assert src.data["phi"] is kept  # unchanged column not re-sent
+    np.testing.assert_array_equal(src.data["F"], 0.5 * phi * (1 - phi))
+    ev = [e for e in seen if isinstance(e, ColumnDataChangedEvent)]
+    assert len(ev) == 1 and ev[0].cols == ["F"]
+    assert not set_data(src, {"phi": phi, "F": 0.5 * phi * (1 - phi)})  # equal: nothing sent
+    # a length change replaces everything (columns must stay equally long)
+    assert set_data(src, {"phi": phi[:3], "F": phi[:3]})
+    assert src.data["phi"] == phi[:3].tolist()  # short arrays travel inline as lists
