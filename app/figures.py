@@ -526,8 +526,10 @@ class FieldLayer:
             visible=contours,
         )
         if colorbar:
+            # its own mapper (same palette and limits): a colour bar sharing the image's
+            # mapper re-lays out the whole figure whenever the image data change
             self.colorbar = ColorBar(
-                color_mapper=self.mapper,
+                color_mapper=LinearColorMapper(palette=PALETTE, low=0.0, high=1.0),
                 title="φ",
                 width=12,
                 title_text_font_size="11pt",

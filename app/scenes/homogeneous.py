@@ -202,16 +202,11 @@ class HomogeneousScene(InflowScene):
             legend_label="fig. 7 (a–c)",
         )
         self.src_marker = ColumnDataSource({"gamma": [0.9], "phi0": [0.5]})
-        r_marker = f.scatter(
-            "gamma",
-            "phi0",
-            source=self.src_marker,
-            size=16,
-            fill_color="#1f4e9c",
-            line_color="white",
-            line_width=2,
-            legend_label="current",
-        )
+        style = dict(size=16, fill_color="#1f4e9c", line_color="white", line_width=2)
+        r_marker = f.scatter("gamma", "phi0", source=self.src_marker, **style)
+        # the legend shows a static twin: a legend entry of the live marker would repaint
+        # the whole figure (legend included) on every step
+        f.scatter([np.nan], [np.nan], legend_label="current", **style)
         f.add_layout(f.legend[0], "right")  # beside the frame: static
         live(r_marker)
         f.on_event(Tap, self._on_tap)

@@ -1,0 +1,73 @@
+"""Real-browser check of the live-layer design: a slider step repaints only overlays.
+
+BokehJS paints a figure's primary canvas (grid, axes, title, legend, colour bar, static
+curves) only when something on it changed; the explorer draws what a slider moves on the
+overlay level over server-fitted axes, so an arrow-key step must repaint the overlay
+canvases of the visible figures and never a primary canvas.  The check instruments
+``PlotView._paint_primary``/``_paint_overlays`` in the page (BokehJS's own methods) and
+counts calls per figure over a few steps.  A regression here (a colour bar sharing the
+image's mapper, a legend entry of a live marker, an auto-ranging axis) costs the browser a
+full repaint of every figure on every step.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from .conftest import wait_for_bokeh
+
+pytestmark = pytest.mark.browser
+
+INSTRUMENT_JS = """() => {
+  const PV = Bokeh.require("models/plots/plot").PlotView;
+  window.__paints = {};
+  const count = (kind) => function (...a) {
+    const key = (this.model.title && this.model.title.text) || this.model.id;
+    const c = (window.__paints[key] = window.__paints[key] || {primary: 0, overlays: 0});
+    c[kind] += 1;
+    return this["__orig_" + kind].apply(this, a);
+  };
+  if (!PV.prototype.__orig_primary) {
+    PV.prototype.__orig_primary = PV.prototype._paint_primary;
+    PV.prototype.__orig_overlays = PV.prototype._paint_overlays;
+    PV.prototype._paint_primary = count("primary");
+    PV.prototype._paint_overlays = count("overlays");
+  }
+  return true;
+}"""
+
+STEP_JS = """async ([index, key]) => {
+  function deep(root, sel, acc) {
+    for (const el of root.querySelectorAll(sel)) acc.push(el);
+    for (const el of root.querySelectorAll('*')) if (el.shadowRoot) deep(el.shadowRoot, sel, acc);
+    return acc;
+  }
+  deep(document, '.noUi-handle', [])[index].dispatchEvent(
+    new KeyboardEvent('keydown', {key: key, bubbles: true}));
+}"""
+
+
+@pytest.mark.parametrize(
+    ("query", "handle", "n_figures"),
+    [
+        ("scene=flux&gamma=0.9", 0, 3),  # γ
+        ("scene=homogeneous&gamma=0.9&phi0=0.5&Sr=0.5", 1, 4),  # φ₀
+        ("scene=graded&gamma=0.9&psiA=0.5&Sr=0.5", 1, 4),  # ψ_A
+    ],
+)
+def test_slider_steps_repaint_only_overlays(page, explorer_url, query, handle, n_figures):
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.set_viewport_size({"width": 1400, "height": 1000})
+    page.goto(f"{explorer_url}?{query}", wait_until="networkidle")
+    wait_for_bokeh(page)
+    page.wait_for_timeout(1500)  # the first paints, deferred text and the URL have settled
+    page.evaluate(INSTRUMENT_JS)
+    for _ in range(4):  # steps 500 ms apart: each one takes the full-resolution path
+        page.evaluate(STEP_JS, [handle, "ArrowRight"])
+        page.wait_for_timeout(500)
+    paints = page.evaluate("() => window.__paints")
+    live = {k: v for k, v in paints.items() if v["overlays"] > 0}
+    assert len(live) >= n_figures, paints  # every figure of the scene followed the steps
+    assert all(v["primary"] == 0 for v in paints.values()), paints
+    assert not errors, errors
