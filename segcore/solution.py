@@ -120,6 +120,8 @@ class Solution:
         ``characteristics(n)`` → list of Feature of kind ``"characteristic"`` for drawing.
     domain : tuple
         (ξ_min, ξ_max, ψ_min, ψ_max): the region the scene should show.
+    default_xi_end : float or None
+        The ξ_max the solver would choose without ``xi_end`` (inflow solutions).
     """
 
     problem: str
@@ -132,6 +134,8 @@ class Solution:
     characteristics_fn: Callable[[int], list[Feature]] | None = None
     domain: tuple[float, float, float, float] = (0.0, 1.0, 0.0, 1.0)
     flux: Any = None
+    #: The domain end ξ the solver chose by itself (before any ``xi_end`` widening).
+    default_xi_end: float | None = None
 
     # -- evaluation ---------------------------------------------------------------------
     def phi(self, xi: ArrayLike, psi: ArrayLike) -> FloatArray:

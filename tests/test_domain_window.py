@@ -41,6 +41,7 @@ def test_wider_window_is_the_same_solution(solve, mass):
     end = float(base.domain[1])
     wide = solve(1.6 * end)
     assert wide.structure == base.structure
+    assert base.default_xi_end == wide.default_xi_end == end  # what the solver chose alone
     assert wide.domain[1] == pytest.approx(1.6 * end, rel=1e-12)
     # φ is the same function on the common part of the domain
     xi = np.linspace(0.0, end, 61)[1:]

@@ -82,15 +82,28 @@ def transition_diagram(family: str, n: int = 201) -> dict[str, Any]:
     }
 
 
-@lru_cache(maxsize=64)
-def ratio_curve(family: str, psiA: float, n: int = 201) -> dict[str, Any]:
-    """ξ_C/ξ_B of (6.28)/(6.29) against γ at fixed ψ_A (closed form through F′)."""
+@lru_cache(maxsize=8)
+def _normalised_ratio(family: str, n: int) -> np.ndarray:
+    """−F′(0)/F′(1 or φ_C) against γ: (6.28)/(6.29) at ψ_A = 1/2, where (1−ψ_A)/ψ_A = 1."""
     from segcore.inflow.graded import ratio_xiC_xiB
 
     g = np.linspace(0.0, 1.0, n)
+    out = np.array([ratio_xiC_xiB(0.5, flux=cached_flux(family, float(round(gi, 6)))) for gi in g])
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=64)
+def ratio_curve(family: str, psiA: float, n: int = 201) -> dict[str, Any]:
+    """ξ_C/ξ_B of (6.28)/(6.29) against γ at fixed ψ_A (closed form through F′).
+
+    ψ_A enters only through the factor (1−ψ_A)/ψ_A, so the γ curve is computed once per
+    flux family and scaled.
+    """
+    g = np.linspace(0.0, 1.0, n)
     fam = family if family in ("cubic", "quartic") else "cubic"
-    r = np.array([ratio_xiC_xiB(psiA, flux=cached_flux(fam, float(round(gi, 6)))) for gi in g])
-    return {"gamma": g, "ratio": r, "normalised": r / ((1.0 - psiA) / psiA)}
+    base = _normalised_ratio(fam, n)
+    return {"gamma": g, "ratio": base * ((1.0 - psiA) / psiA), "normalised": base.copy()}
 
 
 class GradedScene(InflowScene):

@@ -266,12 +266,17 @@ class InflowScene(Scene):
 
     # -- updates -------------------------------------------------------------------------
     def update(self, changed: set[str]) -> None:
-        natural = cached_solution(*self.key())  # raises ValueError naming the parameter
-        W = self._window(float(natural.domain[1]))
+        # the solution on the current ξ window; a new window only when its own domain end
+        # (``default_xi_end``) left the window (cached_solution raises ValueError naming
+        # the parameter on bad input)
+        key = (*self.key(), self._xi_end)
+        sol = cached_solution(*key)
+        W = self._window(float(sol.default_xi_end or sol.domain[1]))
+        if key[-1] != W:
+            key = (*self.key(), W)
+            sol = cached_solution(*key)
         for r in self.xi_ranges:
             r.fit(0.0, W)
-        key = (*self.key(), W)
-        sol = cached_solution(*key)
         c = self.controls
         spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
         n = int(self.n_characteristics)

@@ -206,7 +206,7 @@ def graded(
     pa = check_unit("psiA", psiA)
     Sr = _check_Sr(Sr)
     geo = GradedGeometry(f, pa, Sr)
-    from .graded_features import build_features, characteristics_factory
+    from .graded_features import build_features, characteristics_factory, default_xi_end
 
     if xi_end is not None and not (math.isfinite(float(xi_end)) and float(xi_end) > 0.0):
         raise ValueError(f"xi_end must be a finite number > 0, got {xi_end!r}")
@@ -240,6 +240,7 @@ def graded(
         characteristics_fn=None,
         domain=(0.0, xi_end, 0.0, 1.0),
         flux=f,
+        default_xi_end=default_xi_end(geo),
     )
     sol.params_fn = pfns
     sol.geometry = geo  # type: ignore[attr-defined]

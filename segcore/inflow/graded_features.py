@@ -33,25 +33,28 @@ def _segment(p0: tuple[float, float], p1: tuple[float, float]) -> tuple[Param, f
     return fn, 0.0, 1.0
 
 
+def default_xi_end(geo: GradedGeometry) -> float:
+    """The default domain end: 1.25 times the last structure distance (ξ_F, ξ_C, ξ_B)."""
+    if geo.uniform:
+        return 1.25 * geo.xi_F if 0.0 < geo.xi_F < math.inf else 1.0
+    base = max(v for v in (geo.xi_F, geo.xi_C, geo.xi_B, geo.xi_C_formula) if math.isfinite(v))
+    if not math.isfinite(geo.xi_F):
+        ends = [geo.xi_C, geo.xi_C_formula, geo.pts.get("E", (0.0, 0.0))[0], geo.xi_B]
+        base = 2.5 * max(v for v in ends if math.isfinite(v))
+    return 1.25 * base
+
+
 def build_features(
     geo: GradedGeometry, n: int = 241, xi_min: float | None = None
 ) -> tuple[list[Feature], dict[str, tuple[Param, float, float]], float]:
     """Feature curves (kind-tagged, with the paper's names), their parametrisations, ξ_end.
 
-    ξ_end is 1.25 times the last structure distance, or ``xi_min`` if that is larger.
+    ξ_end is :func:`default_xi_end`, or ``xi_min`` if that is larger.
     """
     pfn: dict[str, tuple[Param, float, float]] = {}
     kinds: dict[str, str] = {}
     finite_F = math.isfinite(geo.xi_F)
-    if not geo.uniform:
-        cands = [geo.xi_F, geo.xi_C, geo.xi_B, geo.xi_C_formula]
-        base = max(v for v in cands if math.isfinite(v))
-        if not finite_F:
-            ends = [geo.xi_C, geo.xi_C_formula, geo.pts.get("E", (0.0, 0.0))[0], geo.xi_B]
-            base = 2.5 * max(v for v in ends if math.isfinite(v))
-        xi_end = 1.25 * base
-    else:
-        xi_end = 1.25 * geo.xi_F if 0.0 < geo.xi_F < math.inf else 1.0
+    xi_end = default_xi_end(geo)
     if xi_min is not None:
         xi_end = max(xi_end, float(xi_min))
     if geo.uniform:

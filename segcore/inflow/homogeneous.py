@@ -124,6 +124,7 @@ def homogeneous(
         xi_max = 3.0 * xi_E
     else:
         xi_max = 1.25 / sr
+    default_end = xi_max
     if xi_end is not None:
         xe = float(xi_end)
         if not (math.isfinite(xe) and xe > 0.0):
@@ -243,6 +244,7 @@ def homogeneous(
         phi_fn=phi_fn,
         values=values,
         domain=(0.0, xi_max, 0.0, 1.0),
+        default_xi_end=default_end,
         flux=fl,
     )
     sol.characteristics_fn = characteristics_factory(fl, sr, p0, d, ef, xi_max)
