@@ -74,6 +74,8 @@ _MAX_LISTED = 20000
 
 #: 1-D numeric arrays up to this size travel inside the JSON message, not as a frame.
 _MAX_INLINE = 64
+#: A list of arrays with at most this many points per array on average travels as JSON.
+_MAX_AVERAGE = 200
 
 
 def _wire(col: Any) -> Any:
@@ -82,20 +84,22 @@ def _wire(col: Any) -> Any:
     Bokeh sends every numpy array as its own binary websocket frame, each one a separate
     message event in the browser.  So a list of more than two small arrays (multi-line
     ``xs``/``ys``; a figure with 30 lines would cost 60 frames) and a short array (a few
-    markers) become JSON lists; one or two long arrays (e.g. NaN-joined lines,
+    markers) become JSON lists; long arrays (e.g. NaN-joined lines,
     :func:`~app.plots.join_lines`) stay binary: one frame each, and no float-by-float JSON
     encoding on the server.
     """
     if isinstance(col, np.ndarray) and col.ndim == 1 and col.size <= _MAX_INLINE:
         if col.dtype.kind in "fiub":
             return col.tolist()
-    if (
-        isinstance(col, (list, tuple))
-        and len(col) > 2
-        and all(isinstance(a, np.ndarray) for a in col)
-    ):
-        if sum(a.size for a in col) <= _MAX_LISTED and all(a.ndim == 1 for a in col):
-            return [a.tolist() for a in col]
+    if isinstance(col, (list, tuple)) and col and all(isinstance(a, np.ndarray) for a in col):
+        if not all(a.ndim == 1 for a in col):
+            return col
+        total = sum(a.size for a in col)
+        if len(col) > 2 and total <= _MAX_LISTED and total <= _MAX_AVERAGE * len(col):
+            return [a.tolist() for a in col]  # many short lines: one JSON list
+        # long lines stay binary (one frame each, no float-by-float encoding); short
+        # ones travel inline
+        return [a.tolist() if a.size <= _MAX_INLINE else a for a in col]
     return col
 
 
@@ -392,23 +396,20 @@ class MergedFeatureLayer:
             if not data:
                 continue
             st = KIND_STYLE.get(kind, {})
-            n = len(data.get("xs", []))
-            if kind in JOINED_KINDS and n:
-                # one NaN-separated entry: a single binary array per column on the wire
-                # instead of a JSON list of every point (Bokeh encodes lists item by item)
-                cols["xs"].append(_join(data["xs"]))
-                cols["ys"].append(_join(data["ys"]))
-                cols["name"].append(KIND_LABEL.get(kind, kind))
-                n = 1
-            else:
-                cols["xs"].extend(np.asarray(a, dtype=float).tolist() for a in data["xs"])
-                cols["ys"].extend(np.asarray(a, dtype=float).tolist() for a in data["ys"])
-                cols["name"].extend(list(data.get("name", [""] * n)))
-            cols["kind"].extend([kind] * n)
-            cols["line_dash"].extend([_DASH.get(st.get("line_dash", "solid"), [])] * n)
-            cols["line_width"].extend([float(st.get("line_width", 1.0)) * self.scale] * n)
-            cols["line_color"].extend([st.get("line_color", "#111111")] * n)
-            cols["line_alpha"].extend([float(st.get("line_alpha", 1.0))] * n)
+            if not len(data.get("xs", [])):
+                continue
+            # one NaN-separated entry per kind: one binary array per column on the wire
+            # instead of a JSON list of every point (Bokeh encodes lists item by item)
+            cols["xs"].append(_join(data["xs"]))
+            cols["ys"].append(_join(data["ys"]))
+            names = [str(v) for v in data.get("name", [])]
+            named = kind not in JOINED_KINDS and len(names) == len(data["xs"])
+            cols["name"].append(", ".join(names) if named else KIND_LABEL.get(kind, kind))
+            cols["kind"].append(kind)
+            cols["line_dash"].append(_DASH.get(st.get("line_dash", "solid"), []))
+            cols["line_width"].append(float(st.get("line_width", 1.0)) * self.scale)
+            cols["line_color"].append(st.get("line_color", "#111111"))
+            cols["line_alpha"].append(float(st.get("line_alpha", 1.0)))
         return cols
 
     def make_live(self) -> None:
@@ -433,20 +434,18 @@ class MergedFeatureLayer:
             k: {"xs": [], "ys": [], "name": []} for k in self.kinds
         }
         for x, y, name, kind in zip(d["xs"], d["ys"], d["name"], d["kind"], strict=True):
-            if kind in JOINED_KINDS:
-                xs, ys = _split(x), _split(y)
-                out[kind]["xs"].extend(xs)
-                out[kind]["ys"].extend(ys)
-                out[kind]["name"].extend([f"{kind} {i + 1}" for i in range(len(xs))])
-                continue
-            out[kind]["xs"].append(x)
-            out[kind]["ys"].append(y)
-            out[kind]["name"].append(name)
+            xs, ys = _split(x), _split(y)
+            names = str(name).split(", ")
+            if kind in JOINED_KINDS or len(names) != len(xs):
+                names = [f"{kind} {i + 1}" for i in range(len(xs))]
+            out[kind]["xs"].extend(xs)
+            out[kind]["ys"].extend(ys)
+            out[kind]["name"].extend(names)
         return out
 
 
-#: Kinds that :class:`MergedFeatureLayer` sends as one NaN-separated line (many thin lines,
-#: no per-line hover name needed).
+#: Kinds whose NaN-joined line is named after the kind (many thin lines, no per-line name);
+#: the other kinds keep their curves' names ("AF, BF, FG") for the hover and the CSV.
 JOINED_KINDS = frozenset({"characteristic"})
 
 

@@ -18,6 +18,7 @@ Usage::
 
     python benchmarks/bench_browser.py [--trials 30] [--json results.json] [--only flux,graded]
         [--compare DIR]   # DIR/app: an earlier version, measured in the same rounds
+        [--ablate-prefetch]   # the same explorer without the neighbour prefetch
 """
 
 from __future__ import annotations
@@ -97,8 +98,11 @@ TRIAL_JS = """async ([index, key, quiet]) => {
 }"""
 
 
-def serve(target: str, port: int, root: Path = ROOT) -> subprocess.Popen[bytes]:
+def serve(
+    target: str, port: int, root: Path = ROOT, extra_env: dict[str, str] | None = None
+) -> subprocess.Popen[bytes]:
     env = dict(os.environ)
+    env.update(extra_env or {})
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     if root != ROOT:  # another copy of the explorer (A/B against an earlier version)
         env["PYTHONPATH"] = str(root) + os.pathsep + env.get("PYTHONPATH", "")
@@ -164,6 +168,12 @@ def main(argv: list[str] | None = None) -> None:
         help="directory holding another copy of app/ (e.g. `git archive <rev> app | tar -x`), "
         "served alongside and measured in the same interleaved rounds as 'before: …'",
     )
+    ap.add_argument(
+        "--ablate-prefetch",
+        action="store_true",
+        help="also serve the explorer with SEGCORE_EXPLORER_PREFETCH=0 (no precomputed "
+        "neighbouring steps) and measure it in the same rounds as 'no prefetch: …'",
+    )
     args = ap.parse_args(argv)
 
     tmp = Path(tempfile.mkdtemp())
@@ -186,6 +196,14 @@ def main(argv: list[str] | None = None) -> None:
         targets += [
             (f"before: {label}", url.replace(f":{pa}/", f":{pc}/"), idx)
             for label, url, idx in targets[1:]
+        ]
+    if args.ablate_prefetch:
+        pn_ = free_port()
+        procs.append(serve("app", pn_, extra_env={"SEGCORE_EXPLORER_PREFETCH": "0"}))
+        targets += [
+            (f"no prefetch: {label}", url.replace(f":{pa}/", f":{pn_}/"), idx)
+            for label, url, idx in targets[1:]
+            if not label.startswith("before:") and not label.startswith("flux")
         ]
     results: dict[str, dict[str, float]] = {}
     try:

@@ -10,9 +10,11 @@ invariants of the plotted data.
 from __future__ import annotations
 
 import io
+from typing import Any
 
 import numpy as np
 import pytest
+from bokeh.document import Document
 from scipy import optimize
 
 from app.controls import Controls
@@ -412,3 +414,68 @@ def test_joined_iso_lines_split_back_to_the_contours(hom):
     assert len(pieces) == len(ref["xs"]) > 3
     for a, b in zip(pieces, ref["xs"], strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+class _FakeServerDoc(Document):
+    """A document that claims a server session and collects its timeout callbacks."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.timeouts: list[Any] = []
+
+    @property
+    def session_context(self) -> Any:
+        return object()
+
+    def add_timeout_callback(self, cb: Any, ms: int) -> Any:
+        self.timeouts.append(cb)
+
+
+@pytest.mark.parametrize(("cls", "name", "start"), [("hom", "phi0", 0.5), ("grd", "psiA", 0.5)])
+def test_prefetch_serves_the_next_arrow_key_step_from_the_caches(cls, name, start, request):
+    """After a one-slider step the neighbours are computed; the next step is all cache hits."""
+    from panel.io.state import set_curdoc
+
+    from app.scenes import inflow_common as ic
+
+    scene = request.getfixturevalue(cls)
+    scene.controls.param.update(gamma=0.9, Sr=0.5, **{name: start})
+    doc = _FakeServerDoc()
+    scene._last_update_time = 0.0  # an arrow-key step, not a fast drag
+    with set_curdoc(doc):
+        scene.controls.param.update(**{name: start + 0.005})  # a step to the right
+        pre = [cb for cb in doc.timeouts if getattr(cb, "func", None) == scene._prefetch]
+        assert len(pre) == 1  # the prefetch is scheduled, nothing computed yet
+        doc.timeouts = pre
+        while doc.timeouts:
+            doc.timeouts.pop(0)()  # the event loop runs the prefetch (two neighbours)
+    misses = (ic.cached_solution.cache_info().misses, ic.cached_xz_plot.cache_info().misses)
+    plotted_before = np.array(scene.field_xz.source.data["image"][0])
+    scene.controls.param.update(**{name: start + 0.010})  # the next step: from the caches
+    after = (ic.cached_solution.cache_info().misses, ic.cached_xz_plot.cache_info().misses)
+    assert after == misses
+    # and the prefetched drawing is the right one: it matches a fresh solve of that state
+    plotted = np.array(scene.field_xz.source.data["image"][0])
+    assert np.abs(plotted - plotted_before).max() > 0.0
+    from app.plots import field_raster
+    from app.scenes.cache import cached_profile
+
+    ref = field_raster(scene.solution(), cached_profile("bagnold"), 400, 200)
+    np.testing.assert_array_equal(plotted, ref["image"][0])
+
+
+def test_prefetch_is_cancelled_by_a_newer_update(hom):
+    from panel.io.state import set_curdoc
+
+    from app.scenes import inflow_common as ic
+
+    doc = _FakeServerDoc()
+    with set_curdoc(doc):
+        hom._last_update_time = 0.0
+        hom.controls.param.update(phi0=0.3)
+        (stale,) = [cb for cb in doc.timeouts if getattr(cb, "func", None) == hom._prefetch]
+        hom._last_update_time = 0.0
+        hom.controls.param.update(phi0=0.6)  # a newer update before the prefetch ran
+    misses = ic.cached_solution.cache_info().misses
+    stale()  # the old prefetch does nothing
+    assert ic.cached_solution.cache_info().misses == misses
