@@ -44,6 +44,7 @@ __all__ = [
     "MergedFeatureLayer",
     "PointLayer",
     "FieldLayer",
+    "colour_codes",
     "style_figures",
     "csv_download",
     "figure_grid",
@@ -496,11 +497,34 @@ class PointLayer:
         set_data(self.source, data)
 
 
+def colour_codes(phi: np.ndarray, n: int = len(PALETTE)) -> np.ndarray:
+    """φ ∈ [0, 1] as the index of its colour in an ``n``-colour linear map (uint8).
+
+    BokehJS's ``LinearColorMapper`` colours a value v in [low, high] with palette entry
+    ⌊n (v − low)/(high − low)⌋, the top value taking the last entry.  With low = 0, high = 1
+    that is min(⌊n φ⌋, n − 1); sending that integer k to a mapper with low = 0, high = n
+    gives ⌊k⌋ = k: the same colour for every pixel, in a quarter of the bytes of float32.
+    """
+    if n > 256:
+        raise ValueError(f"n must be at most 256 for uint8 codes, got {n}")
+    k = np.floor(np.asarray(phi, dtype=np.float64) * n)
+    return np.clip(np.nan_to_num(k, nan=0.0), 0, n - 1).astype(np.uint8)
+
+
 class FieldLayer:
     """A φ heat map (image glyph) with iso-concentration lines and a colour bar."""
 
-    def __init__(self, fig: figure, colorbar: bool = True, contours: bool = True) -> None:
-        self.mapper = LinearColorMapper(palette=PALETTE, low=0.0, high=1.0)
+    def __init__(
+        self, fig: figure, colorbar: bool = True, contours: bool = True, codes: bool = False
+    ) -> None:
+        # ``codes``: the browser receives the colour index of each pixel (uint8, a quarter of
+        # float32) instead of φ; the same pixels (see :func:`colour_codes`)
+        self.codes = bool(codes)
+        self.values: np.ndarray | None = None  # the last φ raster, as computed
+        n = len(PALETTE)
+        self.mapper = LinearColorMapper(
+            palette=PALETTE, low=0.0, high=float(n) if self.codes else 1.0
+        )
         self.source = ColumnDataSource(
             {"image": [np.zeros((2, 2))], "x": [0.0], "y": [0.0], "dw": [1.0], "dh": [1.0]}
         )
@@ -541,7 +565,11 @@ class FieldLayer:
         live(self.renderer, self.contour_renderer)
 
     def update(self, raster: Mapping[str, Any], contours: Mapping[str, Any] | None = None) -> None:
-        set_data(self.source, {k: raster[k] for k in ("image", "x", "y", "dw", "dh")})
+        cols = {k: raster[k] for k in ("image", "x", "y", "dw", "dh")}
+        self.values = np.asarray(raster["image"][0])
+        if self.codes:
+            cols["image"] = [colour_codes(self.values)]
+        set_data(self.source, cols)
         if contours is not None:
             set_data(self.contour_source, contours)
 

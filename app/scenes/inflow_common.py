@@ -229,7 +229,7 @@ class InflowScene(Scene):
             x_range=(0.0, 1.0),
             y_range=_UNIT_RANGE,
         )
-        self.field_xi = FieldLayer(fxi, colorbar=False, contours=False)
+        self.field_xi = FieldLayer(fxi, colorbar=False, contours=False, codes=True)
         self.field_xi.renderer.glyph.global_alpha = 0.5
         kinds = ("shock", "semi-shock", "fan-edge", "characteristic", "boundary")
         self.feat_xi = MergedFeatureLayer(fxi, kinds=kinds)
@@ -241,7 +241,7 @@ class InflowScene(Scene):
             x_range=(0.0, 1.0),
             y_range=_UNIT_RANGE,
         )
-        self.field_xz = FieldLayer(fxz)
+        self.field_xz = FieldLayer(fxz, codes=True)
         self.feat_xz = MergedFeatureLayer(fxz, kinds=kinds, legend=False)
         self.pts_xz = PointLayer(fxz)
         for layer in (self.field_xi, self.feat_xi, self.pts_xi):

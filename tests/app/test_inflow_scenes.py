@@ -139,8 +139,13 @@ def test_physical_field_is_the_exact_solution(hom):
     from segcore.profiles import BagnoldProfile
 
     hom.controls.param.update(gamma=0.9, phi0=0.5, Sr=0.5, profile="bagnold")
+    from app.figures import colour_codes
+
     d = hom.field_xz.source.data
-    img = np.asarray(d["image"][0])
+    img = np.asarray(hom.field_xz.values)  # the raster as computed
+    sent = np.asarray(d["image"][0])  # what the browser colours: the palette index
+    assert sent.dtype == np.uint8 and sent.shape == img.shape
+    np.testing.assert_array_equal(sent, colour_codes(img))
     assert img.min() >= 0.0 and img.max() <= 1.0
     sol = hom.solution()
     nz, nx = img.shape
@@ -450,12 +455,12 @@ def test_prefetch_serves_the_next_arrow_key_step_from_the_caches(cls, name, star
         while doc.timeouts:
             doc.timeouts.pop(0)()  # the event loop runs the prefetch (two neighbours)
     misses = (ic.cached_solution.cache_info().misses, ic.cached_xz_plot.cache_info().misses)
-    plotted_before = np.array(scene.field_xz.source.data["image"][0])
+    plotted_before = np.array(scene.field_xz.values)
     scene.controls.param.update(**{name: start + 0.010})  # the next step: from the caches
     after = (ic.cached_solution.cache_info().misses, ic.cached_xz_plot.cache_info().misses)
     assert after == misses
     # and the prefetched drawing is the right one: it matches a fresh solve of that state
-    plotted = np.array(scene.field_xz.source.data["image"][0])
+    plotted = np.array(scene.field_xz.values)
     assert np.abs(plotted - plotted_before).max() > 0.0
     from app.plots import field_raster
     from app.scenes.cache import cached_profile
@@ -479,3 +484,30 @@ def test_prefetch_is_cancelled_by_a_newer_update(hom):
     misses = ic.cached_solution.cache_info().misses
     stale()  # the old prefetch does nothing
     assert ic.cached_solution.cache_info().misses == misses
+
+
+def test_colour_codes_give_the_pixels_of_the_float_map():
+    """uint8 codes through a [0, 256] map colour each pixel as φ through a [0, 1] map.
+
+    The reference is BokehJS's LinearColorMapper rule, re-implemented here: the index is
+    ⌊N (v − low)/(high − low)⌋ for low ≤ v < high and N − 1 at v = high.
+    """
+    from app.figures import PALETTE, colour_codes
+
+    n = len(PALETTE)
+
+    def bokeh_index(v, low, high):
+        v = np.asarray(v, dtype=float)
+        # the arithmetic of LinearColorMapper.value_to_index (BokehJS 3): norm_factor =
+        # 1/(high − low), normed_interval = 1/n, index = ⌊(v − low)·norm_factor/interval⌋
+        idx = np.floor((v - low) * (1.0 / (high - low)) / (1.0 / n)).astype(int)
+        return np.where(v == high, n - 1, idx)
+
+    rng = np.random.default_rng(7)
+    phi = np.concatenate(
+        [rng.random(20000), np.arange(257) / 256, [0.0, 1.0, 1 - 1e-16, 0.5 + 1e-16]]
+    )
+    phi = np.clip(phi, 0.0, 1.0).astype(np.float32)
+    k = colour_codes(phi)
+    assert k.dtype == np.uint8
+    np.testing.assert_array_equal(bokeh_index(k, 0.0, 256.0), bokeh_index(phi, 0.0, 1.0))
