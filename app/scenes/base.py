@@ -40,6 +40,24 @@ _NO_PRESET = "— choose a figure —"
 TEXT_DELAY_MS = 120
 
 
+class PromptFloatSlider(pn.widgets.FloatSlider):
+    """A ``FloatSlider`` whose browser changes reach Python on the next event-loop turn.
+
+    Panel debounces every browser change by ``_debounce`` ms (20 in Panel 1.11, 50 in 1.9)
+    before the watchers run; on a slider step that wait is a third of the whole redraw.
+    Changes arriving while an update runs are still merged into one (Panel collects them
+    until the pending callback has run), so a fast drag does not queue up updates.
+    """
+
+    _debounce = 0
+
+
+class LiveSlider(pn.widgets.EditableFloatSlider):
+    """``EditableFloatSlider`` (slider + text box) built on :class:`PromptFloatSlider`."""
+
+    _slider_widget = PromptFloatSlider
+
+
 def slider(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widgets.Widget:
     """An editable slider for a numeric parameter (redraws while dragging).
 
@@ -56,7 +74,7 @@ def slider(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widget
         format="0[.]000",
     )
     kw.update(kwargs)
-    w = pn.widgets.EditableFloatSlider.from_param(p, **kw)
+    w = LiveSlider.from_param(p, **kw)
     return w
 
 
