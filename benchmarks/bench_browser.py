@@ -12,7 +12,10 @@ Both apps are served in the same run (``panel serve``) and driven by headless ch
 Trials are 450 ms apart, longer than the scenes' drag interval, so every trial takes the full
 resolution path (the worst case).  The targets are measured in interleaved rounds so that the
 load of the shared machine hits all of them alike.  The goal is a scene median within 1.3× of
-the baseline median measured in the same run.
+the baseline median measured in the same run.  A second reference, the same one-curve app with
+the explorer's slider (no debounce before the watcher runs, :class:`app.scenes.base.
+PromptFloatSlider`), shows what the scenes cost beyond their slider ("ratio to prompt
+baseline").
 
 Usage::
 
@@ -64,6 +67,14 @@ def _update(e):
 slider.param.watch(_update, "value")
 pn.template.BootstrapTemplate(title="baseline", sidebar=[slider], main=[pn.pane.Bokeh(fig)]).servable()
 """
+
+#: The same app with the explorer's slider (no 20 ms debounce before the watcher runs): a
+#: like-for-like reference for what the scenes add beyond their slider.
+BASELINE_PROMPT = BASELINE.replace(
+    "slider = pn.widgets.FloatSlider(",
+    "class PromptFloatSlider(pn.widgets.FloatSlider):\n    _debounce = 0\n"
+    "slider = PromptFloatSlider(",
+)
 
 #: Inside the page: one slider step and the time until the last redraw it causes.
 TRIAL_JS = """async ([index, key, quiet]) => {
@@ -178,31 +189,35 @@ def main(argv: list[str] | None = None) -> None:
 
     tmp = Path(tempfile.mkdtemp())
     (tmp / "baseline.py").write_text(BASELINE)
+    (tmp / "baseline_prompt.py").write_text(BASELINE_PROMPT)
     pb, pa = free_port(), free_port()
     procs = [serve(str(tmp / "baseline.py"), pb), serve("app", pa)]
+    pp = free_port()
+    procs.append(serve(str(tmp / "baseline_prompt.py"), pp))
     # (label, url, slider handle index in the sidebar)
     targets = [
         ("baseline (one slider, one curve)", f"http://127.0.0.1:{pb}/baseline", 0),
+        ("baseline, prompt slider", f"http://127.0.0.1:{pp}/baseline_prompt", 0),
         ("flux (γ)", f"http://127.0.0.1:{pa}/app?scene=flux", 0),
         ("homogeneous (φ₀)", f"http://127.0.0.1:{pa}/app?scene=homogeneous", 1),
         ("graded (ψ_A)", f"http://127.0.0.1:{pa}/app?scene=graded", 1),
     ]
     if args.only:
-        keep = {k.strip() for k in args.only.split(",")} | {"baseline"}
+        keep = {k.strip() for k in args.only.split(",")} | {"baseline", "baseline,"}
         targets = [t for t in targets if t[0].split()[0] in keep]
     if args.compare is not None:
         pc = free_port()
         procs.append(serve("app", pc, root=args.compare.resolve()))
         targets += [
             (f"before: {label}", url.replace(f":{pa}/", f":{pc}/"), idx)
-            for label, url, idx in targets[1:]
+            for label, url, idx in targets[2:]
         ]
     if args.ablate_prefetch:
         pn_ = free_port()
         procs.append(serve("app", pn_, extra_env={"SEGCORE_EXPLORER_PREFETCH": "0"}))
         targets += [
             (f"no prefetch: {label}", url.replace(f":{pa}/", f":{pn_}/"), idx)
-            for label, url, idx in targets[1:]
+            for label, url, idx in targets[2:]
             if not label.startswith("before:") and not label.startswith("flux")
         ]
     results: dict[str, dict[str, float]] = {}
@@ -218,6 +233,7 @@ def main(argv: list[str] | None = None) -> None:
                     samples[label] += measure(page, url, idx, max(args.trials // rounds, 3), 450)
             browser.close()
         base = float(np.median([r["latency"] for r in samples[targets[0][0]]]))
+        prompt = float(np.median([r["latency"] for r in samples[targets[1][0]]]))
         for label, _, _ in targets:
             a = np.asarray([r["latency"] for r in samples[label]])
             results[label] = {
@@ -225,6 +241,7 @@ def main(argv: list[str] | None = None) -> None:
                 "p90_ms": float(np.percentile(a, 90)),
                 "n": int(a.size),
                 "ratio_to_baseline": float(np.median(a)) / base,
+                "ratio_to_prompt_baseline": float(np.median(a)) / prompt,
                 # where the time goes: key press → first source change (widget, websocket,
                 # server update, message), first → last change (the message's models applied),
                 # last change → frame (the redraw)
@@ -238,14 +255,15 @@ def main(argv: list[str] | None = None) -> None:
             pr.wait(timeout=20)
     print("\n### Browser slider-to-redraw latency (goal: within 1.3× of the baseline, same run)\n")
     print(
-        "| app | median (ms) | p90 (ms) | trials | ratio to baseline "
+        "| app | median (ms) | p90 (ms) | trials | ratio to baseline | ratio to prompt baseline "
         "| first change (ms) | last change (ms) | source changes |"
     )
-    print("|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|")
     for label, r in results.items():
         print(
             f"| {label} | {r['median_ms']:.0f} | {r['p90_ms']:.0f} | {r['n']} "
-            f"| {r['ratio_to_baseline']:.2f} | {r['first_change_ms']:.0f} "
+            f"| {r['ratio_to_baseline']:.2f} | {r['ratio_to_prompt_baseline']:.2f} "
+            f"| {r['first_change_ms']:.0f} "
             f"| {r['last_change_ms']:.0f} | {r['changes']:.0f} |"
         )
     if args.json:
