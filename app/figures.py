@@ -22,6 +22,7 @@ import panel as pn
 from bokeh.models import (
     ColorBar,
     ColumnDataSource,
+    CustomJSTransform,
     DataRange1d,
     HoverTool,
     LabelSet,
@@ -346,9 +347,12 @@ class MergedFeatureLayer:
         self.kinds = tuple(kinds)
         self.scale = 1.0
         self.source = ColumnDataSource(self._columns({}))
+        # row 0 of ``xs``/``ys`` holds every kind's line, packed; each row's [start, stop)
+        # picks its own part in the browser (one binary frame per column for the figure)
+        unpack = CustomJSTransform(args={"src": self.source}, v_func=_UNPACK_JS)
         self.renderer = fig.multi_line(
-            "xs",
-            "ys",
+            {"field": "xs", "transform": unpack},
+            {"field": "ys", "transform": unpack},
             source=self.source,
             line_dash={"field": "line_dash"},
             line_width={"field": "line_width"},
@@ -384,6 +388,8 @@ class MergedFeatureLayer:
             for k in (
                 "xs",
                 "ys",
+                "start",
+                "stop",
                 "name",
                 "kind",
                 "line_dash",
@@ -411,7 +417,7 @@ class MergedFeatureLayer:
             cols["line_width"].append(float(st.get("line_width", 1.0)) * self.scale)
             cols["line_color"].append(st.get("line_color", "#111111"))
             cols["line_alpha"].append(float(st.get("line_alpha", 1.0)))
-        return cols
+        return _pack(cols)
 
     def make_live(self) -> None:
         """Draw the lines on the overlay level (see :func:`live`)."""
@@ -434,8 +440,11 @@ class MergedFeatureLayer:
         out: dict[str, dict[str, list[Any]]] = {
             k: {"xs": [], "ys": [], "name": []} for k in self.kinds
         }
-        for x, y, name, kind in zip(d["xs"], d["ys"], d["name"], d["kind"], strict=True):
-            xs, ys = _split(x), _split(y)
+        px = np.asarray(d["xs"][0], dtype=float) if len(d["xs"]) else np.zeros(0)
+        py = np.asarray(d["ys"][0], dtype=float) if len(d["ys"]) else np.zeros(0)
+        rows = zip(d["start"], d["stop"], d["name"], d["kind"], strict=True)
+        for a, b, name, kind in rows:
+            xs, ys = _split(px[int(a) : int(b)]), _split(py[int(a) : int(b)])
             names = str(name).split(", ")
             if kind in JOINED_KINDS or len(names) != len(xs):
                 names = [f"{kind} {i + 1}" for i in range(len(xs))]
@@ -443,6 +452,41 @@ class MergedFeatureLayer:
             out[kind]["ys"].extend(ys)
             out[kind]["name"].extend(names)
         return out
+
+
+#: BokehJS side of :func:`_pack`: row i of the multi-line is ``xs[0][start[i]:stop[i]]``.
+_UNPACK_JS = """
+const start = src.get_column("start"), stop = src.get_column("stop");
+const P0 = xs.length > 0 ? xs[0] : [];
+// a plain Float64Array view: BokehJS's NDArray subclasses do not construct sub-views
+const P = ArrayBuffer.isView(P0) ? new Float64Array(P0.buffer, P0.byteOffset, P0.length) : P0;
+const out = new Array(start.length);
+for (let i = 0; i < out.length; i++) {
+  const a = start[i], b = stop[i];
+  out[i] = ArrayBuffer.isView(P) ? P.subarray(a, b) : Array.prototype.slice.call(P, a, b);
+}
+return out;
+"""
+
+
+def _pack(cols: dict[str, list[Any]]) -> dict[str, list[Any]]:
+    """Pack the per-row lines of ``xs``/``ys`` into row 0 (other rows empty), with spans.
+
+    Bokeh sends every array as its own websocket frame; a figure with five kinds of lines was
+    ten frames per update, now two.  ``start``/``stop`` give each row's part of the packed
+    arrays (unpacked in the browser by :data:`_UNPACK_JS`, in Python by ``lines_by_kind``).
+    """
+    xs, ys = cols["xs"], cols["ys"]
+    sizes = [len(a) for a in xs]
+    stops = np.cumsum(sizes).tolist() if sizes else []
+    cols["start"] = [int(b - n) for b, n in zip(stops, sizes, strict=True)]
+    cols["stop"] = [int(b) for b in stops]
+    if xs:
+        px = np.concatenate([np.asarray(a, dtype=float) for a in xs])
+        py = np.concatenate([np.asarray(a, dtype=float) for a in ys])
+        cols["xs"] = [px] + [[] for _ in xs[1:]]
+        cols["ys"] = [py] + [[] for _ in ys[1:]]
+    return cols
 
 
 #: Kinds whose NaN-joined line is named after the kind (many thin lines, no per-line name);

@@ -71,3 +71,40 @@ def test_slider_steps_repaint_only_overlays(page, explorer_url, query, handle, n
     assert len(live) >= n_figures, paints  # every figure of the scene followed the steps
     assert all(v["primary"] == 0 for v in paints.values()), paints
     assert not errors, errors
+
+
+UNPACKED_JS = """() => {
+  const out = [];
+  for (const d of Bokeh.documents) for (const m of d._all_models.values()) {
+    if (m.type !== 'GlyphRenderer' || m.glyph.type !== 'MultiLine') continue;
+    if (m.glyph.xs.transform == null) continue;
+    const v = Bokeh.index.find_one(m);
+    if (v == null) continue;
+    const src = m.data_source, g = v.glyph;
+    const start = Array.from(src.get_column('start')), stop = Array.from(src.get_column('stop'));
+    const x0 = src.get_column('xs')[0] ?? [];
+    const rows = [];
+    for (let i = 0; i < g.xs.length; i++) {
+      const a = g.xs.get(i), b = g.ys.get(i);
+      rows.push({n: a.length, ny: b.length, first: a[0], last: a[a.length - 1],
+                 want_first: x0[start[i]], want_last: x0[stop[i] - 1], want_n: stop[i] - start[i]});
+    }
+    out.push({kinds: Array.from(src.get_column('kind')), rows: rows});
+  }
+  return out;
+}"""
+
+
+def test_packed_feature_lines_unpack_per_kind_in_the_browser(page, explorer_url):
+    """Each kind's row of the packed multi-line is its own slice (styles stay per kind)."""
+    page.set_viewport_size({"width": 1400, "height": 1000})
+    page.goto(f"{explorer_url}?scene=graded&gamma=0.9&psiA=0.5&Sr=0.5", wait_until="networkidle")
+    wait_for_bokeh(page)
+    page.wait_for_timeout(1500)
+    layers = page.evaluate(UNPACKED_JS)
+    assert len(layers) == 2  # the (ξ, ψ) and (x, z) plots
+    for layer in layers:
+        assert {"shock", "semi-shock", "fan-edge", "characteristic"} <= set(layer["kinds"])
+        for row in layer["rows"]:
+            assert row["n"] == row["ny"] == row["want_n"] > 1
+            assert row["first"] == row["want_first"] and row["last"] == row["want_last"]
