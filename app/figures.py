@@ -74,8 +74,9 @@ def _same(a: Any, b: Any) -> bool:
 _MAX_LISTED = 20000
 
 
-#: 1-D numeric arrays up to this size travel inside the JSON message, not as a frame.
-_MAX_INLINE = 64
+#: 1-D numeric arrays up to this size travel inside the JSON message, not as a frame
+#: (a frame costs the browser about as much as encoding a few hundred floats as JSON).
+_MAX_INLINE = 256
 #: A list of arrays with at most this many points per array on average travels as JSON.
 _MAX_AVERAGE = 200
 
@@ -162,6 +163,13 @@ KIND_STYLE: dict[str, dict[str, Any]] = {
         "line_alpha": 0.75,
     },
     "boundary": {"line_width": 1.2, "line_dash": "solid", "line_color": "#888888"},
+    # drawing only (not a segcore feature kind): iso-concentration lines of a φ field
+    "iso-line": {
+        "line_width": 1.0,
+        "line_dash": "solid",
+        "line_color": "#5a2a05",
+        "line_alpha": 0.7,
+    },
 }
 
 KIND_LABEL = {
@@ -171,6 +179,7 @@ KIND_LABEL = {
     "compression-edge": "compression edge",
     "characteristic": "characteristics",
     "boundary": "boundary",
+    "iso-line": "iso-concentration lines φ = 0.1, 0.3, 0.5, 0.7, 0.9",
 }
 
 TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
@@ -491,7 +500,7 @@ def _pack(cols: dict[str, list[Any]]) -> dict[str, list[Any]]:
 
 #: Kinds whose NaN-joined line is named after the kind (many thin lines, no per-line name);
 #: the other kinds keep their curves' names ("AF, BF, FG") for the hover and the CSV.
-JOINED_KINDS = frozenset({"characteristic"})
+JOINED_KINDS = frozenset({"characteristic", "iso-line"})
 
 
 def _join(arrays: Sequence[Any]) -> np.ndarray:

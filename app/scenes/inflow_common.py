@@ -136,22 +136,14 @@ def cached_xz_plot(
     lines["characteristic"] = plots.lines_of(chars, draw, max_points=CHAR_POINTS)
     raster = plots.field_raster(sol, prof, nx, nz)
     img = raster["image"][0]
-    # iso-lines from every other raster node: smooth enough, four times cheaper
-    # one NaN-joined line: two binary frames instead of thousands of JSON floats
-    contours = (
-        plots.join_lines(
-            plots.contour_lines(raster["xs"][::2], raster["zs"][::2], img[::2, ::2]),
-            "φ = 0.1, 0.3, 0.5, 0.7, 0.9",
-        )
+    # iso-lines from every other raster node: smooth enough, four times cheaper; drawn by
+    # the figure's merged line layer (packed with the features: no frames of their own)
+    lines["iso-line"] = (
+        plots.contour_lines(raster["xs"][::2], raster["zs"][::2], img[::2, ::2])
         if np.ptp(img) > 0
-        else {"xs": [], "ys": [], "name": [], "level": []}
+        else plots.empty_lines()
     )
-    return {
-        "lines": lines,
-        "points": plots.point_labels(sol, prof),
-        "raster": raster,
-        "contours": contours,
-    }
+    return {"lines": lines, "points": plots.point_labels(sol, prof), "raster": raster}
 
 
 #: ψ and z axes: the unit interval and a margin for the points on the walls.
@@ -241,8 +233,8 @@ class InflowScene(Scene):
             x_range=(0.0, 1.0),
             y_range=_UNIT_RANGE,
         )
-        self.field_xz = FieldLayer(fxz, codes=True)
-        self.feat_xz = MergedFeatureLayer(fxz, kinds=kinds, legend=False)
+        self.field_xz = FieldLayer(fxz, codes=True, contours=False)
+        self.feat_xz = MergedFeatureLayer(fxz, kinds=("iso-line", *kinds), legend=False)
         self.pts_xz = PointLayer(fxz)
         for layer in (self.field_xi, self.feat_xi, self.pts_xi):
             layer.make_live()
@@ -303,7 +295,7 @@ class InflowScene(Scene):
             d = cached_xz_plot(*xz_key)
             self.feat_xz.update(d["lines"])
             self.pts_xz.update(_copy(d["points"]))
-            self.field_xz.update(d["raster"], d["contours"])
+            self.field_xz.update(d["raster"])
             self.fig_xz.title.text = f"Physical (x, z): φ for the {spec} velocity profile"
             self._last["xz"] = xz_key
         self._update_extra(sol, changed)

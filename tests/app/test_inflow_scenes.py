@@ -115,14 +115,15 @@ def test_xiF_reference_curves_match_5_14(hom):
 def test_physical_field_changes_with_gamma_in_place(hom):
     figs = list(hom.figures)
     src = hom.field_xz.source
-    csrc = hom.field_xz.contour_source
+    csrc = hom.feat_xz.source  # iso-lines are packed with the features
     ranges = (hom.fig_xz.x_range, hom.fig_xz.y_range)
     hom.controls.gamma = 0.35
     img1 = np.array(src.data["image"][0])
-    c1 = [np.array(x) for x in csrc.data["xs"]]
+    c1 = [np.array(x) for x in hom.feat_xz.lines_by_kind()["iso-line"]["xs"]]
     hom.controls.gamma = 0.9
     img2 = np.array(src.data["image"][0])
-    c2 = [np.array(x) for x in csrc.data["xs"]]
+    c2 = [np.array(x) for x in hom.feat_xz.lines_by_kind()["iso-line"]["xs"]]
+    assert len(c1) > 3 and len(c2) > 3
     assert img1.shape == img2.shape
     assert np.abs(img1 - img2).max() > 0.1
     assert len(c1) != len(c2) or any(
@@ -130,7 +131,7 @@ def test_physical_field_changes_with_gamma_in_place(hom):
     )
     # same figure, source and range objects: updated in place, zoom kept
     assert hom.figures == figs and all(a is b for a, b in zip(hom.figures, figs, strict=True))
-    assert hom.field_xz.source is src and hom.field_xz.contour_source is csrc
+    assert hom.field_xz.source is src and hom.feat_xz.source is csrc
     assert (hom.fig_xz.x_range, hom.fig_xz.y_range) == ranges
 
 
@@ -402,15 +403,19 @@ def test_thinned_features_are_nodes_of_the_exact_curves():
 
 
 def test_joined_iso_lines_split_back_to_the_contours(hom):
-    """The iso-lines travel as one NaN-separated line; its pieces are contourpy's lines."""
+    """The iso-lines travel as one NaN-separated row of the packed lines: contourpy's lines."""
     from app.plots import contour_lines, field_raster
 
     hom.controls.param.update(gamma=0.9, phi0=0.5, Sr=0.5)
-    d = hom.field_xz.contour_source.data
-    assert len(d["xs"]) == 1
-    x = np.asarray(d["xs"][0])
+    d = hom.feat_xz.source.data
+    assert list(d["kind"]).count("iso-line") == 1 and d["kind"][0] == "iso-line"  # drawn first
+    a, b = int(d["start"][0]), int(d["stop"][0])
+    x = np.asarray(d["xs"][0])[a:b]
     pieces = np.split(x, np.flatnonzero(np.isnan(x)))
     pieces = [p[~np.isnan(p)] for p in pieces]
+    assert [np.asarray(p) for p in hom.feat_xz.lines_by_kind()["iso-line"]["xs"]][0].size == (
+        pieces[0].size
+    )
     # independent: contour the same raster again
     from app.scenes.cache import cached_profile
 
