@@ -82,6 +82,18 @@ def transition_diagram(family: str, n: int = 201) -> dict[str, Any]:
     }
 
 
+def _legend_above(fig: Any) -> None:
+    """Move the figure's legend above the frame (one entry per row)."""
+    leg = fig.legend[0]
+    leg.orientation = "vertical"  # one item per row: the labels are long
+    leg.location = "top_left"
+    leg.click_policy = "none"
+    leg.label_text_font_size = "9.5pt"
+    leg.spacing = 0
+    leg.padding = 4
+    fig.add_layout(leg, "above")
+
+
 @lru_cache(maxsize=8)
 def _normalised_ratio(family: str, n: int) -> np.ndarray:
     """−F′(0)/F′(1 or φ_C) against γ: (6.28)/(6.29) at ψ_A = 1/2, where (1−ψ_A)/ψ_A = 1."""
@@ -260,25 +272,15 @@ class GradedScene(InflowScene):
         )
         self.ratio_range = FittedRange(g.y_range, pad=0.05, shrink=0.6)
         self.src_ratio = ColumnDataSource({"gamma": [], "ratio": [], "normalised": []})
-        r_ratio = g.line(
-            "gamma",
-            "ratio",
-            source=self.src_ratio,
-            line_color="#111111",
-            line_width=3,
-            legend_label="(6.28)/(6.29) at current ψ_A",
-        )
+        curve = dict(line_color="#111111", line_width=3)
+        r_ratio = g.line("gamma", "ratio", source=self.src_ratio, **curve)
         self.src_ratio_now = ColumnDataSource({"gamma": [], "ratio": []})
-        r_now = g.scatter(
-            "gamma",
-            "ratio",
-            source=self.src_ratio_now,
-            size=13,
-            marker="diamond",
-            fill_color="#1f4e9c",
-            line_color="white",
-            legend_label="solution: ξ_C/ξ_B",
-        )
+        diamond = dict(size=13, marker="diamond", fill_color="#1f4e9c", line_color="white")
+        r_now = g.scatter("gamma", "ratio", source=self.src_ratio_now, **diamond)
+        # the legend, above the frame, shows static twins: nothing live passes under it and a
+        # slider step does not repaint it
+        g.line([np.nan], [np.nan], legend_label="(6.28)/(6.29) at current ψ_A", **curve)
+        g.scatter([np.nan], [np.nan], legend_label="solution: ξ_C/ξ_B", **diamond)
         self.span_measured = Span(
             location=1.0, dimension="width", line_color="#c0560f", line_width=2, line_dash="dashed"
         )
@@ -287,8 +289,8 @@ class GradedScene(InflowScene):
         )
         g.add_layout(self.span_measured)
         g.add_layout(self.span_estimate)
-        g.legend.location = "top_left"
-        live(r_ratio, r_now, self.span_measured, self.span_estimate, *g.legend)
+        _legend_above(g)
+        live(r_ratio, r_now, self.span_measured, self.span_estimate)
         self.fig_ratio = g
         self.figures.extend([f, g])
 

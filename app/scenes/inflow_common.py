@@ -29,7 +29,6 @@ from ..figures import (
     PointLayer,
     csv_download,
     figure_grid,
-    live,
     make_figure,
 )
 from .base import Scene, selector, slider
@@ -240,7 +239,13 @@ class InflowScene(Scene):
             layer.make_live()
         for layer in (self.field_xz, self.feat_xz, self.pts_xz):
             layer.make_live()
-        live(*fxi.legend)
+        # the (ξ, ψ) legend (static twins of the line styles) sits above the frame, where no
+        # live line passes under it: painted once, not on every slider step
+        leg = fxi.legend[0]
+        leg.orientation = "horizontal"
+        leg.location = "top_left"
+        leg.ncols = 2  # two columns, two rows: fits the narrowest (phone) figure
+        fxi.add_layout(leg, "above")
         self.xi_ranges = (FittedRange(fxi.x_range, pad=0.0), FittedRange(fxz.x_range, pad=0.0))
         self._xi_end: float | None = None
         self._prefetch_token: object = None
