@@ -39,6 +39,7 @@ __all__ = [
     "set_data",
     "make_figure",
     "live",
+    "legend_above",
     "FittedRange",
     "install_paint_fix",
     "FeatureLayer",
@@ -263,6 +264,25 @@ def live(*items: Any) -> None:
     """
     for item in items:
         item.level = "overlay"
+
+
+def legend_above(fig: figure, ncols: int | None = None) -> None:
+    """Move the figure's legend above the frame, in place.
+
+    There no live line passes under it, so it can stay on the primary canvas (painted once)
+    and it hides no data.  ``ncols`` lays the entries out in that many columns (default: one
+    entry per row).
+    """
+    leg = fig.legend[0]
+    leg.orientation = "horizontal" if ncols else "vertical"
+    if ncols:
+        leg.ncols = int(ncols)
+    leg.location = "top_left"
+    leg.click_policy = "none"
+    leg.label_text_font_size = "9.5pt"
+    leg.spacing = 0
+    leg.padding = 4
+    fig.add_layout(leg, "above")
 
 
 class FittedRange:

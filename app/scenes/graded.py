@@ -25,6 +25,7 @@ from ..figures import (
     button_style,
     caption,
     csv_download,
+    legend_above,
     live,
     make_figure,
     set_data,
@@ -80,18 +81,6 @@ def transition_diagram(family: str, n: int = 201) -> dict[str, Any]:
         "one": np.ones_like(g),
         "a_top": np.where(nonconvex, 0.0, 1.0),
     }
-
-
-def _legend_above(fig: Any) -> None:
-    """Move the figure's legend above the frame (one entry per row)."""
-    leg = fig.legend[0]
-    leg.orientation = "vertical"  # one item per row: the labels are long
-    leg.location = "top_left"
-    leg.click_policy = "none"
-    leg.label_text_font_size = "9.5pt"
-    leg.spacing = 0
-    leg.padding = 4
-    fig.add_layout(leg, "above")
 
 
 @lru_cache(maxsize=8)
@@ -289,7 +278,7 @@ class GradedScene(InflowScene):
         )
         g.add_layout(self.span_measured)
         g.add_layout(self.span_estimate)
-        _legend_above(g)
+        legend_above(g)
         live(r_ratio, r_now, self.span_measured, self.span_estimate)
         self.fig_ratio = g
         self.figures.extend([f, g])

@@ -29,6 +29,7 @@ from ..figures import (
     PointLayer,
     csv_download,
     figure_grid,
+    legend_above,
     make_figure,
 )
 from .base import Scene, selector, slider
@@ -241,11 +242,7 @@ class InflowScene(Scene):
             layer.make_live()
         # the (ξ, ψ) legend (static twins of the line styles) sits above the frame, where no
         # live line passes under it: painted once, not on every slider step
-        leg = fxi.legend[0]
-        leg.orientation = "horizontal"
-        leg.location = "top_left"
-        leg.ncols = 2  # two columns, two rows: fits the narrowest (phone) figure
-        fxi.add_layout(leg, "above")
+        legend_above(fxi, ncols=2)  # two columns, two rows: fits the narrowest (phone) figure
         self.xi_ranges = (FittedRange(fxi.x_range, pad=0.0), FittedRange(fxz.x_range, pad=0.0))
         self._xi_end: float | None = None
         self._prefetch_token: object = None
