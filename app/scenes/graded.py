@@ -14,7 +14,6 @@ from typing import Any
 import numpy as np
 import panel as pn
 import param
-from bokeh.events import Tap
 from bokeh.models import ColumnDataSource, Label, Span
 
 from segcore.solution import Solution
@@ -241,15 +240,7 @@ class GradedScene(InflowScene):
             color="#111111",
             legend_label="figs 10, 13",
         )
-        self.src_marker = ColumnDataSource({"gamma": [0.9], "psiA": [0.5]})
-        style = dict(size=16, fill_color="#1f4e9c", line_color="white", line_width=2)
-        r_marker = f.scatter("gamma", "psiA", source=self.src_marker, **style)
-        # the legend shows a static twin: a legend entry of the live marker would repaint
-        # the whole figure (legend included) on every step
-        f.scatter([np.nan], [np.nan], legend_label="current", **style)
-        f.add_layout(f.legend[0], "right")  # beside the frame: static
-        live(r_marker)
-        f.on_event(Tap, self._on_tap)
+        self.add_current_point(f)
         self.fig_diag = f
 
         g = make_figure(
@@ -292,14 +283,6 @@ class GradedScene(InflowScene):
         self.apply_button.on_click(self._apply_estimate)
         self._estimate: float | None = None
 
-    def _on_tap(self, event: Any) -> None:
-        if event.x is None or event.y is None:
-            return
-        self.controls.param.update(
-            gamma=round(float(np.clip(event.x, 0.0, 1.0)), 3),
-            psiA=round(float(np.clip(event.y, 0.0, 1.0)), 3),
-        )
-
     def _apply_estimate(self, *_: Any) -> None:
         if self._estimate is not None:
             self.controls.gamma = round(self._estimate, 4)
@@ -310,7 +293,6 @@ class GradedScene(InflowScene):
         c = self.controls
         if "family" in changed or "*" in changed:
             set_data(self.src_diag, transition_diagram(c.family))
-        set_data(self.src_marker, {"gamma": [float(c.gamma)], "psiA": [float(c.psiA)]})
         pa = rounded(c.psiA)
         xb, xc = sol.values.get("xi_B"), sol.values.get("xi_C")
         if 0.0 < pa < 1.0:

@@ -12,7 +12,6 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
-from bokeh.events import Tap
 from bokeh.models import ColumnDataSource, Label
 
 from segcore.solution import Solution
@@ -201,15 +200,7 @@ class HomogeneousScene(InflowScene):
             color="#111111",
             legend_label="fig. 7 (a–c)",
         )
-        self.src_marker = ColumnDataSource({"gamma": [0.9], "phi0": [0.5]})
-        style = dict(size=16, fill_color="#1f4e9c", line_color="white", line_width=2)
-        r_marker = f.scatter("gamma", "phi0", source=self.src_marker, **style)
-        # the legend shows a static twin: a legend entry of the live marker would repaint
-        # the whole figure (legend included) on every step
-        f.scatter([np.nan], [np.nan], legend_label="current", **style)
-        f.add_layout(f.legend[0], "right")  # beside the frame: static
-        live(r_marker)
-        f.on_event(Tap, self._on_tap)
+        self.add_current_point(f)
         self.fig_phase = f
 
         g = make_figure(
@@ -267,19 +258,11 @@ class HomogeneousScene(InflowScene):
         self.fig_xiF = g
         self.figures.extend([f, g])
 
-    def _on_tap(self, event: Any) -> None:
-        if event.x is None or event.y is None:
-            return
-        g = float(np.clip(event.x, 0.0, 1.0))
-        p = float(np.clip(event.y, 0.0, 1.0))
-        self.controls.param.update(gamma=round(g, 3), phi0=round(p, 3))
-
     def _update_extra(self, sol: Solution, changed: set[str]) -> None:
         c = self.controls
         if "family" in changed or "*" in changed:
             d = phase_diagram(c.family)
             set_data(self.src_phase, {k: v for k, v in d.items() if k != "family"})
-        set_data(self.src_marker, {"gamma": [float(c.gamma)], "phi0": [float(c.phi0)]})
         Sr = rounded(c.Sr)
         if changed & {"Sr", "family", "*"} or len(self.src_ref[0.0].data["phi0"]) == 0:
             fam = c.family if c.family in ("cubic", "quartic") else "cubic"

@@ -17,6 +17,7 @@ from typing import Any, ClassVar
 import numpy as np
 import panel as pn
 import param
+from bokeh.models import ColumnDataSource
 
 from segcore.solution import Solution
 
@@ -30,7 +31,9 @@ from ..figures import (
     csv_download,
     figure_grid,
     legend_above,
+    live,
     make_figure,
+    set_data,
 )
 from .base import Scene, selector, slider
 from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, rounded
@@ -181,6 +184,37 @@ class InflowScene(Scene):
         """(quantity, value) rows for the summary table."""
         return []
 
+    # -- the parameter diagram's current point --------------------------------------------
+    def add_current_point(self, fig: Any) -> None:
+        """The live (γ, inflow parameter) marker of a parameter diagram; a click sets it.
+
+        The legend (moved beside the frame) shows a static twin of the marker: a legend
+        entry of the live marker would repaint the whole figure on every slider step.
+        """
+        from bokeh.events import Tap
+
+        c = self.controls
+        y = self.inflow_param
+        self.src_marker = ColumnDataSource({"gamma": [c.gamma], y: [getattr(c, y)]})
+        style = dict(size=16, fill_color="#1f4e9c", line_color="white", line_width=2)
+        live(fig.scatter("gamma", y, source=self.src_marker, **style))
+        fig.scatter([np.nan], [np.nan], legend_label="current", **style)
+        fig.add_layout(fig.legend[0], "right")
+        fig.on_event(Tap, self._on_tap)
+
+    def _on_tap(self, event: Any) -> None:
+        """A click on the parameter diagram sets γ and the inflow parameter."""
+        if event.x is None or event.y is None:
+            return
+        self.controls.param.update(
+            gamma=round(float(np.clip(event.x, 0.0, 1.0)), 3),
+            **{self.inflow_param: round(float(np.clip(event.y, 0.0, 1.0)), 3)},
+        )
+
+    def _update_current_point(self) -> None:
+        c, y = self.controls, self.inflow_param
+        set_data(self.src_marker, {"gamma": [float(c.gamma)], y: [float(getattr(c, y))]})
+
     # -- keys ----------------------------------------------------------------------------
     def key(self) -> tuple[Any, ...]:
         """The rounded cache key of the current solution."""
@@ -300,6 +334,7 @@ class InflowScene(Scene):
             self.field_xz.update(d["raster"])
             self.fig_xz.title.text = f"Physical (x, z): φ for the {spec} velocity profile"
             self._last["xz"] = xz_key
+        self._update_current_point()
         self._update_extra(sol, changed)
         self.set_text(self.structure_md, self._summary(sol))
         self._sol = sol

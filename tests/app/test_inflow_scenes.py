@@ -215,6 +215,15 @@ def test_tap_sets_the_point(hom):
     assert hom.src_marker.data == {"gamma": [0.62], "phi0": [0.41]}
 
 
+def test_tap_sets_the_point_of_the_graded_diagram(grd):
+    class Ev:
+        x, y = 1.7, 0.25  # outside the square: clipped to γ = 1
+
+    grd._on_tap(Ev())
+    assert (grd.controls.gamma, grd.controls.psiA) == (1.0, 0.25)
+    assert grd.src_marker.data == {"gamma": [1.0], "psiA": [0.25]}
+
+
 def test_only_visible_scene_computes():
     c = Controls()
     s = HomogeneousScene(c)
