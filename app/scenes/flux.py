@@ -44,6 +44,21 @@ and a semi-shock joins φ to φ°. Two pairs matter: {1, φ_C} with $$\phi_C = 1
 """
 
 
+def _labels(fig: Any, source: ColumnDataSource, y: str, text: str, offset: tuple[int, int]) -> Any:
+    """Text labels at (φ, ``y``) of ``source``, added to ``fig`` (11 pt, offset in px)."""
+    lab = LabelSet(
+        x="phi",
+        y=y,
+        text=text,
+        source=source,
+        x_offset=offset[0],
+        y_offset=offset[1],
+        text_font_size="11pt",
+    )
+    fig.add_layout(lab)
+    return lab
+
+
 #: φ axis of the three figures (a little wider than [0, 1] so the end points show).
 _PHI_RANGE = (-0.02, 1.02)
 
@@ -131,16 +146,7 @@ class FluxScene(Scene):
         r_pts = f1.scatter(
             "phi", "F", source=self.src_pts, size=9, color="#c0392b", legend_label="special points"
         )
-        lab1 = LabelSet(
-            x="phi",
-            y="F",
-            text="name",
-            source=self.src_pts,
-            x_offset=4,
-            y_offset=6,
-            text_font_size="11pt",
-        )
-        f1.add_layout(lab1)
+        lab1 = _labels(f1, self.src_pts, "F", "name", (4, 6))
         f1.legend.location = "top_right"
         live(r_F, r_pc, r_pts, lab1, *f1.legend)
 
@@ -171,16 +177,7 @@ class FluxScene(Scene):
             legend_label="chords",
         )
         r_pts2 = f2.scatter("phi", "negF", source=self.src_pts, size=9, color="#c0392b")
-        lab2 = LabelSet(
-            x="phi",
-            y="negF",
-            text="name",
-            source=self.src_pts,
-            x_offset=4,
-            y_offset=-18,
-            text_font_size="11pt",
-        )
-        f2.add_layout(lab2)
+        lab2 = _labels(f2, self.src_pts, "negF", "name", (4, -18))
         self.span_inf = Span(
             location=0.0,
             dimension="height",
@@ -220,16 +217,7 @@ class FluxScene(Scene):
         )
         self.src_wmax = ColumnDataSource({"phi": [], "w": [], "label": []})
         r_wm = f3.scatter("phi", "w", source=self.src_wmax, size=9, color="#c0392b")
-        lab3 = LabelSet(
-            x="phi",
-            y="w",
-            text="label",
-            source=self.src_wmax,
-            x_offset=5,
-            y_offset=5,
-            text_font_size="11pt",
-        )
-        f3.add_layout(lab3)
+        lab3 = _labels(f3, self.src_wmax, "w", "label", (5, 5))
         f3.legend.location = "top_center"
         live(r_wl, r_ws, r_wm, lab3, *f3.legend)
 
