@@ -93,6 +93,7 @@ def test_slider_drag_redraws_in_place(page, explorer_url):
     now = [d for d in sources(page, "phi0", "xi", "label") if len(d["xi"]) == 1]
     A = 1.0 / (4 * 0.3504 * (1 - 0.3504) * (1 - 0.9 * 0.3504))
     assert now[0]["xi"][0] == pytest.approx(0.55 / (0.5 * A * 0.1), rel=2e-3)
+    page.wait_for_function("() => location.search.includes('phi0=0.55')", timeout=15000)
     assert "phi0=0.55" in page.url
     assert not con.errors, con.errors
 
@@ -109,6 +110,8 @@ def test_url_parameters_set_the_view(page, explorer_url):
         timeout=15000,
     )
     assert marker(page, "gamma", "phi0") == (0.35, 0.5)  # shared controls across scenes
+    # the address bar follows the tab once the change settles (URL_DELAY_MS after it)
+    page.wait_for_function("() => location.search.includes('scene=homogeneous')", timeout=15000)
     assert "scene=homogeneous" in page.url
     assert not (con.errors + con2.errors), con.errors + con2.errors
 
