@@ -376,12 +376,13 @@ class MergedFeatureLayer:
         self.kinds = tuple(kinds)
         self.scale = 1.0
         self.source = ColumnDataSource(self._columns({}))
-        # row 0 of ``xs``/``ys`` holds every kind's line, packed; each row's [start, stop)
-        # picks its own part in the browser (one binary frame per column for the figure)
-        unpack = CustomJSTransform(args={"src": self.source}, v_func=_UNPACK_JS)
+        # row 0 of ``xs`` holds every kind's line, x then y, packed; each row's [start, stop)
+        # picks its own part in the browser (one binary frame for the whole figure)
+        ux = CustomJSTransform(args={"src": self.source, "axis": 0}, v_func=_UNPACK_JS)
+        uy = CustomJSTransform(args={"src": self.source, "axis": 1}, v_func=_UNPACK_JS)
         self.renderer = fig.multi_line(
-            {"field": "xs", "transform": unpack},
-            {"field": "ys", "transform": unpack},
+            {"field": "xs", "transform": ux},
+            {"field": "ys", "transform": uy},
             source=self.source,
             line_dash={"field": "line_dash"},
             line_width={"field": "line_width"},
@@ -469,8 +470,9 @@ class MergedFeatureLayer:
         out: dict[str, dict[str, list[Any]]] = {
             k: {"xs": [], "ys": [], "name": []} for k in self.kinds
         }
-        px = np.asarray(d["xs"][0], dtype=float) if len(d["xs"]) else np.zeros(0)
-        py = np.asarray(d["ys"][0], dtype=float) if len(d["ys"]) else np.zeros(0)
+        packed = np.asarray(d["xs"][0], dtype=float) if len(d["xs"]) else np.zeros(0)
+        n = int(d["stop"][-1]) if len(d["stop"]) else 0
+        px, py = packed[:n], packed[n:]
         rows = zip(d["start"], d["stop"], d["name"], d["kind"], strict=True)
         for a, b, name, kind in rows:
             xs, ys = _split(px[int(a) : int(b)]), _split(py[int(a) : int(b)])
@@ -483,15 +485,19 @@ class MergedFeatureLayer:
         return out
 
 
-#: BokehJS side of :func:`_pack`: row i of the multi-line is ``xs[0][start[i]:stop[i]]``.
+#: BokehJS side of :func:`_pack`: row i of the multi-line is ``P[start[i]:stop[i]]`` for x
+#: (``axis`` 0) and ``P[n + start[i]:n + stop[i]]`` for y (``axis`` 1), where ``P = xs[0]``
+#: holds every x, then every y, and ``n = stop[-1]``.
 _UNPACK_JS = """
 const start = src.get_column("start"), stop = src.get_column("stop");
-const P0 = xs.length > 0 ? xs[0] : [];
-// a plain Float64Array view: BokehJS's NDArray subclasses do not construct sub-views
-const P = ArrayBuffer.isView(P0) ? new Float64Array(P0.buffer, P0.byteOffset, P0.length) : P0;
+const P0 = src.get_column("xs")[0] ?? [];
+const off = stop.length > 0 ? axis * stop[stop.length - 1] : 0;
+// a plain typed-array view: BokehJS's NDArray subclasses do not construct sub-views
+const P = P0 instanceof Float32Array ? new Float32Array(P0.buffer, P0.byteOffset, P0.length)
+  : ArrayBuffer.isView(P0) ? new Float64Array(P0.buffer, P0.byteOffset, P0.length) : P0;
 const out = new Array(start.length);
 for (let i = 0; i < out.length; i++) {
-  const a = start[i], b = stop[i];
+  const a = start[i] + off, b = stop[i] + off;
   out[i] = ArrayBuffer.isView(P) ? P.subarray(a, b) : Array.prototype.slice.call(P, a, b);
 }
 return out;
@@ -499,11 +505,14 @@ return out;
 
 
 def _pack(cols: dict[str, list[Any]]) -> dict[str, list[Any]]:
-    """Pack the per-row lines of ``xs``/``ys`` into row 0 (other rows empty), with spans.
+    """Pack the per-row lines of ``xs``/``ys`` into ONE float32 array in row 0 of ``xs``.
 
     Bokeh sends every array as its own websocket frame; a figure with five kinds of lines was
-    ten frames per update, now two.  ``start``/``stop`` give each row's part of the packed
-    arrays (unpacked in the browser by :data:`_UNPACK_JS`, in Python by ``lines_by_kind``).
+    ten frames per update, now one: row 0 of ``xs`` holds every row's x, then every row's y
+    (float32: a ten-millionth of the axis span, far below a pixel; the float64 lines stay
+    in Python for the CSV), the other rows of ``xs`` and all rows of ``ys`` are empty, and
+    ``start``/``stop`` give each row's part (unpacked in the browser by :data:`_UNPACK_JS`,
+    in Python by ``lines_by_kind``).
     """
     xs, ys = cols["xs"], cols["ys"]
     sizes = [len(a) for a in xs]
@@ -511,10 +520,9 @@ def _pack(cols: dict[str, list[Any]]) -> dict[str, list[Any]]:
     cols["start"] = [int(b - n) for b, n in zip(stops, sizes, strict=True)]
     cols["stop"] = [int(b) for b in stops]
     if xs:
-        px = np.concatenate([np.asarray(a, dtype=float) for a in xs])
-        py = np.concatenate([np.asarray(a, dtype=float) for a in ys])
-        cols["xs"] = [px] + [[] for _ in xs[1:]]
-        cols["ys"] = [py] + [[] for _ in ys[1:]]
+        packed = np.concatenate([np.asarray(a, dtype=np.float32) for a in (*xs, *ys)])
+        cols["xs"] = [packed] + [[] for _ in xs[1:]]
+        cols["ys"] = [[] for _ in ys]
     return cols
 
 

@@ -35,6 +35,8 @@ __all__ = [
     "multiline_to_columns",
     "empty_lines",
     "densify",
+    "simplify_mask",
+    "simplify_lines",
     "lines_of",
     "raster_to_columns",
 ]
@@ -158,6 +160,83 @@ def thin(xi: FloatArray, psi: FloatArray, max_points: int) -> tuple[FloatArray, 
         return xi, psi
     idx = np.unique(np.round(np.linspace(0.0, xi.size - 1, max_points)).astype(np.intp))
     return xi[idx], psi[idx]
+
+
+def simplify_mask(
+    xs: Sequence[FloatArray], ys: Sequence[FloatArray], tol_x: float, tol_y: float
+) -> list[NDArray[np.bool_]]:
+    """Nodes to keep so that each polyline stays within the tolerances of its own nodes.
+
+    Ramer–Douglas–Peucker, vectorised over all polylines at once: every pass splits every
+    open segment at its interior node farthest from the chord (distances in units of
+    ``tol_x`` along x and ``tol_y`` along y), as long as that node is more than one unit
+    away.  The kept nodes are a subset of the given nodes, in order, ends always kept, so
+    a simplified curve still passes through exact points of the solution; every dropped
+    node lies within the tolerance of the drawn chord.  A straight line keeps its two ends.
+    """
+    sizes = np.array([np.size(a) for a in xs], dtype=np.intp)
+    if not sizes.size:
+        return []
+    X = np.concatenate([np.asarray(a, dtype=float) for a in xs]) / tol_x
+    Y = np.concatenate([np.asarray(a, dtype=float) for a in ys]) / tol_y
+    stops = np.cumsum(sizes)
+    starts = stops - sizes
+    keep = np.zeros(X.size, dtype=bool)
+    has = sizes > 0
+    keep[starts[has]] = True
+    keep[stops[has] - 1] = True
+    a, b = starts[sizes > 2], stops[sizes > 2] - 1
+    while a.size:
+        n = b - a - 1  # interior nodes of each open segment (all > 0)
+        seg = np.repeat(np.arange(a.size), n)
+        idx = a[seg] + 1 + (np.arange(seg.size) - np.repeat(np.cumsum(n) - n, n))
+        ax, ay = X[a][seg], Y[a][seg]
+        dx, dy = (X[b] - X[a])[seg], (Y[b] - Y[a])[seg]
+        L = np.hypot(dx, dy)
+        px, py = X[idx] - ax, Y[idx] - ay
+        safe = np.where(L > 0.0, L, 1.0)
+        d = np.where(L > 0.0, np.abs(px * dy - py * dx) / safe, np.hypot(px, py))
+        d[~np.isfinite(d)] = np.inf  # a non-finite node (a break) is always kept
+        # the farthest interior node of each segment (the first one on ties); the
+        # interior nodes of a segment are contiguous, in order
+        offs = np.cumsum(n) - n
+        far = np.maximum.reduceat(d, offs)
+        cand = np.flatnonzero(d == far[seg])
+        first = cand[np.r_[0, np.flatnonzero(np.diff(seg[cand])) + 1]]
+        split = d[first] > 1.0
+        m = idx[first][split]
+        keep[m] = True
+        a2, b2 = a[split], b[split]
+        a = np.concatenate([a2, m])
+        b = np.concatenate([m, b2])
+        inner = b - a > 1
+        a, b = a[inner], b[inner]
+    return np.split(keep, stops[:-1])
+
+
+def simplify_lines(
+    lines: Mapping[str, Mapping[str, Any]], tol_x: float, tol_y: float
+) -> dict[str, ColumnData]:
+    """Every polyline of ``{kind: {xs, ys, …}}`` reduced by :func:`simplify_mask`.
+
+    One vectorised pass over all kinds together; the other columns are kept as they are.
+    """
+    kinds = [k for k, d in lines.items() if len(d.get("xs", []))]
+    xs = [np.asarray(a, dtype=float) for k in kinds for a in lines[k]["xs"]]
+    ys = [np.asarray(a, dtype=float) for k in kinds for a in lines[k]["ys"]]
+    masks = iter(simplify_mask(xs, ys, tol_x, tol_y))
+    pairs = iter(zip(xs, ys, strict=True))
+    out: dict[str, ColumnData] = {}
+    for kind, data in lines.items():
+        d = dict(data)
+        if kind in kinds:
+            d["xs"], d["ys"] = [], []
+            for _ in range(len(data["xs"])):
+                (x, y), m = next(pairs), next(masks)
+                d["xs"].append(x[m])
+                d["ys"].append(y[m])
+        out[kind] = d
+    return out
 
 
 def lines_of(

@@ -51,6 +51,11 @@ CHAR_POINTS = 96
 #: Nodes kept per drawn shock, semi-shock or fan edge (graded inflow integrates up to ~650):
 #: exact nodes of the curve, a few px apart on a 600 px plot.
 FEATURE_POINTS = 160
+#: Largest distance of a dropped node from the drawn chord, as a fraction of each axis span
+#: (:func:`app.plots.simplify_lines`): a third of a pixel on a 1000 px plot.  Straight
+#: (ξ, ψ) characteristics keep their two ends; a graded (ξ, ψ) diagram goes from ~5600 to
+#: ~160 nodes, its (x, z) plot from ~7600 to ~800, each an exact node of its curve.
+LINE_TOLERANCE = 1.0 / 3000.0
 
 
 #: Milliseconds after a full-resolution update at which the neighbouring slider steps are
@@ -111,7 +116,7 @@ def cached_xi_plot(
     chars = cached_characteristics(problem, x, Sr, family, gamma, xi_end, n)
     lines["characteristic"] = plots.lines_of(chars, None, max_points=CHAR_POINTS)
     return {
-        "lines": lines,
+        "lines": _simplified(lines, sol, xi_end),
         "points": plots.point_labels(sol),
         "raster": plots.field_raster(sol, None, 240, 120),
     }
@@ -146,7 +151,17 @@ def cached_xz_plot(
         if np.ptp(img) > 0
         else plots.empty_lines()
     )
-    return {"lines": lines, "points": plots.point_labels(sol, prof), "raster": raster}
+    return {
+        "lines": _simplified(lines, sol, xi_end),
+        "points": plots.point_labels(sol, prof),
+        "raster": raster,
+    }
+
+
+def _simplified(lines: dict[str, Any], sol: Solution, xi_end: float | None) -> dict[str, Any]:
+    """The drawn lines within :data:`LINE_TOLERANCE` of the plot's axis spans (ψ, z ∈ [0, 1])."""
+    span = float(xi_end if xi_end is not None else sol.domain[1] - sol.domain[0])
+    return plots.simplify_lines(lines, LINE_TOLERANCE * span, LINE_TOLERANCE)
 
 
 #: ψ and z axes: the unit interval and a margin for the points on the walls.
@@ -451,8 +466,12 @@ class InflowScene(Scene):
         )
 
     def _csv_xi(self) -> str:
+        """The (ξ, ψ) curves at every node the solution has (the plot draws a subset)."""
         cols: dict[str, list[Any]] = {"group": [], "curve": [], "name": [], "x": [], "y": []}
-        for kind, data in self.feat_xi.lines_by_kind().items():
+        lines = plots.feature_lines(self.solution())
+        chars = cached_characteristics(*self.key(), self._xi_end, int(self.n_characteristics))
+        lines["characteristic"] = plots.lines_of(chars, None)
+        for kind, data in lines.items():
             part = plots.multiline_to_columns(data, kind)
             for k in cols:
                 cols[k].extend(part[k])

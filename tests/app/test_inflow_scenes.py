@@ -369,7 +369,10 @@ def test_thinned_characteristics_are_nodes_of_the_exact_curves():
 
 
 def test_joined_characteristics_split_back_to_the_drawn_lines(hom):
-    """The characteristics travel as one NaN-separated line; lines_by_kind recovers each."""
+    """The characteristics travel as one NaN-separated line; lines_by_kind recovers each.
+
+    The wire carries float32: every node is the float32 rounding of the drawn float64 node.
+    """
     from app.scenes.inflow_common import cached_xi_plot
 
     hom.controls.param.update(gamma=0.9, phi0=0.5, Sr=0.5)
@@ -380,8 +383,8 @@ def test_joined_characteristics_split_back_to_the_drawn_lines(hom):
     back = hom.feat_xi.lines_by_kind()["characteristic"]
     assert len(back["xs"]) == len(drawn["xs"]) > 5
     for a, b, c, e in zip(back["xs"], back["ys"], drawn["xs"], drawn["ys"], strict=True):
-        np.testing.assert_array_equal(a, c)
-        np.testing.assert_array_equal(b, e)
+        np.testing.assert_array_equal(a, np.asarray(c, dtype=np.float32))
+        np.testing.assert_array_equal(b, np.asarray(e, dtype=np.float32))
 
 
 def test_thinned_features_are_nodes_of_the_exact_curves():
@@ -426,13 +429,18 @@ def test_joined_iso_lines_split_back_to_the_contours(hom):
         pieces[0].size
     )
     # independent: contour the same raster again
+    from app.plots import simplify_lines
     from app.scenes.cache import cached_profile
+    from app.scenes.inflow_common import LINE_TOLERANCE
 
     r = field_raster(hom.solution(), cached_profile("bagnold"), 400, 200)
     ref = contour_lines(r["xs"][::2], r["zs"][::2], r["image"][0][::2, ::2])
-    assert len(pieces) == len(ref["xs"]) > 3
-    for a, b in zip(pieces, ref["xs"], strict=True):
-        np.testing.assert_array_equal(a, b)
+    tol = LINE_TOLERANCE
+    drawn = simplify_lines({"iso": ref}, tol * hom._xi_end, tol)["iso"]  # nodes of contourpy's
+    assert len(pieces) == len(drawn["xs"]) == len(ref["xs"]) > 3
+    assert sum(p.size for p in pieces) < sum(np.size(c) for c in ref["xs"]) / 2
+    for a, b in zip(pieces, drawn["xs"], strict=True):
+        np.testing.assert_array_equal(a, np.asarray(b, dtype=np.float32))
 
 
 class _FakeServerDoc(Document):
