@@ -13,6 +13,7 @@ shocks thick solid, semi-shocks thick dash-dot, fan edges thick dashed, characte
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from io import StringIO
 from typing import Any
@@ -219,10 +220,20 @@ def make_figure(
     return fig
 
 
-#: BokehJS rewrites every renderer's position stylesheet on every paint, even when the text
-#: is unchanged; the browser then invalidates the styles of the whole figure and each later
-#: ``getComputedStyle`` of the paint forces a style recalculation.  Skipping identical
-#: rewrites changes nothing on screen.  Installed per document by :func:`install_paint_fix`.
+#: Two harmless BokehJS fixes, installed per document by :func:`install_paint_fix`:
+#:
+#: 1. BokehJS rewrites every renderer's position stylesheet on every paint, even when the
+#:    text is unchanged; the browser then invalidates the styles of the whole figure and
+#:    each later ``getComputedStyle`` of the paint forces a style recalculation.  Identical
+#:    rewrites are skipped.
+#: 2. Every repaint (and every paint after a data change) first re-measures the figure's side
+#:    panels (axes with their tick labels, title, colour bar) to see whether the layout must
+#:    change.  When only overlay-level renderers asked for the paint (a slider step: see
+#:    :func:`live`), no side panel can have changed size: a range, axis, title or legend
+#:    change invalidates every painter or requests a layout, and then the full check runs as
+#:    before.  The check is skipped only in that case.
+#:
+#: Neither changes anything on screen (tests/browser/test_live_repaint.py).
 PAINT_FIX_JS = """
 const dom = (window.Bokeh && Bokeh.require) ? Bokeh.require("core/dom") : null;
 const proto = dom && dom.InlineStyleSheet ? dom.InlineStyleSheet.prototype : null;
@@ -231,14 +242,41 @@ if (proto && proto._update && !proto._segcore_same_css) {
   proto._update = function (css) { if (this.el.textContent !== css) update.call(this, css); };
   proto._segcore_same_css = true;
 }
+const canvas = (window.Bokeh && Bokeh.require) ? Bokeh.require("models/plots/plot_canvas") : null;
+const plot = canvas && canvas.PlotView ? canvas.PlotView.prototype : null;
+if (plot && plot._invalidate_layout_if_needed && !plot._segcore_overlay_check) {
+  const check = plot._invalidate_layout_if_needed;
+  plot._invalidate_layout_if_needed = function () {
+    const painters = this._invalidated_painters;
+    if (!this._needs_layout && this._invalidate_all === false && painters && painters.size > 0) {
+      let overlay = true;
+      for (const p of painters) if (p.model.level !== "overlay") { overlay = false; break; }
+      if (overlay) return;  // only overlay renderers changed: no side panel moved
+    }
+    check.call(this);
+  };
+  plot._segcore_overlay_check = true;
+}
+const visual = (window.Bokeh && Bokeh.require) ? Bokeh.require("core/visuals/visual") : null;
+const vp = visual && visual.VisualProperties ? visual.VisualProperties.prototype : null;
+if (vp && vp._get_css_value && !vp._segcore_no_css_values) {
+  vp._get_css_value = function () { return ""; };  // no stylesheet defines --bk-line-* etc.
+  vp._segcore_no_css_values = true;
+}
 """
 
 
 def install_paint_fix(doc: Any) -> None:
-    """Run :data:`PAINT_FIX_JS` in the browser once ``doc`` is ready (no-op without a doc)."""
+    """Run :data:`PAINT_FIX_JS` in the browser once ``doc`` is ready (no-op without a doc).
+
+    The environment variable ``SEGCORE_EXPLORER_PAINT_FIX=0`` leaves BokehJS as it is (for
+    A/B measurements and the browser test that compares both drawings pixel by pixel).
+    """
     from bokeh.events import DocumentReady
     from bokeh.models import CustomJS
 
+    if os.environ.get("SEGCORE_EXPLORER_PAINT_FIX", "1") == "0":
+        return
     if doc is not None:
         doc.js_on_event(DocumentReady, CustomJS(code=PAINT_FIX_JS))
 

@@ -7,7 +7,10 @@ Both apps are served in the same run (``panel serve``) and driven by headless ch
 2. t₀ = ``performance.now()``; an ``ArrowRight``/``ArrowLeft`` key event is dispatched on the
    slider handle (one slider step, as a user's arrow key);
 3. the page waits until the sources have stopped changing for 150 ms; the latency is the time
-   from t₀ to the animation frame after the *last* source change (the redraw that shows it).
+   from t₀ until the animation frame after the *last* source change has been rendered (the
+   redraw that shows it: BokehJS paints in that frame's animation callbacks, after ours, so
+   the end is taken by a message posted from our callback, which runs once the frame's
+   rendering is done).  The start of that frame is reported too ("frame").
 
 Trials are 450 ms apart, longer than the scenes' drag interval, so every trial takes the full
 resolution path (the worst case).  The targets are measured in interleaved rounds so that the
@@ -22,6 +25,7 @@ Usage::
     python benchmarks/bench_browser.py [--trials 30] [--json results.json] [--only flux,graded]
         [--compare DIR]   # DIR/app: an earlier version, measured in the same rounds
         [--ablate-prefetch]   # the same explorer without the neighbour prefetch
+        [--ablate-paint-fix]  # the same explorer with BokehJS unpatched (figures.PAINT_FIX_JS)
 """
 
 from __future__ import annotations
@@ -88,12 +92,19 @@ TRIAL_JS = """async ([index, key, quiet]) => {
   for (const doc of window.Bokeh.documents)
     for (const m of doc._all_models.values())
       if (m.data !== undefined && m.change !== undefined && m.selected !== undefined) srcs.push(m);
-  let last = null, frame = null, first = null, n = 0;
+  let last = null, frame = null, painted = null, first = null, n = 0;
   const mark = () => {
     last = performance.now();
     n += 1;
     if (first === null) first = last;
-    requestAnimationFrame(() => { frame = performance.now(); });
+    painted = null;
+    requestAnimationFrame(() => {
+      frame = performance.now();
+      // a task posted now runs after this frame's rendering (BokehJS paints in it too)
+      const ch = new MessageChannel();
+      ch.port1.onmessage = () => { painted = performance.now(); };
+      ch.port2.postMessage(0);
+    });
   };
   for (const s of srcs) s.change.connect(mark);
   const t0 = performance.now();
@@ -104,8 +115,9 @@ TRIAL_JS = """async ([index, key, quiet]) => {
     if (last !== null && performance.now() - last > quiet) break;
   }
   for (const s of srcs) s.change.disconnect(mark);
-  if (last === null || frame === null) return null;
-  return { latency: frame - t0, first_change: first - t0, last_change: last - t0, changes: n };
+  if (last === null || frame === null || painted === null) return null;
+  return { latency: painted - t0, frame: frame - t0, first_change: first - t0,
+           last_change: last - t0, changes: n };
 }"""
 
 
@@ -185,6 +197,12 @@ def main(argv: list[str] | None = None) -> None:
         help="also serve the explorer with SEGCORE_EXPLORER_PREFETCH=0 (no precomputed "
         "neighbouring steps) and measure it in the same rounds as 'no prefetch: …'",
     )
+    ap.add_argument(
+        "--ablate-paint-fix",
+        action="store_true",
+        help="also serve the explorer with SEGCORE_EXPLORER_PAINT_FIX=0 (BokehJS unpatched) "
+        "and measure it in the same rounds as 'no paint fix: …'",
+    )
     args = ap.parse_args(argv)
 
     tmp = Path(tempfile.mkdtemp())
@@ -220,6 +238,14 @@ def main(argv: list[str] | None = None) -> None:
             for label, url, idx in targets[2:]
             if not label.startswith("before:") and not label.startswith("flux")
         ]
+    if args.ablate_paint_fix:
+        pf = free_port()
+        procs.append(serve("app", pf, extra_env={"SEGCORE_EXPLORER_PAINT_FIX": "0"}))
+        targets += [
+            (f"no paint fix: {label}", url.replace(f":{pa}/", f":{pf}/"), idx)
+            for label, url, idx in targets[2:]
+            if not label.startswith(("before:", "no prefetch:"))
+        ]
     results: dict[str, dict[str, float]] = {}
     try:
         with sync_playwright() as p:
@@ -244,9 +270,10 @@ def main(argv: list[str] | None = None) -> None:
                 "ratio_to_prompt_baseline": float(np.median(a)) / prompt,
                 # where the time goes: key press → first source change (widget, websocket,
                 # server update, message), first → last change (the message's models applied),
-                # last change → frame (the redraw)
+                # last change → frame (the redraw) → rendered
                 "first_change_ms": float(np.median([r["first_change"] for r in samples[label]])),
                 "last_change_ms": float(np.median([r["last_change"] for r in samples[label]])),
+                "frame_ms": float(np.median([r["frame"] for r in samples[label]])),
                 "changes": float(np.median([r["changes"] for r in samples[label]])),
             }
     finally:
@@ -256,15 +283,15 @@ def main(argv: list[str] | None = None) -> None:
     print("\n### Browser slider-to-redraw latency (goal: within 1.3× of the baseline, same run)\n")
     print(
         "| app | median (ms) | p90 (ms) | trials | ratio to baseline | ratio to prompt baseline "
-        "| first change (ms) | last change (ms) | source changes |"
+        "| first change (ms) | last change (ms) | frame starts (ms) | source changes |"
     )
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for label, r in results.items():
         print(
             f"| {label} | {r['median_ms']:.0f} | {r['p90_ms']:.0f} | {r['n']} "
             f"| {r['ratio_to_baseline']:.2f} | {r['ratio_to_prompt_baseline']:.2f} "
             f"| {r['first_change_ms']:.0f} "
-            f"| {r['last_change_ms']:.0f} | {r['changes']:.0f} |"
+            f"| {r['last_change_ms']:.0f} | {r['frame_ms']:.0f} | {r['changes']:.0f} |"
         )
     if args.json:
         args.json.write_text(json.dumps(results, indent=1))

@@ -45,9 +45,12 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def serve_app(port: int, *extra: str) -> subprocess.Popen[bytes]:
+def serve_app(
+    port: int, *extra: str, env_extra: dict[str, str] | None = None
+) -> subprocess.Popen[bytes]:
     """Start ``panel serve app`` on 127.0.0.1:``port`` and wait until /liveness answers."""
     env = dict(os.environ)
+    env.update(env_extra or {})
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     env.pop("BOKEH_ALLOW_WS_ORIGIN", None)
     argv = [

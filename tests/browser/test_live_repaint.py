@@ -108,3 +108,63 @@ def test_packed_feature_lines_unpack_per_kind_in_the_browser(page, explorer_url)
         for row in layer["rows"]:
             assert row["n"] == row["ny"] == row["want_n"] > 1
             assert row["first"] == row["want_first"] and row["last"] == row["want_last"]
+
+
+PIXELS_JS = """() => {
+  const out = {};
+  for (const v of Bokeh.index.all_views ? Bokeh.index.all_views() : []) {
+    if (v.model.type !== 'Plot' && v.model.type !== 'Figure') continue;
+    if (!v.is_displayed) continue;
+    const key = (v.model.title && v.model.title.text) || v.model.id;
+    out[key] = v.export('png', false).canvas.toDataURL();
+  }
+  return out;
+}"""
+
+FIXED_JS = """() => {
+  const P = Bokeh.require('models/plots/plot_canvas').PlotView.prototype;
+  const V = Bokeh.require('core/visuals/visual').VisualProperties.prototype;
+  return [!!P._segcore_overlay_check, !!V._segcore_no_css_values];
+}"""
+
+
+@pytest.fixture(scope="module")
+def unfixed_url():
+    """The explorer served with BokehJS left as it is (``SEGCORE_EXPLORER_PAINT_FIX=0``)."""
+    from .conftest import free_port, serve_app, stop
+
+    port = free_port()
+    proc = serve_app(port, env_extra={"SEGCORE_EXPLORER_PAINT_FIX": "0"})
+    try:
+        yield f"http://127.0.0.1:{port}/app"
+    finally:
+        stop(proc)
+
+
+@pytest.mark.parametrize(
+    ("query", "handle"),
+    [
+        ("scene=flux&gamma=0.9", 0),
+        ("scene=graded&gamma=0.9&psiA=0.5&Sr=0.5", 1),
+    ],
+)
+def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query, handle):
+    """After the same slider steps, every figure is pixel-identical with and without the
+    BokehJS fixes of ``figures.PAINT_FIX_JS`` (skipped style rewrites, skipped layout checks
+    on overlay-only paints, no CSS-variable lookups)."""
+    shots = []
+    for url, fixed in ((explorer_url, [True, True]), (unfixed_url, [False, False])):
+        page.set_viewport_size({"width": 1400, "height": 1000})
+        page.goto(f"{url}?{query}", wait_until="networkidle")
+        wait_for_bokeh(page)
+        page.wait_for_timeout(1500)
+        assert page.evaluate(FIXED_JS) == fixed
+        for _ in range(3):
+            page.evaluate(STEP_JS, [handle, "ArrowRight"])
+            page.wait_for_timeout(500)
+        page.wait_for_timeout(500)
+        shots.append(page.evaluate(PIXELS_JS))
+    fixed_shots, plain_shots = shots
+    assert len(fixed_shots) >= 3 and set(fixed_shots) == set(plain_shots)
+    for key, png in fixed_shots.items():
+        assert png == plain_shots[key], key
