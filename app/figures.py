@@ -220,7 +220,7 @@ def make_figure(
     return fig
 
 
-#: Two harmless BokehJS fixes, installed per document by :func:`install_paint_fix`:
+#: Three harmless BokehJS fixes, installed per document by :func:`install_paint_fix`:
 #:
 #: 1. BokehJS rewrites every renderer's position stylesheet on every paint, even when the
 #:    text is unchanged; the browser then invalidates the styles of the whole figure and
@@ -232,8 +232,14 @@ def make_figure(
 #:    :func:`live`), no side panel can have changed size: a range, axis, title or legend
 #:    change invalidates every painter or requests a layout, and then the full check runs as
 #:    before.  The check is skipped only in that case.
+#: 3. Every visual property (line colour, width, …) is first looked up as a CSS variable
+#:    (``--bk-line-color`` …) with ``getComputedStyle`` on each paint, which forces a style
+#:    recalculation whenever a renderer's position stylesheet moved in the same paint.  No
+#:    stylesheet of Panel, Bokeh or the explorer defines these variables, so the lookup
+#:    returns "" (unset) at once and the model's values are used, as they were.
 #:
-#: Neither changes anything on screen (tests/browser/test_live_repaint.py).
+#: None changes anything on screen: tests/browser/test_live_repaint.py compares the figures
+#: pixel by pixel with and without them (``SEGCORE_EXPLORER_PAINT_FIX=0``).
 PAINT_FIX_JS = """
 const dom = (window.Bokeh && Bokeh.require) ? Bokeh.require("core/dom") : null;
 const proto = dom && dom.InlineStyleSheet ? dom.InlineStyleSheet.prototype : null;
@@ -503,7 +509,10 @@ class MergedFeatureLayer:
             self.source.data = self._columns(self._lines)
 
     def lines_by_kind(self) -> dict[str, dict[str, list[Any]]]:
-        """The plotted lines grouped by kind: ``{kind: {xs, ys, name}}``."""
+        """The plotted lines grouped by kind: ``{kind: {xs, ys, name}}``.
+
+        Read back from the source, so the nodes are the float32 values the browser draws.
+        """
         d = self.source.data
         out: dict[str, dict[str, list[Any]]] = {
             k: {"xs": [], "ys": [], "name": []} for k in self.kinds
