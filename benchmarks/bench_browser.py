@@ -223,29 +223,28 @@ def main(argv: list[str] | None = None) -> None:
     if args.only:
         keep = {k.strip() for k in args.only.split(",")} | {"baseline", "baseline,"}
         targets = [t for t in targets if t[0].split()[0] in keep]
+    scenes = targets[2:]  # (label, url, handle) of the explorer's scenes
+
+    def variant(prefix: str, keep: Any, **serve_kw: Any) -> None:
+        """Serve another explorer and measure ``keep``-selected scenes in the same rounds."""
+        port = free_port()
+        procs.append(serve("app", port, **serve_kw))
+        targets.extend(
+            (f"{prefix}: {label}", url.replace(f":{pa}/", f":{port}/"), idx)
+            for label, url, idx in scenes
+            if keep(label)
+        )
+
     if args.compare is not None:
-        pc = free_port()
-        procs.append(serve("app", pc, root=args.compare.resolve()))
-        targets += [
-            (f"before: {label}", url.replace(f":{pa}/", f":{pc}/"), idx)
-            for label, url, idx in targets[2:]
-        ]
-    if args.ablate_prefetch:
-        pn_ = free_port()
-        procs.append(serve("app", pn_, extra_env={"SEGCORE_EXPLORER_PREFETCH": "0"}))
-        targets += [
-            (f"no prefetch: {label}", url.replace(f":{pa}/", f":{pn_}/"), idx)
-            for label, url, idx in targets[2:]
-            if not label.startswith("before:") and not label.startswith("flux")
-        ]
+        variant("before", lambda label: True, root=args.compare.resolve())
+    if args.ablate_prefetch:  # the flux scene has no prefetch
+        variant(
+            "no prefetch",
+            lambda label: not label.startswith("flux"),
+            extra_env={"SEGCORE_EXPLORER_PREFETCH": "0"},
+        )
     if args.ablate_paint_fix:
-        pf = free_port()
-        procs.append(serve("app", pf, extra_env={"SEGCORE_EXPLORER_PAINT_FIX": "0"}))
-        targets += [
-            (f"no paint fix: {label}", url.replace(f":{pa}/", f":{pf}/"), idx)
-            for label, url, idx in targets[2:]
-            if not label.startswith(("before:", "no prefetch:"))
-        ]
+        variant("no paint fix", lambda label: True, extra_env={"SEGCORE_EXPLORER_PAINT_FIX": "0"})
     results: dict[str, dict[str, float]] = {}
     try:
         with sync_playwright() as p:
