@@ -188,18 +188,17 @@ def simplify_mask(
     a, b = starts[sizes > 2], stops[sizes > 2] - 1
     while a.size:
         n = b - a - 1  # interior nodes of each open segment (all > 0)
+        offs = np.cumsum(n) - n  # where each segment's interior nodes start in ``idx``
         seg = np.repeat(np.arange(a.size), n)
-        idx = a[seg] + 1 + (np.arange(seg.size) - np.repeat(np.cumsum(n) - n, n))
-        ax, ay = X[a][seg], Y[a][seg]
+        idx = a[seg] + 1 + (np.arange(seg.size) - offs[seg])
         dx, dy = (X[b] - X[a])[seg], (Y[b] - Y[a])[seg]
         L = np.hypot(dx, dy)
-        px, py = X[idx] - ax, Y[idx] - ay
+        px, py = X[idx] - X[a][seg], Y[idx] - Y[a][seg]
         safe = np.where(L > 0.0, L, 1.0)
         d = np.where(L > 0.0, np.abs(px * dy - py * dx) / safe, np.hypot(px, py))
         d[~np.isfinite(d)] = np.inf  # a non-finite node (a break) is always kept
         # the farthest interior node of each segment (the first one on ties); the
         # interior nodes of a segment are contiguous, in order
-        offs = np.cumsum(n) - n
         far = np.maximum.reduceat(d, offs)
         cand = np.flatnonzero(d == far[seg])
         first = cand[np.r_[0, np.flatnonzero(np.diff(seg[cand])) + 1]]
