@@ -22,13 +22,7 @@ __all__ = ["BoundedCache", "SimRunner"]
 class SimRunner(BackgroundRunner):
     """Runs :class:`ConeSimulation` in a daemon thread; newer submissions supersede older.
 
-    Parameters
-    ----------
-    on_progress : callable(generation, fraction)
-    on_done : callable(generation, result, from_cache)
-    on_cancel : callable(generation)
-    max_items : int
-        Size of the result cache.
+    The callbacks and the cache size are those of :class:`BackgroundRunner`.
     """
 
     thread_name = "cone-sim"
