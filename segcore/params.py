@@ -1,0 +1,381 @@
+"""Declared parameters: each physical or numerical parameter is declared once here.
+
+A :class:`Param` holds a parameter's name, kind, default, hard bounds (what the core
+accepts), soft bounds (the physical range a slider spans), step, label, paper symbol and
+equation reference (Gajjar 2016, thesis; Gajjar & Gray 2014; Gajjar *et al.* 2016).
+Validation (:meth:`Param.check`), parsing of text from a command line or a URL
+(:meth:`Param.parse`), the CLI options, the explorer's widgets, URL keys, presets and cache
+keys all derive from these declarations.
+
+A :class:`Problem` lists the parameters one problem (homogeneous inflow, graded inflow,
+shear box, …) takes, with its own defaults where they differ from the catalogue
+(:meth:`Param.replace`); :meth:`Problem.values` validates a set of keyword values and
+returns a frozen, hashable :class:`ParamSet` (a cache key, not a positional tuple).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal
+
+__all__ = [
+    "Param",
+    "ParamSet",
+    "Problem",
+    "PARAMETERS",
+    "PROBLEMS",
+    "register_problem",
+    "check_number",
+    "check_integer",
+]
+
+Kind = Literal["number", "integer", "boolean", "choice", "text"]
+
+#: Longest text accepted for any parameter value (URL or CLI), in characters.
+MAX_TEXT = 200
+
+
+def _fmt(v: float) -> str:
+    return f"{v:g}"
+
+
+def _range_text(lo: float | None, hi: float | None, open_lo: bool, open_hi: bool) -> str:
+    """``"in (0, 100]"``, ``">= 0"``, ``"> 0"``, ``"a finite number"``."""
+    if lo is not None and hi is not None:
+        return f"in {'(' if open_lo else '['}{_fmt(lo)}, {_fmt(hi)}{')' if open_hi else ']'}"
+    if lo is not None:
+        return f"{'>' if open_lo else '>='} {_fmt(lo)}"
+    if hi is not None:
+        return f"{'<' if open_hi else '<='} {_fmt(hi)}"
+    return "finite"
+
+
+def check_number(
+    name: str,
+    value: Any,
+    lo: float | None = None,
+    hi: float | None = None,
+    *,
+    open_lo: bool = False,
+    open_hi: bool = False,
+) -> float:
+    """``value`` as a finite float within the bounds, or ``ValueError`` naming ``name``.
+
+    Booleans are refused (``True`` is not a number here), as are NaN and ±inf.
+    """
+    where = _range_text(lo, hi, open_lo, open_hi)
+    bad = ValueError(f"{name} must be a finite number {where}, got {value!r}")
+    if isinstance(value, bool) or value is None or isinstance(value, str | bytes):
+        raise bad
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise bad from None
+    if not math.isfinite(v):
+        raise bad
+    if lo is not None and (v < lo or (open_lo and v == lo)):
+        raise bad
+    if hi is not None and (v > hi or (open_hi and v == hi)):
+        raise bad
+    return v
+
+
+def check_integer(name: str, value: Any, lo: int | None = None, hi: int | None = None) -> int:
+    """``value`` as an int within ``[lo, hi]`` (integral floats accepted), else ``ValueError``."""
+    where = _range_text(lo, hi, False, False)
+    bad = ValueError(f"{name} must be an integer {where}, got {value!r}")
+    if isinstance(value, bool) or value is None or isinstance(value, str | bytes):
+        raise bad
+    try:
+        f = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise bad from None
+    if not math.isfinite(f) or f != int(f):
+        raise bad
+    v = int(f)
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        raise bad
+    return v
+
+
+@dataclass(frozen=True)
+class Param:
+    """One declared parameter.
+
+    Parameters
+    ----------
+    name : str
+        The code name (also the CLI option ``--name`` and the URL key).
+    kind : {"number", "integer", "boolean", "choice", "text"}
+    default : object
+        The default value.
+    bounds : (lo, hi)
+        Hard bounds accepted by the core (``None`` for unbounded); ``open_lo``/``open_hi``
+        make an end exclusive (``S_r > 0``).
+    soft : (lo, hi)
+        The physical range a slider spans (defaults to ``bounds``).
+    step : float
+        Slider step; URL values are rounded to it.
+    label, symbol, equation, doc : str
+        UI label, paper symbol (``"S_r"``), equation reference (``"(2.18), part 2"``) and a
+        one-line description.
+    choices : tuple of str
+        Allowed values of a ``"choice"`` parameter.
+    """
+
+    name: str
+    kind: Kind = "number"
+    default: Any = None
+    bounds: tuple[float | None, float | None] = (None, None)
+    soft: tuple[float, float] | None = None
+    step: float | None = None
+    label: str = ""
+    symbol: str = ""
+    equation: str = ""
+    doc: str = ""
+    choices: tuple[str, ...] = ()
+    open_lo: bool = False
+    open_hi: bool = False
+    unit: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind == "choice" and not self.choices:
+            raise ValueError(f"choice parameter {self.name!r} needs choices")
+        if self.default is not None:
+            self.check(self.default)
+
+    # -- derived -------------------------------------------------------------------------
+    @property
+    def soft_bounds(self) -> tuple[float | None, float | None]:
+        """The slider range: ``soft`` if declared, else the hard bounds."""
+        return self.soft if self.soft is not None else self.bounds
+
+    def range_text(self) -> str:
+        """The accepted range in words, as used in error messages."""
+        if self.kind == "choice":
+            return "one of " + ", ".join(self.choices)
+        if self.kind == "boolean":
+            return "true or false"
+        lo, hi = self.bounds
+        return _range_text(lo, hi, self.open_lo, self.open_hi)
+
+    def replace(self, **changes: Any) -> Param:
+        """A copy with some fields changed (a problem's own default or range)."""
+        return replace(self, **changes)
+
+    # -- validation ----------------------------------------------------------------------
+    def check(self, value: Any) -> Any:
+        """The validated value, or ``ValueError`` naming the parameter and its range."""
+        if self.kind == "number":
+            lo, hi = self.bounds
+            return check_number(
+                self.name, value, lo, hi, open_lo=self.open_lo, open_hi=self.open_hi
+            )
+        if self.kind == "integer":
+            lo, hi = self.bounds
+            return check_integer(
+                self.name,
+                value,
+                None if lo is None else int(lo),
+                None if hi is None else int(hi),
+            )
+        if self.kind == "boolean":
+            if not isinstance(value, bool):
+                raise ValueError(f"{self.name} must be true or false, got {value!r}")
+            return value
+        if self.kind == "choice":
+            if not isinstance(value, str) or value not in self.choices:
+                raise ValueError(
+                    f"{self.name} must be one of {', '.join(self.choices)}, got {value!r}"
+                )
+            return value
+        if not isinstance(value, str) or len(value) > MAX_TEXT:
+            raise ValueError(f"{self.name} must be a text of at most {MAX_TEXT} characters")
+        return value
+
+    def parse(self, text: str) -> Any:
+        """Parse a value from text (CLI or URL) and validate it.
+
+        Numbers accept Python float syntax only (no ``True``, no ``[0.5]``); booleans accept
+        ``true``/``false``/``1``/``0`` (any case); text longer than :data:`MAX_TEXT` is
+        refused before it is parsed.
+        """
+        if not isinstance(text, str):
+            return self.check(text)
+        if len(text) > MAX_TEXT:
+            raise ValueError(f"{self.name}: value longer than {MAX_TEXT} characters")
+        s = text.strip()
+        if self.kind == "number":
+            try:
+                v: Any = float(s)
+            except ValueError:
+                raise ValueError(
+                    f"{self.name} must be a finite number {self.range_text()}, got {text!r}"
+                ) from None
+            return self.check(v)
+        if self.kind == "integer":
+            try:
+                v = float(s) if any(c in s for c in ".eE") else int(s)
+            except (ValueError, OverflowError):
+                raise ValueError(
+                    f"{self.name} must be an integer {self.range_text()}, got {text!r}"
+                ) from None
+            return self.check(v)
+        if self.kind == "boolean":
+            low = s.lower()
+            if low in ("true", "1", "yes", "on"):
+                return True
+            if low in ("false", "0", "no", "off"):
+                return False
+            raise ValueError(f"{self.name} must be true or false, got {text!r}")
+        return self.check(s)
+
+    def round_to_step(self, value: Any) -> Any:
+        """``value`` rounded to the slider step (for URLs free of float noise)."""
+        if self.kind != "number" or self.step is None or not isinstance(value, float):
+            return value
+        decimals = max(0, -math.floor(math.log10(self.step)) + 1) if self.step < 1 else 0
+        return round(round(value / self.step) * self.step, decimals + 1)
+
+
+class ParamSet(Mapping[str, Any]):
+    """A frozen, hashable mapping of validated values (a cache key)."""
+
+    __slots__ = ("_items", "_hash", "problem")
+
+    def __init__(self, problem: str, values: Mapping[str, Any]) -> None:
+        self.problem = problem
+        self._items = tuple(sorted(values.items()))
+        self._hash = hash((problem, self._items))
+
+    def __getitem__(self, key: str) -> Any:
+        for k, v in self._items:
+            if k == key:
+                return v
+        raise KeyError(key)
+
+    def __iter__(self) -> Iterator[str]:
+        return (k for k, _ in self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ParamSet):
+            return NotImplemented
+        return self.problem == other.problem and self._items == other._items
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{k}={v!r}" for k, v in self._items)
+        return f"ParamSet({self.problem!r}, {inner})"
+
+    def replace(self, **changes: Any) -> ParamSet:
+        """A copy with some values changed (validated again by the problem)."""
+        return PROBLEMS[self.problem].values(**{**dict(self._items), **changes})
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A problem and the parameters it takes (with its own defaults)."""
+
+    name: str
+    title: str
+    params: tuple[Param, ...]
+    reference: str = ""
+    doc: str = field(default="", compare=False)
+
+    def __getitem__(self, name: str) -> Param:
+        for p in self.params:
+            if p.name == name:
+                return p
+        raise KeyError(f"problem {self.name!r} has no parameter {name!r}")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.params)
+
+    def defaults(self) -> dict[str, Any]:
+        return {p.name: p.default for p in self.params}
+
+    def values(self, **given: Any) -> ParamSet:
+        """Validate ``given`` (defaults fill the rest) into a frozen :class:`ParamSet`.
+
+        Raises ``ValueError`` on an unknown name or an invalid value.
+        """
+        unknown = sorted(set(given) - set(self.names))
+        if unknown:
+            raise ValueError(
+                f"{self.name} takes {', '.join(self.names)}; unknown: {', '.join(unknown)}"
+            )
+        out = {}
+        for p in self.params:
+            v = given.get(p.name, p.default)
+            out[p.name] = v if v is None else p.check(v)
+        return ParamSet(self.name, out)
+
+
+#: The catalogue of parameters (part 2 notation unless stated).
+PARAMETERS: dict[str, Param] = {
+    p.name: p
+    for p in [
+        Param("gamma", default=0.9, bounds=(0.0, 1.0), step=0.005,
+              label="γ (flux asymmetry)", symbol="γ", equation="(3.4), part 2",
+              doc="Cubic asymmetry parameter; γ > 1/2 makes −F non-convex."),
+        Param("phi0", default=0.5, bounds=(0.0, 1.0), step=0.005,
+              label="φ₀ (inflow concentration)", symbol="φ₀", equation="(5.1), part 2",
+              doc="Homogeneous inflow concentration of small particles."),
+        Param("psiA", default=0.5, bounds=(0.0, 1.0), step=0.005,
+              label="ψ_A (interface height)", symbol="ψ_A", equation="(6.1), part 2",
+              doc="Height of the normally graded inflow discontinuity."),
+        Param("Sr", default=0.5, bounds=(0.0, 1e6), open_lo=True, soft=(0.05, 2.0),
+              step=0.01, label="S_r (segregation number)", symbol="S_r",
+              equation="(2.18), part 2", doc="Non-dimensional segregation number."),
+        Param("Dr", default=0.0, bounds=(0.0, 1e3), soft=(0.0, 0.05), step=0.0005,
+              label="D_r (diffusive remixing)", symbol="D_r", equation="(2.18), part 2",
+              doc="Non-dimensional diffusion number; 0 is the exact hyperbolic limit."),
+        Param("alpha", default=0.5, bounds=(0.0, 1.0), open_hi=True, soft=(0.0, 0.99),
+              step=0.01, label="α (linear profile: basal slip)", symbol="α",
+              equation="(2.40), part 4", doc="Linear profile u = α + 2(1−α)z."),
+        Param("beta", default=3.3, bounds=(0.0, 700.0), open_lo=True, soft=(0.1, 20.0),
+              step=0.1, label="β (exponential profile)", symbol="β",
+              equation="(6.30), part 2", doc="Exponential profile u = β e^{βz}/(e^β − 1)."),
+        Param("family", kind="choice", default="cubic",
+              choices=("quadratic", "cubic", "quartic", "tunuguntla"),
+              label="Flux family", symbol="F", equation="§3, part 2",
+              doc="Segregation flux family: cubic (3.4), quadratic (2.14), …"),
+        Param("profile", kind="choice", default="bagnold",
+              choices=("bagnold", "linear", "exponential", "plug"),
+              label="Velocity profile u(z)", symbol="u", equation="(4.2), part 2",
+              doc="Profile of the map (4.2)."),
+    ]
+}  # fmt: skip
+
+#: The problem registry (filled by :func:`register_problem`).
+PROBLEMS: dict[str, Problem] = {}
+
+
+def register_problem(
+    name: str,
+    title: str,
+    params: Iterable[Param | str],
+    reference: str = "",
+    doc: str = "",
+) -> Problem:
+    """Register a problem; a ``str`` in ``params`` names a catalogue entry as it is."""
+    ps = tuple(PARAMETERS[p] if isinstance(p, str) else p for p in params)
+    prob = Problem(name, title, ps, reference, doc)
+    PROBLEMS[name] = prob
+    return prob
+
+
+register_problem(
+    "homogeneous", "Homogeneous inflow", ["gamma", "phi0", "Sr", "family"], "part 2 §5"
+)
+register_problem(
+    "graded", "Normally graded inflow", ["gamma", "psiA", "Sr", "family"], "part 2 §6"
+)
