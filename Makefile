@@ -9,7 +9,7 @@ PYTHON ?= $(shell if PYENV_VERSION=3.12.1 python3.12 --version >/dev/null 2>&1; 
 PYTEST_ARGS ?=
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: serve test lint bench chromium clean
+.PHONY: serve test lint docs bench chromium clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -31,16 +31,22 @@ chromium:
 serve: $(VENV)/.app
 	$(VENV)/bin/panel serve app --port $(PORT) --address 127.0.0.1 --allow-websocket-origin=localhost:$(PORT) --allow-websocket-origin=127.0.0.1:$(PORT)
 
-test: $(VENV)/.test chromium
-	$(VENV)/bin/ruff check segcore app tests benchmarks
+test: $(VENV)/.test chromium docs
+	$(VENV)/bin/ruff check segcore app tests benchmarks examples
 	$(VENV)/bin/python -m pytest -n 2 --dist loadgroup -q -rfEs $(PYTEST_ARGS)
 
 lint: $(VENV)/.test
 	$(VENV)/bin/ruff check segcore app tests benchmarks
 	$(VENV)/bin/ruff format --check segcore app tests benchmarks
 
+# the documentation site (API reference + user guide + examples); warnings are errors
+DOCS_OUT ?= build/docs
+docs: $(VENV)/.test
+	$(VENV)/bin/python -m sphinx -W --keep-going -q -b html -d $(DOCS_OUT)/.doctrees docs $(DOCS_OUT)/html
+	@echo "documentation: $(DOCS_OUT)/html/index.html"
+
 bench: $(VENV)/.test
 	for f in benchmarks/bench_*.py; do $(VENV)/bin/python $$f; done
 
 clean:
-	rm -rf $(VENV) .pytest_cache .ruff_cache
+	rm -rf $(VENV) .pytest_cache .ruff_cache build

@@ -13,7 +13,6 @@ shocks thick solid, semi-shocks thick dash-dot, fan edges thick dashed, characte
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from io import StringIO
 from typing import Any
@@ -34,6 +33,9 @@ from bokeh.plotting import figure
 
 from segcore.solution import FEATURE_KINDS
 
+from .tuning import UNPACK_JS as _UNPACK_JS
+from .tuning import pack_lines as _pack
+
 __all__ = [
     "PALETTE",
     "KIND_STYLE",
@@ -42,7 +44,6 @@ __all__ = [
     "live",
     "legend_above",
     "FittedRange",
-    "install_paint_fix",
     "FeatureLayer",
     "MergedFeatureLayer",
     "PointLayer",
@@ -218,73 +219,6 @@ def make_figure(
     fig.axis.axis_label_text_font_style = "normal"
     fig.grid.grid_line_alpha = 0.35
     return fig
-
-
-#: Three harmless BokehJS fixes, installed per document by :func:`install_paint_fix`:
-#:
-#: 1. BokehJS rewrites every renderer's position stylesheet on every paint, even when the
-#:    text is unchanged; the browser then invalidates the styles of the whole figure and
-#:    each later ``getComputedStyle`` of the paint forces a style recalculation.  Identical
-#:    rewrites are skipped.
-#: 2. Every repaint (and every paint after a data change) first re-measures the figure's side
-#:    panels (axes with their tick labels, title, colour bar) to see whether the layout must
-#:    change.  When only overlay-level renderers asked for the paint (a slider step: see
-#:    :func:`live`), no side panel can have changed size: a range, axis, title or legend
-#:    change invalidates every painter or requests a layout, and then the full check runs as
-#:    before.  The check is skipped only in that case.
-#: 3. Every visual property (line colour, width, …) is first looked up as a CSS variable
-#:    (``--bk-line-color`` …) with ``getComputedStyle`` on each paint, which forces a style
-#:    recalculation whenever a renderer's position stylesheet moved in the same paint.  No
-#:    stylesheet of Panel, Bokeh or the explorer defines these variables, so the lookup
-#:    returns "" (unset) at once and the model's values are used, as they were.
-#:
-#: None changes anything on screen: tests/browser/test_live_repaint.py compares the figures
-#: pixel by pixel with and without them (``SEGCORE_EXPLORER_PAINT_FIX=0``).
-PAINT_FIX_JS = """
-const dom = (window.Bokeh && Bokeh.require) ? Bokeh.require("core/dom") : null;
-const proto = dom && dom.InlineStyleSheet ? dom.InlineStyleSheet.prototype : null;
-if (proto && proto._update && !proto._segcore_same_css) {
-  const update = proto._update;
-  proto._update = function (css) { if (this.el.textContent !== css) update.call(this, css); };
-  proto._segcore_same_css = true;
-}
-const canvas = (window.Bokeh && Bokeh.require) ? Bokeh.require("models/plots/plot_canvas") : null;
-const plot = canvas && canvas.PlotView ? canvas.PlotView.prototype : null;
-if (plot && plot._invalidate_layout_if_needed && !plot._segcore_overlay_check) {
-  const check = plot._invalidate_layout_if_needed;
-  plot._invalidate_layout_if_needed = function () {
-    const painters = this._invalidated_painters;
-    if (!this._needs_layout && this._invalidate_all === false && painters && painters.size > 0) {
-      let overlay = true;
-      for (const p of painters) if (p.model.level !== "overlay") { overlay = false; break; }
-      if (overlay) return;  // only overlay renderers changed: no side panel moved
-    }
-    check.call(this);
-  };
-  plot._segcore_overlay_check = true;
-}
-const visual = (window.Bokeh && Bokeh.require) ? Bokeh.require("core/visuals/visual") : null;
-const vp = visual && visual.VisualProperties ? visual.VisualProperties.prototype : null;
-if (vp && vp._get_css_value && !vp._segcore_no_css_values) {
-  vp._get_css_value = function () { return ""; };  // no stylesheet defines --bk-line-* etc.
-  vp._segcore_no_css_values = true;
-}
-"""
-
-
-def install_paint_fix(doc: Any) -> None:
-    """Run :data:`PAINT_FIX_JS` in the browser once ``doc`` is ready (no-op without a doc).
-
-    The environment variable ``SEGCORE_EXPLORER_PAINT_FIX=0`` leaves BokehJS as it is (for
-    A/B measurements and the browser test that compares both drawings pixel by pixel).
-    """
-    from bokeh.events import DocumentReady
-    from bokeh.models import CustomJS
-
-    if os.environ.get("SEGCORE_EXPLORER_PAINT_FIX", "1") == "0":
-        return
-    if doc is not None:
-        doc.js_on_event(DocumentReady, CustomJS(code=PAINT_FIX_JS))
 
 
 def _range(spec: Any) -> Any:
@@ -530,47 +464,6 @@ class MergedFeatureLayer:
             out[kind]["ys"].extend(ys)
             out[kind]["name"].extend(names)
         return out
-
-
-#: BokehJS side of :func:`_pack`: row i of the multi-line is ``P[start[i]:stop[i]]`` for x
-#: (``axis`` 0) and ``P[n + start[i]:n + stop[i]]`` for y (``axis`` 1), where ``P = xs[0]``
-#: holds every x, then every y, and ``n = stop[-1]``.
-_UNPACK_JS = """
-const start = src.get_column("start"), stop = src.get_column("stop");
-const P0 = src.get_column("xs")[0] ?? [];
-const off = stop.length > 0 ? axis * stop[stop.length - 1] : 0;
-// a plain typed-array view: BokehJS's NDArray subclasses do not construct sub-views
-const P = P0 instanceof Float32Array ? new Float32Array(P0.buffer, P0.byteOffset, P0.length)
-  : ArrayBuffer.isView(P0) ? new Float64Array(P0.buffer, P0.byteOffset, P0.length) : P0;
-const out = new Array(start.length);
-for (let i = 0; i < out.length; i++) {
-  const a = start[i] + off, b = stop[i] + off;
-  out[i] = ArrayBuffer.isView(P) ? P.subarray(a, b) : Array.prototype.slice.call(P, a, b);
-}
-return out;
-"""
-
-
-def _pack(cols: dict[str, list[Any]]) -> dict[str, list[Any]]:
-    """Pack the per-row lines of ``xs``/``ys`` into ONE float32 array in row 0 of ``xs``.
-
-    Bokeh sends every array as its own websocket frame; a figure with five kinds of lines was
-    ten frames per update, now one: row 0 of ``xs`` holds every row's x, then every row's y
-    (float32: a ten-millionth of the axis span, far below a pixel; the float64 lines stay
-    in Python for the CSV), the other rows of ``xs`` and all rows of ``ys`` are empty, and
-    ``start``/``stop`` give each row's part (unpacked in the browser by :data:`_UNPACK_JS`,
-    in Python by ``lines_by_kind``).
-    """
-    xs, ys = cols["xs"], cols["ys"]
-    sizes = [len(a) for a in xs]
-    stops = np.cumsum(sizes).tolist() if sizes else []
-    cols["start"] = [int(b - n) for b, n in zip(stops, sizes, strict=True)]
-    cols["stop"] = [int(b) for b in stops]
-    if xs:
-        packed = np.concatenate([np.asarray(a, dtype=np.float32) for a in (*xs, *ys)])
-        cols["xs"] = [packed] + [[] for _ in xs[1:]]
-        cols["ys"] = [[] for _ in ys]
-    return cols
 
 
 #: Kinds whose NaN-joined line is named after the kind (many thin lines, no per-line name);

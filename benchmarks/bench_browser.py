@@ -25,7 +25,7 @@ Usage::
     python benchmarks/bench_browser.py [--trials 30] [--json results.json] [--only flux,graded]
         [--compare DIR]   # DIR/app: an earlier version, measured in the same rounds
         [--ablate-prefetch]   # the same explorer without the neighbour prefetch
-        [--ablate-paint-fix]  # the same explorer with BokehJS unpatched (figures.PAINT_FIX_JS)
+        [--ablate-paint-fix]  # the same explorer with BokehJS unpatched (tuning.PAINT_FIX_JS)
 """
 
 from __future__ import annotations

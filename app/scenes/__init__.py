@@ -9,7 +9,7 @@ Adding a scene is one line here, pointing at ``"module:Class"`` (imported lazily
 scene whose module fails to import shows an error in its own tab and does not take the
 explorer down)::
 
-    SceneSpec("waves", "Breaking waves", "app.scenes.waves:WavesScene"),
+    SceneSpec("waves", "Breaking waves", ".waves:WavesScene"),
 
 See :mod:`app.scenes.base` for the contract (``watch``, ``_build``, ``update``, ``presets``,
 ``sidebar``).
@@ -29,8 +29,11 @@ __all__ = ["SceneSpec", "SCENES", "scene_spec", "register_scene"]
 class SceneSpec:
     """One entry of the registry: URL slug, tab title, and the scene factory.
 
-    ``factory`` is either a ``"package.module:ClassName"`` string (imported on first use)
-    or a callable ``factory(controls) -> Scene``.
+    ``factory`` is either a ``"module:ClassName"`` string (imported on first use) or a
+    callable ``factory(controls) -> Scene``.  A module name starting with ``.`` is relative
+    to this package (``".flux:FluxScene"``), which works however the explorer was loaded
+    (as the ``app`` package in tests and scripts, or as the package the Bokeh server makes of
+    the ``app/`` directory); ``".x"`` is read as ``".x"`` for the same reason.
     """
 
     slug: str
@@ -42,21 +45,23 @@ class SceneSpec:
         if callable(self.factory):
             return self.factory
         module, _, name = self.factory.partition(":")
-        return getattr(importlib.import_module(module), name)
+        if module.startswith("app.scenes."):
+            module = module[len("app.scenes") :]
+        return getattr(importlib.import_module(module, package=__name__), name)
 
 
 #: The scenes of the explorer, in tab order.
 SCENES: list[SceneSpec] = [
-    SceneSpec("flux", "Flux functions", "app.scenes.flux:FluxScene"),
-    SceneSpec("homogeneous", "Homogeneous inflow", "app.scenes.homogeneous:HomogeneousScene"),
-    SceneSpec("graded", "Normally graded inflow", "app.scenes.graded:GradedScene"),
-    SceneSpec("cone", "Cone spreading", "app.scenes.cone:ConeScene"),
-    SceneSpec("solver-lab", "Solver lab", "app.scenes.solver_lab:SolverLabScene"),
-    SceneSpec("shearbox", "Shear-box evolution", "app.scenes.shearbox_evolution:ShearBoxScene"),
+    SceneSpec("flux", "Flux functions", ".flux:FluxScene"),
+    SceneSpec("homogeneous", "Homogeneous inflow", ".homogeneous:HomogeneousScene"),
+    SceneSpec("graded", "Normally graded inflow", ".graded:GradedScene"),
+    SceneSpec("cone", "Cone spreading", ".cone:ConeScene"),
+    SceneSpec("solver-lab", "Solver lab", ".solver_lab:SolverLabScene"),
+    SceneSpec("shearbox", "Shear-box evolution", ".shearbox_evolution:ShearBoxScene"),
     SceneSpec(
-        "wave-formation", "Breaking-wave formation", "app.scenes.wave_formation:WaveFormationScene"
+        "wave-formation", "Breaking-wave formation", ".wave_formation:WaveFormationScene"
     ),
-    SceneSpec("breaking", "Breaking waves", "app.scenes.breaking:BreakingScene"),
+    SceneSpec("breaking", "Breaking waves", ".breaking:BreakingScene"),
 ]
 
 

@@ -29,6 +29,7 @@ import param
 
 from ..controls import Controls
 from ..figures import caption, style_figures
+from ..tuning import LiveSlider
 
 __all__ = ["Scene", "slider", "selector"]
 
@@ -38,24 +39,6 @@ _NO_PRESET = "— choose a figure —"
 
 #: Milliseconds after the last update at which summary tables and text are set.
 TEXT_DELAY_MS = 120
-
-
-class PromptFloatSlider(pn.widgets.FloatSlider):
-    """A ``FloatSlider`` whose browser changes reach Python on the next event-loop turn.
-
-    Panel debounces every browser change by ``_debounce`` ms (20 in Panel 1.11, 50 in 1.9)
-    before the watchers run; on a slider step that wait is a third of the whole redraw.
-    Changes arriving while an update runs are still merged into one (Panel collects them
-    until the pending callback has run), so a fast drag does not queue up updates.
-    """
-
-    _debounce = 0
-
-
-class LiveSlider(pn.widgets.EditableFloatSlider):
-    """``EditableFloatSlider`` (slider + text box) built on :class:`PromptFloatSlider`."""
-
-    _slider_widget = PromptFloatSlider
 
 
 def slider(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widgets.Widget:

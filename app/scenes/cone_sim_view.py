@@ -145,7 +145,7 @@ class ConeSimViews:
         self.fig_plan = f
 
     def _circles(self, m: Material, r_sim: float | None = None) -> None:
-        cz = 1.0  # radii are read as plan-view radii (printed (5.58); see docs/notes/cone.md)
+        cz = 1.0  # radii are read as plan-view radii (printed (5.58); see devlog/cone.md)
         s = SteadyCone(self.Q * 1e-6, m)
         fit = self.fit(m)
         items = [

@@ -1,7 +1,7 @@
 """Finite-volume building blocks of the axisymmetric cone model (§5.4, part 5 of Gajjar's thesis).
 
 The depth-averaged equations (5.73)–(5.74) with ∂_θ = 0 and ū_θ = 0 are written on annular cells
-(per radian, area element r dr) as
+(per radian, area element r dr) as ::
 
     ∂_t h + (1/r) ∂_r (r q) = 0,
     ∂_t q + (1/r) ∂_r (r (q²/h + ½g'h²)) = ½g'h²/r + g'h tan ζ − g'h μ_b sgn(ū)

@@ -1,7 +1,7 @@
 """Two-dimensional (r, θ) depth-averaged spreading on a cone: §5.4, part 5 of Gajjar's thesis.
 
 An exploratory extension of :mod:`segcore.cone.simulation` to the full system (5.73)–(5.75) on
-a periodic wedge 0 ≤ θ < Θ of the cone (metric M = r cos ζ), written per unit surface area:
+a periodic wedge 0 ≤ θ < Θ of the cone (metric M = r cos ζ), written per unit surface area::
 
     ∂_t h + (1/r)∂_r(r h ū_r) + (1/M)∂_θ(h ū_θ) = 0,
     ∂_t(hū_r) + (1/r)∂_r(r(hū_r² + ½g'h²)) + (1/M)∂_θ(hū_rū_θ)

@@ -46,7 +46,7 @@ METRICS = ("thesis", "cone")
 
 
 def metric_factor(material: Material, metric: str = "thesis") -> float:
-    """cos ζ for the conical metric, 1 for the thesis's (5.58) (new erratum, docs/notes/cone.md)."""
+    """cos ζ for the conical metric, 1 for the thesis's (5.58) (new erratum, devlog/cone.md)."""
     if metric not in METRICS:
         raise ValueError(f"metric must be one of {METRICS}, got {metric!r}")
     return float(np.cos(material.zeta)) if metric == "cone" else 1.0

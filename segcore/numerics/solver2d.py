@@ -1,7 +1,9 @@
 """Two-dimensional (x, z, t) segregation in a shear flow: breaking-wave formation.
 
-Solves part 4 (1.1) for u = (u(z), 0, 0) (1.11),
+Solves part 4 (1.1) for u = (u(z), 0, 0) (1.11), ::
+
     ∂φ/∂t + ∂(φ û(z))/∂x − ∂(S_r F(φ))/∂z = ∂/∂z(D_r ∂φ/∂z),
+
 with û = u − u_frame, on x₀ ≤ x ≤ x₁, 0 ≤ z ≤ 1, for any velocity profile of
 :mod:`segcore.profiles`.  With D_r = 0 this is (1.12).  Two configurations:
 

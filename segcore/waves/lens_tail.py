@@ -10,7 +10,7 @@ Upper domain: the compression wave FGAF (2.30), the fan AGBCA about A (2.17) for
 the shock GB (2.34) and the shock BC (2.35)–(2.36).
 
 For the cubic flux EA, FA and ξ̃′_FA use the closed forms (2.25), (2.28), (B 12)–(B 13);
-any other flux integrates (2.24) numerically.  Checked errata (see docs/notes): (B 2), (B 6),
+any other flux integrates (2.24) numerically.  Checked errata (see devlog): (B 2), (B 6),
 (B 11), (2.31) carry ξ_F where the fan AGBCA is centred at ξ_A; (2.36) gives
 𝒢 = (ξ_C − ξ_A)F(φ_R) where 𝒢 = (ξ_A − ξ_C)F(φ_R) (its closed form is right), and (2.35b)
 then reads ψ_BC = ψ_R + F′𝒢/(F − φF′), as (2.17) requires.

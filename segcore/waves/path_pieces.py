@@ -148,7 +148,7 @@ class PathMachinery:
     def fan_exit(
         self, species: str, X: float, K: float, p0: float, p1: float, shock, start: bool = True
     ) -> float | None:
-        """Where a fan path ξ − X = K/G(φ) leaving φ = p0 towards p1 meets ``shock``(φ).
+        """Where a fan path ξ − X = K/G(φ) leaving φ = p0 towards p1 meets ``shock(φ)``.
 
         Solved as K − G(φ)(ξ_shock(φ) − X) = 0, which stays finite where G → 0 (φ_M, 1 or 0,
         where the path would run off to infinity); the start point itself is excluded when
@@ -248,7 +248,7 @@ class PathMachinery:
         return self.root_towards_E(lambda c: self.tail_psi(c, xi_s) - psi_e, c_hi)
 
     def root_towards_E(self, fun, c0: float) -> float | None:
-        """First root of ``fun``(c) from c0 towards φ_E, scanned in log(c − φ_E).
+        """First root of ``fun(c)`` from c0 towards φ_E, scanned in log(c − φ_E).
 
         Near φ_E the tail reaches far upstream (ξ_FA → ξ_F, = −∞ at γ = 1), so a uniform scan
         in c would miss roots there; in u = log(c − φ_E) the scan resolves them down to

@@ -150,7 +150,7 @@ def unfixed_url():
 )
 def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query, handle):
     """After the same slider steps, every figure is pixel-identical with and without the
-    BokehJS fixes of ``figures.PAINT_FIX_JS`` (skipped style rewrites, skipped layout checks
+    BokehJS fixes of ``tuning.PAINT_FIX_JS`` (skipped style rewrites, skipped layout checks
     on overlay-only paints, no CSS-variable lookups)."""
     shots = []
     for url, fixed in ((explorer_url, [True, True]), (unfixed_url, [False, False])):

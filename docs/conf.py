@@ -1,0 +1,43 @@
+"""Sphinx configuration of the segcore documentation (``make docs``; warnings are errors)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+project = "segcore"
+author = "segcore contributors"
+copyright = "segcore contributors"
+extensions = [
+    "myst_parser",
+    "numpydoc",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+]
+source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
+exclude_patterns = ["_build"]
+myst_enable_extensions = ["dollarmath", "colon_fence"]
+myst_heading_anchors = 3
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+autodoc_default_options = {"members": True, "show-inheritance": True}
+autodoc_member_order = "bysource"
+html_theme = "alabaster"
+html_static_path: list[str] = []
+nitpicky = False
+suppress_warnings = ["myst.xref_missing"]
+
+
+def _escape_bars(app, what, name, obj, options, lines):  # noqa: ARG001 - Sphinx's signature
+    """Docstrings write absolute values as ``|F′|``; reST would read a substitution."""
+    for i, line in enumerate(lines):
+        if "|" in line and "``" not in line:
+            lines[i] = line.replace("|", r"\|")
+
+
+def setup(app):
+    app.connect("autodoc-process-docstring", _escape_bars)
