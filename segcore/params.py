@@ -379,3 +379,54 @@ register_problem(
 register_problem(
     "graded", "Normally graded inflow", ["gamma", "psiA", "Sr", "family"], "part 2 §6"
 )
+
+
+# -- cone: the open questions of part 5 (bidisperse spreading, fingering onset) -----------------
+#: Bidisperse spreading on a cone, (5.84)–(5.85), part 5 (CLI/URL units: cm³/s, s, degrees).
+CONE_BIDISPERSE = register_problem(
+    "cone-bidisperse",
+    "Bidisperse spreading on a cone",
+    [
+        Param("Q", default=15.0, bounds=(0.0, 1e3), open_lo=True, soft=(5.0, 40.0), step=0.1,
+              label="Q (cm³/s, gate flux)", symbol="Q", equation="(5.58), part 5", unit="cm³/s",
+              doc="Volume flux of the mixture out of the gate."),
+        Param("t_end", default=8.0, bounds=(0.0, 200.0), open_lo=True, soft=(1.0, 30.0),
+              step=0.5, label="simulated time (s)", symbol="t", unit="s",
+              doc="Simulated time."),
+        Param("n", kind="integer", default=160, bounds=(20, 4000), soft=(50, 800), step=10,
+              label="cells", doc="Number of radial cells."),
+        PARAMETERS["phi0"].replace(default=0.7, label="φ₀ (small fraction of the gate flux)",
+                                   equation="(5.84), part 5",
+                                   doc="Volume fraction of small grains in the hopper mix "
+                                       "(§5.5: 70% glass beads)."),
+        PARAMETERS["alpha"].replace(default=0.0, equation="(5.81), part 5",
+                                    label="α (linear profile: 0 simple shear, 1 plug)"),
+        Param("dzeta", default=2.0, bounds=(0.0, 5.0), soft=(0.0, 5.0), step=0.05,
+              label="ζ^l − ζ^s (deg, large-grain friction excess)", symbol="Δζ",
+              equation="(5.85), part 5", unit="deg",
+              doc="Added to ζ₁, ζ₂, ζ₃ of Table A for the large phase, so μ^l > μ^s."),
+    ],
+    "part 5 §5.5",
+)  # fmt: skip
+
+#: Seeded azimuthal modes on the (r, θ) solver, §5.3.3 hypothesis (after Malloggi et al.).
+CONE_FINGERING = register_problem(
+    "cone-fingering",
+    "Fingering onset on a cone",
+    [
+        Param("Q", default=12.97, bounds=(0.0, 1e3), open_lo=True, soft=(5.0, 40.0), step=0.01,
+              label="Q (cm³/s, gate flux)", symbol="Q", equation="(5.63), part 5",
+              unit="cm³/s", doc="Volume flux out of the gate (run 26 of Table B: 12.97)."),
+        Param("mode", kind="integer", default=44, bounds=(1, 400), soft=(4, 120), step=1,
+              label="azimuthal mode number m (fingers round the cone)", symbol="m",
+              doc="Seeded mode; Table B counts 40–69 fingers."),
+        Param("amp", default=0.05, bounds=(0.0, 0.5), open_lo=True, soft=(0.005, 0.2),
+              step=0.005, label="seed amplitude (relative)", symbol="ε",
+              doc="Relative amplitude of the seeded thickness modulation."),
+        Param("n", kind="integer", default=80, bounds=(20, 1000), soft=(40, 300), step=10,
+              label="radial cells", doc="Radial cells of the (r, θ) solver."),
+        Param("n_theta", kind="integer", default=8, bounds=(4, 128), soft=(4, 64), step=1,
+              label="azimuthal cells per wavelength", doc="θ-cells across one wavelength."),
+    ],
+    "part 5 §5.3.3",
+)  # fmt: skip

@@ -199,6 +199,7 @@ class ConeSimulation:
         uo = max(float(u[-1]), 0.0)  # free outflow at the rim, no inflow
         Fh[-1] = h[-1] * uo
         Fq[-1] = h[-1] * uo * uo + 0.5 * gn * h[-1] ** 2
+        self.face_flux = Fh  # mass flux per unit face length (read by the bidisperse model)
         rF_h = e * Fh
         rF_q = e * Fq
         dh = -(rF_h[1:] - rF_h[:-1]) / self.area
