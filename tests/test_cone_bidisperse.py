@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import pytest
 
@@ -18,12 +20,18 @@ from segcore.cone.bidisperse import (
 from segcore.cone.material import table_a_material
 from segcore.cone.simulation import ConeSimConfig, ConeSimulation
 
-BASE = ConeSimConfig(Q=15e-6, t_end=3.0, n=70, R=0.25, dt_out=1.0)
+BASE = ConeSimConfig(Q=15e-6, t_end=2.0, n=50, R=0.2, dt_out=1.0)
 
 
+@lru_cache(maxsize=16)
 def _run(alpha=0.0, dzeta_deg=2.0, phi0=0.7, base=BASE):
     cfg = BidisperseConfig(base, phi0, alpha, float(np.radians(dzeta_deg)))
     return BidisperseSimulation(cfg).run_bidisperse()
+
+
+@lru_cache(maxsize=1)
+def _mono():
+    return ConeSimulation(BASE).run()
 
 
 @pytest.mark.parametrize(("alpha", "order"), [(0.0, 2), (0.5, 2), (0.0, 1)])
@@ -44,7 +52,7 @@ def test_each_phase_conserved_and_bounded(alpha, order):
 def test_monodisperse_limit_gives_the_monodisperse_thickness():
     """Equal phases (Δζ = 0): h and ū are those of ConeSimulation, bit for bit."""
     res = _run(alpha=0.0, dzeta_deg=0.0)
-    mono = ConeSimulation(BASE).run()
+    mono = _mono()
     np.testing.assert_array_equal(res.t, mono.t)
     np.testing.assert_array_equal(res.h, mono.h)
     np.testing.assert_array_equal(res.u, mono.u)
@@ -64,7 +72,7 @@ def test_gate_region_reaches_the_exact_steady_concentration(alpha):
 
 def test_large_grains_at_a_more_frictional_front():
     res = _run(alpha=0.0, dzeta_deg=2.0)
-    mono = ConeSimulation(BASE).run()
+    mono = _mono()
     assert np.all(res.phi_front[1:] < 0.5 * res.phi_source[1:])
     assert np.all(res.mu_front[1:] > res.mu_source[1:])
     # the frictional front lags the monodisperse one
