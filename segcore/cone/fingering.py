@@ -1,0 +1,184 @@
+"""Fingering onset on a cone: seeded azimuthal modes in the (r, θ) model (§5.3.3, part 5).
+
+Gajjar's thesis (part 5, §5.3.3 and §5.6) conjectures, after Malloggi *et al.* (2006), that the
+spreading front becomes unstable to transverse perturbations once the flow has thinned below
+h_start, and suggests testing it by seeding perturbations where h < h_start.  This module does
+that numerically with the depth-averaged model (5.73)–(5.75) of
+:class:`~segcore.cone.sim2d.ConeSimulation2D`:
+
+1. the axisymmetric solver :class:`~segcore.cone.simulation.ConeSimulation` runs to the
+   seeding time t_s (the flow is axisymmetric until then);
+2. its state fills a periodic wedge of angle 2π/m (one wavelength of the azimuthal mode m, i.e.
+   m fingers round the cone) and is multiplied by 1 + ε cos(2πθ m/2π), which keeps the mass;
+3. the (r, θ) solver runs on for a window; the mode's amplitude in the front radius r_f(θ) and
+   in the frontal volume ∫h dr (the last ``zone`` metres behind the mean front) is followed and
+   its growth rate σ = d ln A/dt fitted by least squares.
+
+The seeding thickness is the θ-mean layer's largest thickness in the frontal zone, h_f; the
+hypothesis predicts σ ≤ 0 while h_f > h_start and σ > 0 once h_f < h_start.  Which of the two
+the model does is a result (see docs/cone.md), not an assumption: nothing here forces growth.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..params import PROBLEMS
+from .sim2d import Cone2DResult, ConeSimulation2D
+from .simulation import ConeSimConfig, ConeSimulation
+
+__all__ = [
+    "SeedRun",
+    "seeded_growth",
+    "onset_scan",
+    "onset_radius",
+    "fingers_fit",
+    "mode_amplitude",
+]
+
+#: fig. 5.11: number of fingers ≈ 0.970 per cm³/s · Q + 31.8 (9.7e5 m⁻³ s · Q + 31.8).
+FINGERS_SLOPE_PER_CM3S = 0.970
+FINGERS_OFFSET = 31.8
+
+
+def fingers_fit(Q_cm3s: np.ndarray | float) -> np.ndarray:
+    """The linear fit of fig. 5.11 quoted by the thesis: 0.970 Q + 31.8 (Q in cm³/s)."""
+    return FINGERS_SLOPE_PER_CM3S * np.asarray(Q_cm3s, dtype=float) + FINGERS_OFFSET
+
+
+@dataclass(frozen=True)
+class SeedRun:
+    """A seeded run: amplitudes after the seed and their fitted growth rates (SI)."""
+
+    Q: float
+    mode: int
+    t_seed: float
+    r_front: float  # mean front radius at the seed (m)
+    h_front: float  # largest θ-mean thickness in the frontal zone at the seed (m)
+    h_start: float
+    t: np.ndarray  # times after the seed (s)
+    amp_front: np.ndarray  # relative amplitude of the mode in r_f(θ)
+    amp_volume: np.ndarray  # relative amplitude of the mode in the frontal ∫h dr
+    growth_front: float  # σ of amp_front (1/s)
+    growth_volume: float  # σ of amp_volume (1/s)
+    mass_error: float
+    steps: int
+
+    @property
+    def thin(self) -> bool:
+        """Was the front thinner than h_start when seeded?"""
+        return self.h_front < self.h_start
+
+
+def mode_amplitude(values: np.ndarray) -> np.ndarray:
+    """Relative amplitude of the first Fourier mode along the last axis (one wavelength)."""
+    n = values.shape[-1]
+    ph = 2.0 * np.pi * (np.arange(n) + 0.5) / n
+    c = values @ np.cos(ph) * 2.0 / n
+    s = values @ np.sin(ph) * 2.0 / n
+    mean = np.abs(values.mean(axis=-1))
+    return np.hypot(c, s) / np.maximum(mean, 1e-300)
+
+
+def _fronts(res: Cone2DResult, h_front: float) -> np.ndarray:
+    """r_f(θ) per snapshot: where each θ-row crosses h_front, interpolated between cells."""
+    h = res.h
+    n = h.shape[-1]
+    wet = h >= h_front
+    last = np.where(wet.any(axis=-1), n - 1 - np.argmax(wet[..., ::-1], axis=-1), 0)
+    nxt = np.minimum(last + 1, n - 1)
+    a = np.take_along_axis(h, last[..., None], axis=-1)[..., 0]
+    b = np.take_along_axis(h, nxt[..., None], axis=-1)[..., 0]
+    frac = np.where((a > b) & (nxt > last), (a - h_front) / np.where(a > b, a - b, 1.0), 0.0)
+    return res.r[last] + (res.r[1] - res.r[0]) * np.clip(frac, 0.0, 1.0)
+
+
+def _frontal_volume(res: Cone2DResult, rf_mean: np.ndarray, zone: float) -> np.ndarray:
+    """∫h dr over [r̄_f − zone, R] per θ-row and snapshot (the frontal volume per radian)."""
+    sel = res.r[None, :] >= (rf_mean[:, None] - zone)
+    return np.einsum("tjr,tr->tj", res.h, sel.astype(float)) * (res.r[1] - res.r[0])
+
+
+def _growth(t: np.ndarray, amp: np.ndarray) -> float:
+    """Least-squares slope of ln amp against t (1/s)."""
+    ok = amp > 0
+    if ok.sum() < 2:
+        return 0.0
+    return float(np.polyfit(t[ok], np.log(amp[ok]), 1)[0])
+
+
+def seeded_growth(
+    config: ConeSimConfig,
+    t_seed: float,
+    window: float = 1.0,
+    mode: int = 44,
+    amp: float = 0.05,
+    n_theta: int = 8,
+    zone: float = 0.015,
+    n_out: int = 6,
+) -> SeedRun:
+    """Seed mode ``mode`` with relative amplitude ``amp`` at ``t_seed`` and follow it.
+
+    ``config`` sets Q, the grid and the material (its t_end is ignored); the run costs one
+    axisymmetric run to t_seed plus an (r, θ) run of ``window`` seconds on n × n_theta cells.
+    """
+    prob = PROBLEMS["cone-fingering"]
+    mode = prob["mode"].check(mode)
+    amp = prob["amp"].check(amp)
+    n_theta = prob["n_theta"].check(n_theta)
+    if not (np.isfinite(t_seed) and t_seed > 0):
+        raise ValueError(f"t_seed must be a positive time in (0, inf) s, got {t_seed}")
+    if not (np.isfinite(window) and 0 < window <= 20):
+        raise ValueError(f"window must be a time in (0, 20] s, got {window}")
+    cfg = replace(config, t_end=t_seed, dt_out=t_seed)
+    one = ConeSimulation(cfg)
+    one.run()
+    m = cfg.material
+    two = ConeSimulation2D(cfg, n_theta=n_theta, wedge=2.0 * np.pi / mode)
+    ph = 2.0 * np.pi * (np.arange(n_theta) + 0.5) / n_theta
+    f = (1.0 + amp * np.cos(ph))[:, None]  # Σ cos = 0: the seed keeps the mass
+    two.h = one.h[None, :] * f
+    two.qr = one.q[None, :] * f
+    two.qt = np.zeros_like(two.h)
+    two.t = one.t
+    res = two.run(one.t + window, dt_out=window / n_out)
+    rf = _fronts(res, cfg.h_front)
+    rbar = rf.mean(axis=-1)
+    vol = _frontal_volume(res, rbar, zone)
+    hbar = one.h
+    r_f0 = one.front()
+    hz = hbar[one.rc >= r_f0 - zone]
+    tt = res.t - res.t[0]
+    a_f, a_v = mode_amplitude(rf), mode_amplitude(vol)
+    return SeedRun(
+        cfg.Q, mode, t_seed, r_f0, float(hz.max()) if hz.size else 0.0, m.h_start, tt,
+        a_f, a_v, _growth(tt[1:], a_f[1:]), _growth(tt[1:], a_v[1:]), res.mass_error,
+        res.steps,
+    )  # fmt: skip
+
+
+def onset_scan(
+    config: ConeSimConfig, t_seeds: tuple[float, ...] | np.ndarray, **kw: object
+) -> list[SeedRun]:
+    """:func:`seeded_growth` at several seeding times (the front at several radii)."""
+    return [seeded_growth(config, float(ts), **kw) for ts in t_seeds]  # type: ignore[arg-type]
+
+
+def onset_radius(runs: list[SeedRun], which: str = "volume") -> float | None:
+    """The first seeding radius beyond which the seeded mode grows (σ > 0), else None.
+
+    Linear interpolation of σ between the last decaying and the first growing seed (in r_f).
+    """
+    rs = np.array([r.r_front for r in runs])
+    sig = np.array([r.growth_volume if which == "volume" else r.growth_front for r in runs])
+    order = np.argsort(rs)
+    rs, sig = rs[order], sig[order]
+    grow = np.nonzero(sig > 0)[0]
+    if grow.size == 0:
+        return None
+    i = int(grow[0])
+    if i == 0:
+        return float(rs[0])
+    return float(rs[i - 1] + (rs[i] - rs[i - 1]) * (-sig[i - 1]) / (sig[i] - sig[i - 1]))
