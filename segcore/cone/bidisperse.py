@@ -132,6 +132,14 @@ class BidisperseConfig:
         prob["dzeta"].check(float(np.degrees(self.dzeta)))
         self.large_material()  # raises if the large phase's angles leave their ranges
 
+    def run_job(
+        self,
+        progress: Callable[[float], None] | None = None,
+        cancel: Callable[[], bool] | None = None,
+    ) -> BidisperseResult:
+        """Run this configuration (the background-job interface of the explorer)."""
+        return BidisperseSimulation(self).run_bidisperse(progress, cancel)
+
     def large_material(self) -> Material:
         """The large phase: the small phase's ζ₁, ζ₂, ζ₃ raised by Δζ (so μ^l > μ^s)."""
         m = self.base.material

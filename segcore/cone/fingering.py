@@ -14,13 +14,15 @@ that numerically with the depth-averaged model (5.73)–(5.75) of
    in the frontal volume ∫h dr (the last ``zone`` metres behind the mean front) is followed and
    its growth rate σ = d ln A/dt fitted by least squares.
 
-The seeding thickness is the θ-mean layer's largest thickness in the frontal zone, h_f; the
+The seeding thickness h_f is the axisymmetric layer's largest thickness within ``zone`` (40 mm,
+about the length of the simulated front's tapering nose) behind the front; the
 hypothesis predicts σ ≤ 0 while h_f > h_start and σ > 0 once h_f < h_start.  Which of the two
 the model does is a result (see docs/cone.md), not an assumption: nothing here forces growth.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -30,7 +32,11 @@ from .sim2d import Cone2DResult, ConeSimulation2D
 from .simulation import ConeSimConfig, ConeSimulation
 
 __all__ = [
+    "MAX_WORK_2D",
+    "FingeringJob",
+    "FingeringScan",
     "SeedRun",
+    "work_estimate_2d",
     "seeded_growth",
     "onset_scan",
     "onset_radius",
@@ -116,7 +122,7 @@ def seeded_growth(
     mode: int = 44,
     amp: float = 0.05,
     n_theta: int = 8,
-    zone: float = 0.015,
+    zone: float = 0.04,
     n_out: int = 6,
 ) -> SeedRun:
     """Seed mode ``mode`` with relative amplitude ``amp`` at ``t_seed`` and follow it.
@@ -182,3 +188,83 @@ def onset_radius(runs: list[SeedRun], which: str = "volume") -> float | None:
     if i == 0:
         return float(rs[0])
     return float(rs[i - 1] + (rs[i] - rs[i - 1]) * (-sig[i - 1]) / (sig[i] - sig[i - 1]))
+
+
+#: Largest accepted number of (r, θ) cell-steps of one scan (all its seeds together).
+MAX_WORK_2D = 4.0e7
+
+
+def work_estimate_2d(config: ConeSimConfig, window: float, n_theta: int, mode: int) -> int:
+    """Estimated (r, θ) cell-steps of one seeded run, before it starts.
+
+    The step is bounded by the CFL limit of the gate state's speed ū + 2c on the smallest
+    cell (the azimuthal one at the gate, r₀ cos ζ Δθ) and by the explicit viscous limit there.
+    """
+    m = config.material
+    dr = (config.R - config.r0) / config.n
+    dx = min(dr, config.r0 * np.cos(m.zeta) * 2.0 * np.pi / mode / n_theta)
+    q_in = config.Q / (2.0 * np.pi * config.r0)
+    h_in = (q_in / m.U0) ** 0.4
+    speed = q_in / h_in + 2.0 * np.sqrt(m.g_normal * h_in)
+    dt = config.cfl * dx / speed
+    if config.viscous:
+        dt = min(dt, 0.2 * dx * dx / (m.viscosity * np.sqrt(h_in)))
+    return int(np.ceil(window / dt) + 1) * config.n * n_theta
+
+
+@dataclass(frozen=True)
+class FingeringScan:
+    """Seeded runs at several seeding times, and the onset they show (SI)."""
+
+    job: FingeringJob
+    runs: tuple[SeedRun, ...]
+    onset: float | None  # first seeding radius with σ > 0 (frontal volume), or None
+    r_thin: float | None  # where the axisymmetric layer first stays below h_start
+    work: int
+    cancelled: bool = False
+
+
+@dataclass(frozen=True)
+class FingeringJob:
+    """A background job: :func:`onset_scan` of one mode at several seeding times."""
+
+    config: ConeSimConfig
+    t_seeds: tuple[float, ...]
+    mode: int = 44
+    amp: float = 0.05
+    n_theta: int = 8
+    window: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (1 <= len(self.t_seeds) <= 12):
+            raise ValueError(f"t_seeds must hold 1 to 12 times, got {len(self.t_seeds)}")
+        work = self.work()
+        if work > MAX_WORK_2D:
+            raise ValueError(
+                f"n_theta × n × window too large: about {work:.3g} cell-steps "
+                f"(limit {MAX_WORK_2D:.0e}); lower n, n_theta or the window"
+            )
+
+    def work(self) -> int:
+        one = work_estimate_2d(self.config, self.window, self.n_theta, self.mode)
+        return one * len(self.t_seeds)
+
+    def run_job(
+        self,
+        progress: Callable[[float], None] | None = None,
+        cancel: Callable[[], bool] | None = None,
+    ) -> FingeringScan:
+        """Run the seeds one after another (a cancel is seen between seeds)."""
+        runs: list[SeedRun] = []
+        for i, ts in enumerate(self.t_seeds):
+            if cancel is not None and cancel():
+                return FingeringScan(self, tuple(runs), None, None, self.work(), True)
+            runs.append(
+                seeded_growth(self.config, ts, self.window, self.mode, self.amp, self.n_theta)
+            )
+            if progress is not None:
+                progress((i + 1) / len(self.t_seeds))
+        t_end = max(self.t_seeds)
+        one = ConeSimulation(replace(self.config, t_end=t_end, dt_out=t_end))
+        one.run()
+        return FingeringScan(self, tuple(runs), onset_radius(runs), one.r_thin(), self.work())
