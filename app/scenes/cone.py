@@ -25,6 +25,7 @@ from segcore.cone.steady import SteadyCone
 from ..figures import figure_grid, make_figure
 from . import cone_plots as cp
 from .base import Scene, slider
+from .cone_open import OPEN_PRESETS, ConeOpenViews
 from .cone_runner import BoundedCache, SimRunner
 from .cone_sim_view import PLAN_RIM_MM, ConeSimViews
 
@@ -54,7 +55,7 @@ printed (5.58) implies and as the overhead photographs of Table B measure.
 """
 
 
-class ConeScene(ConeSimViews, Scene):
+class ConeScene(ConeOpenViews, ConeSimViews, Scene):
     """Steady theory, Tables B–C and the axisymmetric simulation of part 5."""
 
     Q = _num(20.0, (5.0, 40.0), 0.1, "Q (cm³/s, gate flux)", 1e3)
@@ -74,13 +75,14 @@ class ConeScene(ConeSimViews, Scene):
 
     _material_names = ("zeta", "zeta1", "zeta2", "zeta3", "L_mm", "d_mm", "beta_f", "nu")
     _sim_names = ("Q", "r0_mm", "sim_T", "sim_n", *_material_names)
-    local_watch = (*_sim_names, "frame")
+    local_watch = (*_sim_names, "frame", *ConeOpenViews._open_names)
     url_parameters = ("Q", "zeta", "r0_mm", "sim_T", "sim_n")
     explanation = _EXPLANATION
     presets = {
         "Fig. 5.10: run 64 (Q = 28.1 cm³/s), Table A": {"Q": 28.1},
         "Fig. 5.2: run 30 (Q = 11.93 cm³/s)": {"Q": 11.93},
         "Fig. 5.2: run 52 (Q = 23.48 cm³/s)": {"Q": 23.48},
+        **OPEN_PRESETS,
     }
 
     # -- construction ------------------------------------------------------------------
@@ -96,6 +98,7 @@ class ConeScene(ConeSimViews, Scene):
         self._build_rcrit()
         self._build_sim()
         self._build_plan()
+        self._build_open()
         self.figures = [
             self.fig_h,
             self.fig_u,
@@ -105,6 +108,7 @@ class ConeScene(ConeSimViews, Scene):
             self.fig_sim,
             self.fig_front,
             self.fig_plan,
+            *self.open_figures,
         ]
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
 
@@ -297,6 +301,7 @@ class ConeScene(ConeSimViews, Scene):
             self._show_frame(self.result, self.frame)
         if changed & set(self._sim_names) and (self.auto_run or self.runner.running):
             self.run_simulation()
+        self._update_open(changed)
 
     def _update_steady(self, m: Material) -> None:
         s = SteadyCone(self.Q * 1e-6, m)
@@ -350,7 +355,7 @@ class ConeScene(ConeSimViews, Scene):
             collapsed=False,
             sizing_mode="stretch_width",
         )
-        return [self.preset, slider(self, "Q"), mat, sim]
+        return [self.preset, slider(self, "Q"), mat, sim, self.open_card()]
 
     def main(self) -> Any:
         controls = pn.Column(

@@ -11,12 +11,25 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable, Hashable
+from typing import Any
 
 from segcore.cone.simulation import ConeSimConfig, ConeSimResult, ConeSimulation
 
 from .runner import BackgroundRunner, BoundedCache
 
-__all__ = ["BoundedCache", "SimRunner"]
+__all__ = ["BoundedCache", "SimRunner", "run_job"]
+
+
+def run_job(cfg: Any, progress: Callable[[float], None], cancel: Callable[[], bool]) -> Any:
+    """Run one job: a :class:`ConeSimConfig`, or any job with ``run_job(progress, cancel)``.
+
+    The bidisperse configuration and the fingering scan of :mod:`segcore.cone` offer
+    ``run_job``; their results carry ``cancelled`` like :class:`ConeSimResult`.
+    """
+    own = getattr(cfg, "run_job", None)
+    if own is not None:
+        return own(progress=progress, cancel=cancel)
+    return ConeSimulation(cfg).run(progress=progress, cancel=cancel)
 
 
 class SimRunner(BackgroundRunner):
@@ -60,7 +73,7 @@ class SimRunner(BackgroundRunner):
                     if not stale():
                         self.on_progress(gen, (i + f) / n)
 
-                res = ConeSimulation(cfg).run(progress=progress, cancel=stale)
+                res = run_job(cfg, progress, stale)
                 if res.cancelled or stale():
                     self.on_cancel(gen)
                     return
@@ -77,7 +90,7 @@ class SimRunner(BackgroundRunner):
                 self.on_progress(gen, f)
 
         try:
-            res = ConeSimulation(cfg).run(progress=progress, cancel=stale)
+            res = run_job(cfg, progress, stale)
         except Exception:  # pragma: no cover - reported as a cancellation
             self.on_cancel(gen)
             raise

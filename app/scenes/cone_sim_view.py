@@ -257,6 +257,9 @@ class ConeSimViews:
         self._schedule(partial(self._finished, gen, res, cached))
 
     def _finished(self, gen: int, res: ConeSimResult, cached: bool) -> None:
+        if not isinstance(res, ConeSimResult):  # a bidisperse run or a fingering scan
+            self._finished_open(gen, res, cached)  # type: ignore[attr-defined]
+            return
         if gen != self.runner.generation:
             return  # superseded
         self.result = res

@@ -22,6 +22,7 @@ the model does is a result (see docs/cone.md), not an assumption: nothing here f
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -115,6 +116,33 @@ def _growth(t: np.ndarray, amp: np.ndarray) -> float:
     return float(np.polyfit(t[ok], np.log(amp[ok]), 1)[0])
 
 
+class Cancelled(Exception):
+    """Raised inside a seeded run when its ``cancel`` callback returns True."""
+
+
+def _run_2d(
+    two: ConeSimulation2D, t_end: float, dt_out: float, cancel: Callable[[], bool] | None
+) -> Cone2DResult:
+    """:meth:`ConeSimulation2D.run`, checking ``cancel`` every 20 steps."""
+    t0, m0, in0 = time.perf_counter(), two.mass(), two.mass_in
+    t_out = np.arange(two.t, t_end + 1e-9, dt_out)
+    H, UR, UT = [], [], []
+    for k, tk in enumerate(t_out):
+        while k > 0 and two.t < tk - 1e-12:
+            two.step(tk - two.t)
+            if cancel is not None and two.steps % 20 == 0 and cancel():
+                raise Cancelled
+        H.append(two.h.copy())
+        UR.append(two._vel(two.h, two.qr))
+        UT.append(two._vel(two.h, two.qt))
+    added = two.mass_in - in0
+    err = abs(two.mass() - m0 - added) / max(m0 + added, 1e-30)
+    return Cone2DResult(
+        two.rc.copy(), two.theta.copy(), t_out, np.array(H), np.array(UR), np.array(UT),
+        err, two.steps, time.perf_counter() - t0,
+    )  # fmt: skip
+
+
 def seeded_growth(
     config: ConeSimConfig,
     t_seed: float,
@@ -124,6 +152,7 @@ def seeded_growth(
     n_theta: int = 8,
     zone: float = 0.04,
     n_out: int = 6,
+    cancel: Callable[[], bool] | None = None,
 ) -> SeedRun:
     """Seed mode ``mode`` with relative amplitude ``amp`` at ``t_seed`` and follow it.
 
@@ -140,7 +169,8 @@ def seeded_growth(
         raise ValueError(f"window must be a time in (0, 20] s, got {window}")
     cfg = replace(config, t_end=t_seed, dt_out=t_seed)
     one = ConeSimulation(cfg)
-    one.run()
+    if one.run(cancel=cancel).cancelled:
+        raise Cancelled
     m = cfg.material
     two = ConeSimulation2D(cfg, n_theta=n_theta, wedge=2.0 * np.pi / mode)
     ph = 2.0 * np.pi * (np.arange(n_theta) + 0.5) / n_theta
@@ -149,7 +179,7 @@ def seeded_growth(
     two.qr = one.q[None, :] * f
     two.qt = np.zeros_like(two.h)
     two.t = one.t
-    res = two.run(one.t + window, dt_out=window / n_out)
+    res = _run_2d(two, one.t + window, window / n_out, cancel)
     rf = _fronts(res, cfg.h_front)
     rbar = rf.mean(axis=-1)
     vol = _frontal_volume(res, rbar, zone)
@@ -254,14 +284,18 @@ class FingeringJob:
         progress: Callable[[float], None] | None = None,
         cancel: Callable[[], bool] | None = None,
     ) -> FingeringScan:
-        """Run the seeds one after another (a cancel is seen between seeds)."""
+        """Run the seeds one after another (``cancel`` is polled every 20 steps)."""
         runs: list[SeedRun] = []
         for i, ts in enumerate(self.t_seeds):
-            if cancel is not None and cancel():
+            try:
+                runs.append(
+                    seeded_growth(
+                        self.config, ts, self.window, self.mode, self.amp, self.n_theta,
+                        cancel=cancel,
+                    )
+                )  # fmt: skip
+            except Cancelled:
                 return FingeringScan(self, tuple(runs), None, None, self.work(), True)
-            runs.append(
-                seeded_growth(self.config, ts, self.window, self.mode, self.amp, self.n_theta)
-            )
             if progress is not None:
                 progress((i + 1) / len(self.t_seeds))
         t_end = max(self.t_seeds)

@@ -174,3 +174,59 @@ def test_sweep_adds_simulated_points(scene):
     # the slope of the simulated points is close to the steady theory's (5.63)
     slope = (pts["r"][1] - pts["r"][0]) / (qs[1] - qs[0])
     assert slope == pytest.approx(1 / (2 * np.pi * M.U0 * M.h_start**2.5) * 1e-3, rel=0.1)
+
+
+# -- open questions: bidisperse front (5.84)–(5.85) and the fingering-onset test (§5.3.3) ----
+def test_bidisperse_preset_plots_the_segcore_run(scene):
+    from app.scenes.cone_open import bidisperse_columns
+    from segcore.cone.bidisperse import BidisperseSimulation, steady_concentration
+
+    label = next(k for k in scene.presets if k.startswith("Bidisperse front"))
+    scene.apply_preset(label)
+    assert scene.open_study == "bidisperse" and not scene.alert.visible
+    scene.bi_T, scene.bi_n = 2.0, 50  # shorter, and superseding the preset's run
+    scene.run_open("bidisperse")
+    assert scene.wait(60)
+    res = scene.open_result
+    direct = BidisperseSimulation(scene.bidisperse_config()).run_bidisperse()
+    np.testing.assert_array_equal(scene.src_bi.data["h"], direct.h[-1] * 1e3)
+    np.testing.assert_array_equal(scene.src_bi_hist.data["phi_front"], direct.phi_front)
+    assert bidisperse_columns(res)["history"]["t"][-1] == pytest.approx(2.0)
+    # the plotted physics: large-rich front, the gate at the exact steady concentration
+    assert direct.phi_front[-1] < 0.5 * direct.phi_source[-1]
+    assert scene.src_bi_steady.data["phi"][0] == pytest.approx(steady_concentration(0.7, 0.0))
+    assert "phase mass errors" in scene.status.object
+
+
+def test_fingering_preset_plots_the_segcore_scan(scene):
+    from app.scenes.cone_open import fingering_columns
+    from segcore.cone.fingering import FingeringJob
+
+    label = next(k for k in scene.presets if k.startswith("Fingering onset, run 26"))
+    scene.apply_preset(label)
+    assert scene.open_study == "fingering" and scene.Q == pytest.approx(12.97)
+    scene.fg_T, scene.fg_seeds, scene.fg_n, scene.fg_theta = 0.5, 1, 30, 4
+    scene.run_open("fingering")  # supersedes the preset's longer scan
+    assert scene.wait(120)
+    job = scene.fingering_job()
+    assert scene.open_result.job == job
+    fresh = FingeringJob(**{f: getattr(job, f) for f in job.__dataclass_fields__})
+    direct = fingering_columns(fresh.run_job())
+    plotted = {"thick": dict(scene.src_fg_thick.data), "thin": dict(scene.src_fg_thin.data)}
+    assert plotted == direct
+    assert "Fingering test, mode 43" in scene.status.object
+
+
+def test_open_question_bad_input_names_the_parameter(scene):
+    scene.bi_phi0 = 1.4
+    with pytest.raises(ValueError, match="phi0"):
+        scene.bidisperse_config()
+    scene.fg_mode = 0
+    with pytest.raises(ValueError, match="mode"):
+        scene.fingering_job()
+    scene.bi_phi0 = 0.7
+    scene.open_study = "bidisperse"
+    scene.bi_dzeta = 9.0
+    scene.open_study = "none"
+    scene.open_study = "bidisperse"  # a bad Δζ reaches the alert, not a traceback
+    assert scene.alert.visible and "dzeta" in scene.alert.object
