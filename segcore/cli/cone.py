@@ -2,7 +2,9 @@
 
 * ``cone-fit`` — least-squares fits of Tables B and C, h_crit (erratum 1), h_stop, h_start;
 * ``cone`` — the steady axisymmetric theory (5.59)–(5.63) at given radii;
-* ``cone-sim`` — the time-dependent axisymmetric depth-averaged model of §5.4.
+* ``cone-sim`` — the time-dependent axisymmetric depth-averaged model of §5.4;
+* ``cone-bidisperse`` — the same with a mixture, (5.84)–(5.85);
+* ``cone-fingering`` — growth rates of seeded azimuthal modes (§5.3.3).
 
 Units on the command line: flux in cm³/s, lengths in mm, angles in degrees, time in s.
 """
@@ -10,6 +12,7 @@ Units on the command line: flux in cm³/s, lengths in mm, angles in degrees, tim
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 import numpy as np
 
@@ -80,6 +83,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     _material_options(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run_sim)
+    register_open(sub)
 
 
 def run_fit(args: argparse.Namespace) -> int:
@@ -179,5 +183,117 @@ def run_sim(args: argparse.Namespace) -> int:
         f"(steady theory {d['r_crit_steady_mm']:.4g} mm)",
         f"relative mass error {res.mass_error:.2e}, {res.steps} steps, {res.runtime_s:.3g} s",
     ]
+    emit(args, d, "\n".join(lines))
+    return 0
+
+
+# -- the open questions of part 5: bidisperse spreading (5.84)–(5.85), fingering onset -------
+def _declared_options(p: argparse.ArgumentParser, problem: str) -> None:
+    """One ``--name`` option per parameter declared in :mod:`segcore.params` for ``problem``."""
+    from ..params import PROBLEMS
+
+    for prm in PROBLEMS[problem].params:
+        flag = "--" + prm.name.replace("_", "-")
+        unit = f" ({prm.unit})" if prm.unit else ""
+        p.add_argument(
+            flag,
+            dest=prm.name,
+            default=None,
+            metavar=prm.kind.upper(),
+            help=f"{prm.label}{unit}, {prm.range_text()}; default {prm.default}",
+        )
+
+
+def _declared_values(args: argparse.Namespace, problem: str) -> Any:
+    """The validated :class:`~segcore.params.ParamSet` of the options given."""
+    from ..params import PROBLEMS
+
+    prob = PROBLEMS[problem]
+    given = {n: prob[n].parse(getattr(args, n)) for n in prob.names if getattr(args, n) is not None}
+    return prob.values(**given)
+
+
+def register_open(sub: argparse._SubParsersAction) -> None:
+    """``cone-bidisperse`` and ``cone-fingering``."""
+    p = sub.add_parser("cone-bidisperse", help="bidisperse spreading on a cone, (5.84)–(5.85)")
+    _declared_options(p, "cone-bidisperse")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=run_bidisperse)
+    p = sub.add_parser("cone-fingering", help="growth of seeded azimuthal modes (§5.3.3)")
+    _declared_options(p, "cone-fingering")
+    p.add_argument("--t-seed", type=float, nargs="+", default=[0.5, 1.0, 2.0, 4.0],
+                   help="seeding times (s), 1 to 12 of them")  # fmt: skip
+    p.add_argument("--window", type=float, default=0.5, help="time followed after a seed (s)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=run_fingering)
+
+
+def run_bidisperse(args: argparse.Namespace) -> int:
+    from ..cone.bidisperse import BidisperseConfig, BidisperseSimulation, steady_concentration
+
+    v = _declared_values(args, "cone-bidisperse")
+    base = ConeSimConfig(Q=v["Q"] * 1e-6, t_end=v["t_end"], n=v["n"], dt_out=v["t_end"] / 8)
+    cfg = BidisperseConfig(base, v["phi0"], v["alpha"], float(np.radians(v["dzeta"])))
+    res = BidisperseSimulation(cfg).run_bidisperse()
+    d = {
+        **dict(v),
+        "t_s": res.t.tolist(),
+        "front_r_mm": (res.r_front * 1e3).tolist(),
+        "phi_front": res.phi_front.tolist(),
+        "phi_gate": res.phi_source.tolist(),
+        "phi_steady": steady_concentration(v["phi0"], v["alpha"]),
+        "mass_error_small": res.mass_error_small,
+        "mass_error_large": res.mass_error_large,
+        "cells": res.work[0],
+        "steps_estimated": res.work[1],
+        "steps": res.steps,
+    }
+    lines = [
+        f"t = {t:5.2f} s: front {r:6.1f} mm, φ̄ front {a:.3f}, φ̄ gate {b:.3f}"
+        for t, r, a, b in zip(d["t_s"], d["front_r_mm"], d["phi_front"], d["phi_gate"],
+                              strict=True)
+    ]  # fmt: skip
+    lines.append(
+        f"steady w(φ̄) = φ₀: φ̄ = {d['phi_steady']:.4f}; phase mass errors "
+        f"{res.mass_error_small:.1e}, {res.mass_error_large:.1e}; {res.steps} steps"
+    )
+    emit(args, d, "\n".join(lines))
+    return 0
+
+
+def run_fingering(args: argparse.Namespace) -> int:
+    from ..cone.fingering import FingeringJob, fingers_fit
+
+    v = _declared_values(args, "cone-fingering")
+    for t in args.t_seed:
+        if not (np.isfinite(t) and t > 0):
+            raise ValueError(f"--t-seed must be positive times in (0, inf) s, got {t}")
+    if not (np.isfinite(args.window) and 0 < args.window <= 20):
+        raise ValueError(f"--window must be a time in (0, 20] s, got {args.window}")
+    base = ConeSimConfig(Q=v["Q"] * 1e-6, t_end=1.0, n=v["n"], R=0.45)
+    job = FingeringJob(base, tuple(args.t_seed), v["mode"], v["amp"], v["n_theta"], args.window)
+    scan = job.run_job()
+    d = {
+        **dict(v),
+        "seeds": [
+            {"t_seed_s": r.t_seed, "r_front_mm": r.r_front * 1e3, "h_front_mm": r.h_front * 1e3,
+             "thin": r.thin, "growth_volume_per_s": r.growth_volume,
+             "growth_front_per_s": r.growth_front, "mass_error": r.mass_error}
+            for r in scan.runs
+        ],
+        "onset_mm": None if scan.onset is None else scan.onset * 1e3,
+        "r_thin_mm": None if scan.r_thin is None else scan.r_thin * 1e3,
+        "fingers_fig_5_11": float(fingers_fit(v["Q"])),
+        "work_cell_steps": scan.work,
+    }  # fmt: skip
+    lines = [
+        f"seed at {s['t_seed_s']:.2f} s: front {s['r_front_mm']:.1f} mm, h_f "
+        f"{s['h_front_mm']:.3f} mm ({'< h_start' if s['thin'] else '≥ h_start'}): "
+        f"σ = {s['growth_volume_per_s']:.3g} /s"
+        for s in d["seeds"]
+    ]
+    onset = "none (no seeded mode grew)" if scan.onset is None else f"{d['onset_mm']:.1f} mm"
+    lines.append(f"onset radius of mode {v['mode']}: {onset}; fig. 5.11: "
+                 f"{d['fingers_fig_5_11']:.1f} fingers at Q = {v['Q']:g} cm³/s")  # fmt: skip
     emit(args, d, "\n".join(lines))
     return 0
