@@ -96,11 +96,6 @@ def _interval(model: Model, u_hat: np.ndarray, boot: np.ndarray) -> dict[str, An
     return {k: (lo[k], hi[k]) for k in lo}
 
 
-def _one(model: Model, data: FitData, psi: np.ndarray, n_grid: int, counter: Counter) -> tuple:
-    u, rss = fit_point(model, data.x, psi, data.phi, n_grid, counter)
-    return u, rss
-
-
 def _candidate(model: Model, u: np.ndarray, rss: float, n: int) -> dict[str, Any]:
     return {
         "family": model.family,
@@ -162,20 +157,19 @@ def fit(
     models = [Model(problem, f, prof, x_max=x_max) for f in families]  # validates the family
     check_identifiable(data, max(m.k for m in models))
     psi = prof.psi(data.z)
-    total = sum(budget(m.k, n_grid, 0) for m in models) + budget(
-        max(m.k for m in models), 0, n_boot
-    )
-    counter = Counter(total, progress)
-    fits = [(m, *_one(m, data, psi, n_grid, counter)) for m in models]
+    total = sum(budget(m.k, n_grid, fine=False) for m in models)
+    fine = max(budget(m.k, n_grid) - budget(m.k, n_grid, fine=False) for m in models)
+    counter = Counter(total + fine, progress)
+    fits = [(m, *fit_point(m, data.x, psi, data.phi, n_grid, counter)) for m in models]
     cands = [_candidate(m, u, rss, data.n) for m, u, rss in fits]
     best = int(np.argmin([c["aic"] for c in cands]))
-    model, u_hat, rss = fits[best]
-    sigma = math.sqrt(rss / max(data.n - model.k, 1))
+    model, u0, rss0 = fits[best]
+    rng = np.random.default_rng(seed)
+    u_hat, rss, boot = bootstrap(model, data.x, psi, data.phi, u0, rss0, n_boot, rng, counter)
     ci: dict[str, Any] = {k: None for k in model.names}
-    if n_boot >= 2 and sigma > 0:
-        rng = np.random.default_rng(seed)
-        boot = bootstrap(model, data.x, psi, u_hat, sigma, n_boot, rng, counter)
+    if boot.shape[0] >= 2:
         ci = _interval(model, u_hat, boot)
+    cands[best] = _candidate(model, u_hat, rss, data.n)
     return FitResult(
         problem, model.family, prof, model.to_params(u_hat), ci, cands[best]["residual_rms"],
         cands[best]["aic"], data.n, n_boot, sum(m.n_solves for m in models),

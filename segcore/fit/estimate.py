@@ -1,18 +1,21 @@
-"""Least squares on the exact solutions, with a coarse-grid start and bootstrap intervals.
+"""Least squares on the exact solutions by nested lattices, and bootstrap intervals.
 
 The fitted field φ(x, z; θ) of Gajjar (2016, thesis, part 2 §5–6) has shocks, so the residual
-is piecewise smooth in θ with small jumps wherever a shock crosses a measurement.  The scheme
-(justified in ``docs/fit.md``):
+sum of squares (RSS) is piecewise smooth in θ with jumps wherever a shock crosses a
+measurement; derivative-based local solvers stall on those jumps.  The scheme (justified in
+``docs/fit.md``) uses RSS values only:
 
-1. a coarse grid over the flux parameter and the inflow value (one exact solve per node),
-   each node scanned over a log grid of S_r for free (φ(ξ, ψ; S_r) = φ(S_r ξ, ψ; 1));
-2. bounded trust-region least squares (``scipy.optimize.least_squares``, ``trf``) from the
-   best few distinct grid nodes, with forward differences of step :data:`DIFF_STEP` in the
-   internal coordinates: far larger than the rounding level, so the Jacobian sees the
-   average slope across the jumps rather than one jump;
-3. a parametric bootstrap with a number of refits fixed before it starts.
+1. a coarse lattice over the flux parameter and the inflow value (one exact solve per node),
+   each node scanned over a log lattice of S_r at almost no cost
+   (φ(ξ, ψ; S_r) = φ(S_r ξ, ψ; 1), see :mod:`segcore.fit.model`);
+2. from the best :data:`N_CHAINS` distinct coarse nodes, :data:`ZOOM_LEVELS` ever finer
+   5 × 5 (× :data:`ZOOM_SR`) lattices centred on the current best node (halving each time);
+3. a fine lattice of ± :data:`BOOT_HALF` standard errors (from a finite-difference Jacobian
+   with steps of :data:`DIFF_STEP`, wider than the jumps) on which the data and every
+   parametric-bootstrap replicate are refitted: the RSS of all replicates on the whole lattice
+   is one matrix product, and the minimum is refined by a parabola through its neighbours.
 
-Every stage has a declared worst-case number of model evaluations (:func:`budget`).
+Every stage has a declared number of exact solves (:func:`budget`), fixed before it starts.
 """
 
 from __future__ import annotations
@@ -22,39 +25,59 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy import optimize
 
 from .model import Model
 
 __all__ = [
     "FitCancelled",
     "Counter",
+    "Lattice",
     "budget",
-    "grid_starts",
-    "refine",
+    "coarse",
+    "zoom",
+    "standard_errors",
+    "fine_lattice",
+    "lattice_fit",
     "fit_point",
-    "bootstrap",
     "DIFF_STEP",
     "N_SR_GRID",
-    "N_STARTS",
-    "MAX_NFEV",
-    "MAX_NFEV_BOOT",
+    "N_CHAINS",
+    "ZOOM_LEVELS",
+    "ZOOM_SR",
+    "BOOT_NODES",
+    "BOOT_SR",
+    "BOOT_HALF",
+    "MAX_WIDEN",
+    "bootstrap",
 ]
 
 FloatArray = NDArray[np.float64]
 
-#: Forward-difference step of the Jacobian in the internal coordinates (γ, φ₀ or ψ_A,
-#: log10 S_r): 0.02 moves a shock by ~0.01–0.05 in ψ, a few data spacings.
+#: Finite-difference step of the Jacobian (internal coordinates: flux parameter, inflow
+#: value, log10 S_r); 0.02 moves a shock by a few data spacings, averaging over the jumps.
 DIFF_STEP = 0.02
-#: S_r values scanned per grid node (log-spaced over the fitted range).
+#: S_r values of the coarse lattice (log-spaced over the fitted range).
 N_SR_GRID = 25
-#: Distinct grid nodes refined by least squares.
-N_STARTS = 3
-#: Most residual evaluations of one least-squares refinement (each also costs k Jacobian
-#: evaluations).
-MAX_NFEV = 30
-#: Most residual evaluations of one bootstrap refit.
-MAX_NFEV_BOOT = 15
+#: Distinct coarse nodes refined by zooming.
+N_CHAINS = 2
+#: Zoom levels (each a ZOOM_NODES² lattice of solves, ZOOM_SHRINK as wide as the one before).
+ZOOM_LEVELS = 5
+#: Nodes per solved axis of a zoom lattice (spanning ± one spacing of the level before).
+ZOOM_NODES = 5
+#: Ratio of the widths of successive zoom lattices.
+ZOOM_SHRINK = 0.5
+#: S_r values of a zoom lattice.
+ZOOM_SR = 9
+#: Nodes per solved axis of the fine (bootstrap) lattice.
+BOOT_NODES = 11
+#: S_r values of the fine lattice.
+BOOT_SR = 41
+#: Half-width of the fine lattice, in standard errors.
+BOOT_HALF = 4.5
+#: Times the fine lattice is widened (× 2) when bootstrap refits pile up on its edge.
+MAX_WIDEN = 2
+#: Largest fraction of refits allowed on the fine lattice's edge before it is widened.
+EDGE_FRACTION = 0.02
 
 
 class FitCancelled(Exception):
@@ -63,7 +86,7 @@ class FitCancelled(Exception):
 
 @dataclass
 class Counter:
-    """Counts model evaluations and reports progress against a fixed budget."""
+    """Counts lattice nodes (exact solves) and reports progress against a fixed budget."""
 
     total: int
     progress: Callable[[float], bool | None] | None = None
@@ -75,102 +98,211 @@ class Counter:
             raise FitCancelled()
 
 
-def budget(k: int, n_grid: int, n_boot: int) -> int:
-    """Worst-case model evaluations of one fit with ``n_boot`` bootstrap refits.
+def budget(k: int, n_grid: int, fine: bool = True) -> int:
+    """Most exact solves of one fit with ``k`` parameters (``fine``: with the fine lattice).
 
-    Grid: ``n_grid**(k-1)`` nodes × :data:`N_SR_GRID` S_r values; refinement:
-    :data:`N_STARTS` × :data:`MAX_NFEV` × (k + 1); bootstrap: ``n_boot`` ×
-    :data:`MAX_NFEV_BOOT` × (k + 1).
+    Coarse ``n_grid**(k-1)``; zoom :data:`N_CHAINS` × :data:`ZOOM_LEVELS` ×
+    :data:`ZOOM_NODES`**(k-1);
+    Jacobian k − 1; fine lattice :data:`BOOT_NODES`**(k-1), built at most
+    1 + :data:`MAX_WIDEN` times.
     """
-    grid = n_grid ** (k - 1) * N_SR_GRID
-    return grid + (N_STARTS * MAX_NFEV + n_boot * MAX_NFEV_BOOT) * (k + 1)
+    s = k - 1
+    n = n_grid**s + N_CHAINS * ZOOM_LEVELS * ZOOM_NODES**s
+    return n + (s + (1 + MAX_WIDEN) * BOOT_NODES**s if fine else 0)
 
 
-def _axes(model: Model, n_grid: int) -> list[FloatArray]:
+@dataclass
+class Lattice:
+    """A tensor lattice: axes of the solved coordinates and of log10 S_r, and φ on it."""
+
+    axes: list[FloatArray]
+    pred: FloatArray  # (nodes, n_sr, n_data)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(a.size for a in self.axes)
+
+    def rss(self, y: FloatArray) -> FloatArray:
+        """RSS of data ``y`` (n,) or replicates (m, n) at every node: shape (m, *shape)."""
+        ys = np.atleast_2d(y)
+        p = self.pred.reshape(-1, self.pred.shape[-1])
+        r = (p * p).sum(axis=1)[:, None] - 2.0 * (p @ ys.T) + (ys * ys).sum(axis=1)[None, :]
+        return np.maximum(r.T, 0.0).reshape(ys.shape[0], *self.shape)
+
+    def best(self, rss: FloatArray) -> FloatArray:
+        """The lattice minimum of one RSS array, refined by a parabola along each axis."""
+        idx = np.unravel_index(int(np.argmin(rss)), rss.shape)
+        u = np.empty(len(self.axes))
+        for d, ax in enumerate(self.axes):
+            i = idx[d]
+            u[d] = ax[i]
+            if 0 < i < ax.size - 1:
+                lo, hi = list(idx), list(idx)
+                lo[d], hi[d] = i - 1, i + 1
+                fm, f0, fp = rss[tuple(lo)], rss[idx], rss[tuple(hi)]
+                den = fm - 2.0 * f0 + fp
+                if den > 0:
+                    u[d] += 0.5 * (ax[i + 1] - ax[i]) * float(np.clip((fm - fp) / den, -1, 1))
+        return u
+
+
+def _build(
+    model: Model, x: FloatArray, psi: FloatArray, axes: list[FloatArray], counter: Counter
+) -> Lattice:
     lo, hi = model.bounds()
-    axes = [
-        lo[i] + (hi[i] - lo[i]) * (np.arange(n_grid) + 0.5) / n_grid for i in range(model.k - 1)
-    ]
-    axes.append(np.linspace(lo[-1], hi[-1], N_SR_GRID))
-    return axes
+    solved = [np.clip(a, lo[i], hi[i]) for i, a in enumerate(axes[:-1])]
+    sr = np.clip(axes[-1], lo[-1], hi[-1])
+    axes = [*solved, sr]
+    nodes = np.stack(np.meshgrid(*solved, indexing="ij"), axis=-1).reshape(-1, len(solved))
+    pred = np.empty((nodes.shape[0], sr.size, x.size))
+    for j, node in enumerate(nodes):
+        pred[j] = model.predict_node(node, sr, x, psi)
+        counter.tick()
+    return Lattice(axes, pred)
 
 
-def grid_starts(
+def coarse(
     model: Model, x: FloatArray, psi: FloatArray, y: FloatArray, n_grid: int, counter: Counter
-) -> list[FloatArray]:
-    """The :data:`N_STARTS` best grid points, at most one per (flux parameter, inflow) node."""
-    axes = _axes(model, n_grid)
-    nodes = np.stack(np.meshgrid(*axes[:-1], indexing="ij"), axis=-1).reshape(-1, model.k - 1)
-    best: list[tuple[float, FloatArray]] = []
-    for node in nodes:
-        rss = np.empty(N_SR_GRID)
-        for j, ls in enumerate(axes[-1]):
-            r = model.predict_u(np.append(node, ls), x, psi) - y
-            rss[j] = float(r @ r)
-        counter.tick(N_SR_GRID)
-        j = int(np.argmin(rss))
-        best.append((float(rss[j]), np.append(node, axes[-1][j])))
-    best.sort(key=lambda t: t[0])
-    return [u for _, u in best[:N_STARTS]]
+) -> list[tuple[float, FloatArray, FloatArray]]:
+    """Coarse lattice; the :data:`N_CHAINS` best distinct nodes as (RSS, u, spacing)."""
+    lo, hi = model.bounds()
+    s = model.k - 1
+    axes = [lo[i] + (hi[i] - lo[i]) * (np.arange(n_grid) + 0.5) / n_grid for i in range(s)]
+    axes.append(np.linspace(lo[-1], hi[-1], N_SR_GRID))
+    lat = _build(model, x, psi, axes, counter)
+    r = lat.rss(y)[0]
+    per_node = r.reshape(-1, N_SR_GRID)
+    order = np.argsort(per_node.min(axis=1))[:N_CHAINS]
+    step = np.append((hi[:s] - lo[:s]) / n_grid, (hi[-1] - lo[-1]) / (N_SR_GRID - 1))
+    out = []
+    for j in order:
+        idx = np.unravel_index(int(j) * N_SR_GRID + int(np.argmin(per_node[j])), r.shape)
+        u = np.array([axes[d][idx[d]] for d in range(model.k)])
+        out.append((float(per_node[j].min()), u, step.copy()))
+    return out
 
 
-def refine(
+def zoom(
     model: Model,
     x: FloatArray,
     psi: FloatArray,
     y: FloatArray,
-    u0: FloatArray,
+    u: FloatArray,
+    step: FloatArray,
     counter: Counter,
-    max_nfev: int = MAX_NFEV,
+) -> tuple[float, FloatArray]:
+    """:data:`ZOOM_LEVELS` lattices of ± one spacing around the best node, halving each time.
+
+    Returns (RSS, u) of the last lattice's parabola-refined minimum, or of its best node
+    when the refined point is no better.
+    """
+    lat, r = None, np.zeros(1)
+    for _ in range(ZOOM_LEVELS):
+        axes = [u[d] + step[d] * np.linspace(-1, 1, ZOOM_NODES) for d in range(model.k - 1)]
+        axes.append(u[-1] + 2 * step[-1] * np.linspace(-1, 1, ZOOM_SR))
+        lat = _build(model, x, psi, axes, counter)
+        r = lat.rss(y)[0]
+        idx = np.unravel_index(int(np.argmin(r)), r.shape)
+        u = np.array([lat.axes[d][idx[d]] for d in range(model.k)])
+        step = ZOOM_SHRINK * step
+    u = lat.best(r)  # type: ignore[union-attr]
+    assert lat is not None
+    res = model.predict_u(u, x, psi) - y
+    if float(res @ res) <= float(r.min()):
+        return float(res @ res), u
+    idx = np.unravel_index(int(np.argmin(r)), r.shape)
+    return float(r.min()), np.array([lat.axes[d][idx[d]] for d in range(model.k)])
+
+
+def standard_errors(
+    model: Model, x: FloatArray, psi: FloatArray, y: FloatArray, u: FloatArray, counter: Counter
 ) -> tuple[FloatArray, float]:
-    """Bounded least squares from ``u0``; returns (u, RSS)."""
+    """Approximate standard errors of u (σ²(JᵀJ)⁻¹, steps :data:`DIFF_STEP`) and σ."""
     lo, hi = model.bounds()
+    r0 = model.predict_u(u, x, psi) - y
+    sigma = float(np.sqrt((r0 @ r0) / max(x.size - model.k, 1)))
+    jac = np.empty((x.size, model.k))
+    for d in range(model.k):
+        h = DIFF_STEP
+        up = u.copy()
+        up[d] = u[d] + h if u[d] + h <= hi[d] else u[d] - h
+        jac[:, d] = (model.predict_u(up, x, psi) - y - r0) / (up[d] - u[d])
+        counter.tick(int(d < model.k - 1))
+    width = hi - lo
+    try:
+        cov = np.linalg.pinv(jac.T @ jac) * sigma**2
+        se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    except np.linalg.LinAlgError:  # pragma: no cover - pinv of a finite matrix
+        se = 0.1 * width
+    return np.clip(se, 2e-4 * width, 0.1 * width), sigma
 
-    def resid(u: FloatArray) -> FloatArray:
-        counter.tick()
-        return model.predict_u(u, x, psi) - y
 
-    u0 = np.clip(u0, lo, hi)
-    f0 = resid(u0)
-    res = optimize.least_squares(
-        resid, u0, bounds=(lo, hi), method="trf", diff_step=DIFF_STEP, max_nfev=max_nfev,
-        x_scale=np.maximum(hi - lo, 1e-12) * 0.1,
-    )  # fmt: skip
-    rss = float(res.fun @ res.fun)
-    if rss > float(f0 @ f0):  # never worse than the start
-        return u0, float(f0 @ f0)
-    return np.asarray(res.x, dtype=float), rss
+def fine_lattice(
+    model: Model, x: FloatArray, psi: FloatArray, u: FloatArray, se: FloatArray, counter: Counter
+) -> Lattice:
+    """The fine lattice: ± :data:`BOOT_HALF` standard errors around ``u``."""
+    axes = [u[d] + BOOT_HALF * se[d] * np.linspace(-1, 1, BOOT_NODES) for d in range(model.k - 1)]
+    axes.append(u[-1] + BOOT_HALF * se[-1] * np.linspace(-1, 1, BOOT_SR))
+    return _build(model, x, psi, axes, counter)
+
+
+def lattice_fit(lat: Lattice, y: FloatArray) -> FloatArray:
+    """Refits of data or replicates (m, n) on a lattice: (m, k) internal coordinates."""
+    r = lat.rss(y)
+    return np.array([lat.best(ri) for ri in r])
 
 
 def fit_point(
     model: Model, x: FloatArray, psi: FloatArray, y: FloatArray, n_grid: int, counter: Counter
 ) -> tuple[FloatArray, float]:
-    """The least-squares estimate: grid start, then the best of the refinements."""
-    out = [
-        refine(model, x, psi, y, u0, counter)
-        for u0 in grid_starts(model, x, psi, y, n_grid, counter)
-    ]
-    return min(out, key=lambda t: t[1])
+    """The least-squares estimate of the coarse lattice and zoom stages: (u, RSS)."""
+    starts = coarse(model, x, psi, y, n_grid, counter)
+    chains = [zoom(model, x, psi, y, u, st, counter) for _, u, st in starts]
+    rss, u = min(chains, key=lambda t: t[0])
+    return u, rss
+
+
+def _on_edge(model: Model, lat: Lattice, u: FloatArray) -> FloatArray:
+    """Which refits sit on an edge of the lattice that is not a bound of the parameter."""
+    lo, hi = model.bounds()
+    edge = np.zeros(u.shape[0], dtype=bool)
+    for d, ax in enumerate(lat.axes):
+        a, b = float(ax[0]), float(ax[-1])
+        edge |= (u[:, d] <= a) & (a > lo[d]) | (u[:, d] >= b) & (b < hi[d])
+    return edge
 
 
 def bootstrap(
     model: Model,
     x: FloatArray,
     psi: FloatArray,
-    u_hat: FloatArray,
-    sigma: float,
+    y: FloatArray,
+    u0: FloatArray,
+    rss0: float,
     n_boot: int,
     rng: np.random.Generator,
     counter: Counter,
-) -> FloatArray:
-    """``n_boot`` parametric-bootstrap refits, shape (n_boot, k), in internal coordinates.
+) -> tuple[FloatArray, float, FloatArray]:
+    """Estimate on the fine lattice and ``n_boot`` parametric-bootstrap refits on it.
 
-    Each replicate is the fitted field plus Gaussian noise of the fitted level, clipped to
-    [0, 1] like a measured concentration, refitted from ``u_hat``.
+    Each replicate is the fitted field plus Gaussian noise of the fitted level σ, clipped to
+    [0, 1] like a measured concentration.  Returns (û, RSS(û), refits (n_boot, k)).
     """
-    y_hat = model.predict_u(u_hat, x, psi)
-    out = np.empty((n_boot, model.k))
-    for b in range(n_boot):
-        y_b = np.clip(y_hat + sigma * rng.standard_normal(y_hat.size), 0.0, 1.0)
-        out[b] = refine(model, x, psi, y_b, u_hat, counter, MAX_NFEV_BOOT)[0]
-    return out
+    se, _ = standard_errors(model, x, psi, y, u0, counter)
+    u_hat, rss, boot = u0, rss0, np.empty((0, model.k))
+    for _ in range(1 + MAX_WIDEN):
+        lat = fine_lattice(model, x, psi, u0, se, counter)
+        u1 = lattice_fit(lat, y)[0]
+        r1 = model.predict_u(u1, x, psi) - y
+        if float(r1 @ r1) <= rss0:
+            u_hat, rss = u1, float(r1 @ r1)
+        if n_boot < 2:
+            break
+        sigma = float(np.sqrt(rss / max(x.size - model.k, 1)))
+        y_hat = model.predict_u(u_hat, x, psi)
+        ys = np.clip(y_hat + sigma * rng.standard_normal((n_boot, x.size)), 0.0, 1.0)
+        boot = lattice_fit(lat, ys)
+        if np.mean(_on_edge(model, lat, boot)) <= EDGE_FRACTION:
+            break
+        se = 2.0 * se
+    return u_hat, rss, boot

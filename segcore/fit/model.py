@@ -138,7 +138,7 @@ class Model:
         if self.problem == "homogeneous":
             from ..inflow.homogeneous import homogeneous
 
-            return homogeneous(v, s, flux=flux)
+            return homogeneous(v, s, flux=flux, method="closed")  # (5.12): exact for every F
         from ..inflow.graded import graded
 
         return graded(v, s, flux=flux)
@@ -165,6 +165,18 @@ class Model:
         fp = None if self.fparam is None else p[self.fparam.name]
         sol = self._unit_solution(fp, p[self.inflow.name])
         return sol.phi(p["Sr"] * x, psi)
+
+    def predict_node(
+        self, node: Any, log_sr: FloatArray, x: FloatArray, psi: FloatArray
+    ) -> FloatArray:
+        """φ at (x, ψ) for one (flux parameter, inflow) node and many log10 S_r: (n_sr, n)."""
+        lo, hi = self.bounds()
+        u = np.clip(np.append(np.asarray(node, dtype=float), 0.0), lo, hi)
+        p = self.to_params(u)
+        fp = None if self.fparam is None else p[self.fparam.name]
+        sol = self._unit_solution(fp, p[self.inflow.name])
+        sr = 10.0 ** np.asarray(log_sr, dtype=float)
+        return sol.phi(sr[:, None] * x[None, :], np.broadcast_to(psi, (sr.size, psi.size)))
 
     def predict(self, params: dict[str, float], x: Any, z: Any) -> FloatArray:
         """φ(x, z) at physical parameter values (x, z broadcast)."""

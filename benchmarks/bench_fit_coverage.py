@@ -1,0 +1,133 @@
+"""Coverage of the 95 % intervals of ``segcore.fit`` (Gajjar 2016, thesis, part 2 §5–6).
+
+A simulation study: for each problem (homogeneous and normally graded inflow, cubic flux) one
+true parameter set, a finite-volume field (:mod:`segcore.fit.synthetic`, a route independent
+of the exact solutions the fit uses) sampled at four stations × 20 heights with the Bagnold
+profile, and ``--n`` data sets made by adding Gaussian noise (σ = 0.03, clipped to [0, 1]).
+Each data set is fitted with ``--boot`` parametric-bootstrap refits; the coverage of a
+parameter is the fraction of data sets whose 95 % interval contains the truth (goal 90–98 %).
+Runs on a multiprocessing pool of at most 2 workers; the wall time is reported.
+
+Run: ``python benchmarks/bench_fit_coverage.py [--n 100] [--boot 30] [--workers 2]``;
+writes ``benchmarks/results/fit_coverage.{json,md}`` (``--out DIR`` elsewhere).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import multiprocessing as mp
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import numpy as np  # noqa: E402
+
+from segcore.fit import fit  # noqa: E402
+from segcore.fit.synthetic import add_noise, fv_data  # noqa: E402
+
+SIGMA = 0.03
+PROFILE = "bagnold"
+Z = np.linspace(0.025, 0.975, 20)
+#: problem → (true parameters, stations)
+TRUTH = {
+    "homogeneous": ({"gamma": 0.9, "phi0": 0.6, "Sr": 1.0}, [0.5, 1.0, 2.0, 3.0]),
+    "graded": ({"gamma": 0.8, "psiA": 0.4, "Sr": 1.0}, [0.4, 0.8, 1.6, 2.4]),
+}
+N_CELLS = 800
+
+_CLEAN: dict = {}
+
+
+def _init(clean: dict) -> None:
+    _CLEAN.update(clean)
+
+
+def _one(task: tuple[str, int, int]) -> dict:
+    problem, i, n_boot = task
+    truth, _ = TRUTH[problem]
+    data = add_noise(_CLEAN[problem], SIGMA, np.random.default_rng(1000 + i))
+    res = fit(problem, data, PROFILE, "cubic", n_boot=n_boot, seed=i)
+    out = {"problem": problem, "i": i, "residual_rms": res.residual_rms}
+    for k, v in truth.items():
+        lo, hi = res.ci95[k]  # type: ignore[misc]
+        out[k] = {"value": res.params[k], "ci95": [lo, hi], "covered": bool(lo <= v <= hi)}
+    return out
+
+
+def summarise(rows: list[dict], problems: list[str]) -> dict:
+    summary = {}
+    for problem in problems:
+        truth = TRUTH[problem][0]
+        rs = [r for r in rows if r["problem"] == problem]
+        per = {}
+        for k, v in truth.items():
+            cov = [r[k]["covered"] for r in rs]
+            vals = np.array([r[k]["value"] for r in rs])
+            widths = np.array([r[k]["ci95"][1] - r[k]["ci95"][0] for r in rs])
+            p = float(np.mean(cov))
+            per[k] = {
+                "truth": v, "coverage": p, "mc_se": math.sqrt(p * (1 - p) / len(cov)),
+                "mean": float(vals.mean()), "sd": float(vals.std(ddof=1)),
+                "median_width": float(np.median(widths)),
+            }  # fmt: skip
+        summary[problem] = {"n": len(rs), "params": per}
+    return summary
+
+
+def write(summary: dict, meta: dict, rows: list[dict], out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "fit_coverage.json").write_text(
+        json.dumps({"meta": meta, "summary": summary, "runs": rows}, indent=1) + "\n"
+    )
+    lines = [
+        "# Coverage of the 95 % intervals of `segcore fit`",
+        "",
+        f"{meta['n']} data sets per problem, σ = {SIGMA}, {meta['n_boot']} bootstrap refits, "
+        f"{meta['workers']} workers, wall time {meta['wall_s']:.0f} s.",
+        "",
+        "| problem | parameter | truth | coverage | MC s.e. | mean estimate | sd | median CI width |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for problem, s in summary.items():
+        for k, d in s["params"].items():
+            lines.append(
+                f"| {problem} | {k} | {d['truth']:g} | {100 * d['coverage']:.0f} % | "
+                f"{100 * d['mc_se']:.1f} % | {d['mean']:.4f} | {d['sd']:.4f} | "
+                f"{d['median_width']:.4f} |"
+            )
+    (out / "fit_coverage.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=100, help="data sets per problem")
+    ap.add_argument("--boot", type=int, default=30, help="bootstrap refits per fit")
+    ap.add_argument("--workers", type=int, default=2, choices=(1, 2))
+    ap.add_argument("--problems", default="homogeneous,graded")
+    ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    a = ap.parse_args(argv)
+    problems = [p for p in a.problems.split(",") if p]
+    t0 = time.perf_counter()
+    clean = {
+        p: fv_data(p, TRUTH[p][0], "cubic", TRUTH[p][1], Z, PROFILE, N_CELLS) for p in problems
+    }
+    tasks = [(p, i, a.boot) for p in problems for i in range(a.n)]
+    with mp.get_context("fork").Pool(a.workers, initializer=_init, initargs=(clean,)) as pool:
+        rows = pool.map(_one, tasks, chunksize=1)
+    meta = {
+        "n": a.n, "n_boot": a.boot, "workers": a.workers, "sigma": SIGMA, "profile": PROFILE,
+        "n_cells": N_CELLS, "stations": {p: TRUTH[p][1] for p in problems},
+        "n_z": int(Z.size), "wall_s": time.perf_counter() - t0,
+    }  # fmt: skip
+    write(summarise(rows, problems), meta, rows, a.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
