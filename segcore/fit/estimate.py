@@ -20,11 +20,13 @@ Every stage has a declared number of exact solves (:func:`budget`), fixed before
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import optimize, special
 
 from .model import Model
 
@@ -49,6 +51,7 @@ __all__ = [
     "BOOT_HALF",
     "MAX_WIDEN",
     "bootstrap",
+    "noise_level",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -71,11 +74,15 @@ ZOOM_SR = 9
 #: Nodes per solved axis of the fine (bootstrap) lattice.
 BOOT_NODES = 11
 #: S_r values of the fine lattice.
-BOOT_SR = 41
+BOOT_SR = 61
 #: Half-width of the fine lattice, in standard errors.
 BOOT_HALF = 4.5
-#: Times the fine lattice is widened (× 2) when bootstrap refits pile up on its edge.
-MAX_WIDEN = 2
+#: Least half-width of the fine lattice in log10 S_r (S_r costs no solves: keep it wide).
+SR_MIN_HALF = 0.1
+#: Times the fine lattice is widened when bootstrap refits pile up on its edge.
+MAX_WIDEN = 3
+#: Widening factor of a coordinate whose refits pile up on the edge.
+WIDEN = 2.5
 #: Largest fraction of refits allowed on the fine lattice's edge before it is widened.
 EDGE_FRACTION = 0.02
 
@@ -238,11 +245,11 @@ def standard_errors(
 
 
 def fine_lattice(
-    model: Model, x: FloatArray, psi: FloatArray, u: FloatArray, se: FloatArray, counter: Counter
+    model: Model, x: FloatArray, psi: FloatArray, u: FloatArray, half: FloatArray, counter: Counter
 ) -> Lattice:
-    """The fine lattice: ± :data:`BOOT_HALF` standard errors around ``u``."""
-    axes = [u[d] + BOOT_HALF * se[d] * np.linspace(-1, 1, BOOT_NODES) for d in range(model.k - 1)]
-    axes.append(u[-1] + BOOT_HALF * se[-1] * np.linspace(-1, 1, BOOT_SR))
+    """The fine lattice: ``u`` ± ``half`` (per coordinate)."""
+    axes = [u[d] + half[d] * np.linspace(-1, 1, BOOT_NODES) for d in range(model.k - 1)]
+    axes.append(u[-1] + half[-1] * np.linspace(-1, 1, BOOT_SR))
     return _build(model, x, psi, axes, counter)
 
 
@@ -263,13 +270,36 @@ def fit_point(
 
 
 def _on_edge(model: Model, lat: Lattice, u: FloatArray) -> FloatArray:
-    """Which refits sit on an edge of the lattice that is not a bound of the parameter."""
+    """Per coordinate, the fraction of refits on a lattice edge that is not a parameter bound."""
     lo, hi = model.bounds()
-    edge = np.zeros(u.shape[0], dtype=bool)
+    out = np.zeros(len(lat.axes))
     for d, ax in enumerate(lat.axes):
         a, b = float(ax[0]), float(ax[-1])
-        edge |= (u[:, d] <= a) & (a > lo[d]) | (u[:, d] >= b) & (b < hi[d])
-    return edge
+        out[d] = np.mean(((u[:, d] <= a) & (a > lo[d])) | ((u[:, d] >= b) & (b < hi[d])))
+    return out
+
+
+def noise_level(y_hat: FloatArray, y: FloatArray, k: int) -> float:
+    """σ of measurements clipped to [0, 1] (a censored normal), for a fit with ``k`` parameters.
+
+    Maximum likelihood over σ with the fitted field ``y_hat`` fixed: a value strictly inside
+    (0, 1) has the normal density, a value of exactly 0 (or 1) the probability
+    Φ(−ŷ/σ) (or Φ((ŷ − 1)/σ)) that the noise pushed it out of range; the result is scaled by
+    √(n/(n − k)) for the fitted parameters.
+    """
+    inner = (y > 0.0) & (y < 1.0)
+    r2 = float(((y - y_hat)[inner] ** 2).sum())
+    lo0, hi1 = -y_hat[y <= 0.0], y_hat[y >= 1.0] - 1.0
+    n_in = int(inner.sum())
+
+    def nll(log_s: float) -> float:
+        sg = math.exp(log_s)
+        out = n_in * log_s + 0.5 * r2 / sg**2
+        out -= float(special.log_ndtr(lo0 / sg).sum() + special.log_ndtr(hi1 / sg).sum())
+        return out
+
+    res = optimize.minimize_scalar(nll, bounds=(math.log(1e-6), 0.0), method="bounded")
+    return math.exp(float(res.x)) * math.sqrt(y.size / max(y.size - k, 1))
 
 
 def bootstrap(
@@ -285,24 +315,28 @@ def bootstrap(
 ) -> tuple[FloatArray, float, FloatArray]:
     """Estimate on the fine lattice and ``n_boot`` parametric-bootstrap refits on it.
 
-    Each replicate is the fitted field plus Gaussian noise of the fitted level σ, clipped to
-    [0, 1] like a measured concentration.  Returns (û, RSS(û), refits (n_boot, k)).
+    Each replicate is the fitted field plus Gaussian noise of the fitted level σ
+    (:func:`noise_level`), clipped to [0, 1] like a measured concentration.  Returns
+    (û, RSS(û), refits (n_boot, k)).
     """
     se, _ = standard_errors(model, x, psi, y, u0, counter)
+    half = BOOT_HALF * se
+    half[-1] = max(half[-1], SR_MIN_HALF)
     u_hat, rss, boot = u0, rss0, np.empty((0, model.k))
     for _ in range(1 + MAX_WIDEN):
-        lat = fine_lattice(model, x, psi, u0, se, counter)
+        lat = fine_lattice(model, x, psi, u0, half, counter)
         u1 = lattice_fit(lat, y)[0]
         r1 = model.predict_u(u1, x, psi) - y
         if float(r1 @ r1) <= rss0:
             u_hat, rss = u1, float(r1 @ r1)
         if n_boot < 2:
             break
-        sigma = float(np.sqrt(rss / max(x.size - model.k, 1)))
         y_hat = model.predict_u(u_hat, x, psi)
+        sigma = noise_level(y_hat, y, model.k)
         ys = np.clip(y_hat + sigma * rng.standard_normal((n_boot, x.size)), 0.0, 1.0)
         boot = lattice_fit(lat, ys)
-        if np.mean(_on_edge(model, lat, boot)) <= EDGE_FRACTION:
+        edge = _on_edge(model, lat, boot) > EDGE_FRACTION
+        if not edge.any():
             break
-        se = 2.0 * se
+        half = np.where(edge, WIDEN * half, half)
     return u_hat, rss, boot
