@@ -39,6 +39,7 @@ COMMAND_MODULES = [
     "solve",
     "sweep",
     "cone",
+    "fit",
 ]
 
 

@@ -66,15 +66,15 @@ N_CHAINS = 2
 #: Zoom levels (each a ZOOM_NODES² lattice of solves, ZOOM_SHRINK as wide as the one before).
 ZOOM_LEVELS = 5
 #: Nodes per solved axis of a zoom lattice (spanning ± one spacing of the level before).
-ZOOM_NODES = 5
+ZOOM_NODES = 3
 #: Ratio of the widths of successive zoom lattices.
 ZOOM_SHRINK = 0.5
 #: S_r values of a zoom lattice.
 ZOOM_SR = 9
 #: Nodes per solved axis of the fine (bootstrap) lattice.
-BOOT_NODES = 11
+BOOT_NODES = 9
 #: S_r values of the fine lattice.
-BOOT_SR = 61
+BOOT_SR = 41
 #: Half-width of the fine lattice, in standard errors.
 BOOT_HALF = 4.5
 #: Least half-width of the fine lattice in log10 S_r (S_r costs no solves: keep it wide).
