@@ -46,7 +46,8 @@ def _modules() -> set[str]:
 def test_api_reference_lists_every_module():
     text = "\n".join(p.read_text() for p in (ROOT / "docs" / "api").glob("*.md"))
     listed = set(re.findall(r"automodule:: (\S+)", text))
-    assert _modules() <= listed, sorted(_modules() - listed)
+    missing = sorted(_modules() - listed)
+    assert not missing, f"run python docs/gen_api.py to list {missing}"
 
 
 def test_examples_page_includes_every_example():

@@ -130,7 +130,7 @@ class Lattice:
         return tuple(a.size for a in self.axes)
 
     def rss(self, y: FloatArray) -> FloatArray:
-        """RSS of data ``y`` (n,) or replicates (m, n) at every node: shape (m, *shape)."""
+        """RSS of data ``y`` (n,) or replicates (m, n) at every node: shape ``(m, *shape)``."""
         ys = np.atleast_2d(y)
         p = self.pred.reshape(-1, self.pred.shape[-1])
         r = (p * p).sum(axis=1)[:, None] - 2.0 * (p @ ys.T) + (ys * ys).sum(axis=1)[None, :]
