@@ -22,6 +22,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
+from .params import check_number
+
 __all__ = [
     "Flux",
     "QuadraticFlux",
@@ -34,6 +36,9 @@ __all__ = [
     "make_flux",
     "cubic_A",
     "check_unit",
+    "family_params",
+    "takes_gamma",
+    "resolve_flux",
     "vbisect",
 ]
 
@@ -42,14 +47,11 @@ _EPS = 1e-13
 
 
 def check_unit(name: str, value: float, lo: float = 0.0, hi: float = 1.0) -> float:
-    """Return ``value`` as float, or raise ``ValueError`` naming the parameter and range."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number in [{lo:g}, {hi:g}], got {value!r}") from None
-    if not (math.isfinite(v) and lo <= v <= hi):
-        raise ValueError(f"{name} must lie in [{lo:g}, {hi:g}], got {value!r}")
-    return v
+    """``value`` as a finite float in [lo, hi] (booleans refused), else ``ValueError``.
+
+    A thin alias of :func:`segcore.params.check_number` kept for its many callers.
+    """
+    return check_number(name, value, lo, hi)
 
 
 def vbisect(
@@ -472,12 +474,7 @@ class TunuguntlaFlux(_NormalisedFlux):
 
     def __init__(self, r: float = 2.0) -> None:
         super().__init__()
-        try:
-            rv = float(r)
-        except (TypeError, ValueError):
-            raise ValueError(f"r must be a number in [1, 100], got {r!r}") from None
-        if not (math.isfinite(rv) and 1.0 <= rv <= 100.0):
-            raise ValueError(f"r must lie in [1, 100], got {r!r}")
+        rv = check_number("r", r, 1.0, 100.0)
         self.r = rv
         self.params = {"r": rv}
         self._normalise()
@@ -579,6 +576,74 @@ register_flux("quadratic", QuadraticFlux, {})
 register_flux("cubic", CubicFlux, {"gamma": 0.9})
 register_flux("quartic", QuarticFlux, {"gamma": 0.9})
 register_flux("tunuguntla", TunuguntlaFlux, {"r": 2.0})
+
+
+def family_params(family: str) -> tuple[str, ...]:
+    """The parameter names a registered flux family takes (``()`` for the quadratic)."""
+    if family not in FLUXES:
+        raise ValueError(f"family must be one of {', '.join(sorted(FLUXES))}, got {family!r}")
+    return tuple(sorted(FLUXES[family][1]))
+
+
+def takes_gamma(family: str) -> bool:
+    """Whether a registered family has the asymmetry parameter γ (cubic (3.4), quartic…)."""
+    return "gamma" in family_params(family)
+
+
+def resolve_flux(
+    gamma: float | Flux | None = None,
+    flux: Flux | None = None,
+    *,
+    family: str | None = None,
+    r: float | None = None,
+    name: str = "gamma",
+) -> Flux:
+    """The one flux resolver: a ``flux`` object, or a registered ``family`` with its parameters.
+
+    Parameters
+    ----------
+    gamma : float or Flux, optional
+        The asymmetry γ of a family that takes it (cubic (3.4) by default); a
+        :class:`Flux` passed here is taken as ``flux``.
+    flux : Flux, optional
+        A flux object; then ``gamma``, ``family`` and ``r`` must not be given.
+    family : str, optional
+        A registered family (:data:`FLUXES`), ``"cubic"`` when omitted.
+    r : float, optional
+        The Tunuguntla ratio (families that take it).
+    name : str
+        The name of γ in error messages (``"kappa"`` in part 3).
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter: a missing γ, a parameter the family does not take, both a
+        flux and parameters, or a value out of its range.
+    """
+    if isinstance(gamma, Flux):
+        if flux is not None:
+            raise ValueError(f"give exactly one of {name} (a number in [0, 1]) and flux")
+        gamma, flux = None, gamma
+    if flux is not None:
+        if not isinstance(flux, Flux):
+            raise ValueError(f"flux must be a segcore.flux.Flux, got {type(flux).__name__}")
+        if gamma is not None or r is not None or family is not None:
+            raise ValueError(f"give exactly one of {name} (a number in [0, 1]) and flux")
+        return flux
+    family = "cubic" if family is None else family
+    takes = family_params(family)
+    given = {"gamma": gamma, "r": r}
+    extra = [k for k, v in given.items() if v is not None and k not in takes]
+    if extra:
+        shown = ", ".join(name if k == "gamma" else k for k in extra)
+        what = ", ".join(name if k == "gamma" else k for k in takes) or "no parameters"
+        raise ValueError(f"flux family {family!r} takes {what}; got {shown}")
+    if "gamma" in takes and gamma is None:
+        raise ValueError(f"{name} is required for the {family} flux (a number in [0, 1])")
+    if gamma is not None:
+        gamma = check_unit(name, gamma)
+    kw = {k: v for k, v in given.items() if v is not None}
+    return FLUXES[family][0](**kw)
 
 
 def make_flux(family: str = "cubic", **params: float) -> Flux:

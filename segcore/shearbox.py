@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import integrate, optimize
 from scipy.interpolate import CubicHermiteSpline
 
-from .flux import CubicFlux, Flux, check_unit, vbisect
+from .flux import CubicFlux, Flux, resolve_flux, vbisect
 from .inflow.graded import transition_psiA
 from .inflow.graded_geometry import xi_F_of
 
@@ -39,11 +39,7 @@ FloatArray = NDArray[np.float64]
 
 
 def _flux(kappa: float | None, flux: Flux | None) -> Flux:
-    if flux is not None:
-        return flux
-    if kappa is None:
-        raise ValueError("kappa must be given (a number in [0, 1]) when no flux is passed")
-    return CubicFlux(check_unit("kappa", kappa))
+    return resolve_flux(kappa, flux, name="kappa")
 
 
 def _positive(name: str, v: float) -> float:

@@ -12,38 +12,30 @@ from typing import Any
 
 import numpy as np
 
-from ..flux import FLUXES, make_flux
+from ..budget import check_work, estimate_points
 from ..waves.breaking import BreakingWaveSolution, breaking_wave
-from . import emit
+from . import add_flux_options, add_max_work, add_param, emit, flux_from_args
 
 
 def add_wave_arguments(p: argparse.ArgumentParser) -> None:
     """The options that define a wave (shared with ``segcore paths``)."""
-    p.add_argument("--gamma", type=float, default=None, help="cubic asymmetry gamma in [0, 1]")
-    p.add_argument("--family", default="cubic", help=f"flux family: {', '.join(sorted(FLUXES))}")
-    p.add_argument("--r", type=float, default=None, help="Tunuguntla ratio r in [1, 100]")
-    p.add_argument(
-        "--alpha", type=float, default=None, help="linear profile (2.40), 0 <= alpha < 1"
-    )
+    add_param(p, "gamma", default=None)
+    add_flux_options(p)
+    add_param(p, "alpha", default=None, help="linear profile (2.40), 0 <= alpha < 1")
     p.add_argument(
         "--profile",
         default=None,
         help="velocity profile: linear:ALPHA, bagnold or exponential:BETA (not with --alpha)",
     )
-    p.add_argument(
-        "--Hup", type=float, default=0.9, help="top of the wave, in [0, 1] (default 0.9)"
-    )
-    p.add_argument(
-        "--Hdown", type=float, default=0.1, help="bottom of the wave, in [0, 1] (default 0.1)"
-    )
-    p.add_argument("--Sr", type=float, default=1.0, help="segregation number S_r > 0 (default 1)")
+    add_param(p, "Hup", help="top of the wave, in [0, 1] (default 0.9)")
+    add_param(p, "Hdown", help="bottom of the wave, in [0, 1] (default 0.1)")
+    add_param(p, "Sr", default=1.0, help="segregation number S_r in [1e-6, 1e6] (default 1)")
+    add_max_work(p)
     p.add_argument("--json", action="store_true", help="print JSON")
 
 
 def wave_from_args(args: argparse.Namespace) -> BreakingWaveSolution:
     """Build the wave from parsed options (ValueError on bad input)."""
-    if args.family in ("cubic", "quartic") and args.gamma is None:
-        raise ValueError("--gamma is required for this flux family (a number in [0, 1])")
     if args.profile is None and args.alpha is None:
         raise ValueError("--alpha (a number in [0, 1)) or --profile is required")
     if args.profile is not None and args.alpha is not None:
@@ -51,7 +43,7 @@ def wave_from_args(args: argparse.Namespace) -> BreakingWaveSolution:
             f"--alpha applies only to the linear profile (2.40) and cannot be combined with "
             f"--profile {args.profile} (give --profile linear:ALPHA or --alpha alone)"
         )
-    flux = make_flux(args.family, gamma=args.gamma, r=args.r)
+    flux = flux_from_args(args, args.gamma)
     return breaking_wave(
         flux=flux,
         alpha=args.alpha,
@@ -98,18 +90,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         ),
     )
     add_wave_arguments(p)
-    p.add_argument(
-        "--at-x",
-        type=float,
-        default=None,
-        dest="at_x",
-        help="also give phi(z) on the section x = X",
-    )
-    p.add_argument("--n", type=int, default=101, help="points of the --at-x profile (>= 2)")
+    add_param(p, "x", "--at-x", default=None, dest="at_x",
+              help="also give phi(z) on the section x = X, |X| <= 1e6")  # fmt: skip
+    add_param(p, "n", help="points of the --at-x profile (>= 2)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.at_x is not None:
+        check_work(estimate_points(args.n), "n", args.max_work)
     sol = wave_from_args(args)
     data = wave_summary(sol)
     lines = [f"structure: {sol.structure}"]
@@ -121,10 +110,6 @@ def run(args: argparse.Namespace) -> int:
         xi, psi = data["points"][k]
         lines.append(f"  {k}: (xi, psi) = ({_g(xi)}, {_g(psi)})   (x, z) = ({_g(x)}, {_g(z)})")
     if args.at_x is not None:
-        if args.n < 2:
-            raise ValueError(f"--n must be an integer >= 2, got {args.n}")
-        if not np.isfinite(args.at_x):
-            raise ValueError("--at-x must be a finite number")
         prof = sol.profile_at_x(args.at_x, args.n)
         data["profile"] = {"x": prof["x"], "z": prof["z"], "phi": prof["phi"]}
         lines.append(f"profile at x = {args.at_x:g}: " + " ".join(f"{v:.4f}" for v in prof["phi"]))

@@ -10,14 +10,17 @@ Units on the command line: flux in cm³/s, lengths in mm, angles in degrees, tim
 from __future__ import annotations
 
 import argparse
+import os
 
 import numpy as np
 
+from ..budget import CONE_STEP_COST, check_work, estimate_cone_sim, estimate_points
 from ..cone.fits import cone_fit
 from ..cone.material import Material, table_a_material
 from ..cone.simulation import GATE_RADIUS, ConeSimConfig, ConeSimulation
 from ..cone.steady import METRICS, SteadyCone, check_flux
-from . import emit
+from ..params import PARAMETERS
+from . import add_max_work, add_param, emit
 
 _DEFAULT_R_MM = [50.0, 100.0, 150.0, 200.0, 300.0, 400.0]
 
@@ -25,14 +28,14 @@ _DEFAULT_R_MM = [50.0, 100.0, 150.0, 200.0, 300.0, 400.0]
 def _material_options(p: argparse.ArgumentParser) -> None:
     a = table_a_material()
     g = p.add_argument_group("material (defaults: Table A, part 5)")
-    g.add_argument("--zeta", type=float, default=np.degrees(a.zeta), help="inclination (deg)")
-    g.add_argument("--zeta1", type=float, default=np.degrees(a.zeta1), help="ζ₁ (deg)")
-    g.add_argument("--zeta2", type=float, default=np.degrees(a.zeta2), help="ζ₂ (deg)")
-    g.add_argument("--zeta3", type=float, default=np.degrees(a.zeta3), help="ζ₃ (deg)")
-    g.add_argument("--L", type=float, default=a.L * 1e3, help="length scale 𝓛 (mm)")
-    g.add_argument("--d", type=float, default=a.d * 1e3, help="grain size (mm)")
-    g.add_argument("--beta", type=float, default=a.beta, help="β")
-    g.add_argument("--nu", type=float, default=a.nu, help="solids volume fraction ν")
+    add_param(g, "zeta", default=float(np.degrees(a.zeta)), help="inclination ζ (deg), in (0, 90)")
+    add_param(g, "zeta1", default=float(np.degrees(a.zeta1)), help="ζ₁ (deg), in (0, 90)")
+    add_param(g, "zeta2", default=float(np.degrees(a.zeta2)), help="ζ₂ (deg), in (0, 90)")
+    add_param(g, "zeta3", default=float(np.degrees(a.zeta3)), help="ζ₃ (deg), in (0, 90)")
+    add_param(g, "L", default=a.L * 1e3, help="length scale 𝓛 (mm), in [0.001, 10000]")
+    add_param(g, "d", default=a.d * 1e3, help="grain size (mm), in [0.001, 100]")
+    add_param(g, "cone_beta", "--beta", dest="beta", default=a.beta, help="β, in [0.001, 10]")
+    add_param(g, "nu", default=a.nu, help="solids volume fraction ν, in (0, 1]")
     g.add_argument(
         "--metric",
         choices=METRICS,
@@ -42,47 +45,61 @@ def _material_options(p: argparse.ArgumentParser) -> None:
 
 
 def _material(args: argparse.Namespace) -> Material:
-    return Material.from_degrees(
+    m = Material.from_degrees(
         args.zeta, args.zeta1, args.zeta2, args.zeta3, args.L, args.d, args.beta, args.nu
     )
+    for name in ("h_stop", "h_start", "U0"):  # a material whose law has no finite scales
+        v = getattr(m, name)
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(
+                f"the material (--zeta, --zeta1..3, --L, --d, --beta, --nu) gives {name} = {v:g}: "
+                "it must be finite and > 0"
+            )
+    return m
 
 
 def _flux(args: argparse.Namespace) -> float:
-    if not (np.isfinite(args.Q) and args.Q > 0):
-        raise ValueError(f"--Q must be a positive flux in (0, inf) cm³/s, got {args.Q}")
     return check_flux(args.Q * 1e-6)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("cone-fit", help="fits of the cone experiments (Tables B, C)")
     p.add_argument("--data", default=None, help="Table B CSV file or a directory of the tables")
-    p.add_argument("--level", type=float, default=0.95, help="confidence level in (0, 1)")
+    add_param(p, "level", help="confidence level in (0, 1)")
     _material_options(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run_fit)
 
     p = sub.add_parser("cone", help="steady axisymmetric spreading on a cone (§5.3)")
-    p.add_argument("--Q", type=float, required=True, help="volume flux (cm³/s)")
-    p.add_argument("--r", type=float, nargs="+", default=None, help="radii from the apex (mm)")
-    p.add_argument("--h-crit", type=float, default=None, help="critical height (mm); default fit")
+    add_param(p, "Q", required=True, help="volume flux (cm³/s), in [0.001, 1e5]")
+    add_param(p, "radius", "--r", dest="r", nargs="+", default=None,
+              help="radii from the apex (mm), each in [0.001, 1e5]")  # fmt: skip
+    add_param(p, "h_crit", "--h-crit", dest="h_crit", default=None,
+              help="critical height (mm), in [1e-4, 1000]; default: the fit")  # fmt: skip
     _material_options(p)
+    add_max_work(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run_steady)
 
     p = sub.add_parser("cone-sim", help="time-dependent axisymmetric depth-averaged model (§5.4)")
-    p.add_argument("--Q", type=float, required=True, help="volume flux (cm³/s)")
-    p.add_argument("--t", type=float, required=True, help="simulated time (s)")
-    p.add_argument("--n", type=int, default=200, help="number of cells (≥ 20)")
-    p.add_argument("--r0", type=float, default=GATE_RADIUS * 1e3, help="gate radius (mm)")
-    p.add_argument("--V", type=float, default=500.0, help="hopper volume (cm³)")
+    add_param(p, "Q", required=True, help="volume flux (cm³/s), in [0.001, 1e5]")
+    add_param(p, "t_cone", "--t", dest="t", required=True, help="simulated time (s), in (0, 1e4]")
+    add_param(p, PARAMETERS["n"].replace(default=200, bounds=(20, 200_000)),
+              help="number of cells, in [20, 200000]")  # fmt: skip
+    add_param(p, "r0", default=GATE_RADIUS * 1e3, help="gate radius (mm), in [0.01, 1e4]")
+    add_param(p, "V", default=500.0, help="hopper volume (cm³), in [0.001, 1e7]")
     p.add_argument("--order", type=int, default=2, choices=(1, 2))
-    p.add_argument("--dt-out", type=float, default=0.5, help="snapshot interval (s)")
+    add_param(p, "dt_out", "--dt-out", dest="dt_out", default=0.5,
+              help="snapshot interval (s), in [1e-4, 1e4]")  # fmt: skip
     _material_options(p)
+    add_max_work(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run_sim)
 
 
 def run_fit(args: argparse.Namespace) -> int:
+    if args.data is not None and not os.path.exists(args.data):
+        raise ValueError(f"--data: no such file or directory: {args.data!r}")
     fit = cone_fit(args.data, _material(args), args.level, args.metric)
     d = fit.to_dict()
     lines = [
@@ -103,15 +120,10 @@ def run_steady(args: argparse.Namespace) -> int:
     Q = _flux(args)
     m = _material(args)
     r_mm = np.asarray(_DEFAULT_R_MM if args.r is None else args.r, dtype=float)
-    if np.any(~np.isfinite(r_mm)) or np.any(r_mm <= 0):
-        raise ValueError("--r must be positive distances from the apex in (0, inf) mm")
+    check_work(estimate_points(r_mm.size), "r", args.max_work)
     if args.h_crit is None:
         hc = cone_fit(None, m, metric=args.metric).h_crit
     else:
-        if not (np.isfinite(args.h_crit) and args.h_crit > 0):
-            raise ValueError(
-                f"--h-crit must be a positive height in (0, inf) mm, got {args.h_crit}"
-            )
         hc = args.h_crit * 1e-3
     s = SteadyCone(Q, m, args.metric)
     pr = s.profiles(r_mm * 1e-3)
@@ -138,14 +150,26 @@ def run_steady(args: argparse.Namespace) -> int:
     return 0
 
 
+def check_sim_budget(sim: ConeSimulation, max_work: float) -> float:
+    """The estimated step count of ``sim`` (its work checked against ``max_work``).
+
+    The wave speed is bounded by four times that of the inflow state at the gate, |u| +
+    √(g h cos ζ) with the Bagnold depth h_in of (5.56)+(5.58), and the viscous step by
+    the depth 2 h_in (see :func:`segcore.budget.estimate_cone_sim`).
+    """
+    c = sim.cfg
+    h = float(sim.h_in)
+    speed = 4.0 * (sim.q_in / h + np.sqrt(sim.gn * h))
+    if sim.visc > 0:  # the viscous limit 0.4 Δr²/(ν √h) as an equivalent speed
+        speed = max(speed, sim.visc * np.sqrt(2.0 * h) / (0.4 * sim.dr) * c.cfl / 2.0)
+    work = estimate_cone_sim(c.n, c.t_end, c.dt_out, speed, sim.dr, c.cfl, c.order)
+    check_work(work, "t", max_work)
+    return max(work / (c.n * 4 * c.order + CONE_STEP_COST), 1.0)
+
+
 def run_sim(args: argparse.Namespace) -> int:
     Q = _flux(args)
     m = _material(args)
-    for name, v in (("--t", args.t), ("--r0", args.r0), ("--V", args.V), ("--dt-out", args.dt_out)):
-        if not (np.isfinite(v) and v > 0):
-            raise ValueError(f"{name} must be positive, in (0, inf), got {v}")
-    if not (20 <= args.n <= 200_000):
-        raise ValueError(f"--n must be a number of cells in [20, 200000], got {args.n}")
     cfg = ConeSimConfig(
         Q=Q,
         t_end=args.t,
@@ -157,7 +181,18 @@ def run_sim(args: argparse.Namespace) -> int:
         dt_out=min(args.dt_out, args.t),
         metric=args.metric,
     )
-    res = ConeSimulation(cfg).run()
+    sim = ConeSimulation(cfg)
+    steps = check_sim_budget(sim, args.max_work)
+
+    def over_budget() -> bool:  # the estimate bounds the run: more steps are an error
+        if sim.steps > 4 * steps:
+            raise ValueError(
+                f"t: the run needed more than {4 * steps:.0f} steps, four times the estimate; "
+                "reduce --t or --n, or raise --max-work"
+            )
+        return False
+
+    res = sim.run(cancel=over_budget)
     steady = SteadyCone(Q, m, args.metric)
     d = {
         "Q_cm3s": args.Q,

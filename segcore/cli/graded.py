@@ -9,27 +9,33 @@ heights z(ψ) of the chosen velocity profile (4.2).  ``--ratio R`` estimates γ 
 from __future__ import annotations
 
 import argparse
-import math
 
-from ..flux import check_unit, make_flux
+from ..budget import check_work, estimate_points
 from ..inflow.graded import gamma_from_ratio, graded, ratio_xiC_xiB
 from ..profiles import parse_profile
-from . import add_flux_options, add_profile_option, add_profile_output, emit
+from . import (
+    add_flux_options,
+    add_max_work,
+    add_param,
+    add_profile_option,
+    add_profile_output,
+    emit,
+    flux_from_args,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("graded", help="exact solution for a normally graded inflow (part 2 §6)")
-    p.add_argument("--gamma", type=float, default=None, help="asymmetry parameter in [0, 1]")
-    p.add_argument("--psiA", type=float, required=True, help="inflow interface height in [0, 1]")
-    p.add_argument("--Sr", type=float, default=1.0, help="segregation number > 0")
+    add_param(p, "gamma", default=None)
+    add_param(p, "psiA", required=True)
+    add_param(p, "Sr", default=1.0)
     add_flux_options(p)
     add_profile_option(p)
-    p.add_argument("--at-xi", type=float, default=None, help="downstream position ξ >= 0")
-    p.add_argument("--n", type=int, default=101, help="number of ψ points (>= 2)")
-    p.add_argument(
-        "--ratio",
-        type=float,
-        default=None,
+    add_param(p, "xi", "--at-xi", dest="at_xi", default=None, help="also φ(ψ) at this ξ >= 0")
+    add_param(p, "n", help="number of ψ points of the --at-xi profile (>= 2)")
+    add_param(
+        p,
+        "ratio",
         help="measured xi_C/xi_B: estimate gamma (cubic) from it and psiA (6.28)-(6.29)",
     )
     p.add_argument(
@@ -37,20 +43,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="--ratio is (xi_C/xi_B)/((1-psiA)/psiA), as in (6.31)",
     )
+    add_max_work(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    psiA = check_unit("psiA", args.psiA)
-    if args.gamma is not None:
-        check_unit("gamma", args.gamma)
-    if not (math.isfinite(args.Sr) and args.Sr > 0):
-        raise ValueError(f"--Sr must be a finite number > 0, got {args.Sr!r}")
-    if args.n < 2:
-        raise ValueError(f"--n must be an integer >= 2, got {args.n}")
-    if args.at_xi is not None and not (math.isfinite(args.at_xi) and args.at_xi >= 0):
-        raise ValueError(f"--at-xi must be a finite number >= 0, got {args.at_xi!r}")
+    psiA = args.psiA
+    if args.at_xi is not None:
+        check_work(estimate_points(args.n), "n", args.max_work)
     prof = parse_profile(args.profile)
     gamma = args.gamma
     data: dict = {}
@@ -63,9 +64,7 @@ def run(args: argparse.Namespace) -> int:
         lines.append(
             f"gamma estimated from xi_C/xi_B = {args.ratio:g} at psiA = {psiA:g}: {gamma:.6g}"
         )
-    if args.family in ("cubic", "quartic") and gamma is None:
-        raise ValueError("--gamma is required for this family (a number in [0, 1])")
-    flux = make_flux(args.family, gamma=gamma, r=args.r)
+    flux = flux_from_args(args, gamma)
     sol = graded(psiA, args.Sr, flux=flux)
     data.update(sol.to_dict(prof))
     data["gamma"] = gamma

@@ -6,8 +6,9 @@ import argparse
 
 import numpy as np
 
+from ..budget import check_work, estimate_points
 from ..profiles import parse_profile
-from . import emit
+from . import add_max_work, add_param, emit
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -16,26 +17,25 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--profile", default="plug", help="plug | bagnold | linear:ALPHA | exponential:BETA"
     )
     g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--z", type=float, nargs="+", help="heights in [0, 1]")
-    g.add_argument("--psi", type=float, nargs="+", help="psi values in [0, 1]")
+    add_param(g, "z", nargs="+", help="heights in [0, 1]")
+    add_param(g, "psi", nargs="+", help="psi values in [0, 1]")
+    add_max_work(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run)
 
 
-def _check(name: str, values: list[float]) -> np.ndarray:
-    arr = np.asarray(values, dtype=float)
-    if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr > 1):
-        raise ValueError(f"--{name} values must lie in [0, 1], got {values}")
-    return arr
+def _check(name: str, values: list[float], max_work: float) -> np.ndarray:
+    check_work(estimate_points(len(values)), name, max_work)
+    return np.asarray(values, dtype=float)  # each value parsed by its declaration
 
 
 def run(args: argparse.Namespace) -> int:
     prof = parse_profile(args.profile)
     if args.z is not None:
-        z = _check("z", args.z)
+        z = _check("z", args.z, args.max_work)
         psi = prof.psi(z)
     else:
-        psi = _check("psi", args.psi)
+        psi = _check("psi", args.psi, args.max_work)
         z = prof.z_of_psi(psi)
     data = {"profile": prof.spec(), "z": z, "psi": psi}
     rows = "\n".join(f"  z = {a:.10f}   psi = {b:.10f}" for a, b in zip(z, psi, strict=True))

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import argparse
 
+from ..budget import check_work, estimate_paths
+from ..params import PARAMETERS
 from ..waves.paths import critical_heights, particle_paths
-from . import emit
+from . import add_param, emit
 from .breaking_wave import add_wave_arguments, wave_from_args
 
 
@@ -18,17 +20,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("paths", help="particle paths and recirculation times (part 4 §3)")
     add_wave_arguments(p)
     p.add_argument("--species", required=True, choices=["large", "small"])
-    p.add_argument(
+    add_param(
+        p,
+        "z",
         "--z-enter",
-        type=float,
         nargs="+",
         required=True,
         dest="z_enter",
         help="entry heights (small: z_R < z < Hup; large: Hdown < z < z_R)",
     )
-    p.add_argument(
+    add_param(
+        p,
+        "x",
         "--x-start",
-        type=float,
         default=None,
         dest="x_start",
         help=(
@@ -39,13 +43,13 @@ def register(sub: argparse._SubParsersAction) -> None:
             "alpha = 0.5, Hup/Hdown = 0.9/0.1, Sr = 1)"
         ),
     )
-    p.add_argument("--n", type=int, default=100, help="samples per path piece (>= 4)")
+    add_param(p, PARAMETERS["n"].replace(default=100, bounds=(4, 10**7)),
+              help="samples per path piece (>= 4)")  # fmt: skip
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.n < 4:
-        raise ValueError(f"--n must be an integer >= 4, got {args.n}")
+    check_work(estimate_paths(len(args.z_enter), args.n), "n", args.max_work)
     sol = wave_from_args(args)
     paths = particle_paths(sol, args.species, args.z_enter, args.x_start, args.n)
     data = {

@@ -9,9 +9,9 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..flux import check_unit, make_flux
+from ..budget import check_work, estimate_points
 from ..shearbox import Phi_c, segregation_time, steady_profile
-from . import add_flux_options, emit
+from . import add_flux_options, add_max_work, add_param, emit, flux_from_args
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,29 +21,25 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog="JSON: t_s is null when segregation never completes; t_s_infinite is then true "
         "(null values elsewhere mean 'undefined').",
     )
-    p.add_argument("--kappa", type=float, default=None, help="asymmetry parameter in [0, 1]")
-    p.add_argument("--Phi", type=float, required=True, help="small-particle fraction in [0, 1]")
-    p.add_argument("--Sr", type=float, default=1.0, help="segregation number > 0")
-    p.add_argument("--Dr", type=float, default=None, help="diffusive remixing number > 0")
-    p.add_argument("--n", type=int, default=101, help="number of heights (>= 2)")
+    add_param(p, "kappa", default=None)
+    add_param(p, "Phi", required=True)
+    add_param(p, "Sr", default=1.0)
+    add_param(p, "Dr", default=None, help="diffusive remixing number D_r > 0: also the steady "
+              "profile (3.12)")  # fmt: skip
+    add_param(p, "n", help="number of heights of the steady profile (>= 2)")
     add_flux_options(p)
+    add_max_work(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    Phi = check_unit("Phi", args.Phi)
-    if args.kappa is not None:
-        check_unit("kappa", args.kappa)
-    if not (math.isfinite(args.Sr) and args.Sr > 0):
-        raise ValueError(f"--Sr must be a finite number > 0, got {args.Sr!r}")
-    if args.Dr is not None and not (math.isfinite(args.Dr) and args.Dr > 0):
-        raise ValueError(f"--Dr must be a finite number > 0, got {args.Dr!r}")
-    if args.n < 2:
-        raise ValueError(f"--n must be an integer >= 2, got {args.n}")
-    if args.family in ("cubic", "quartic") and args.kappa is None:
-        raise ValueError("--kappa is required for this family (a number in [0, 1])")
-    flux = make_flux(args.family, gamma=args.kappa, r=args.r)
+    Phi = args.Phi
+    if args.Dr is not None:
+        if args.Dr == 0:
+            raise ValueError("--Dr must be > 0 for the steady profile (3.12), got 0")
+        check_work(estimate_points(args.n), "n", args.max_work)
+    flux = flux_from_args(args, args.kappa, "kappa")
     ts = float(segregation_time(Phi, args.Sr, flux=flux))
     pc = Phi_c(flux=flux)
     data: dict = {

@@ -11,29 +11,39 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from ..budget import check_work, estimate_fv
 from ..numerics.problems import PROBLEMS, run_problem
-from ..numerics.schemes import DEFAULT_SCHEME, SCHEME_NAMES
-from . import add_flux_options, emit
+from ..numerics.schemes import DEFAULT_SCHEME, SCHEME_NAMES, parse_scheme
+from ..params import PARAMETERS
+from . import add_flux_options, add_max_work, add_param, emit
+
+
+def scheme_type(text: str) -> str:
+    """argparse ``type`` of ``--scheme``: a name :func:`parse_scheme` knows (exit 2 otherwise)."""
+    try:
+        return parse_scheme(text).name
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def add_problem_options(p: argparse.ArgumentParser) -> None:
-    """The problem parameters shared by ``solve`` and ``sweep``."""
-    p.add_argument("--gamma", "--kappa", type=float, default=None, dest="gamma",
-                   help="cubic asymmetry γ (κ in part 3) in [0, 1]")  # fmt: skip
+    """The problem parameters shared by ``solve`` and ``sweep``, typed from the declarations."""
+    add_param(p, "gamma", "--gamma", "--kappa", default=None, dest="gamma",
+              help="cubic asymmetry γ (κ in part 3) in [0, 1]")  # fmt: skip
     add_flux_options(p)
-    p.add_argument("--Sr", type=float, default=1.0, help="segregation number > 0")
-    p.add_argument("--phi0", type=float, default=None, help="homogeneous inflow φ₀ in [0, 1]")
-    p.add_argument("--psiA", type=float, default=None, help="graded inflow interface ψ_A in [0, 1]")
-    p.add_argument("--Phi", type=float, default=None, help="shear-box small fraction Φ in [0, 1]")
-    p.add_argument("--Dr", type=float, default=0.0, help="diffusive remixing D_r >= 0")
-    p.add_argument("--theta-max", type=float, default=30.0, dest="theta_max",
-                   help="shear-box angle θ_max in (0, 90) degrees; height 1/tan θ_max")  # fmt: skip
-    p.add_argument("--alpha", type=float, default=None, help="linear-profile slip α in [0, 1)")
+    add_param(p, "Sr", default=1.0)
+    add_param(p, "phi0", default=None)
+    add_param(p, "psiA", default=None)
+    add_param(p, "Phi", default=None)
+    add_param(p, "Dr", default=0.0)
+    add_param(p, "theta_max", "--theta-max", dest="theta_max")
+    add_param(p, "alpha", default=None)
     p.add_argument("--profile", default=None, help="bagnold | linear:ALPHA | exponential:BETA")
-    p.add_argument("--Hup", type=float, default=0.9, help="upstream interface height in [0, 1]")
-    p.add_argument("--Hdown", type=float, default=0.1, help="downstream height, < Hup")
-    p.add_argument("--nx", type=int, default=None, help="x cells (breaking wave; default 2n)")
-    p.add_argument("--cfl", type=float, default=None, help="CFL number (≤ 1/2 for MUSCL)")
+    add_param(p, "Hup")
+    add_param(p, "Hdown")
+    add_param(p, "nx", default=None, help="x cells (breaking wave; default 2n), >= 4")
+    add_param(p, "cfl", default=None, help="CFL number in (0, 1] (<= 1/2 for MUSCL)")
+    add_max_work(p)
 
 
 def problem_kwargs(args: argparse.Namespace) -> dict[str, Any]:
@@ -46,25 +56,25 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("solve", help="finite-volume solve with error, cost and conservation")
     p.add_argument("problem", choices=PROBLEMS)
     add_problem_options(p)
-    p.add_argument("--n", type=int, default=200, help="cells across the depth (>= 2)")
-    p.add_argument("--scheme", default=DEFAULT_SCHEME, help=f"one of {', '.join(SCHEME_NAMES)}")
+    add_param(p, PARAMETERS["n"].replace(default=200), help="cells across the depth (>= 2)")
+    p.add_argument("--scheme", default=DEFAULT_SCHEME, type=scheme_type,
+                   help=f"one of {', '.join(SCHEME_NAMES)}")  # fmt: skip
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--xi", type=float, default=None, help="downstream distance ξ (inflow)")
-    g.add_argument("--t", type=float, default=None, help="final time (shearbox, breaking-wave)")
+    add_param(g, "xi", help="downstream distance ξ (inflow), in [0, 1e6]")
+    add_param(g, "t", help="final time (shearbox, breaking-wave), in [0, 1e6]")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.n < 2:
-        raise ValueError(f"--n must be an integer >= 2, got {args.n}")
     inflow = args.problem in ("homogeneous", "graded")
     if inflow and args.xi is None:
         raise ValueError(f"--xi is required for {args.problem} (a number >= 0)")
     if not inflow and args.t is None:
         raise ValueError(f"--t is required for {args.problem} (a number >= 0)")
-    out = run_problem(args.problem, n=args.n, scheme=args.scheme, xi=args.xi, t=args.t,
-                      **problem_kwargs(args))  # fmt: skip
+    kw = dict(n=args.n, scheme=args.scheme, xi=args.xi, t=args.t, **problem_kwargs(args))
+    check_work(estimate_fv(args.problem, **kw), f"n and {'xi' if inflow else 't'}", args.max_work)
+    out = run_problem(args.problem, **kw)
     l1 = out["l1_error"]
     lines = [
         f"{args.problem}: scheme {out['scheme']}, n = {args.n}",

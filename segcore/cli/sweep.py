@@ -23,8 +23,11 @@ from typing import Any
 
 import numpy as np
 
+from ..budget import check_work, estimate_fv, estimate_sweep
 from ..numerics.problems import PROBLEMS, run_problem
 from ..numerics.schemes import DEFAULT_SCHEME, parse_scheme
+from ..params import PARAMETERS, check_integer, check_number
+from . import add_param, check_out_path
 from .solve import add_problem_options, problem_kwargs
 
 _GRID_KEYS = ("gamma", "Sr", "phi0", "psiA", "Phi", "Dr", "alpha", "Hup", "Hdown", "xi", "t", "r",
@@ -33,52 +36,45 @@ _RESULT_KEYS = ("runtime_s", "steps", "l1_error", "mass_drift", "min_phi", "max_
                 "exact_time_s", "l1_steady", "structure")  # fmt: skip
 
 
-#: valid ranges of the swept values (lo, hi, lo_open, hi_open), checked before any run
-_RANGES: dict[str, tuple[float, float, bool, bool]] = {
-    "gamma": (0.0, 1.0, False, False),
-    "phi0": (0.0, 1.0, False, False),
-    "psiA": (0.0, 1.0, False, False),
-    "Phi": (0.0, 1.0, False, False),
-    "alpha": (0.0, 1.0, False, True),
-    "Hup": (0.0, 1.0, False, False),
-    "Hdown": (0.0, 1.0, False, False),
-    "Sr": (0.0, math.inf, True, True),
-    "Dr": (0.0, math.inf, False, True),
-    "xi": (0.0, math.inf, True, True),
-    "t": (0.0, math.inf, False, True),
-    "r": (1.0, 100.0, False, False),
-    "cfl": (0.0, 1.0, True, False),
-}
+#: The declaration of each swept name (its range is checked before any run).
+_DECL = {"xi": "xi", "t": "t", **{k: k for k in _GRID_KEYS}}
+
+#: Most points of one ``start:stop:count`` axis, and most runs of one sweep.
+MAX_AXIS = 10_000
+MAX_RUNS = 10_000
 
 
 def check_range(name: str, vals: list[float]) -> None:
-    """``ValueError`` naming ``name`` and its range if a swept value lies outside it."""
-    if name not in _RANGES:
-        return
-    lo, hi, lo_open, hi_open = _RANGES[name]
+    """``ValueError`` naming ``--grid name`` and its range if a swept value lies outside it."""
+    par = PARAMETERS[_DECL[name]]
     for v in vals:
-        if (v < lo or (lo_open and v == lo)) or (v > hi or (hi_open and v == hi)):
-            rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
-            raise ValueError(f"--grid {name} values must lie in {rng}, got {v!r}")
+        try:
+            par.check(v)
+        except ValueError:
+            raise ValueError(f"--grid {name} values must be {par.range_text()}, got {v!r}") from None
 
 
 def parse_values(name: str, text: str) -> list[float]:
-    """``"a,b,c"`` or ``"start:stop:count"`` → list of floats (``ValueError`` names ``name``)."""
+    """``"a,b,c"`` or ``"start:stop:count"`` → list of floats (``ValueError`` names ``name``).
+
+    The count of an axis is checked (at most :data:`MAX_AXIS`) before the values are made.
+    """
+    bad = ValueError(
+        f"--grid {name} must be a comma list of finite numbers or start:stop:count "
+        f"(count an integer in [1, {MAX_AXIS}]), got {text!r}"
+    )
     try:
         if ":" in text:
             a, b, c = text.split(":")
-            k = int(c)
-            if k < 1:
-                raise ValueError
-            return [float(v) for v in np.linspace(float(a), float(b), k)]
+            k = check_integer(f"--grid {name} count", float(c), 1, MAX_AXIS)
+            lo, hi = check_number(name, float(a)), check_number(name, float(b))
+            return [float(v) for v in np.linspace(lo, hi, k)]
         vals = [float(v) for v in text.split(",") if v.strip()]
-        if not vals or not all(math.isfinite(v) for v in vals):
-            raise ValueError
+        if not vals or len(vals) > MAX_AXIS or not all(math.isfinite(v) for v in vals):
+            raise bad
         return vals
-    except ValueError:
-        raise ValueError(
-            f"--grid {name} must be a comma list of numbers or start:stop:count, got {text!r}"
-        ) from None
+    except (ValueError, OverflowError):
+        raise bad from None
 
 
 def build_tasks(args: argparse.Namespace) -> list[dict[str, Any]]:
@@ -94,18 +90,22 @@ def build_tasks(args: argparse.Namespace) -> list[dict[str, Any]]:
             raise ValueError(f"--grid NAME must be one of {', '.join(_GRID_KEYS)}, got {k!r}")
         axes[k] = parse_values(k, v)
         check_range(k, axes[k])
+    n_par = PARAMETERS["n"]
     try:
-        ns = [int(v) for v in args.n.split(",")]
+        ns = [n_par.parse(v) for v in args.n.split(",")]
     except ValueError:
-        raise ValueError(f"--n must be a comma list of integers >= 2, got {args.n!r}") from None
-    if any(v < 2 for v in ns):
-        raise ValueError(f"--n must be a comma list of integers >= 2, got {args.n!r}")
+        raise ValueError(
+            f"--n must be a comma list of integers {n_par.range_text()}, got {args.n!r}"
+        ) from None
     schemes = args.scheme.split(",")
     for s in schemes:
         parse_scheme(s)
     axes["n"] = ns
     axes["scheme"] = schemes
     names = list(axes)
+    runs = math.prod(len(v) for v in axes.values())
+    if runs > MAX_RUNS:
+        raise ValueError(f"--grid: {runs} runs exceed the limit of {MAX_RUNS} runs per sweep")
     tasks = []
     for combo in itertools.product(*(axes[k] for k in names)):
         kw = dict(base)
@@ -134,23 +134,35 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="a swept parameter: comma list or start:stop:count (repeatable)")  # fmt: skip
     p.add_argument("--n", default="100,200,400", help="comma list of resolutions")
     p.add_argument("--scheme", default=DEFAULT_SCHEME, help="comma list of scheme names")
-    p.add_argument("--xi", type=float, default=None, help="downstream distance (inflow)")
-    p.add_argument("--t", type=float, default=None, help="final time (shearbox, breaking-wave)")
+    add_param(p, "xi", help="downstream distance (inflow), in [0, 1e6]")
+    add_param(p, "t", help="final time (shearbox, breaking-wave), in [0, 1e6]")
     p.add_argument("--out", required=True, help="output table, .csv or .parquet")
     p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler")
-    p.add_argument("--workers", type=int, default=2, help="LocalCluster workers (default 2)")
+    add_param(p, PARAMETERS["n"].replace(name="workers", default=2, bounds=(1, 64)),
+              "--workers", help="LocalCluster workers, in [1, 64] (default 2)")  # fmt: skip
     p.add_argument("--threads", action="store_true",
                    help="LocalCluster with threads instead of processes")  # fmt: skip
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run)
 
 
+def check_budget(problem: str, tasks: list[dict[str, Any]], max_work: float) -> float:
+    """The summed work estimate of the runs (:mod:`segcore.budget`), checked against the limit."""
+    per_run = []
+    for kw in tasks:
+        try:
+            per_run.append(estimate_fv(problem, **kw))
+        except ValueError:
+            per_run.append(0.0)  # an invalid run fails quickly and is recorded as an error
+    return check_work(estimate_sweep(per_run), "grid", max_work)
+
+
 def run(args: argparse.Namespace) -> int:
     if not (args.out.endswith(".csv") or args.out.endswith(".parquet")):
         raise ValueError(f"--out must end in .csv or .parquet, got {args.out!r}")
-    if args.workers < 1:
-        raise ValueError(f"--workers must be an integer >= 1, got {args.workers}")
+    check_out_path(args.out)
     tasks = build_tasks(args)
+    check_budget(args.problem, tasks, args.max_work)
     try:
         import pandas as pd
         from dask.distributed import Client, LocalCluster, as_completed

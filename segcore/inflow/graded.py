@@ -27,7 +27,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
-from ..flux import CubicFlux, Flux, check_unit
+from ..flux import Flux, check_unit, resolve_flux
+from ..params import PARAMETERS
 from ..solution import Solution
 from .graded_geometry import GradedGeometry, f_bot, f_top, structure_of
 
@@ -48,23 +49,11 @@ Param = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
 
 
 def _flux(gamma: float | None, flux: Flux | None) -> Flux:
-    if flux is not None:
-        if not isinstance(flux, Flux):
-            raise ValueError("flux must be a segcore.flux.Flux")
-        return flux
-    if gamma is None:
-        raise ValueError("gamma must be given (a number in [0, 1]) when no flux is passed")
-    return CubicFlux(check_unit("gamma", gamma))
+    return resolve_flux(gamma, flux)
 
 
 def _check_Sr(Sr: float) -> float:
-    try:
-        v = float(Sr)
-    except (TypeError, ValueError):
-        raise ValueError(f"Sr must be a positive number, got {Sr!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"Sr must be > 0 (a finite positive number), got {Sr!r}")
-    return v
+    return PARAMETERS["Sr"].check(Sr)
 
 
 def graded_structure(psiA: float, gamma: float | None = None, flux: Flux | None = None) -> str:

@@ -8,13 +8,13 @@ distance ξ_F (5.4)/(5.13), i.e. (5.14) for the cubic, and the intermediate dist
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..flux import CubicFlux, Flux, check_unit, make_flux
+from ..flux import Flux, check_unit, make_flux, resolve_flux
+from ..params import PARAMETERS
 from .homogeneous_geometry import STRUCTURES, nonconvex_points, shock_distances
 
 __all__ = [
@@ -29,32 +29,8 @@ FloatArray = NDArray[np.float64]
 
 
 def check_Sr(Sr: float) -> float:
-    """S_r as a float, or ``ValueError`` unless it is finite and > 0."""
-    try:
-        v = float(Sr)
-    except (TypeError, ValueError):
-        raise ValueError(f"Sr must be a number > 0, got {Sr!r}") from None
-    if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"Sr must be a finite number > 0, got {Sr!r}")
-    return v
-
-
-def resolve_flux(gamma: float | Flux | None, flux: Flux | None) -> Flux:
-    """The flux from exactly one of a cubic ``gamma`` (3.4) and a ``flux`` object.
-
-    A :class:`~segcore.flux.Flux` passed as ``gamma`` is accepted as the flux.
-    """
-    if isinstance(gamma, Flux):
-        gamma, flux = None, gamma if flux is None else None
-        if flux is None:
-            raise ValueError("give exactly one of gamma (a number in [0, 1]) and flux")
-    if (gamma is None) == (flux is None):
-        raise ValueError("give exactly one of gamma (a number in [0, 1]) and flux (a Flux)")
-    if flux is not None:
-        if not isinstance(flux, Flux):
-            raise ValueError(f"flux must be a segcore.flux.Flux, got {type(flux).__name__}")
-        return flux
-    return CubicFlux(check_unit("gamma", gamma))  # type: ignore[arg-type]
+    """S_r validated by its declaration (:data:`segcore.params.PARAMETERS`)."""
+    return PARAMETERS["Sr"].check(Sr)
 
 
 def homogeneous_structure(gamma: float | Flux, phi0: float) -> str:

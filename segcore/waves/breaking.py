@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..flux import CubicFlux, Flux, check_unit
+from ..flux import CubicFlux, Flux, check_unit, resolve_flux
+from ..params import PARAMETERS
 from ..profiles import LinearProfile, VelocityProfile, parse_profile
 from ..solution import Feature, PhysicalSolution, Solution, jsonable
 from .frame import WaveFrame
@@ -155,13 +156,7 @@ class BreakingWaveSolution(Solution):
 
 
 def _as_flux(gamma: float | None, flux: Flux | None) -> Flux:
-    if flux is not None:
-        if not isinstance(flux, Flux):
-            raise ValueError("flux must be a segcore.flux.Flux instance")
-        return flux
-    if gamma is None:
-        raise ValueError("gamma (in [0, 1]) or flux must be given")
-    return CubicFlux(check_unit("gamma", gamma))
+    return resolve_flux(gamma, flux)
 
 
 def _as_profile(alpha: float | None, profile: VelocityProfile | str | None) -> VelocityProfile:
@@ -210,12 +205,7 @@ def breaking_wave(
     Hdown = check_unit("Hdown", Hdown)
     if Hdown >= Hup:
         raise ValueError(f"Hdown must be < Hup (both in [0, 1]), got Hdown={Hdown:g}, Hup={Hup:g}")
-    try:
-        Sr = float(Sr)
-    except (TypeError, ValueError):
-        raise ValueError(f"Sr must be a positive number, got {Sr!r}") from None
-    if not (math.isfinite(Sr) and Sr > 0):
-        raise ValueError(f"Sr must be a positive finite number (Sr > 0), got {Sr!r}")
+    Sr = PARAMETERS["Sr"].check(Sr)
     frame = WaveFrame(prof, Hup, Hdown, Sr)
     name = structure_for(F)
     if name == "lens-tail":
