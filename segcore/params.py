@@ -461,3 +461,91 @@ register_problem(
 register_problem(
     "graded", "Normally graded inflow", ["gamma", "psiA", "Sr", "family"], "part 2 §6"
 )
+register_problem(
+    "shearbox",
+    "Shear box",
+    [
+        "kappa",
+        "Phi",
+        PARAMETERS["Sr"].replace(default=0.03, soft=(0.005, 0.2), step=0.001),
+        PARAMETERS["Dr"].replace(default=None),
+        "family",
+        PARAMETERS["r"].replace(default=None),
+    ],
+    "part 3 §3.2",
+    "Segregation time (3.7)–(3.10) and the steady segregation–remixing profile (3.12).",
+)
+
+_WAVE = [
+    "gamma",
+    "family",
+    PARAMETERS["r"].replace(default=None),
+    PARAMETERS["alpha"].replace(default=None),
+    PARAMETERS["profile"].replace(default="linear"),
+    "Hup",
+    "Hdown",
+    PARAMETERS["Sr"].replace(default=1.0),
+]
+register_problem("breaking-wave", "Breaking size-segregation wave", _WAVE, "part 4 §2")
+register_problem(
+    "paths",
+    "Particle paths through a breaking wave",
+    [
+        *_WAVE,
+        Param("species", kind="choice", default="small", choices=("large", "small"),
+              label="Species", doc="Which particles' paths."),
+        PARAMETERS["z"].replace(name="z_enter", default=0.8, label="z (entry height)"),
+        PARAMETERS["x"].replace(name="x_start", label="x (start line)"),
+        PARAMETERS["n"].replace(default=100, bounds=(4, 10**7)),
+    ],
+    "part 4 §3",
+)  # fmt: skip
+
+_FV = [
+    PARAMETERS["n"].replace(default=200),
+    "scheme",
+    "cfl",
+    PARAMETERS["Dr"],
+    PARAMETERS["Sr"].replace(default=1.0),
+    "gamma",
+    "family",
+    PARAMETERS["r"].replace(default=None),
+    "max_work",
+]
+register_problem("fv-homogeneous", "Finite volumes: homogeneous inflow",
+                 [*_FV, "phi0", "xi"], "part 2 (4.3), §5")  # fmt: skip
+register_problem("fv-graded", "Finite volumes: normally graded inflow",
+                 [*_FV, "psiA", "xi"], "part 2 (4.3), §6")  # fmt: skip
+register_problem("fv-shearbox", "Finite volumes: shear box",
+                 [*_FV, "Phi", "t", "theta_max"], "part 3 (3.2)–(3.3)")  # fmt: skip
+register_problem(
+    "fv-breaking-wave",
+    "Finite volumes: breaking-wave formation",
+    [*_FV, "t", "nx", PARAMETERS["alpha"].replace(default=None), "Hup", "Hdown",
+     PARAMETERS["profile"].replace(default="linear")],
+    "part 4 (1.1)",
+)  # fmt: skip
+
+_MATERIAL = ["zeta", "zeta1", "zeta2", "zeta3", "L", "d", "cone_beta", "nu"]
+register_problem(
+    "cone",
+    "Steady spreading on a cone",
+    [PARAMETERS["Q"].replace(default=50.0), "radius", "h_crit", *_MATERIAL],
+    "part 5 §5.3",
+)
+register_problem(
+    "cone-sim",
+    "Time-dependent spreading on a cone",
+    [
+        PARAMETERS["Q"].replace(default=50.0),
+        PARAMETERS["t_cone"].replace(default=5.0),
+        PARAMETERS["n"].replace(default=200, bounds=(20, 200_000)),
+        "r0",
+        "V",
+        PARAMETERS["dt_out"].replace(default=0.5),
+        *_MATERIAL,
+        "max_work",
+    ],
+    "part 5 §5.4",
+)
+

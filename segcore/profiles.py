@@ -304,4 +304,7 @@ def parse_profile(spec: str | VelocityProfile | None) -> VelocityProfile:
         val = float(arg)
     except ValueError:
         raise ValueError(f"profile {name}:{pname.upper()} needs a number, got {spec!r}") from None
-    return make_profile(name, **{pname: val})
+    try:
+        return make_profile(name, **{pname: val})
+    except ValueError as exc:  # name the option as well as the profile's parameter
+        raise ValueError(f"profile {spec!r}: {exc}") from None

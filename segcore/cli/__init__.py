@@ -109,6 +109,7 @@ def param_type(param: Param, name: str | None = None) -> Callable[[str], Any]:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
     parse.__name__ = p.name  # argparse names the type in some messages
+    parse.param = p  # type: ignore[attr-defined]  # the declaration, for tests and docs
     return parse
 
 
@@ -282,8 +283,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # --help, --version (0) or a bad option (2, one line printed)
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
     where = f"segcore {args.command}: error:"
+    import numpy as np
+
     try:
-        return int(args.func(args) or 0)
+        # no floating-point warnings on stderr: a NaN result is refused by emit instead
+        with np.errstate(all="ignore"):
+            return int(args.func(args) or 0)
     except ValueError as exc:
         print(f"{where} {exc}", file=sys.stderr)
     except BrokenPipeError:

@@ -142,6 +142,8 @@ def register(sub: argparse._SubParsersAction) -> None:
               "--workers", help="LocalCluster workers, in [1, 64] (default 2)")  # fmt: skip
     p.add_argument("--threads", action="store_true",
                    help="LocalCluster with threads instead of processes")  # fmt: skip
+    p.add_argument("--dry-run", action="store_true", dest="dry_run",
+                   help="check everything, print the number of runs and the work, run nothing")  # fmt: skip
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run)
 
@@ -162,7 +164,13 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--out must end in .csv or .parquet, got {args.out!r}")
     check_out_path(args.out)
     tasks = build_tasks(args)
-    check_budget(args.problem, tasks, args.max_work)
+    work = check_budget(args.problem, tasks, args.max_work)
+    if args.dry_run:
+        from . import emit
+
+        data = {"runs": len(tasks), "work": work, "out": args.out}
+        emit(args, data, f"{len(tasks)} runs, estimated work {work:.3g}; nothing run (--dry-run)")
+        return 0
     try:
         import pandas as pd
         from dask.distributed import Client, LocalCluster, as_completed

@@ -20,7 +20,8 @@ inverse (the γ estimate of §6.3).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -29,7 +30,7 @@ from scipy import optimize
 
 from ..flux import Flux, check_unit, resolve_flux
 from ..params import PARAMETERS
-from ..solution import Solution
+from ..solution import FrozenMap, Solution
 from .graded_geometry import GradedGeometry, f_bot, f_top, structure_of
 
 __all__ = [
@@ -124,10 +125,12 @@ def gamma_from_ratio(ratio: float, psiA: float, normalised: bool = False) -> flo
     return 1.0 - 1.0 / rn if rn <= 2.0 else rn / 4.0  # (6.28) / (6.29) inverted
 
 
+@dataclass(frozen=True, eq=False)
 class GradedSolution(Solution):
     """A :class:`Solution` with exact parametric feature curves (for crossings)."""
 
-    params_fn: dict[str, tuple[Param, float, float]]
+    params_fn: Mapping[str, tuple[Param, float, float]] = field(default_factory=dict)
+    geometry: GradedGeometry | None = None
 
     def phi(self, xi: ArrayLike, psi: ArrayLike) -> FloatArray:
         """φ(ξ, ψ), vectorised over broadcastable arrays; result clipped to [0, 1].
@@ -135,6 +138,7 @@ class GradedSolution(Solution):
         The same values as :meth:`Solution.phi`, without materialising the broadcast
         inputs: a raster ξ[None, :], ψ[:, None] keeps its separable factors.
         """
+        self.check_coordinates(xi, psi)
         x, p = np.asarray(xi, dtype=float), np.asarray(psi, dtype=float)
         out = np.asarray(self.phi_fn(x, p), dtype=float)
         if out.ndim == 0:  # a scalar, as from Solution.phi
@@ -226,12 +230,16 @@ def graded(
         features=feats,
         phi_fn=geo.phi,
         values=values,
-        characteristics_fn=None,
+        characteristics_fn=characteristics_factory(geo, _clipped(geo.phi), xi_end),
         domain=(0.0, xi_end, 0.0, 1.0),
         flux=f,
         default_xi_end=default_xi_end(geo),
+        params_fn=FrozenMap(pfns),
+        geometry=geo,
     )
-    sol.params_fn = pfns
-    sol.geometry = geo  # type: ignore[attr-defined]
-    sol.characteristics_fn = characteristics_factory(geo, sol, xi_end)
     return sol
+
+
+def _clipped(phi: Callable[[FloatArray, FloatArray], FloatArray]):
+    """φ clipped to [0, 1], as :meth:`GradedSolution.phi` gives it."""
+    return lambda x, p: np.clip(np.asarray(phi(x, p), dtype=float), 0.0, 1.0)

@@ -114,7 +114,7 @@ def build_features(
 
 
 def characteristics_factory(
-    geo: GradedGeometry, sol: Any, xi_end: float
+    geo: GradedGeometry, phi: Callable[[Any, Any], Any], xi_end: float
 ) -> Callable[[int], list[Feature]]:
     """``characteristics(n)``: straight characteristics of every region, cut where they end.
 
@@ -154,7 +154,7 @@ def characteristics_factory(
         xe = x + 1e-9 * (xi_end + 1.0)
         pe = st[:, 1:2] + st[:, 2:3] * (xe - st[:, :1])
         inside = (pe >= -1e-12) & (pe <= 1.0 + 1e-12)
-        ph = sol.phi(xe, np.clip(pe, 0.0, 1.0))
+        ph = phi(xe, np.clip(pe, 0.0, 1.0))
         good = inside & (np.abs(ph - st[:, 3:4]) < 1e-6)
         good[:, 0] = True
         run = np.cumprod(good, axis=1).astype(bool)

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..flux import CubicFlux, Flux, check_unit, make_flux
+from ..flux import CubicFlux, Flux, check_unit
 from ..solution import Feature, Solution, line
 from .homogeneous_characteristics import characteristics_factory
 from .homogeneous_curves import (
@@ -112,28 +112,10 @@ def homogeneous(
         raise ValueError(f"method must be one of 'auto', 'closed', 'ode', got {method!r}")
     if method == "auto":
         method = "closed" if isinstance(fl, CubicFlux) else "ode"
-
     d = {k: float(np.asarray(v)) for k, v in shock_distances(fl, np.array(p0), sr).items()}
-    code = int(d["code"])
-    structure = STRUCTURES[code]
+    structure = STRUCTURES[int(d["code"])]
+    xi_max, default_end = _domain_end(d, sr, xi_end)
     pD, pinf = nonconvex_points(fl)
-    xi_F, xi_E = d["xi_F"], d["xi_E"]
-    if math.isfinite(xi_F):
-        xi_max = 1.25 * xi_F
-    elif math.isfinite(xi_E):
-        xi_max = 3.0 * xi_E
-    else:
-        xi_max = 1.25 / sr
-    default_end = xi_max
-    if xi_end is not None:
-        xe = float(xi_end)
-        if not (math.isfinite(xe) and xe > 0.0):
-            raise ValueError(f"xi_end must be a finite number > 0, got {xi_end!r}")
-        xi_max = max(xi_max, xe)
-    trivial = p0 in (0.0, 1.0)
-    sA, sB, c1 = d["sA"], d["sB"], d["c1"]
-    pts: dict[str, tuple[float, float]] = {"A": (0.0, 0.0), "B": (0.0, 1.0)}
-    feats: list[Feature] = []
     values: dict[str, float | None] = {
         "phi0": p0,
         "Sr": sr,
@@ -142,100 +124,30 @@ def homogeneous(
         "phi_image": None,
         "xi_E": None,
         "psi_E": None,
-        "xi_F": _none_if_nonfinite(xi_F),
+        "xi_F": _none_if_nonfinite(d["xi_F"]),
         "psi_F": p0,
     }
-
-    if code == 0:
-        F_pt = (xi_F, p0)  # (5.4)
-        pts["F"] = F_pt
-        pts["G"] = (xi_max, p0)
-        if not trivial:
-            feats += [
-                line("AF", "shock", (0.0, 0.0), F_pt),  # (5.2)
-                line("BF", "shock", (0.0, 1.0), F_pt),  # (5.3)
-                line("FG", "shock", F_pt, (xi_max, p0)),  # (5.5)
-            ]
-
-        def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:
-            shape = np.broadcast(xi, psi).shape
-            x = np.maximum(_compact(xi), 0.0)
-            p = np.clip(_compact(psi), 0.0, 1.0)
-            lower = p < np.minimum(sA * x, p0)  # below AF, or below FG: φ = 1
-            upper = p > np.maximum(1.0 - sB * x, p0)  # above BF, or above FG: φ = 0
-            # masks combined arithmetically (much faster than nested np.where)
-            return np.broadcast_to(p0 + (1.0 - p0) * lower - p0 * upper, shape)
-
+    if structure == "three-shock":
+        pts, feats, phi_fn = _three_shock(p0, d, xi_max)
         ef = None
     else:
-        top, cE = d["phi_top"], d["cE"]
-        values.update(
-            xi_E=_none_if_nonfinite(xi_E), psi_E=d["psi_E"] if math.isfinite(xi_E) else None
-        )
-        if code == 1:
-            values["phi_image"] = top
-        ef = ef_shock(fl, sr, p0, top, xi_E, method)
-        inv = fan_inverse(fl, sr, top)
-        if math.isfinite(xi_E):
-            E_pt = (xi_E, d["psi_E"])  # (5.8)
-            pts["E"] = E_pt
-        if math.isfinite(xi_F):
-            F_pt = (float(ef.xi_F), p0)  # (5.13), or the end of the integrated (5.11)
-            pts["F"] = F_pt
-            pts["G"] = (xi_max, p0)
-            values["xi_F"] = F_pt[0]
-        if not trivial:
-            kind_AE = "semi-shock" if code == 1 else "fan-edge"
-            feats += [
-                line("AE", kind_AE, (0.0, 0.0), E_pt),  # (5.6)
-                line("BE", "shock", (0.0, 1.0), E_pt),  # (5.3)
-            ]
-            end = pts.get("F", (xi_max, c1 * xi_max))
-            feats.append(line("AF", "fan-edge", (0.0, 0.0), end))  # (5.7) at φ = 1
-            exi, epsi = ef.curve(xi_max, 301)
-            feats.append(Feature("EF", "shock", exi, epsi))  # (5.12)
-            if "F" in pts:
-                feats.append(line("FG", "shock", pts["F"], (xi_max, p0)))  # (5.5)
-
-        whole = isinstance(fl, CubicFlux)  # closed-form inverse: evaluate on the full array
+        pts, feats, phi_fn, ef = _fan_structure(fl, sr, p0, d, xi_max, structure, method, values)
+    if p0 in (0.0, 1.0):  # a pure inflow stays pure: no feature curves, φ = φ₀
 
         def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:
-            shape = np.broadcast(xi, psi).shape
-            x = np.maximum(_compact(xi), 0.0)
-            p = np.clip(_compact(psi), 0.0, 1.0)
-            low = p < np.minimum(c1 * x, p0)  # below the fan edge AF, or below FG: φ = 1
-            hom = (p >= cE * x) & (p <= 1.0 - sB * x)  # the homogeneous region: φ₀
-            fan = (p >= c1 * x) & (p < cE * x)  # inside the fan AEFA (5.7), ξ > 0 there
-            if whole:
-                # slopes beyond the fan top are irrelevant: clip them to cE (no overflow)
-                ph, q = inv(np.minimum(p / np.maximum(x, 1e-200), cE))
-                fan = fan & ef.inside(x, ph, q)  # below EF (5.12)
-                return np.broadcast_to(1.0 * low + p0 * hom + ph * fan, shape)
-            out = 1.0 * low + p0 * hom
-            out = np.array(np.broadcast_to(out, shape))
-            fan = np.broadcast_to(fan, out.shape)
-            if np.any(fan):
-                xb, pb = np.broadcast_arrays(x, p)
-                xf = xb[fan]
-                ph, q = inv(pb[fan] / xf)
-                out[fan] = ph * ef.inside(xf, ph, q)  # below EF (5.12), else φ = 0
-            return out
-
-    if trivial:
-
-        def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:  # noqa: F811
             return np.full(np.broadcast(xi, psi).shape, p0)
 
+        feats = []
     params: dict[str, Any] = {
         "phi0": p0,
         "Sr": sr,
-        "family": fl.name,
+        "flux": fl.name,
         **{k: v for k, v in fl.params.items()},
         "method": method,
     }
-    if gamma is not None:
+    if gamma is not None and not isinstance(gamma, Flux):
         params["gamma"] = float(gamma)
-    sol = Solution(
+    return Solution(
         problem="homogeneous",
         structure=structure,
         params=params,
@@ -243,16 +155,117 @@ def homogeneous(
         features=feats,
         phi_fn=phi_fn,
         values=values,
+        characteristics_fn=characteristics_factory(fl, sr, p0, d, ef, xi_max),
         domain=(0.0, xi_max, 0.0, 1.0),
         default_xi_end=default_end,
         flux=fl,
     )
-    sol.characteristics_fn = characteristics_factory(fl, sr, p0, d, ef, xi_max)
-    return sol
 
 
-def homogeneous_from_family(
-    family: str, phi0: float, Sr: float = 1.0, **flux_params: float
-) -> Solution:
-    """:func:`homogeneous` for a registered flux family, e.g. ``("quartic", 0.6, gamma=0.9)``."""
-    return homogeneous(phi0, Sr, flux=make_flux(family, **flux_params))
+def _domain_end(d: dict[str, float], sr: float, xi_end: float | None) -> tuple[float, float]:
+    """(ξ_max of the domain, the ξ_max chosen without ``xi_end``): 1.25 ξ_F, 3 ξ_E or 1.25/S_r."""
+    xi_F, xi_E = d["xi_F"], d["xi_E"]
+    if math.isfinite(xi_F):
+        xi_max = 1.25 * xi_F
+    elif math.isfinite(xi_E):
+        xi_max = 3.0 * xi_E
+    else:
+        xi_max = 1.25 / sr
+    if xi_end is None:
+        return xi_max, xi_max
+    xe = float(xi_end)
+    if not (math.isfinite(xe) and xe > 0.0):
+        raise ValueError(f"xi_end must be a finite number > 0, got {xi_end!r}")
+    return max(xi_max, xe), xi_max
+
+
+def _three_shock(p0: float, d: dict[str, float], xi_max: float):
+    """Points, features and φ of the three-shock structure: AF (5.2), BF (5.3), F (5.4), FG (5.5)."""
+    sA, sB, xi_F = d["sA"], d["sB"], d["xi_F"]
+    F_pt = (xi_F, p0)  # (5.4)
+    pts = {"A": (0.0, 0.0), "B": (0.0, 1.0), "F": F_pt, "G": (xi_max, p0)}
+    feats = [
+        line("AF", "shock", (0.0, 0.0), F_pt),  # (5.2)
+        line("BF", "shock", (0.0, 1.0), F_pt),  # (5.3)
+        line("FG", "shock", F_pt, (xi_max, p0)),  # (5.5)
+    ]
+
+    def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:
+        shape = np.broadcast(xi, psi).shape
+        x = np.maximum(_compact(xi), 0.0)
+        p = np.clip(_compact(psi), 0.0, 1.0)
+        lower = p < np.minimum(sA * x, p0)  # below AF, or below FG: φ = 1
+        upper = p > np.maximum(1.0 - sB * x, p0)  # above BF, or above FG: φ = 0
+        # masks combined arithmetically (much faster than nested np.where)
+        return np.broadcast_to(p0 + (1.0 - p0) * lower - p0 * upper, shape)
+
+    return pts, feats, phi_fn
+
+
+def _fan_structure(fl: Flux, sr: float, p0: float, d: dict[str, float], xi_max: float,
+                   structure: str, method: str, values: dict[str, float | None]):  # fmt: skip
+    """Points, features, φ and the shock EF of the fan structures (5.6)–(5.13).
+
+    Fills the E/F entries of ``values``.
+    """
+    xi_F, xi_E = d["xi_F"], d["xi_E"]
+    sB, c1, top, cE = d["sB"], d["c1"], d["phi_top"], d["cE"]
+    values.update(
+        xi_E=_none_if_nonfinite(xi_E), psi_E=d["psi_E"] if math.isfinite(xi_E) else None
+    )
+    if structure == "semi-shock-fan":
+        values["phi_image"] = top
+    ef = ef_shock(fl, sr, p0, top, xi_E, method)
+    pts: dict[str, tuple[float, float]] = {"A": (0.0, 0.0), "B": (0.0, 1.0)}
+    if math.isfinite(xi_E):
+        pts["E"] = (xi_E, d["psi_E"])  # (5.8)
+    if math.isfinite(xi_F):
+        pts["F"] = (float(ef.xi_F), p0)  # (5.13), or the end of the integrated (5.11)
+        pts["G"] = (xi_max, p0)
+        values["xi_F"] = pts["F"][0]
+    feats: list[Feature] = []
+    if "E" in pts:
+        kind_AE = "semi-shock" if structure == "semi-shock-fan" else "fan-edge"
+        feats += [
+            line("AE", kind_AE, (0.0, 0.0), pts["E"]),  # (5.6)
+            line("BE", "shock", (0.0, 1.0), pts["E"]),  # (5.3)
+        ]
+        end = pts.get("F", (xi_max, c1 * xi_max))
+        feats.append(line("AF", "fan-edge", (0.0, 0.0), end))  # (5.7) at φ = 1
+        exi, epsi = ef.curve(xi_max, 301)
+        feats.append(Feature("EF", "shock", exi, epsi))  # (5.12)
+        if "F" in pts:
+            feats.append(line("FG", "shock", pts["F"], (xi_max, p0)))  # (5.5)
+    return pts, feats, _fan_phi(fl, sr, p0, top, cE, c1, sB, ef), ef
+
+
+def _fan_phi(fl: Flux, sr: float, p0: float, top: float, cE: float, c1: float, sB: float,
+             ef: Any):  # fmt: skip
+    """Vectorised φ of the fan structures: φ = 1 below AF/FG, φ₀ in the homogeneous region,
+    the fan (5.7) below EF (5.12), else φ = 0."""
+    inv = fan_inverse(fl, sr, top)
+    whole = isinstance(fl, CubicFlux)  # closed-form inverse: evaluate on the full array
+
+    def phi_fn(xi: FloatArray, psi: FloatArray) -> FloatArray:
+        shape = np.broadcast(xi, psi).shape
+        x = np.maximum(_compact(xi), 0.0)
+        p = np.clip(_compact(psi), 0.0, 1.0)
+        low = p < np.minimum(c1 * x, p0)  # below the fan edge AF, or below FG: φ = 1
+        hom = (p >= cE * x) & (p <= 1.0 - sB * x)  # the homogeneous region: φ₀
+        fan = (p >= c1 * x) & (p < cE * x)  # inside the fan AEFA (5.7), ξ > 0 there
+        if whole:
+            # slopes beyond the fan top are irrelevant: clip them to cE (no overflow)
+            ph, q = inv(np.minimum(p / np.maximum(x, 1e-200), cE))
+            fan = fan & ef.inside(x, ph, q)  # below EF (5.12)
+            return np.broadcast_to(1.0 * low + p0 * hom + ph * fan, shape)
+        out = 1.0 * low + p0 * hom
+        out = np.array(np.broadcast_to(out, shape))
+        fan = np.broadcast_to(fan, out.shape)
+        if np.any(fan):
+            xb, pb = np.broadcast_arrays(x, p)
+            xf = xb[fan]
+            ph, q = inv(pb[fan] / xf)
+            out[fan] = ph * ef.inside(xf, ph, q)  # below EF (5.12), else φ = 0
+        return out
+
+    return phi_fn

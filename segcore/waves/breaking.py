@@ -15,6 +15,8 @@ which decreases monotonically from 0 at ẑ = 0 to 2ψ_R at ẑ = 1.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -23,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..flux import CubicFlux, Flux, check_unit, resolve_flux
 from ..params import PARAMETERS
 from ..profiles import LinearProfile, VelocityProfile, parse_profile
-from ..solution import Feature, PhysicalSolution, Solution, jsonable
+from ..solution import Feature, FrozenMap, PhysicalSolution, Solution, jsonable
 from .frame import WaveFrame
 from .lens import LensStructure
 from .lens_tail import LensTailStructure
@@ -46,16 +48,30 @@ def structure_for(flux: Flux) -> str:
     return "nonconvex-lens" if float(flux.phi_D) >= flux.phi_max else "lens-tail"  # type: ignore[arg-type]
 
 
+@dataclass(frozen=True, eq=False)
 class BreakingWaveSolution(Solution):
     """A :class:`Solution` for a breaking wave, aware of the two branches of ψ(ẑ).
 
     Extra attributes: ``frame`` (:class:`~segcore.waves.frame.WaveFrame`), ``struct`` (the
     structure object with the implicit curves), ``branch`` (name → True if in the upper domain).
+    ``phi_fn`` is :meth:`phi_unfolded` (set at construction).
     """
 
-    frame: WaveFrame
-    struct: LensStructure
-    branch: dict[str, bool]
+    frame: WaveFrame | None = None
+    struct: LensStructure | None = None
+    branch: Mapping[str, bool] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        object.__setattr__(self, "branch", FrozenMap(self.branch))
+        object.__setattr__(self, "phi_fn", self.phi_unfolded)
+
+    def check_coordinates(self, xi: ArrayLike, psi: ArrayLike) -> None:
+        """ψ is clipped onto [ψ_R, 0] by :meth:`phi` (both branches); only NaN is refused."""
+        for name, v in (("xi", xi), ("psi", psi)):
+            a = np.asarray(v, dtype=float)
+            if a.size and np.isnan(a).any():
+                raise ValueError(f"{name} must be a number, got NaN")
 
     # -- evaluation ---------------------------------------------------------------------
     def phi(self, xi: ArrayLike, psi: ArrayLike, upper: ArrayLike = False) -> FloatArray:  # type: ignore[override]
@@ -101,10 +117,16 @@ class BreakingWaveSolution(Solution):
         z = np.linspace(0.0, 1.0, int(nz))
         return x, z, self.phi_xz(x[None, :], z[:, None])
 
-    def profile_at_x(self, x: float, n: int = 101) -> dict[str, Any]:
-        """φ on ``n`` heights spread evenly over z ∈ [0, 1] at the section x (the CLI's profile)."""
-        if int(n) < 2:
-            raise ValueError(f"n must be an integer >= 2, got {n!r}")
+    def profile_at_x(self, x: float, n: int = 101, *, max_work: float | None = None) -> dict[str, Any]:
+        """φ on ``n`` heights spread evenly over z ∈ [0, 1] at the section x (the CLI's profile).
+
+        ``x`` must be finite; ``n`` is checked against the work budget (:mod:`segcore.budget`).
+        """
+        from ..budget import check_work, estimate_points
+
+        n = PARAMETERS["n"].check(n)
+        x = PARAMETERS["x"].check(x)
+        check_work(estimate_points(n), "n", max_work)
         z = np.linspace(0.0, 1.0, int(n))
         return {"x": float(x), "z": z, "phi": self.phi_xz(np.full_like(z, float(x)), z)}
 
@@ -239,12 +261,13 @@ def breaking_wave(
         params=params,
         points=pts,
         features=feats,
-        phi_fn=lambda x, s: np.zeros_like(x),  # replaced below (needs the instance)
+        phi_fn=None,  # phi_unfolded, set by __post_init__ (it needs the instance)
         values=values,
         characteristics_fn=st.characteristics,
         domain=(xi0, xi1, 2.0 * frame.psi_R, 0.0),
         flux=F,
+        frame=frame,
+        struct=st,
+        branch=st.branches(),
     )
-    sol.frame, sol.struct, sol.branch = frame, st, st.branches()
-    sol.phi_fn = sol.phi_unfolded
     return sol

@@ -186,10 +186,14 @@ class LensStructure:
         return out
 
     def values(self) -> dict[str, Any]:
-        """Named scalars: φ_R, φ_M (non-convex), the lens length in ξ."""
+        """Named scalars: φ_R, φ_C (part 4's φ_M) and φ_D (part 4's φ_E), the lens length in ξ.
+
+        One vocabulary for every problem (docs/notation.md): the points that part 4 writes
+        φ_M and φ_E are part 2's φ_C = φ_crit and φ_D = (1−γ)/γ (erratum 6).
+        """
         return {
             "phi_R": self.phi_R,
-            "phi_M": None if self.convex else self.phi_top,
-            "phi_E": None if self.convex else self.flux.phi_D,
+            "phi_C": None if self.convex else self.phi_top,  # φ_M of part 4
+            "phi_D": None if self.convex else self.flux.phi_D,  # φ_E of part 4, (1.10b)
             "lens_length_xi": self.xi_C - self.xi_A,
         }

@@ -137,8 +137,8 @@ class LensTailDescription:
     def values(self) -> dict[str, Any]:
         return {
             "phi_R": self.phi_R,
-            "phi_M": self.phi_M,
-            "phi_E": self.phi_E,
+            "phi_C": self.phi_M,  # φ_M of part 4 = φ_C of part 2 (docs/notation.md)
+            "phi_D": self.phi_E,  # φ_E of part 4 (1.10b) = φ_D of part 2 (erratum 6)
             "phi_Ro": self.phi_Ro,
             "phi_Roo": self.phi_Roo,
             "phi_G": self.phi_G,
