@@ -62,10 +62,14 @@ def vbisect(
     xtol: float = 1e-15,
     maxiter: int = 200,
 ) -> FloatArray:
-    """Vectorised bracketed root solve (Illinois regula falsi with bisection safeguard).
+    """Vectorised bracketed root solve: bisection, then one secant step on the last bracket.
 
     ``f`` maps an array to an array of the same shape.  ``f(lo)`` and ``f(hi)`` must have
-    opposite signs (or be zero) element-wise.  Accurate to about ``xtol`` in the argument.
+    opposite signs (or be zero) element-wise.  Every element is bisected until its bracket
+    is narrower than ``xtol·(1 + |a|)`` (or ``maxiter`` halvings); the secant point of the
+    final bracket is returned when it lies inside it, else the midpoint.  Only the signs of
+    ``f`` are used until that last step, so infinite values at the brackets are harmless.
+    Accurate to about ``xtol`` in the argument.
     """
     a = np.array(lo, dtype=float, copy=True)
     b = np.array(hi, dtype=float, copy=True)

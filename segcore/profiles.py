@@ -63,10 +63,6 @@ class VelocityProfile:
         """Map (ξ, ψ) to physical (x, z) with x = ξ (4.2a)."""
         return np.asarray(xi, dtype=float), self.z_of_psi(psi)
 
-    def to_streamfunction(self, x: ArrayLike, z: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """Map physical (x, z) to (ξ, ψ)."""
-        return np.asarray(x, dtype=float), self.psi(np.clip(np.asarray(z, dtype=float), 0, 1))
-
     def spec(self) -> str:
         """The CLI spelling, e.g. ``linear:0.5``."""
         return self.name

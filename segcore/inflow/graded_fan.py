@@ -156,11 +156,6 @@ class NonCentredFan:
             return np.zeros_like(s)
         return self.xi_D * np.exp(self._lnxi(s) - self._lnxi(self.s_D))
 
-    def dxi_DE(self, s: ArrayLike) -> FloatArray:
-        """dξ_DE/ds."""
-        s = np.asarray(s, dtype=float)
-        return self.xi_DE(s) * self._log_rate(s, self.p(s))
-
     def psi_DE(self, s: ArrayLike) -> FloatArray:
         """ψ on DE, on the centred characteristic s (6.18b)."""
         s = np.asarray(s, dtype=float)

@@ -1,5 +1,8 @@
 """A vectorised bracketed root solver (regula falsi, Anderson–Björck) for the wave solutions.
 
+(The function keeps its historical name ``illinois``; the weighting is Anderson–Björck's, with
+the Illinois halving only as the fallback.)
+
 Used to invert the implicit characteristic families of the non-centred fan EAFE (2.27) and
 the compression wave FGAF (2.30) of Gajjar et al. (2016), J. Fluid Mech. 794 (part 4), and
 the implicit particle paths of §3.  Regula falsi with the Anderson–Björck weighting of the

@@ -25,7 +25,6 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
 from ..profiles import LinearProfile, VelocityProfile
-from ._roots import illinois
 
 __all__ = ["WaveFrame"]
 
@@ -102,19 +101,6 @@ class WaveFrame:
         z = self._z_table(p, up)
         # exactly on the no-mean-flow line (points A, C, F): ψ − ψ_R ~ (z − z_R)² is ill-posed
         return np.where(p == self.psi_R, self.z_R, z)
-
-    def z_of_psi_bracketed(self, psi: ArrayLike, upper: ArrayLike) -> FloatArray:
-        """z(ψ) by a bracketed Illinois solve on each branch (reference for the table)."""
-        p = np.clip(np.asarray(psi, dtype=float), self.psi_R, 0.0)
-        up = np.broadcast_to(np.asarray(upper, dtype=bool), p.shape)
-        lo = np.where(up, self.z_R, self.Hdown)
-        hi = np.where(up, self.Hup, self.z_R)
-        sign = np.where(up, 1.0, -1.0)
-        pf, sf = p.ravel(), sign.ravel()
-        z = illinois(
-            lambda z, i: sf[i] * (self.psi_of_z(z) - pf[i]), lo.ravel(), hi.ravel(), xtol=1e-14
-        ).reshape(p.shape)
-        return np.where(p == self.psi_R, self.z_R, np.asarray(z, dtype=float))
 
     # -- the tabulated inverse ------------------------------------------------------------
     def _table(self) -> tuple[FloatArray, FloatArray]:
