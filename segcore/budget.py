@@ -13,7 +13,8 @@ elementary function of one point), roughly 10 ns on one core.  The constants bel
 the other costs into it:
 
 - an exact concentration φ(ξ, ψ) costs :data:`EXACT_POINT_COST` units per point (region
-  masks plus vectorised bracketed root solves of about 60 iterations);
+  masks and closed forms, or vectorised bracketed root solves for a general flux; a few
+  tens of arrays of the points' size in memory);
 - a finite-volume cell costs :data:`CELL_SETUP_COST` units once (its share of the arrays)
   plus one unit per stage per step, and every step costs :data:`STEP_COST` units of fixed
   overhead (its array operations on however few cells); the step counts are the solvers' own
@@ -55,7 +56,7 @@ DEFAULT_MAX_WORK = 1e8
 #: The largest limit that may be asked for (``max_work`` above it is refused).
 MAX_WORK_LIMIT = 1e13
 #: Work units per exact φ evaluation.
-EXACT_POINT_COST = 200.0
+EXACT_POINT_COST = 50.0
 #: Work units per finite-volume cell for its arrays (allocated once).
 CELL_SETUP_COST = 50.0
 #: Fixed work units of one time step (its few dozen array operations).

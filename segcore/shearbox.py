@@ -256,6 +256,10 @@ def steady_profile(
         raise ValueError(f"n must be an integer >= 2, got {n!r}")
     z = np.linspace(0.0, 1.0, int(n))
     lam = Dr / Sr
+    if not lam >= 1e-12:  # below, the profile is the sharp interface to rounding
+        raise ValueError(
+            f"Dr must be >= 1e-12 Sr for the steady profile (3.12), got Dr = {Dr:g}, Sr = {Sr:g}"
+        )
     if P in (0.0, 1.0):
         prof = SteadyProfile(f, P, lam, math.nan)
         return z, np.full_like(z, P), prof

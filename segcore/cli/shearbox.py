@@ -58,8 +58,13 @@ def run(args: argparse.Namespace) -> int:
     if args.Dr is not None:
         z, phi, prof = steady_profile(Phi, args.Sr, args.Dr, flux=flux, n=args.n)
         data["Dr"] = args.Dr
-        data["steady"] = {"z": z, "phi": phi, "C": prof.C}
-        lines.append(f"  steady profile, Dr = {args.Dr:g} (C = {prof.C:.10g}):")
+        C = prof.C if math.isfinite(prof.C) else None  # Φ = 0 or 1: uniform, no constant
+        data["steady"] = {"z": z, "phi": phi, "C": C}
+        lines.append(f"  steady profile, Dr = {args.Dr:g} (C = {_fmt(C)}):")
         lines += [f"    z = {a:.6f}  phi = {b:.6f}" for a, b in zip(z, phi, strict=True)]
     emit(args, data, "\n".join(lines))
     return 0
+
+
+def _fmt(v: float | None) -> str:
+    return "undefined" if v is None else f"{v:.10g}"
