@@ -7,6 +7,7 @@ flux combinations and, for a non-cubic lens-tail, the tabulated tail integral H.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -359,9 +360,14 @@ class PathMachinery:
         return [self.fan_piece("large", st.xi_A, Ka, p0, pb, True, n)]
 
 
+#: The path machinery of each wave, built once (kept outside the immutable solution).
+_MACHINERY: weakref.WeakKeyDictionary[BreakingWaveSolution, PathMachinery] = (
+    weakref.WeakKeyDictionary()
+)
+
+
 def machinery(sol: BreakingWaveSolution) -> PathMachinery:
-    m = getattr(sol, "_paths", None)
+    m = _MACHINERY.get(sol)
     if m is None:
-        m = PathMachinery(sol)
-        sol._paths = m  # type: ignore[attr-defined]
+        m = _MACHINERY.setdefault(sol, PathMachinery(sol))
     return m
