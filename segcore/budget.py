@@ -20,7 +20,7 @@ the other costs into it:
   overhead (its array operations on however few cells); the step counts are the solvers' own
   CFL bounds, which are upper bounds because the local wave speed never exceeds the global one.
 
-The default limit, 10⁸ units, is a few seconds of computation and well under 1 GB of
+The default limit, 2·10⁸ units, is a few seconds of computation and well under 1 GB of
 memory on one core.
 """
 
@@ -52,11 +52,11 @@ __all__ = [
 ]
 
 #: The default limit of one computation, in work units.
-DEFAULT_MAX_WORK = 1e8
+DEFAULT_MAX_WORK = 2e8
 #: The largest limit that may be asked for (``max_work`` above it is refused).
 MAX_WORK_LIMIT = 1e13
 #: Work units per exact φ evaluation.
-EXACT_POINT_COST = 50.0
+EXACT_POINT_COST = 100.0
 #: Work units per finite-volume cell for its arrays (allocated once).
 CELL_SETUP_COST = 50.0
 #: Fixed work units of one time step (its few dozen array operations).
@@ -157,7 +157,7 @@ def estimate_wave2d(
     """Work of the 2D breaking-wave solve of part 4 (1.1) on ``nx`` × ``nz`` cells.
 
     The step is at least ``cfl / (umax/Δx + S_r max|F′|/Δz)`` with Δx = length/nx and
-    Δz = 1/nz; ``umax`` bounds |u − u_wave| over the depth.
+    Δz = 1/nz; ``umax`` bounds |u − u_wave| over the depth (the belt frame of (1.1)).
     """
     stages, nu = _scheme(scheme, cfl)
     rate = umax * nx / length + Sr * float(flux.max_abs_dF) * nz
@@ -206,10 +206,14 @@ def _wave_scales(kw: dict[str, Any], flux: Any) -> tuple[float, float]:
     from .profiles import parse_profile
     from .waves.breaking import breaking_wave
 
+    from .numerics.solver2d import wave_speed
+
     spec = kw.get("profile") or f"linear:{0.5 if kw.get('alpha') is None else kw['alpha']}"
     prof = parse_profile(spec)
-    u = prof.u(np.linspace(0.0, 1.0, 1001))
-    umax = 2.0 * float(np.max(np.abs(u)))  # |u − u_wave| ≤ max u + u_wave ≤ 2 max u
+    u_frame = wave_speed(prof, kw.get("Hup", 0.9), kw.get("Hdown", 0.1))
+    # a cell average of u − u_wave lies between the extremes of u − u_wave over the depth
+    # (u is monotone: the end points z = 0, 1 are among the samples)
+    umax = float(np.max(np.abs(prof.u(np.linspace(0.0, 1.0, 2001)) - u_frame)))
     x0, x1 = kw.get("x0"), kw.get("x1")
     if x0 is None or x1 is None:
         sol = breaking_wave(flux=flux, profile=prof, Hup=kw.get("Hup", 0.9),

@@ -396,7 +396,7 @@ PARAMETERS: dict[str, Param] = {
               symbol="ν", doc="Courant number; each scheme has its own upper limit."),
         Param("scheme", kind="text", default="muscl-vanleer", label="Scheme",
               doc="godunov, muscl-<limiter>[-rk3] or hancock-minmod."),
-        Param("max_work", default=1e8, bounds=(1.0, 1e13), label="Work limit",
+        Param("max_work", default=2e8, bounds=(1.0, 1e13), label="Work limit",
               doc="Limit of the estimated work of one computation (segcore.budget)."),
         Param("ratio", bounds=(0.0, 1e6), open_lo=True, label="ξ_C/ξ_B (measured)",
               symbol="ξ_C/ξ_B", equation="(6.28)–(6.29), part 2",

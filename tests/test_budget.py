@@ -56,7 +56,7 @@ def test_march_estimate_is_the_cfl_bound():
 
 def test_check_work_names_the_parameter_and_limit():
     assert check_work(DEFAULT_MAX_WORK, "n") == DEFAULT_MAX_WORK
-    with pytest.raises(ValueError, match=r"^n: the estimated work .* max_work = 1e\+08"):
+    with pytest.raises(ValueError, match=r"^n: the estimated work .* max_work = 2e\+08"):
         check_work(DEFAULT_MAX_WORK * 1.0001, "n")
     assert check_work(5e8, "n", max_work=1e9) == 5e8
     with pytest.raises(ValueError, match="max_work"):

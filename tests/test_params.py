@@ -144,3 +144,10 @@ def test_problem_specific_defaults():
     assert (sb.default, sb.soft_bounds[1]) == (0.03, 0.2)
     assert sb.bounds == PARAMETERS["Sr"].bounds  # the hard range is the catalogue's
     assert PROBLEMS["homogeneous"]["Sr"] is PARAMETERS["Sr"]
+
+
+def test_max_work_declaration_is_the_budget_default():
+    from segcore.budget import DEFAULT_MAX_WORK, MAX_WORK_LIMIT
+
+    assert PARAMETERS["max_work"].default == DEFAULT_MAX_WORK
+    assert PARAMETERS["max_work"].bounds == (1.0, MAX_WORK_LIMIT)

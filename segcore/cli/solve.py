@@ -73,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
     if not inflow and args.t is None:
         raise ValueError(f"--t is required for {args.problem} (a number >= 0)")
     kw = dict(n=args.n, scheme=args.scheme, xi=args.xi, t=args.t, **problem_kwargs(args))
-    check_work(estimate_fv(args.problem, **kw), f"n and {'xi' if inflow else 't'}", args.max_work)
+    costly = f"n, {'xi' if inflow else 't'}" + (", cfl" if args.cfl is not None else "")
+    check_work(estimate_fv(args.problem, **kw), costly, args.max_work)
     out = run_problem(args.problem, **kw)
     l1 = out["l1_error"]
     lines = [
