@@ -203,10 +203,9 @@ def _wave_scales(kw: dict[str, Any], flux: Any) -> tuple[float, float]:
     """
     import numpy as np
 
+    from .numerics.solver2d import wave_speed
     from .profiles import parse_profile
     from .waves.breaking import breaking_wave
-
-    from .numerics.solver2d import wave_speed
 
     spec = kw.get("profile") or f"linear:{0.5 if kw.get('alpha') is None else kw['alpha']}"
     prof = parse_profile(spec)
