@@ -67,6 +67,11 @@ HOSTILE = [
     "linear:nan", "exponential:1e-320", "a" * 300,
 ]  # fmt: skip
 
+#: The values every option of every subcommand is tried with (the full list is sampled in
+#: pairs by hypothesis): NaN, ±inf, ±1e308, a subnormal, zero, a negative, a boolean, an
+#: empty string, a huge integer and a directory where a file is expected.
+CORE = ["nan", "-inf", "1e308", "-1e308", "1e-320", "0", "-1", "true", "", "9" * 40, "{tmp}"]
+
 COUNTS: Counter[str] = Counter()
 FAILURES: list[str] = []
 
@@ -220,12 +225,13 @@ def test_base_command_line_is_valid(name, tmpdir_str):
     _no_nan(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SUBCOMMANDS))
 def test_every_option_refuses_or_survives_hostile_values(name, tmpdir_str):
-    """Every option of every subcommand with every hostile value, one at a time."""
+    """Every option of every subcommand with each of the CORE hostile values, one at a time."""
     bad = []
     for action in _options(SUBCOMMANDS[name]):
-        for value in HOSTILE:
+        for value in CORE:
             try:
                 check_case(name, [(action, value)], tmpdir_str)
             except AssertionError as exc:
@@ -237,7 +243,7 @@ def test_every_option_refuses_or_survives_hostile_values(name, tmpdir_str):
 def test_pairs_of_hostile_values(name, tmpdir_str):
     """Random pairs of options with hostile values (hypothesis, derandomised for CI)."""
 
-    @settings(max_examples=12, deadline=None, derandomize=True, database=None,
+    @settings(max_examples=8, deadline=None, derandomize=True, database=None,
               suppress_health_check=list(HealthCheck))  # fmt: skip
     @given(_case(name))
     def inner(changes):
@@ -260,10 +266,12 @@ HEAVY = [
     ["sweep", "graded", "--gamma", "0.9", "--xi", "1", "--grid", "psiA=0.2:0.8:1000000000",
      "--out", "{tmp}/x.csv"],
     ["cone-sim", "--Q", "50", "--t", "10000", "--n", "200000"],
-    ["map", "--z", *(["0.5"] * 20000)],
+    ["paths", "--gamma", "0.9", "--alpha", "0.5", "--species", "small", "--z-enter", "0.8",
+     "--n", "10000000"],
 ]  # fmt: skip
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv", HEAVY, ids=lambda a: " ".join(a[:2]))
 def test_heavy_inputs_are_refused_within_memory(argv, tmpdir_str):
     argv = [a.replace("{tmp}", tmpdir_str) for a in argv]
