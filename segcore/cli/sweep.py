@@ -156,7 +156,7 @@ def check_budget(problem: str, tasks: list[dict[str, Any]], max_work: float) -> 
             per_run.append(estimate_fv(problem, **kw))
         except ValueError:
             per_run.append(0.0)  # an invalid run fails quickly and is recorded as an error
-    return check_work(estimate_sweep(per_run), "grid", max_work)
+    return check_work(estimate_sweep(per_run), "the sweep's grid, n, xi, t or cfl", max_work)
 
 
 def run(args: argparse.Namespace) -> int:
