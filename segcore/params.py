@@ -332,7 +332,7 @@ PARAMETERS: dict[str, Param] = {
         Param("psiA", default=0.5, bounds=(0.0, 1.0), step=0.005,
               label="ψ_A (interface height)", symbol="ψ_A", equation="(6.1), part 2",
               doc="Height of the normally graded inflow discontinuity."),
-        Param("Sr", default=0.5, bounds=(0.0, 1e6), open_lo=True, soft=(0.05, 2.0),
+        Param("Sr", default=0.5, bounds=(1e-6, 1e6), soft=(0.05, 2.0),
               step=0.01, label="S_r (segregation number)", symbol="S_r",
               equation="(2.18), part 2", doc="Non-dimensional segregation number."),
         Param("Dr", default=0.0, bounds=(0.0, 1e3), soft=(0.0, 0.05), step=0.0005,
@@ -355,6 +355,88 @@ PARAMETERS: dict[str, Param] = {
               choices=("bagnold", "linear", "exponential", "plug"),
               label="Velocity profile u(z)", symbol="u", equation="(4.2), part 2",
               doc="Profile of the map (4.2)."),
+        # -- flux parameters beyond γ ----------------------------------------------------
+        Param("kappa", default=0.9, bounds=(0.0, 1.0), step=0.005,
+              label="κ (flux asymmetry)", symbol="κ", equation="(3.5), part 3",
+              doc="The cubic asymmetry of part 3 (γ of part 2)."),
+        Param("r", default=2.0, bounds=(1.0, 100.0), soft=(1.0, 10.0), step=0.1,
+              label="r (Tunuguntla size ratio)", symbol="ŝ^a", equation="(1.19), part 1",
+              doc="Tunuguntla flux ratio r = ŝ^a ≥ 1."),
+        # -- shear box (part 3) ---------------------------------------------------------
+        Param("Phi", default=0.5, bounds=(0.0, 1.0), step=0.005,
+              label="Φ (small-particle fraction)", symbol="Φ", equation="§3.2, part 3",
+              doc="Depth-averaged small-particle fraction of the shear box."),
+        Param("theta_max", default=30.0, bounds=(0.0, 90.0), open_lo=True, open_hi=True,
+              soft=(5.0, 60.0), step=0.5, unit="deg",
+              label="θ_max (shear-box angle)", symbol="θ_max", equation="fig. 5, part 3",
+              doc="Largest shear-box angle; the box height is 1/tan θ_max."),
+        # -- breaking wave (part 4) -----------------------------------------------------
+        Param("Hup", default=0.9, bounds=(0.0, 1.0), step=0.005,
+              label="H_up (upstream interface)", symbol="H_up", equation="(1.13), part 4",
+              doc="Height of the upstream interface of the wave."),
+        Param("Hdown", default=0.1, bounds=(0.0, 1.0), step=0.005,
+              label="H_down (downstream interface)", symbol="H_down", equation="(1.13), part 4",
+              doc="Height of the downstream interface (< H_up)."),
+        # -- coordinates and positions --------------------------------------------------
+        Param("xi", bounds=(0.0, 1e6), soft=(0.0, 10.0), step=0.01,
+              label="ξ (downstream distance)", symbol="ξ", equation="(4.2), part 2",
+              doc="Downstream distance of a march or a profile section."),
+        Param("psi", bounds=(0.0, 1.0), step=0.005, label="ψ (depth-integrated flux)",
+              symbol="ψ", equation="(4.2), part 2", doc="Streamfunction coordinate."),
+        Param("z", bounds=(0.0, 1.0), step=0.005, label="z (height)", symbol="z",
+              equation="(4.2), part 2", doc="Non-dimensional height."),
+        Param("x", bounds=(-1e6, 1e6), step=0.01, label="x (downstream position)",
+              symbol="x", equation="(4.2), part 2", doc="Physical downstream position."),
+        Param("t", bounds=(0.0, 1e6), soft=(0.0, 10.0), step=0.01, label="t (time)",
+              symbol="t̂", equation="(3.2), part 3", doc="Final time of a time-dependent solve."),
+        # -- resolution and the finite-volume method ------------------------------------
+        Param("n", kind="integer", default=101, bounds=(2, 10**7), soft=(2, 2000), step=1,
+              label="N (points or cells)", symbol="N",
+              doc="Points of a profile or cells across the depth."),
+        Param("nx", kind="integer", bounds=(4, 10**7), soft=(4, 4000), step=1,
+              label="N_x (x cells)", symbol="N_x", doc="Cells along x (2D solve)."),
+        Param("cfl", bounds=(0.0, 1.0), open_lo=True, step=0.01, label="CFL number",
+              symbol="ν", doc="Courant number; each scheme has its own upper limit."),
+        Param("scheme", kind="text", default="muscl-vanleer", label="Scheme",
+              doc="godunov, muscl-<limiter>[-rk3] or hancock-minmod."),
+        Param("max_work", default=2e8, bounds=(1.0, 1e13), label="Work limit",
+              doc="Limit of the estimated work of one computation (segcore.budget)."),
+        Param("ratio", bounds=(0.0, 1e6), open_lo=True, label="ξ_C/ξ_B (measured)",
+              symbol="ξ_C/ξ_B", equation="(6.28)–(6.29), part 2",
+              doc="Measured ratio used to estimate γ (§6.3, part 2)."),
+        # -- the cone of part 5 (laboratory units) --------------------------------------
+        Param("Q", bounds=(1e-3, 1e5), soft=(10.0, 200.0), unit="cm³/s",
+              label="Q (volume flux)", symbol="Q", equation="(5.58), part 5",
+              doc="Volume flux out of the gate."),
+        Param("zeta", bounds=(0.0, 90.0), open_lo=True, open_hi=True, unit="deg",
+              label="ζ (cone inclination)", symbol="ζ", equation="Table A, part 5"),
+        Param("zeta1", bounds=(0.0, 90.0), open_lo=True, open_hi=True, unit="deg",
+              label="ζ₁ (friction angle)", symbol="ζ₁", equation="Table A, part 5"),
+        Param("zeta2", bounds=(0.0, 90.0), open_lo=True, open_hi=True, unit="deg",
+              label="ζ₂ (friction angle)", symbol="ζ₂", equation="Table A, part 5"),
+        Param("zeta3", bounds=(0.0, 90.0), open_lo=True, open_hi=True, unit="deg",
+              label="ζ₃ (friction angle)", symbol="ζ₃", equation="Table A, part 5"),
+        Param("L", bounds=(1e-3, 1e4), unit="mm", label="𝓛 (friction length scale)",
+              symbol="𝓛", equation="Table A, part 5"),
+        Param("d", bounds=(1e-3, 100.0), unit="mm", label="d (grain size)", symbol="d",
+              equation="Table A, part 5"),
+        Param("cone_beta", bounds=(1e-3, 10.0), label="β (Pouliquen coefficient)",
+              symbol="β", equation="Table A, part 5"),
+        Param("nu", bounds=(0.0, 1.0), open_lo=True, label="ν (solids fraction)",
+              symbol="ν", equation="Table A, part 5"),
+        Param("radius", bounds=(1e-3, 1e5), unit="mm", label="r (radius from the apex)",
+              symbol="r", equation="(5.58), part 5"),
+        Param("h_crit", bounds=(1e-4, 1e3), unit="mm", label="h_crit (critical height)",
+              symbol="h_crit", equation="erratum 1, part 5"),
+        Param("r0", bounds=(1e-2, 1e4), unit="mm", label="r₀ (gate radius)", symbol="r₀",
+              equation="§5.4, part 5"),
+        Param("V", bounds=(1e-3, 1e7), unit="cm³", label="V (hopper volume)", symbol="V",
+              equation="§5.4, part 5"),
+        Param("t_cone", bounds=(0.0, 1e4), open_lo=True, unit="s", label="t (simulated time)",
+              symbol="t", equation="§5.4, part 5"),
+        Param("dt_out", bounds=(1e-4, 1e4), unit="s", label="Δt_out (snapshot interval)"),
+        Param("level", default=0.95, bounds=(0.0, 1.0), open_lo=True, open_hi=True,
+              label="Confidence level"),
     ]
 }  # fmt: skip
 
@@ -382,6 +464,94 @@ register_problem(
 register_problem(
     "graded", "Normally graded inflow", ["gamma", "psiA", "Sr", "family"], "part 2 §6"
 )
+register_problem(
+    "shearbox",
+    "Shear box",
+    [
+        "kappa",
+        "Phi",
+        PARAMETERS["Sr"].replace(default=0.03, soft=(0.005, 0.2), step=0.001),
+        PARAMETERS["Dr"].replace(default=None),
+        "family",
+        PARAMETERS["r"].replace(default=None),
+    ],
+    "part 3 §3.2",
+    "Segregation time (3.7)–(3.10) and the steady segregation–remixing profile (3.12).",
+)
+
+_WAVE = [
+    "gamma",
+    "family",
+    PARAMETERS["r"].replace(default=None),
+    PARAMETERS["alpha"].replace(default=None),
+    PARAMETERS["profile"].replace(default="linear"),
+    "Hup",
+    "Hdown",
+    PARAMETERS["Sr"].replace(default=1.0),
+]
+register_problem("breaking-wave", "Breaking size-segregation wave", _WAVE, "part 4 §2")
+register_problem(
+    "paths",
+    "Particle paths through a breaking wave",
+    [
+        *_WAVE,
+        Param("species", kind="choice", default="small", choices=("large", "small"),
+              label="Species", doc="Which particles' paths."),
+        PARAMETERS["z"].replace(name="z_enter", default=0.8, label="z (entry height)"),
+        PARAMETERS["x"].replace(name="x_start", label="x (start line)"),
+        PARAMETERS["n"].replace(default=100, bounds=(4, 10**7)),
+    ],
+    "part 4 §3",
+)  # fmt: skip
+
+_FV = [
+    PARAMETERS["n"].replace(default=200),
+    "scheme",
+    "cfl",
+    PARAMETERS["Dr"],
+    PARAMETERS["Sr"].replace(default=1.0),
+    "gamma",
+    "family",
+    PARAMETERS["r"].replace(default=None),
+    "max_work",
+]
+register_problem("fv-homogeneous", "Finite volumes: homogeneous inflow",
+                 [*_FV, "phi0", "xi"], "part 2 (4.3), §5")  # fmt: skip
+register_problem("fv-graded", "Finite volumes: normally graded inflow",
+                 [*_FV, "psiA", "xi"], "part 2 (4.3), §6")  # fmt: skip
+register_problem("fv-shearbox", "Finite volumes: shear box",
+                 [*_FV, "Phi", "t", "theta_max"], "part 3 (3.2)–(3.3)")  # fmt: skip
+register_problem(
+    "fv-breaking-wave",
+    "Finite volumes: breaking-wave formation",
+    [*_FV, "t", "nx", PARAMETERS["alpha"].replace(default=None), "Hup", "Hdown",
+     PARAMETERS["profile"].replace(default="linear")],
+    "part 4 (1.1)",
+)  # fmt: skip
+
+_MATERIAL = ["zeta", "zeta1", "zeta2", "zeta3", "L", "d", "cone_beta", "nu"]
+register_problem(
+    "cone",
+    "Steady spreading on a cone",
+    [PARAMETERS["Q"].replace(default=50.0), "radius", "h_crit", *_MATERIAL],
+    "part 5 §5.3",
+)
+register_problem(
+    "cone-sim",
+    "Time-dependent spreading on a cone",
+    [
+        PARAMETERS["Q"].replace(default=50.0),
+        PARAMETERS["t_cone"].replace(default=5.0),
+        PARAMETERS["n"].replace(default=200, bounds=(20, 200_000)),
+        "r0",
+        "V",
+        PARAMETERS["dt_out"].replace(default=0.5),
+        *_MATERIAL,
+        "max_work",
+    ],
+    "part 5 §5.4",
+)
+
 
 
 # -- cone: the open questions of part 5 (bidisperse spreading, fingering onset) -----------------

@@ -63,10 +63,6 @@ class VelocityProfile:
         """Map (ξ, ψ) to physical (x, z) with x = ξ (4.2a)."""
         return np.asarray(xi, dtype=float), self.z_of_psi(psi)
 
-    def to_streamfunction(self, x: ArrayLike, z: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """Map physical (x, z) to (ξ, ψ)."""
-        return np.asarray(x, dtype=float), self.psi(np.clip(np.asarray(z, dtype=float), 0, 1))
-
     def spec(self) -> str:
         """The CLI spelling, e.g. ``linear:0.5``."""
         return self.name
@@ -304,4 +300,7 @@ def parse_profile(spec: str | VelocityProfile | None) -> VelocityProfile:
         val = float(arg)
     except ValueError:
         raise ValueError(f"profile {name}:{pname.upper()} needs a number, got {spec!r}") from None
-    return make_profile(name, **{pname: val})
+    try:
+        return make_profile(name, **{pname: val})
+    except ValueError as exc:  # name the option as well as the profile's parameter
+        raise ValueError(f"profile {spec!r}: {exc}") from None

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import integrate, optimize
 from scipy.interpolate import CubicHermiteSpline
 
-from .flux import CubicFlux, Flux, check_unit, vbisect
+from .flux import CubicFlux, Flux, resolve_flux, vbisect
 from .inflow.graded import transition_psiA
 from .inflow.graded_geometry import xi_F_of
 
@@ -39,11 +39,7 @@ FloatArray = NDArray[np.float64]
 
 
 def _flux(kappa: float | None, flux: Flux | None) -> Flux:
-    if flux is not None:
-        return flux
-    if kappa is None:
-        raise ValueError("kappa must be given (a number in [0, 1]) when no flux is passed")
-    return CubicFlux(check_unit("kappa", kappa))
+    return resolve_flux(kappa, flux, name="kappa")
 
 
 def _positive(name: str, v: float) -> float:
@@ -260,6 +256,10 @@ def steady_profile(
         raise ValueError(f"n must be an integer >= 2, got {n!r}")
     z = np.linspace(0.0, 1.0, int(n))
     lam = Dr / Sr
+    if not lam >= 1e-12:  # below, the profile is the sharp interface to rounding
+        raise ValueError(
+            f"Dr must be >= 1e-12 Sr for the steady profile (3.12), got Dr = {Dr:g}, Sr = {Sr:g}"
+        )
     if P in (0.0, 1.0):
         prof = SteadyProfile(f, P, lam, math.nan)
         return z, np.full_like(z, P), prof

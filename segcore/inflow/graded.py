@@ -20,15 +20,17 @@ inverse (the γ estimate of §6.3).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
-from ..flux import CubicFlux, Flux, check_unit
-from ..solution import Solution
+from ..flux import Flux, check_unit, resolve_flux
+from ..params import PARAMETERS
+from ..solution import FrozenMap, Solution
 from .graded_geometry import GradedGeometry, f_bot, f_top, structure_of
 
 __all__ = [
@@ -48,23 +50,11 @@ Param = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
 
 
 def _flux(gamma: float | None, flux: Flux | None) -> Flux:
-    if flux is not None:
-        if not isinstance(flux, Flux):
-            raise ValueError("flux must be a segcore.flux.Flux")
-        return flux
-    if gamma is None:
-        raise ValueError("gamma must be given (a number in [0, 1]) when no flux is passed")
-    return CubicFlux(check_unit("gamma", gamma))
+    return resolve_flux(gamma, flux)
 
 
 def _check_Sr(Sr: float) -> float:
-    try:
-        v = float(Sr)
-    except (TypeError, ValueError):
-        raise ValueError(f"Sr must be a positive number, got {Sr!r}") from None
-    if not (math.isfinite(v) and v > 0):
-        raise ValueError(f"Sr must be > 0 (a finite positive number), got {Sr!r}")
-    return v
+    return PARAMETERS["Sr"].check(Sr)
 
 
 def graded_structure(psiA: float, gamma: float | None = None, flux: Flux | None = None) -> str:
@@ -135,10 +125,12 @@ def gamma_from_ratio(ratio: float, psiA: float, normalised: bool = False) -> flo
     return 1.0 - 1.0 / rn if rn <= 2.0 else rn / 4.0  # (6.28) / (6.29) inverted
 
 
+@dataclass(frozen=True, eq=False)
 class GradedSolution(Solution):
     """A :class:`Solution` with exact parametric feature curves (for crossings)."""
 
-    params_fn: dict[str, tuple[Param, float, float]]
+    params_fn: Mapping[str, tuple[Param, float, float]] = field(default_factory=dict)
+    geometry: GradedGeometry | None = None
 
     def phi(self, xi: ArrayLike, psi: ArrayLike) -> FloatArray:
         """φ(ξ, ψ), vectorised over broadcastable arrays; result clipped to [0, 1].
@@ -146,6 +138,7 @@ class GradedSolution(Solution):
         The same values as :meth:`Solution.phi`, without materialising the broadcast
         inputs: a raster ξ[None, :], ψ[:, None] keeps its separable factors.
         """
+        self.check_coordinates(xi, psi)
         x, p = np.asarray(xi, dtype=float), np.asarray(psi, dtype=float)
         out = np.asarray(self.phi_fn(x, p), dtype=float)
         if out.ndim == 0:  # a scalar, as from Solution.phi
@@ -237,12 +230,16 @@ def graded(
         features=feats,
         phi_fn=geo.phi,
         values=values,
-        characteristics_fn=None,
+        characteristics_fn=characteristics_factory(geo, _clipped(geo.phi), xi_end),
         domain=(0.0, xi_end, 0.0, 1.0),
         flux=f,
         default_xi_end=default_xi_end(geo),
+        params_fn=FrozenMap(pfns),
+        geometry=geo,
     )
-    sol.params_fn = pfns
-    sol.geometry = geo  # type: ignore[attr-defined]
-    sol.characteristics_fn = characteristics_factory(geo, sol, xi_end)
     return sol
+
+
+def _clipped(phi: Callable[[FloatArray, FloatArray], FloatArray]):
+    """φ clipped to [0, 1], as :meth:`GradedSolution.phi` gives it."""
+    return lambda x, p: np.clip(np.asarray(phi(x, p), dtype=float), 0.0, 1.0)
