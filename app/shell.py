@@ -8,19 +8,28 @@ compute; they refresh when shown again (see :class:`app.scenes.base.Scene`).
 
 from __future__ import annotations
 
-import copy
 import logging
-import time
 from pathlib import Path
 from typing import Any
 
 import panel as pn
 import param
 
-from .controls import URL_PARAMETERS, Controls
+from .controls import DECLARATIONS, URL_PARAMETERS, Controls
+from .safe import escape_text
 from .scenes import SCENES, SceneSpec
+from .urlstate import (
+    ParsedQuery,
+    UrlWriter,
+    encode,
+    format_value,
+    parse_query,
+    preset_ids,
+    url_key,
+    warning_text,
+)
 
-__all__ = ["Explorer", "STATIC", "UrlMirror"]
+__all__ = ["Explorer", "STATIC"]
 
 log = logging.getLogger(__name__)
 
@@ -49,77 +58,15 @@ parameters — copy it to share the view. Use the toolbar's save tool for PNG (o
 """
 
 
-#: Milliseconds after the last change at which the address bar follows the parameters.
-URL_DELAY_MS = 250
-
-
-class UrlMirror:
-    """The URL side of some parameters of ``target``, written once a slider pauses.
-
-    ``pn.state.location.sync`` rewrites the address bar on every change; while a slider is
-    dragged that is one extra message and one history update per step.  The mirror is a
-    ``Parameterized`` with copies of the target's parameters (same types and bounds, so a
-    malformed URL value is rejected exactly as by the target): the location is synced with
-    the mirror, a URL value reaches the target at once, and the target's values reach the
-    mirror (hence the URL) :data:`URL_DELAY_MS` after the last change in a server session,
-    at once outside one.
-    """
-
-    def __init__(self, target: param.Parameterized, names: tuple[str, ...] | list[str]) -> None:
-        self.target = target
-        self.names = tuple(names)
-        cls = type(
-            f"{type(target).__name__}URL",
-            (param.Parameterized,),
-            {n: copy.copy(type(target).param[n]) for n in self.names},
-        )
-        self.mirror = cls(**{n: getattr(target, n) for n in self.names})
-        self._doc: Any = None
-        self._due = 0.0
-        self.mirror.param.watch(self._to_target, list(self.names))
-        target.param.watch(self._to_mirror, list(self.names))
-
-    def _to_target(self, *events: param.parameterized.Event) -> None:
-        values = {e.name: e.new for e in events if getattr(self.target, e.name) != e.new}
-        if values:
-            self.target.param.update(**values)
-
-    def _to_mirror(self, *_: param.parameterized.Event) -> None:
-        doc = pn.state.curdoc
-        if doc is None or doc.session_context is None:
-            self.flush()
-            return
-        self._due = time.monotonic() + URL_DELAY_MS / 1e3
-        if self._doc is None:
-            self._doc = doc
-            doc.add_timeout_callback(self._on_timeout, URL_DELAY_MS)
-
-    def _on_timeout(self) -> None:
-        from panel.io.state import set_curdoc
-
-        doc = self._doc
-        wait = self._due - time.monotonic()
-        if wait > 0.005:  # the drag goes on
-            doc.add_timeout_callback(self._on_timeout, int(wait * 1e3) + 1)
-            return
-        self._doc = None
-        with set_curdoc(doc):
-            self.flush()
-
-    def flush(self) -> None:
-        """Copy the target's current values to the mirror (and so to the URL)."""
-        values = {n: getattr(self.target, n) for n in self.names}
-        changed = {n: v for n, v in values.items() if getattr(self.mirror, n) != v}
-        if changed:
-            self.mirror.param.update(**changed)
-
-
 class Explorer(param.Parameterized):
     """The whole explorer for one session."""
 
     scene = param.Selector(default=SCENES[0].slug, objects=[s.slug for s in SCENES])
 
-    def __init__(self, specs: list[SceneSpec] | None = None, **params: Any) -> None:
+    def __init__(
+        self, specs: list[SceneSpec] | None = None, query: str | None = None, **params: Any
+    ) -> None:
+        """``query``: the URL query to start from (default: the session's address bar)."""
         self.specs = list(SCENES if specs is None else specs)
         self.param.scene.objects = [s.slug for s in self.specs]
         if "scene" not in params:
@@ -149,49 +96,124 @@ class Explorer(param.Parameterized):
             _ABOUT, sizing_mode="stretch_width", styles={"font-size": "0.92em"}
         )
         self.url_alert = pn.pane.Alert(
-            "", alert_type="warning", visible=False, sizing_mode="stretch_width", margin=(5, 10)
+            "",
+            alert_type="warning",
+            visible=False,
+            sizing_mode="stretch_width",
+            margin=(5, 10),
+            disable_math=True,
         )
         self._current: str | None = None
+        self.url = UrlWriter(self.url_query)
+        self._url_pending = ParsedQuery()
         self.tabs.param.watch(self._on_tab, "active")
         self.param.watch(self._on_scene, "scene")
-        self._sync_url()
+        self._read_url(query)
         self.show(self.scene)
+        self.controls.param.watch(self.url.changed, list(URL_PARAMETERS))
+        self.param.watch(self.url.changed, "scene")
+        self.url.flush()
 
     # -- URL ---------------------------------------------------------------------------
-    def _sync_url(self) -> None:
-        loc = pn.state.location
-        if loc is None:
-            return
-        self.url_mirror = UrlMirror(self.controls, URL_PARAMETERS)
-        mirror = self.url_mirror.mirror
-        try:
-            loc.sync(
-                mirror,
-                {p: p for p in URL_PARAMETERS},
-                on_error=lambda values: self.apply_url_values(mirror, values),
-            )
-        except Exception as exc:  # a malformed query must not kill the session
-            log.warning("could not apply URL parameters: %s", exc)
-        try:
-            loc.sync(self, {"scene": "scene"})
-        except Exception as exc:
-            log.warning("could not apply URL scene: %s", exc)
+    def _scene_declarations(self) -> dict[str, dict[str, Any]]:
+        out = {}
+        for spec in self.specs:
+            try:
+                cls = spec.load()
+                out[spec.slug] = {n: cls.declaration(n) for n in cls.url_parameters}
+            except Exception:  # a broken scene has no URL parameters
+                out[spec.slug] = {}
+        return out
+
+    def _scene_presets(self) -> dict[str, list[str]]:
+        out = {}
+        for spec in self.specs:
+            try:
+                out[spec.slug] = list(getattr(spec.load(), "presets", {}))
+            except Exception:
+                out[spec.slug] = []
+        return out
+
+    def _read_url(self, query: str | None) -> None:
+        """Parse the query (ours, not ``location.sync``'s) and apply what is valid.
+
+        The controls and the scene are set at once; a scene's own values and the preset wait
+        until that scene is built (:meth:`ensure`).  Ignored keys are listed in the warning.
+        """
+        if query is None:
+            loc = pn.state.location
+            query = (loc.search or "") if loc is not None else ""
+        parsed = parse_query(
+            query, DECLARATIONS | {}, self._scene_declarations(), self._scene_presets()
+        )
+        parsed.controls = {k: v for k, v in parsed.controls.items() if k in URL_PARAMETERS}
+        self._url_pending = parsed
+        self.apply_url_values(self.controls, parsed.controls)
+        if parsed.scene is not None:
+            self.scene = parsed.scene
+        self._show_ignored(parsed.ignored)
+
+    def _show_ignored(self, ignored: list[tuple[str, str]]) -> None:
+        text = warning_text(ignored)
+        if text:
+            self.url_alert.object = text
+            self.url_alert.visible = True
 
     def apply_url_values(self, target: param.Parameterized, values: dict[str, Any]) -> list[str]:
-        """Apply URL values one by one (after a failed batch); report the rejected ones.
+        """Apply values (URL text or Python values) one by one through their declarations.
 
-        Returns the messages shown in the warning above the tabs (empty if all applied).
+        Returns the (escaped) messages of the refused ones, also shown in the warning above
+        the tabs.
         """
-        bad = []
+        bad: list[tuple[str, str]] = []
         for name, value in values.items():
             try:
-                setattr(target, name, value)
-            except Exception as exc:
-                bad.append(f"`{name}={value!r}` ({exc})")
-        if bad:
-            self.url_alert.object = "**Ignored URL parameters:** " + "; ".join(bad)
-            self.url_alert.visible = True
-        return bad
+                decl = self._declaration(target, name)
+                v = decl.parse(value)
+                if getattr(target, name) != v:
+                    setattr(target, name, v)
+            except (ValueError, KeyError) as exc:
+                bad.append((name, str(exc)))
+        self._show_ignored(bad)
+        return [warning_text([b]) for b in bad]
+
+    @staticmethod
+    def _declaration(target: param.Parameterized, name: str) -> Any:
+        if isinstance(target, Controls):
+            return DECLARATIONS[name]
+        return type(target).declaration(name)
+
+    def _apply_scene_url(self, slug: str, scene: Any) -> None:
+        """Apply the URL's preset (first) and values of the scene ``slug`` once it is built."""
+        parsed = self._url_pending
+        if parsed.preset is not None and slug == self.scene:
+            label = preset_ids(scene.presets)[parsed.preset]
+            parsed.preset = None
+            scene.preset.value = label  # applies the preset
+            # explicit values win over the preset's: the link shows what was on screen
+            self.apply_url_values(self.controls, parsed.controls)
+        own = parsed.scenes.pop(slug, {})
+        if own:
+            self.apply_url_values(scene, own)
+
+    def url_query(self) -> str:
+        """The query string of the current state (scene, preset, controls, built scenes)."""
+        pairs: list[tuple[str, str]] = [("scene", self.scene)]
+        current = self.scenes.get(self.scene)
+        if current is not None and current.preset.value in current.presets:
+            ids = {v: k for k, v in preset_ids(current.presets).items()}
+            pairs.append(("preset", ids[current.preset.value]))
+        for name in URL_PARAMETERS:
+            text = format_value(DECLARATIONS[name], getattr(self.controls, name))
+            if text is not None:
+                pairs.append((name, text))
+        for spec in self.specs:
+            scene = self.scenes.get(spec.slug)
+            for name in getattr(scene, "url_parameters", ()):
+                text = format_value(scene.declaration(name), getattr(scene, name))
+                if text is not None:
+                    pairs.append((url_key(spec.slug, name), text))
+        return encode(pairs)
 
     # -- scenes ------------------------------------------------------------------------
     def _spec(self, slug: str) -> SceneSpec:
@@ -211,24 +233,18 @@ class Explorer(param.Parameterized):
             self.failed[slug] = f"{type(exc).__name__}: {exc}"
             holder.objects = [
                 pn.pane.Alert(
-                    f"**This scene could not be loaded.** {self.failed[slug]}",
+                    f"**This scene could not be loaded.** {escape_text(self.failed[slug], 300)}",
                     alert_type="danger",
                     sizing_mode="stretch_width",
+                    disable_math=True,
                 )
             ]
             return None
         self.scenes[slug] = scene
-        loc = pn.state.location
-        if loc is not None and getattr(scene, "url_parameters", ()):
-            mirror = UrlMirror(scene, scene.url_parameters).mirror
-            try:
-                loc.sync(
-                    mirror,
-                    {p: p for p in scene.url_parameters},
-                    on_error=lambda values: self.apply_url_values(mirror, values),
-                )
-            except Exception as exc:
-                log.warning("could not apply URL parameters of %s: %s", slug, exc)
+        self._apply_scene_url(slug, scene)
+        if scene.url_parameters:
+            scene.param.watch(self.url.changed, list(scene.url_parameters))
+        scene.preset.param.watch(self.url.changed, "value")
         holder.objects = [scene]
         return scene
 

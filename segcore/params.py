@@ -379,3 +379,108 @@ register_problem(
 register_problem(
     "graded", "Normally graded inflow", ["gamma", "psiA", "Sr", "family"], "part 2 §6"
 )
+
+
+# -- the explorer's scene parameters --------------------------------------------------------
+# Each scene of the explorer (``app/scenes``) that has parameters of its own declares them
+# here as the problem ``explorer/<scene slug>``; a parameter that shares a catalogue name
+# (``Sr``, ``gamma``, ``alpha``) is a ``replace``d copy with the scene's own default and range.
+# The explorer's URL keys of these parameters are ``<scene slug>.<name>`` (docs/url.md).
+
+_P = PARAMETERS
+
+register_problem("explorer/flux", "Flux functions (scene)", [
+    Param("probe", default=0.85, bounds=(0.0, 1.0), step=0.005,
+          label="probe concentration φ (chords)", symbol="φ", equation="fig. 7b, part 4",
+          doc="Concentration whose chords to 0 and 1 are drawn."),
+])  # fmt: skip
+
+register_problem("explorer/graded", "Normally graded inflow (scene)", [
+    Param("ratio", default=1.86, bounds=(0.0, 1e6), open_lo=True, soft=(1.0, 4.0), step=0.01,
+          label="measured ratio ξ_C/ξ_B", symbol="ξ_C/ξ_B", equation="(6.31), part 2",
+          doc="Measured ratio inverted for γ by the §6.3 estimator."),
+])  # fmt: skip
+
+register_problem("explorer/cone", "Cone spreading (scene)", [
+    # defaults: Table A of part 5 (segcore.cone.material.table_a_material; a test checks)
+    Param("Q", default=20.0, bounds=(0.0, 1e3), open_lo=True, soft=(5.0, 40.0), step=0.1,
+          label="Q (cm³/s, gate flux)", symbol="Q", equation="(5.58), part 5"),
+    Param("zeta", default=28.6, bounds=(0.0, 90.0), open_lo=True, open_hi=True,
+          soft=(25.5, 33.5), step=0.05, label="ζ (deg, cone slope)", symbol="ζ",
+          equation="(5.57), part 5"),
+    Param("zeta1", default=23.25, bounds=(0.0, 90.0), open_lo=True, open_hi=True,
+          soft=(18.0, 28.0), step=0.05, label="ζ₁ (deg)", symbol="ζ₁", equation="Table A"),
+    Param("zeta2", default=33.69, bounds=(0.0, 90.0), open_lo=True, open_hi=True,
+          soft=(29.0, 40.0), step=0.05, label="ζ₂ (deg)", symbol="ζ₂", equation="Table A"),
+    Param("zeta3", default=25.21, bounds=(0.0, 90.0), open_lo=True, open_hi=True,
+          soft=(20.0, 28.0), step=0.05, label="ζ₃ (deg)", symbol="ζ₃", equation="Table A"),
+    Param("L_mm", default=0.5, bounds=(0.0, 10.0), open_lo=True, soft=(0.1, 1.5), step=0.01,
+          label="𝓛 (mm)", symbol="𝓛", equation="Table A", unit="mm"),
+    Param("d_mm", default=0.225, bounds=(0.0, 10.0), open_lo=True, soft=(0.05, 1.0), step=0.005,
+          label="d (mm, grain size)", symbol="d", equation="Table A", unit="mm"),
+    Param("beta_f", default=0.136, bounds=(0.0, 10.0), open_lo=True, soft=(0.05, 0.5),
+          step=0.001, label="β (flow rule)", symbol="β", equation="Table A"),
+    Param("nu", default=0.55, bounds=(0.0, 1.0), open_lo=True, soft=(0.4, 0.65), step=0.005,
+          label="ν (solids fraction)", symbol="ν", equation="Table A"),
+    Param("r0_mm", default=39.5, bounds=(0.0, 1e3), open_lo=True, soft=(31.5, 45.0), step=0.5,
+          label="gate radius r₀ (mm)", symbol="r₀", equation="§5.4", unit="mm"),
+    Param("sim_T", default=20.0, bounds=(0.0, 1e3), open_lo=True, soft=(1.0, 40.0), step=0.5,
+          label="simulated time (s)", symbol="t", equation="(5.73)–(5.74)", unit="s"),
+    Param("sim_n", kind="integer", default=200, bounds=(2, 5000), soft=(50, 800), step=1,
+          label="cells", doc="Cells of the axisymmetric simulation."),
+])  # fmt: skip
+
+register_problem("explorer/solver-lab", "Solver lab (scene)", [
+    Param("problem", kind="choice", default="homogeneous", choices=("homogeneous", "graded"),
+          label="problem", equation="part 2 §5–6"),
+    _P["gamma"].replace(label="γ (flux asymmetry)"),
+    Param("value", default=0.8, bounds=(0.0, 1.0), step=0.005,
+          label="φ₀ (homogeneous) or ψ_A (graded)", symbol="φ₀ | ψ_A",
+          equation="(5.1), (6.1), part 2"),
+    _P["Sr"].replace(label="S_r", bounds=(0.0, 100.0)),
+    Param("xi", default=4.0, bounds=(0.0, 1e3), soft=(0.0, 12.0), step=0.05,
+          label="ξ (downstream distance)", symbol="ξ", equation="(4.3), part 2"),
+    # the names of segcore.numerics.schemes.SCHEME_NAMES (a test checks they agree)
+    Param("scheme", kind="choice", default="muscl-vanleer",
+          choices=("godunov", "muscl-minmod", "muscl-minmod-rk3", "muscl-vanleer",
+                   "muscl-vanleer-rk3", "muscl-mc", "muscl-mc-rk3", "muscl-superbee",
+                   "muscl-superbee-rk3", "hancock-minmod"), label="scheme"),
+    Param("n", kind="integer", default=400, bounds=(2, 100_000), soft=(25, 6400), step=1,
+          label="cells N"),
+])  # fmt: skip
+
+register_problem("explorer/shearbox", "Shear-box evolution (scene)", [
+    Param("kappa", default=0.89, bounds=(0.0, 1.0), step=0.01, label="κ (asymmetry)",
+          symbol="κ", equation="(3.2), part 3"),
+    Param("Phi", default=0.5, bounds=(0.0, 1.0), step=0.01, label="Φ (small-particle fraction)",
+          symbol="Φ", equation="(3.6), part 3"),
+    _P["Sr"].replace(default=0.03, bounds=(0.0, 1e3), soft=(0.005, 0.2), step=0.001,
+                     label="S_r"),
+    Param("Pe", default=29.6, bounds=(0.0, 1e6), open_lo=True, soft=(0.1, 1e4), step=0.1,
+          label="S_r/D_r (Péclet)", symbol="S_r/D_r", equation="(3.14), part 3"),
+    Param("t_end", default=150.0, bounds=(0.0, 1e4), open_lo=True, soft=(10.0, 600.0), step=5.0,
+          label="t̂ end (cycles)", symbol="t̂", equation="(3.2), part 3"),
+    Param("n", kind="integer", default=80, bounds=(2, 5000), soft=(20, 400), step=1,
+          label="cells"),
+])  # fmt: skip
+
+register_problem("explorer/wave-formation", "Breaking-wave formation (scene)", [
+    _P["gamma"].replace(default=0.0, step=0.01, label="γ (flux asymmetry)"),
+    _P["alpha"].replace(soft=(0.0, 0.95), label="α (basal slip)"),
+    _P["Sr"].replace(default=1.0, bounds=(0.0, 1e3), soft=(0.2, 3.0), step=0.05, label="S_r"),
+    Param("t_end", default=20.0, bounds=(0.0, 1e3), open_lo=True, soft=(1.0, 60.0), step=0.5,
+          label="t end", symbol="t", equation="(1.1), part 4"),
+    Param("n", kind="integer", default=40, bounds=(2, 2000), soft=(16, 128), step=1,
+          label="cells in z"),
+])  # fmt: skip
+
+register_problem("explorer/breaking", "Breaking waves (scene)", [
+    Param("Hup", default=0.9, bounds=(0.0, 1.0), step=0.01, label="H_up", symbol="H_up",
+          equation="(2.16), part 4"),
+    Param("Hdown", default=0.1, bounds=(0.0, 1.0), step=0.01, label="H_down",
+          symbol="H_down", equation="(2.16), part 4"),
+    Param("species", kind="choice", default="large", choices=("large", "small"),
+          label="particle to launch", equation="(3.3), part 4"),
+])  # fmt: skip
+
+del _P

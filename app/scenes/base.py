@@ -27,8 +27,12 @@ from typing import Any, ClassVar
 import panel as pn
 import param
 
+from segcore.params import Param, Problem
+
 from ..controls import Controls
 from ..figures import caption, style_figures
+from ..params import APP_PARAMETERS
+from ..safe import escape_text
 
 __all__ = ["Scene", "slider", "selector"]
 
@@ -90,9 +94,12 @@ class Scene(pn.viewable.Viewer):
     watch: ClassVar[tuple[str, ...]] = ()
     #: The scene's own parameters that trigger :meth:`update`.
     local_watch: ClassVar[tuple[str, ...]] = ()
-    #: The scene's own parameters mirrored in the URL.
+    #: The scene's own parameters mirrored in the URL (key ``<slug>.<name>``).
     url_parameters: ClassVar[tuple[str, ...]] = ()
-    #: label → {parameter: value}; a parameter of the controls or of the scene.
+    #: The declarations of the scene's own parameters (``explorer/<slug>`` in segcore.params).
+    own_params: ClassVar[Problem | None] = None
+    #: label → {parameter: value}; a name the scene declares itself is the scene's own
+    #: parameter (``Sr`` of the shear box), any other name a shared control.
     presets: ClassVar[dict[str, dict[str, Any]]] = {}
     #: Markdown (with $$…$$ mathematics) shown above the plots.
     explanation: ClassVar[str] = ""
@@ -106,7 +113,12 @@ class Scene(pn.viewable.Viewer):
         self.n_updates = 0
         self.figures: list[Any] = []
         self.alert = pn.pane.Alert(
-            "", alert_type="danger", visible=False, sizing_mode="stretch_width", margin=(5, 10)
+            "",
+            alert_type="danger",
+            visible=False,
+            sizing_mode="stretch_width",
+            margin=(5, 10),
+            disable_math=True,
         )
         self.preset = pn.widgets.Select(
             **caption(pn.widgets.Select, "Reproduce a figure of the paper"),
@@ -226,8 +238,9 @@ class Scene(pn.viewable.Viewer):
                     pane.object = text
 
     def show_error(self, message: str) -> None:
-        """Show ``message`` in the scene's alert."""
-        self.alert.object = f"**Invalid input.** {message}. The plots show the last valid state."
+        """Show ``message`` (escaped: it may echo input) in the scene's alert."""
+        text = escape_text(message, 300)
+        self.alert.object = f"**Invalid input.** {text}. The plots show the last valid state."
         self.alert.visible = True
 
     def _on_style(self, *events: param.parameterized.Event) -> None:
@@ -235,11 +248,48 @@ class Scene(pn.viewable.Viewer):
         for layer in getattr(self, "line_layers", ()):
             layer.set_scale(1.35 if self.controls.projector else 1.0)
 
+    @classmethod
+    def declaration(cls, name: str) -> Param:
+        """The declaration of the scene's own parameter ``name``."""
+        if cls.own_params is not None and name in cls.own_params.names:
+            return cls.own_params[name]
+        if name in APP_PARAMETERS:
+            return APP_PARAMETERS[name]
+        raise KeyError(f"{cls.__name__} declares no parameter {name!r}")
+
+    @classmethod
+    def own_names(cls) -> tuple[str, ...]:
+        """The names of the scene's own declared parameters (declaration order)."""
+        return cls.own_params.names if cls.own_params is not None else ()
+
+    def own_key(self) -> tuple[Any, ...]:
+        """The scene's own declared values in declaration order (a cache key).
+
+        Numbers are rounded to 12 significant digits, so float noise does not split keys.
+        """
+        out = []
+        for name in self.own_names():
+            v = getattr(self, name)
+            out.append(float(f"{v:.12g}") if isinstance(v, float) else v)
+        return tuple(out)
+
+    def split_preset(self, values: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+        """``(controls, own)`` values of a preset: the scene's own names go to the scene."""
+        own_names = set(self.own_names()) | set(self.url_parameters) | set(self.local_watch)
+        own = {k: v for k, v in values.items() if k in own_names}
+        ctrl = {k: v for k, v in values.items() if k not in own}
+        unknown = [k for k in ctrl if k not in self.controls.param]
+        if unknown:
+            raise KeyError(f"{type(self).__name__} preset sets unknown parameters {unknown}")
+        return ctrl, own
+
     def apply_preset(self, label: str) -> None:
-        """Set all parameters of a preset at once (one update)."""
-        values = dict(self.presets[label])
-        ctrl = {k: v for k, v in values.items() if k in self.controls.param}
-        local = {k: v for k, v in values.items() if k not in ctrl}
+        """Set all parameters of a preset at once (one update).
+
+        A name the scene declares itself sets the scene's own parameter, whatever the
+        controls hold under the same name (the shear box's ``Sr`` is not the global ``Sr``).
+        """
+        ctrl, local = self.split_preset(dict(self.presets[label]))
         self._holding = True
         try:
             if ctrl:

@@ -23,6 +23,7 @@ from segcore.waves.paths import default_x_start, entry_range, particle_path, rec
 
 from ..controls import profile_spec
 from ..figures import FeatureLayer, FieldLayer, PointLayer, csv_download, figure_grid, make_figure
+from ..params import scene_problem, widget_param
 from ..plots import columns_to_csv
 from .base import Scene, slider
 from .cache import cached_flux, cached_profile, rounded
@@ -58,24 +59,22 @@ def unfold(sol, psi: np.ndarray, upper: bool) -> np.ndarray:
     return psi - 2.0 * sol.frame.psi_R if upper else -psi
 
 
-def _num(default, soft, step, label, hard=(-1e3, 1e3)):
-    return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
+_OWN = scene_problem("breaking")
 
 
 class BreakingScene(Scene):
     """Figs 10, 12, 13 and 16 of part 4, live."""
 
     # γ, S_r, the profile (α, β) and the flux family are the session's shared controls
-    Hup = _num(0.9, (0.0, 1.0), 0.01, "H_up")
-    Hdown = _num(0.1, (0.0, 1.0), 0.01, "H_down")
-    species = param.Selector(
-        default="large", objects=["large", "small"], label="particle to launch"
-    )
+    Hup = widget_param(_OWN["Hup"])
+    Hdown = widget_param(_OWN["Hdown"])
+    species = widget_param(_OWN["species"])
     launched = param.List(default=[], label="launched particles (species, z)")
 
     watch = ("gamma", "alpha", "beta", "Sr", "profile", "family")
     local_watch = ("Hup", "Hdown", "species", "launched")
     url_parameters = ("Hup", "Hdown", "species")
+    own_params = _OWN
     explanation = _EXPLANATION
     presets = {
         "Fig. 12a / 13a: convex lens, γ = 0.35": {

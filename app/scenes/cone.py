@@ -19,10 +19,11 @@ from bokeh.models import ColumnDataSource, Span, Whisker
 from segcore.cone.data import load_channel_widths, load_fingering_runs
 from segcore.cone.fits import cone_fit
 from segcore.cone.material import Material, table_a_material
-from segcore.cone.simulation import GATE_RADIUS, ConeSimConfig, ConeSimResult
+from segcore.cone.simulation import ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
 from ..figures import figure_grid, make_figure
+from ..params import scene_problem, widget_param
 from . import cone_plots as cp
 from .base import Scene, slider
 from .cone_runner import BoundedCache, SimRunner
@@ -33,11 +34,7 @@ __all__ = ["ConeScene"]
 _A = table_a_material()
 
 
-def _num(default: float, soft: tuple[float, float], step: float, label: str, hard: float = 10.0):
-    """A number whose slider spans ``soft``; typed values beyond it reach segcore's checks."""
-    return param.Number(
-        float(default), bounds=(-hard, hard), softbounds=soft, step=step, label=label
-    )
+_OWN = scene_problem("cone")
 
 
 _EXPLANATION = r"""
@@ -57,25 +54,26 @@ printed (5.58) implies and as the overhead photographs of Table B measure.
 class ConeScene(ConeSimViews, Scene):
     """Steady theory, Tables B–C and the axisymmetric simulation of part 5."""
 
-    Q = _num(20.0, (5.0, 40.0), 0.1, "Q (cm³/s, gate flux)", 1e3)
-    zeta = _num(np.degrees(_A.zeta), (25.5, 33.5), 0.05, "ζ (deg, cone slope)", 90)
-    zeta1 = _num(np.degrees(_A.zeta1), (18.0, 28.0), 0.05, "ζ₁ (deg)", 90)
-    zeta2 = _num(np.degrees(_A.zeta2), (29.0, 40.0), 0.05, "ζ₂ (deg)", 90)
-    zeta3 = _num(np.degrees(_A.zeta3), (20.0, 28.0), 0.05, "ζ₃ (deg)", 90)
-    L_mm = _num(_A.L * 1e3, (0.1, 1.5), 0.01, "𝓛 (mm)")
-    d_mm = _num(_A.d * 1e3, (0.05, 1.0), 0.005, "d (mm, grain size)")
-    beta_f = _num(_A.beta, (0.05, 0.5), 0.001, "β (flow rule)")
-    nu = _num(_A.nu, (0.4, 0.65), 0.005, "ν (solids fraction)")
-    r0_mm = _num(GATE_RADIUS * 1e3, (31.5, 45.0), 0.5, "gate radius r₀ (mm)", 1e3)
-    sim_T = _num(20.0, (1.0, 40.0), 0.5, "simulated time (s)", 1e3)
-    sim_n = param.Integer(200, bounds=(-10, 5000), softbounds=(50, 800), label="cells")
+    Q = widget_param(_OWN["Q"])
+    zeta = widget_param(_OWN["zeta"])
+    zeta1 = widget_param(_OWN["zeta1"])
+    zeta2 = widget_param(_OWN["zeta2"])
+    zeta3 = widget_param(_OWN["zeta3"])
+    L_mm = widget_param(_OWN["L_mm"])
+    d_mm = widget_param(_OWN["d_mm"])
+    beta_f = widget_param(_OWN["beta_f"])
+    nu = widget_param(_OWN["nu"])
+    r0_mm = widget_param(_OWN["r0_mm"])
+    sim_T = widget_param(_OWN["sim_T"])
+    sim_n = widget_param(_OWN["sim_n"])
     frame = param.Integer(0, bounds=(0, 100_000), label="frame")
     auto_run = param.Boolean(False, label="re-run the simulation when parameters change")
 
     _material_names = ("zeta", "zeta1", "zeta2", "zeta3", "L_mm", "d_mm", "beta_f", "nu")
     _sim_names = ("Q", "r0_mm", "sim_T", "sim_n", *_material_names)
     local_watch = (*_sim_names, "frame")
-    url_parameters = ("Q", "zeta", "r0_mm", "sim_T", "sim_n")
+    url_parameters = _OWN.names
+    own_params = _OWN
     explanation = _EXPLANATION
     presets = {
         "Fig. 5.10: run 64 (Q = 28.1 cm³/s), Table A": {"Q": 28.1},

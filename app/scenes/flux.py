@@ -12,13 +12,13 @@ from typing import Any
 
 import numpy as np
 import panel as pn
-import param
 from bokeh.models import ColumnDataSource, LabelSet, Span
 
 from segcore.flux import CubicFlux, QuadraticFlux
 
 from .. import plots
 from ..figures import FittedRange, csv_download, figure_grid, live, make_figure, set_data
+from ..params import scene_problem, widget_param
 from .base import Scene, selector, slider
 from .cache import flux_of
 
@@ -70,17 +70,12 @@ def _fig7_probe() -> float:
 class FluxScene(Scene):
     """Figs 3 and 4 of part 2 and fig. 7 of part 4, live."""
 
-    probe = param.Number(
-        0.85,
-        bounds=(-10.0, 10.0),
-        softbounds=(0.0, 1.0),
-        step=0.005,
-        label="probe concentration φ (chords)",
-    )
+    probe = widget_param(scene_problem("flux")["probe"])
 
     watch = ("gamma", "family", "Sr")
     local_watch = ("probe",)
     url_parameters = ("probe",)
+    own_params = scene_problem("flux")
     explanation = _EXPLANATION
     presets = {
         "Part 2, fig. 3a: γ = 0.35 (convex) and the quadratic": {

@@ -13,7 +13,6 @@ from typing import Any
 
 import numpy as np
 import panel as pn
-import param
 from bokeh.models import ColumnDataSource, Label, Span
 
 from segcore.solution import Solution
@@ -29,6 +28,7 @@ from ..figures import (
     make_figure,
     set_data,
 )
+from ..params import APP_PARAMETERS, scene_problem, widget_param
 from .base import slider
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
@@ -109,20 +109,15 @@ def ratio_curve(family: str, psiA: float, n: int = 201) -> dict[str, Any]:
 class GradedScene(InflowScene):
     """Figs 10, 11 and 13 of part 2 and the §6.3 estimator, live."""
 
-    ratio = param.Number(
-        1.86,
-        bounds=(-1e6, 1e6),
-        softbounds=(1.0, 4.0),
-        step=0.01,
-        label="measured ratio ξ_C/ξ_B",
-    )
-    normalised = param.Boolean(True, label="ratio normalised by (1 − ψ_A)/ψ_A, as (6.31)")
+    ratio = widget_param(scene_problem("graded")["ratio"])
+    normalised = widget_param(APP_PARAMETERS["normalised"])
 
     problem = "graded"
     inflow_param = "psiA"
     watch = ("gamma", "psiA", "Sr", "profile", "alpha", "beta", "family")
     local_watch = ("n_characteristics", "ratio", "normalised")
     url_parameters = ("ratio", "normalised")
+    own_params = scene_problem("graded")
     explanation = _EXPLANATION
     structure_names = {
         "convex": "convex flux: fan and two shocks (fig. 10a)",

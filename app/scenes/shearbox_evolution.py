@@ -13,7 +13,6 @@ from typing import Any
 
 import numpy as np
 import panel as pn
-import param
 from bokeh.models import ColorBar, ColumnDataSource, LinearColorMapper, Span
 
 from segcore.flux import CubicFlux, check_unit
@@ -23,6 +22,7 @@ from segcore.numerics.reference import steady_profile_cells
 from segcore.numerics.shearbox import box_height, solve_shearbox
 
 from ..figures import figure_grid, make_figure
+from ..params import scene_problem, widget_param
 from .base import Scene, slider
 from .solver_common import BackgroundSolve
 
@@ -45,22 +45,22 @@ def segregation_time(kappa: float, Phi: float, Sr: float, H: float) -> float | N
     return None if xi_F is None else H * float(xi_F)
 
 
-def _num(default, soft, step, label, hard=(-1e6, 1e6)):
-    return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
+_OWN = scene_problem("shearbox")
 
 
 class ShearBoxScene(BackgroundSolve, Scene):
     """Heat map of φ(ẑ, t̂), steady profile (3.14) and t̂_s."""
 
-    kappa = _num(0.89, (0.0, 1.0), 0.01, "κ (asymmetry)")
-    Phi = _num(0.5, (0.0, 1.0), 0.01, "Φ (small-particle fraction)")
-    Sr = _num(0.03, (0.005, 0.2), 0.001, "S_r")
-    Pe = _num(29.6, (0.1, 1e4), 0.1, "S_r/D_r (Péclet)")
-    t_end = _num(150.0, (10.0, 600.0), 5.0, "t̂ end (cycles)")
-    n = param.Integer(80, bounds=(-10, 5000), softbounds=(20, 400), label="cells")
+    kappa = widget_param(_OWN["kappa"])
+    Phi = widget_param(_OWN["Phi"])
+    Sr = widget_param(_OWN["Sr"])
+    Pe = widget_param(_OWN["Pe"])
+    t_end = widget_param(_OWN["t_end"])
+    n = widget_param(_OWN["n"])
 
     local_watch = ("kappa", "Phi", "Sr", "Pe", "t_end", "n")
-    url_parameters = local_watch
+    url_parameters = _OWN.names
+    own_params = _OWN
     explanation = _EXPLANATION
     presets = {
         "Fig. 5(c): cubic, κ = 0.89, S_r = 0.030, S_r/D_r = 29.6": {
@@ -93,7 +93,7 @@ class ShearBoxScene(BackgroundSolve, Scene):
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
 
     def job_key(self) -> tuple:
-        return tuple(round(float(getattr(self, k)), 12) for k in self.local_watch)
+        return self.own_key()
 
     def job(self):
         if not (np.isfinite(self.Pe) and self.Pe > 0):

@@ -14,15 +14,15 @@ from typing import Any
 
 import numpy as np
 import panel as pn
-import param
 from bokeh.models import ColumnDataSource
 
 from segcore.flux import check_unit
 from segcore.numerics.march import check_cells, check_positive
 from segcore.numerics.problems import resolve_flux, run_problem
-from segcore.numerics.schemes import DEFAULT_SCHEME, SCHEME_NAMES, parse_scheme
+from segcore.numerics.schemes import parse_scheme
 
 from ..figures import figure_grid, make_figure
+from ..params import scene_problem, widget_param
 from .base import Scene, slider
 from .solver_common import BackgroundSolve
 
@@ -41,24 +41,23 @@ discontinuous solutions the L1 error falls like Δψ.
 """
 
 
-def _num(default, soft, step, label, hard=(-10.0, 10.0)):
-    return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
+_OWN = scene_problem("solver-lab")
 
 
 class SolverLabScene(BackgroundSolve, Scene):
     """Numerical profile, exact profile, error, cost and the work-precision diagram."""
 
-    problem = param.Selector(default="homogeneous", objects=["homogeneous", "graded"],
-                             label="problem")  # fmt: skip
-    gamma = _num(0.9, (0.0, 1.0), 0.005, "γ (flux asymmetry)")
-    value = _num(0.8, (0.0, 1.0), 0.005, "φ₀ (homogeneous) or ψ_A (graded)")
-    Sr = _num(0.5, (0.05, 2.0), 0.01, "S_r", (-100.0, 100.0))
-    xi = _num(4.0, (0.0, 12.0), 0.05, "ξ (downstream distance)", (-1e3, 1e3))
-    scheme = param.Selector(default=DEFAULT_SCHEME, objects=SCHEME_NAMES, label="scheme")
-    n = param.Integer(400, bounds=(-10, 100_000), softbounds=(25, 6400), label="cells N")
+    problem = widget_param(_OWN["problem"])
+    gamma = widget_param(_OWN["gamma"])
+    value = widget_param(_OWN["value"])
+    Sr = widget_param(_OWN["Sr"])
+    xi = widget_param(_OWN["xi"])
+    scheme = widget_param(_OWN["scheme"])
+    n = widget_param(_OWN["n"])
 
     local_watch = ("problem", "gamma", "value", "Sr", "xi", "scheme", "n")
-    url_parameters = local_watch
+    url_parameters = _OWN.names
+    own_params = _OWN
     explanation = _EXPLANATION
     presets = {
         "The PyClaw failure case of the issue (γ = 0.9, φ₀ = 0.8, S_r = 0.5, ξ = 4)": {
@@ -93,8 +92,7 @@ class SolverLabScene(BackgroundSolve, Scene):
 
     # -- the job -----------------------------------------------------------------------
     def job_key(self) -> tuple:
-        return (self.problem, round(self.gamma, 12), round(self.value, 12), round(self.Sr, 12),
-                round(self.xi, 12), self.scheme, int(self.n))  # fmt: skip
+        return self.own_key()
 
     def job(self):
         key = "phi0" if self.problem == "homogeneous" else "psiA"

@@ -24,6 +24,7 @@ from segcore.profiles import LinearProfile
 from segcore.waves.breaking import breaking_wave
 
 from ..figures import figure_grid, make_figure
+from ..params import scene_problem, widget_param
 from .base import Scene, slider
 from .solver_common import BackgroundSolve
 
@@ -40,22 +41,22 @@ frame (aligned in x, where the steady position is neutral).
 """
 
 
-def _num(default, soft, step, label, hard=(-1e3, 1e3)):
-    return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
+_OWN = scene_problem("wave-formation")
 
 
 class WaveFormationScene(BackgroundSolve, Scene):
     """Animated φ(x, z, t) with the exact steady wave overlaid."""
 
-    gamma = _num(0.0, (0.0, 1.0), 0.01, "γ (flux asymmetry)")
-    alpha = _num(0.5, (0.0, 0.95), 0.01, "α (basal slip)")
-    Sr = _num(1.0, (0.2, 3.0), 0.05, "S_r")
-    t_end = _num(20.0, (1.0, 60.0), 0.5, "t end")
-    n = param.Integer(40, bounds=(-10, 2000), softbounds=(16, 128), label="cells in z")
+    gamma = widget_param(_OWN["gamma"])
+    alpha = widget_param(_OWN["alpha"])
+    Sr = widget_param(_OWN["Sr"])
+    t_end = widget_param(_OWN["t_end"])
+    n = widget_param(_OWN["n"])
     frame = param.Integer(0, bounds=(0, 10_000), label="frame")
 
     local_watch = ("gamma", "alpha", "Sr", "t_end", "n", "frame")
-    url_parameters = ("gamma", "alpha", "Sr", "t_end", "n")
+    url_parameters = _OWN.names
+    own_params = _OWN
     explanation = _EXPLANATION
     presets = {
         "Fig. 9: quadratic flux, a lens forms (γ = 0)": {"gamma": 0.0, "alpha": 0.5},
@@ -82,7 +83,7 @@ class WaveFormationScene(BackgroundSolve, Scene):
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
 
     def job_key(self) -> tuple:
-        return tuple(round(float(getattr(self, k)), 12) for k in self.url_parameters)
+        return self.own_key()
 
     def job(self):
         check_unit("gamma", self.gamma)

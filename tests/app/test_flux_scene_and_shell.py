@@ -7,6 +7,8 @@ finite-difference slope); the velocity curves against (3.1) limits.
 
 from __future__ import annotations
 
+import html
+
 import numpy as np
 import pytest
 
@@ -110,7 +112,7 @@ def test_flux_bad_gamma(flux_scene):
     assert (
         flux_scene.alert.visible
         and "gamma" in flux_scene.alert.object
-        and "[0, 1]" in flux_scene.alert.object
+        and "[0, 1]" in html.unescape(flux_scene.alert.object)  # shown escaped (app.safe)
     )
     flux_scene.controls.gamma = 0.5
     assert not flux_scene.alert.visible
@@ -226,24 +228,16 @@ def test_csv_writer_quotes_and_header():
     assert len(PALETTE) == 256 and PALETTE[0] == "#ffffff"
 
 
-def test_url_mirror_round_trip_and_rejection():
-    """The URL side of the controls: same validation, values flow both ways."""
-    from app.shell import UrlMirror
-
-    c = Controls()
-    m = UrlMirror(c, URL_PARAMETERS).mirror
-    c.gamma = 0.42  # outside a server the address bar side follows at once
-    assert m.gamma == 0.42
-    m.phi0 = 1.5  # a URL value outside the physical range reaches the controls (and segcore)
-    assert c.phi0 == 1.5
-    with pytest.raises(ValueError):
-        m.gamma = "abc"  # rejected by the mirror exactly as by the controls
-    assert c.gamma == 0.42
+def test_url_round_trip_and_rejection():
+    """The URL side of the controls: parsed by the declarations, written back rounded."""
     ex = Explorer(specs=[scene_spec("flux")])
-    bad = ex.apply_url_values(
-        UrlMirror(ex.controls, URL_PARAMETERS).mirror, {"gamma": "abc", "phi0": 0.3}
-    )
-    assert ex.controls.phi0 == 0.3 and len(bad) == 1 and "gamma" in bad[0]
+    ex.controls.gamma = 0.42  # outside a server the query follows at once
+    assert "gamma=0.42" in ex.url.search
+    bad = ex.apply_url_values(ex.controls, {"gamma": "abc", "phi0": "0.3"})
+    assert ex.controls.phi0 == 0.3 and ex.controls.gamma == 0.42
+    assert len(bad) == 1 and "gamma" in bad[0]
+    fresh = Explorer(specs=[scene_spec("flux")], query=ex.url.search)
+    assert (fresh.controls.gamma, fresh.controls.phi0) == (0.42, 0.3)
 
 
 def test_set_data_skips_equal_content_only():

@@ -9,6 +9,7 @@ invariants of the plotted data.
 
 from __future__ import annotations
 
+import html
 import io
 from typing import Any
 
@@ -193,7 +194,7 @@ def test_bad_input_shows_alert_and_keeps_plots(hom):
     before = np.array(hom.field_xz.source.data["image"][0])
     hom.controls.phi0 = 1.5
     assert hom.alert.visible
-    assert "phi0" in hom.alert.object and "[0, 1]" in hom.alert.object
+    assert "phi0" in hom.alert.object and "[0, 1]" in html.unescape(hom.alert.object)
     np.testing.assert_array_equal(hom.field_xz.source.data["image"][0], before)
     hom.controls.phi0 = 0.5
     assert not hom.alert.visible
