@@ -27,6 +27,15 @@ CASES = [
 ]
 
 
+#: Small resolutions for the background solvers (the presets set physics, not resolution),
+#: so every round trip stays fast; they travel in the link like any other value.
+CHEAP = {
+    "wave-formation": "&wave-formation.n=16&wave-formation.t_end=2",
+    "shearbox": "&shearbox.n=20&shearbox.t_end=20",
+    "solver-lab": "&solver-lab.n=50",
+}
+
+
 def _settle(scene: Any) -> None:
     if hasattr(scene, "wait"):
         assert scene.wait(120), "the background run did not finish"
@@ -73,7 +82,8 @@ def _assert_same_data(a: list[dict[str, Any]], b: list[dict[str, Any]]) -> None:
 
 @pytest.mark.parametrize(("slug", "label"), CASES)
 def test_preset_link_reopens_the_same_state(slug, label):
-    ex = Explorer(query=f"?scene={slug}")
+    ex = Explorer(query=f"?scene={slug}{CHEAP.get(slug, '')}")
+    assert not ex.url_alert.visible, ex.url_alert.object
     scene = ex.scenes[slug]
     _settle(scene)
     scene.preset.value = label  # as chosen in the selector
