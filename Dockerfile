@@ -35,4 +35,4 @@ EXPOSE 5006
 HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
     CMD ["python", "-c", "import sys, urllib.request; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=4).status == 200 else 1)"]
 
-CMD ["panel", "serve", "app", "--address", "0.0.0.0", "--port", "5006", "--liveness", "--allow-websocket-origin", "localhost:5006"]
+CMD ["panel", "serve", "app", "--address", "0.0.0.0", "--port", "5006", "--liveness", "--setup", "app/security.py", "--allow-websocket-origin", "localhost:5006"]

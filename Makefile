@@ -29,7 +29,7 @@ chromium:
 	@/usr/bin/chromium --version
 
 serve: $(VENV)/.app
-	$(VENV)/bin/panel serve app --port $(PORT) --address 127.0.0.1 --allow-websocket-origin=localhost:$(PORT) --allow-websocket-origin=127.0.0.1:$(PORT)
+	$(VENV)/bin/panel serve app --setup app/security.py --port $(PORT) --address 127.0.0.1 --allow-websocket-origin=localhost:$(PORT) --allow-websocket-origin=127.0.0.1:$(PORT)
 
 test: $(VENV)/.test chromium
 	$(VENV)/bin/ruff check segcore app tests benchmarks

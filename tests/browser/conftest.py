@@ -2,8 +2,8 @@
 
 ``playwright install`` cannot download browsers here, so pytest-playwright's launch arguments
 are overridden to use ``/usr/bin/chromium``.  :func:`explorer_url` starts the real command
-line, ``panel serve app``, as a subprocess on a free loopback port (once per session) and
-waits for ``/liveness``.
+line, ``panel serve app`` (with the security headers of ``--setup app/security.py``), as a
+subprocess on a free loopback port (once per session) and waits for ``/liveness``.
 """
 
 from __future__ import annotations
@@ -62,6 +62,8 @@ def serve_app(
         "--port",
         str(port),
         "--liveness",
+        "--setup",
+        "app/security.py",
         "--allow-websocket-origin",
         f"127.0.0.1:{port}",
         *extra,
