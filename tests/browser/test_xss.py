@@ -85,6 +85,7 @@ def _visit(page: Any, url: str) -> tuple[list[str], list[str]]:
     return dialogs, errors
 
 
+@pytest.mark.slow  # one page load per scene (a few seconds each on an idle machine)
 @pytest.mark.parametrize("spec", SCENES, ids=lambda s: s.slug)
 def test_payloads_in_every_url_key_are_inert(page, explorer_url, spec):
     payloads = cycle(PAYLOADS)
