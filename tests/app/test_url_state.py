@@ -196,3 +196,14 @@ def test_format_value_rounds_noise_only():
     assert format_value(sr, -1.0) is None  # invalid values are not written
     assert format_value(DECLARATIONS["projector"], True) == "true"
     assert re.fullmatch(r"\d+", format_value(PROBLEMS["explorer/cone"]["sim_n"], 200))
+
+
+def test_docs_list_every_key_and_preset():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "url.md").read_text()
+    for key, _ in ALL_KEYS:
+        assert f"`{key}`" in text, key
+    for labels in PRESETS.values():
+        for pid in preset_ids(labels):
+            assert f"`{pid}`" in text, pid
