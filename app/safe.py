@@ -14,8 +14,9 @@ from __future__ import annotations
 
 __all__ = ["escape_text", "truncate"]
 
-#: Characters replaced by their numeric character reference.
-_SPECIAL = "&<>\"'`*_{}[]()#+-!|~:=\\$%@^"
+#: Characters replaced by their numeric character reference (``_`` stays: an intraword
+#: underscore is never emphasis, and parameter names such as ``t_end`` stay readable).
+_SPECIAL = "&<>\"'`*{}[]()#+-!|~:=\\$%@^"
 _MAP = {ord(c): f"&#{ord(c)};" for c in _SPECIAL}
 # break the TeX delimiters $$, \( and \[ of MathJax / KaTeX in the rendered text
 _MAP[ord("$")] = "&#36;&#8203;"

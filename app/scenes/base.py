@@ -184,6 +184,7 @@ class Scene(pn.viewable.Viewer):
             # one combined message to the browser per update: every source of every figure
             # changes in the same render pass instead of one pass per source
             with pn.io.hold():
+                self.check_own()
                 self.update(changed)
         except ValueError as exc:
             self.show_error(str(exc))
@@ -272,6 +273,16 @@ class Scene(pn.viewable.Viewer):
             v = getattr(self, name)
             out.append(float(f"{v:.12g}") if isinstance(v, float) else v)
         return tuple(out)
+
+    def check_own(self) -> None:
+        """Validate the scene's own values against their declarations.
+
+        Raises ``ValueError`` naming the parameter and its declared range: the widgets have
+        no hard bounds, so this keeps a typed value (``n = 10⁹`` cells) from starting a
+        computation of unbounded cost.
+        """
+        if self.own_params is not None:
+            self.own_params.values(**{n: getattr(self, n) for n in self.own_params.names})
 
     def split_preset(self, values: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
         """``(controls, own)`` values of a preset: the scene's own names go to the scene."""

@@ -262,6 +262,7 @@ class ConeScene(ConeSimViews, Scene):
 
     def config(self) -> ConeSimConfig:
         """The simulation set by the sliders (validated)."""
+        self.check_own()  # the declared ranges (segcore.params, explorer/cone): a bounded cost
         if not (np.isfinite(self.Q) and self.Q > 0):
             raise ValueError(f"Q must be a positive flux in (0, inf) cm³/s, got {self.Q}")
         return ConeSimConfig(

@@ -207,3 +207,23 @@ def test_docs_list_every_key_and_preset():
     for labels in PRESETS.values():
         for pid in preset_ids(labels):
             assert f"`{pid}`" in text, pid
+
+
+@pytest.mark.parametrize(
+    ("slug", "name", "value"),
+    [("solver-lab", "n", 10**9), ("shearbox", "t_end", 1e9), ("wave-formation", "n", 10**6),
+     ("cone", "sim_n", 10**6), ("flux", "probe", float("nan"))],
+)  # fmt: skip
+def test_typed_values_beyond_the_declaration_are_refused_before_computing(slug, name, value):
+    ex = Explorer(query=f"?scene={slug}")
+    scene = ex.scenes[slug]
+    if hasattr(scene, "wait"):
+        assert scene.wait(120)
+    setattr(scene, name, value)  # what the widget's text box accepts
+    if slug == "cone":
+        with pytest.raises(ValueError, match=name):
+            scene.run_simulation()
+    else:
+        assert scene.alert.visible and name in scene.alert.object
+        decl = scene.declaration(name)
+        assert escape_text(decl.range_text()) in scene.alert.object
