@@ -270,6 +270,7 @@ class Scene(pn.viewable.Viewer):
     def split_preset(self, values: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
         """``(controls, own)`` values of a preset: the scene's own names go to the scene."""
         own_names = set(self.own_names()) | set(self.url_parameters) | set(self.local_watch)
+        own_names |= set(self.param) - {"name"}  # any parameter of the scene itself
         own = {k: v for k, v in values.items() if k in own_names}
         ctrl = {k: v for k, v in values.items() if k not in own}
         unknown = [k for k in ctrl if k not in self.controls.param]
