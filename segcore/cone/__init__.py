@@ -6,7 +6,9 @@
 * :mod:`~segcore.cone.steady` — the steady axisymmetric theory of §5.3, (5.53)–(5.64);
 * :mod:`~segcore.cone.fits` — least-squares fits of Tables B and C;
 * :mod:`~segcore.cone.simulation` — the time-dependent axisymmetric depth-averaged model of §5.4;
-* :mod:`~segcore.cone.sim2d` — an exploratory (r, θ) version on a periodic wedge.
+* :mod:`~segcore.cone.sim2d` — an exploratory (r, θ) version on a periodic wedge;
+* :mod:`~segcore.cone.bidisperse` — bidisperse spreading, (5.84)–(5.85) (§5.5);
+* :mod:`~segcore.cone.fingering` — seeded azimuthal modes: the fingering-onset test of §5.3.3.
 """
 
 from __future__ import annotations
