@@ -13,7 +13,9 @@
    over time, with the monodisperse front for comparison.
 
 Run: ``python benchmarks/bench_cone_open.py [--quick]``; writes
-``benchmarks/results/cone_open_questions.md`` (and prints it).
+``benchmarks/results/cone_open_questions.md`` (and prints it).  With ``--resolution`` it
+writes ``benchmarks/results/cone_open_resolution.md`` instead: σ of m = 4, 8, 44 for run 48,
+seeded thick and thin, on the scan's grid and on a finer one.
 """
 
 from __future__ import annotations
@@ -132,7 +134,54 @@ def bidisperse_table(quick: bool) -> list[str]:
     return rows
 
 
+def resolution_table() -> list[str]:
+    """Run 48 (Q = 34.67 cm³/s): σ of long and short modes, thick and thin, on a finer grid."""
+    Q = 34.67e-6
+    res = simulate(Q, 20.0, n=N_1D, dt_out=0.25, R=0.45)
+    t_rc = _time_at(res, 0.259)
+    rows = [
+        "| m | seed time (s) | front (mm) | h_f (mm) | grid (radial × θ per wavelength) | "
+        "window (s) | σ frontal volume (1/s) | σ front radius (1/s) | amplitude at the end |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for mode in (4, 8, 44):
+        for t in (0.5, t_rc):
+            for n, nth in ((N_2D, N_THETA), (100, 8)):
+                cfg = ConeSimConfig(Q=Q, t_end=1.0, n=n, R=0.45)
+                s = seeded_growth(cfg, t, window=1.0, mode=mode, n_theta=nth)
+                rows.append(
+                    f"| {mode} | {t:.2f} | {s.r_front * 1e3:.1f} | {s.h_front * 1e3:.3f} | "
+                    f"{n} × {nth} | 1.0 | {s.growth_volume:.3f} | {s.growth_front:.3f} | "
+                    f"{s.amp_volume[-1]:.4f} (seed 0.05) |"
+                )
+                print(rows[-1], flush=True)
+    return rows
+
+
+def main_resolution() -> None:
+    """``--resolution``: write ``cone_open_resolution.md`` only."""
+    t0 = time.perf_counter()
+    rows = resolution_table()
+    text = "\n".join(
+        [
+            "# Fingering test: resolution check (run 48 of Table B)",
+            "",
+            f"Written by `benchmarks/bench_cone_open.py --resolution` in "
+            f"{time.perf_counter() - t0:.0f} s. Seeds at 0.5 s (front thicker than h_start) "
+            "and when the front reaches the measured r_crit = 259 mm (thinner).",
+            "",
+            *rows,
+            "",
+        ]
+    )
+    (OUT.parent / "cone_open_resolution.md").write_text(text)
+    print(text)
+
+
 def main() -> None:
+    if "--resolution" in sys.argv:
+        main_resolution()
+        return
     quick = "--quick" in sys.argv
     t0 = time.perf_counter()
     fing, seeds = fingering_table(quick)
