@@ -1,7 +1,7 @@
 """Background runs of the cone simulation for the explorer (part 5, §5.4 of Gajjar's thesis).
 
-:class:`SimRunner` owns one worker thread at a time.  Each :meth:`SimRunner.submit` starts a
-new *generation*; an older run sees that it is stale at its next cancellation check (every 50
+:class:`SimRunner` runs one simulation at a time on the server-wide worker pool.  Each
+:meth:`SimRunner.submit` starts a new *generation*; an older run sees that it is stale at its next cancellation check (every 50
 steps) and stops, so the newest slider values always win.  Finished results live in a bounded
 LRU cache (``max_items``) owned by the runner, i.e. by one session.  The callbacks are called
 from the worker thread; the scene schedules the UI work on its document.
@@ -9,18 +9,18 @@ from the worker thread; the scene schedules the UI work on its document.
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Callable, Hashable
 
 from segcore.cone.simulation import ConeSimConfig, ConeSimResult, ConeSimulation
 
+from ..pool import RunCancelled, Ticket
 from .runner import BackgroundRunner, BoundedCache
 
 __all__ = ["BoundedCache", "SimRunner"]
 
 
 class SimRunner(BackgroundRunner):
-    """Runs :class:`ConeSimulation` in a daemon thread; newer submissions supersede older.
+    """Runs :class:`ConeSimulation` on the worker pool; newer submissions supersede older.
 
     The callbacks and the cache size are those of :class:`BackgroundRunner`.
     """
@@ -37,30 +37,31 @@ class SimRunner(BackgroundRunner):
         on_each: Callable[[int, ConeSimResult | None], None],
     ) -> int:
         """Run ``jobs`` one after another in one worker (a sweep); ``on_each(gen, None)`` ends it."""
-        gen, ev = self._next()
-        self._start(self._work_many, gen, ev, list(jobs), on_each)
+        gen = self._next()
+        self._start(self._work_many, gen, list(jobs), on_each)
         return gen
 
     def _work_many(
         self,
         gen: int,
-        ev: threading.Event,
+        ticket: Ticket,
         jobs: list[tuple[Hashable, ConeSimConfig]],
         on_each: Callable[[int, ConeSimResult | None], None],
     ) -> None:
         def stale() -> bool:
-            return self._is_stale(gen, ev)
+            return self._is_stale(gen, ticket)
 
         n = len(jobs)
         for i, (key, cfg) in enumerate(jobs):
             res = self.cache.get(key)
             if res is None:
 
-                def progress(f: float, i: int = i) -> None:
-                    if not stale():
-                        self.on_progress(gen, (i + f) / n)
-
-                res = ConeSimulation(cfg).run(progress=progress, cancel=stale)
+                progress = self._reporter(gen, ticket, i / n, 1.0 / n)
+                try:
+                    res = ConeSimulation(cfg).run(progress=progress, cancel=stale)
+                except RunCancelled:
+                    self.on_cancel(gen)
+                    return
                 if res.cancelled or stale():
                     self.on_cancel(gen)
                     return
@@ -68,16 +69,16 @@ class SimRunner(BackgroundRunner):
             on_each(gen, res)
         on_each(gen, None)
 
-    def _work(self, gen: int, ev: threading.Event, key: Hashable, cfg: ConeSimConfig) -> None:
+    def _work(self, gen: int, ticket: Ticket, key: Hashable, cfg: ConeSimConfig) -> None:
         def stale() -> bool:
-            return self._is_stale(gen, ev)
+            return self._is_stale(gen, ticket)
 
-        def progress(f: float) -> None:
-            if not stale():
-                self.on_progress(gen, f)
-
+        progress = self._reporter(gen, ticket)
         try:
             res = ConeSimulation(cfg).run(progress=progress, cancel=stale)
+        except RunCancelled:
+            self.on_cancel(gen)
+            return
         except Exception:  # pragma: no cover - reported as a cancellation
             self.on_cancel(gen)
             raise

@@ -1,8 +1,9 @@
 """Shared machinery of the solver scenes: a background run with progress and cancel.
 
 :class:`BackgroundSolve` is mixed into a :class:`~app.scenes.base.Scene`.  ``update``
-submits ``self.job()`` under ``self.job_key()`` to a :class:`JobRunner`; a newer parameter
-value cancels a stale run; ``show_result(result)`` pushes the finished result into the
+submits ``self.job()`` under ``self.job_key()`` to a :class:`JobRunner` (which queues it on
+the server-wide worker pool; the status line says how many runs are ahead); a newer parameter
+value cancels a stale run, and so does the end of the session; ``show_result(result)`` pushes the finished result into the
 figures on the session's document.  Errors (``ValueError`` from segcore) become the scene's
 alert, naming the parameter and its range.
 """
@@ -56,6 +57,7 @@ class BackgroundSolve:
         self._doc: Any = None
         self.runner = JobRunner(self._on_progress, self._on_done, self._on_cancel,
                                 self._on_error, max_items=8)  # fmt: skip
+        self.runner.on_queue = self._on_queue
         self.progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width",
                                                bar_color="info")  # fmt: skip
         self.status = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
@@ -116,12 +118,28 @@ class BackgroundSolve:
         if self._current(gen):
             self.progress.value = int(round(100 * min(max(frac, 0.0), 1.0)))
 
+    def _on_queue(self, gen: int, ahead: int | None) -> None:
+        self._schedule(partial(self._queued, gen, ahead))
+
+    def _queued(self, gen: int, ahead: int | None) -> None:
+        if self._current(gen) and not self.runner.ticket_done():
+            self.status.object = (
+                "Computing …" if ahead is None
+                else f"Queued, {ahead} ahead (the server runs a few computations at a time) …"
+            )  # fmt: skip
+
     def _on_cancel(self, gen: int) -> None:
         self._schedule(partial(self._cancelled, gen))
 
     def _cancelled(self, gen: int) -> None:
         if self._current(gen):
-            self.status.object = "Run cancelled."
+            t = self.runner.ticket
+            self.status.object = (
+                f"Stopped: the run exceeded the server's time limit of {t.time_limit:g} s. "
+                "Choose fewer cells or a shorter time."
+                if t is not None and t.expired
+                else "Run cancelled."
+            )
             self.cancel_button.disabled = True
 
     def _on_error(self, gen: int, exc: Exception) -> None:

@@ -254,7 +254,7 @@ def solve_2d(
                 hist_phi.append(phi.copy())
             if max_steps is not None and steps > max_steps:
                 raise ValueError(f"max_steps={max_steps} exceeded at t={t:g}")
-            if progress is not None and steps % 50 == 0 and progress(t / t_end) is False:
+            if progress is not None and progress(t / t_end) is False:  # every step
                 cancelled = True
                 break
     runtime = time.perf_counter() - t0
