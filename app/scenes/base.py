@@ -116,6 +116,8 @@ class Scene(pn.viewable.Viewer):
         )
         self.preset.param.watch(self._on_preset, "value")
         self._holding = False
+        self._refresh_doc: Any = None
+        self._refresh_end = 0.0
         self._text_pending: dict[int, tuple[Any, str]] = {}
         self._text_doc: Any = None
         self._text_due = 0.0
@@ -156,8 +158,38 @@ class Scene(pn.viewable.Viewer):
     def _on_change(self, *events: param.parameterized.Event) -> None:
         names = {e.name for e in events}
         self.stale |= names
-        if self.active and not self._holding:
+        if self.active and not self._holding and not (pn.state.busy and self._defer_refresh()):
             self.refresh(self.stale)
+
+    def _defer_refresh(self) -> bool:
+        """Coalesce changes from the browser: one refresh, later, with the newest values.
+
+        Called while Panel processes a browser message (``pn.state.busy``).  The refresh
+        runs on the next tick after a quiet spell; within a burst it waits as long as the
+        last update took, so the messages received meanwhile only record what moved and
+        are merged into it (superseded values are never computed).  False outside a
+        server session (the caller refreshes at once).
+        """
+        doc = pn.state.curdoc
+        if doc is None or getattr(doc, "session_context", None) is None:
+            return False
+        if self._refresh_doc is None:
+            self._refresh_doc = doc
+            cost = self.update_times_ms[-1] / 1e3 if self.update_times_ms else 0.0
+            wait = self._refresh_end + cost - time.monotonic()
+            if wait > 0.001:
+                doc.add_timeout_callback(self._deferred_refresh, int(wait * 1e3) + 1)
+            else:
+                doc.add_next_tick_callback(self._deferred_refresh)
+        return True
+
+    def _deferred_refresh(self) -> None:
+        from panel.io.state import set_curdoc
+
+        doc, self._refresh_doc = self._refresh_doc, None
+        if self.active and self.stale:
+            with set_curdoc(doc):
+                self.refresh(self.stale)
 
     def refresh(self, changed: Iterable[str] | None = None) -> bool:
         """Recompute and push new data; show an alert instead of raising on bad input.
@@ -184,6 +216,7 @@ class Scene(pn.viewable.Viewer):
             return False
         finally:
             self.update_times_ms.append((time.perf_counter() - t0) * 1e3)
+            self._refresh_end = time.monotonic()
         self.stale = set()
         self.n_updates += 1
         if self.alert.visible:
