@@ -8,12 +8,21 @@
 # under another host name or port, set BOKEH_ALLOW_WS_ORIGIN (comma-separated host[:port]
 # list; it takes precedence over the flag), e.g.
 #   docker run -p 80:5006 -e BOKEH_ALLOW_WS_ORIGIN=explorer.example.org segcore-explorer
+#
+# Serving (docs/hosting.md): two server processes (--num-procs 2, one per core of the
+# 2-core machine it is measured on), each with one worker thread for the finite-volume runs
+# (SEGCORE_EXPLORER_WORKERS) and at most SEGCORE_EXPLORER_MAX_SESSIONS sessions (further
+# visitors get a "busy, retry shortly" page); --warm imports everything before the first
+# visitor; a closed tab's session (and its run) ends within 2 + 10 s.
 FROM python:3.12-slim
 
 ENV PYTHONDONTWRITEBYTECODE=1 \
     PYTHONUNBUFFERED=1 \
     PIP_NO_CACHE_DIR=1 \
-    PIP_DISABLE_PIP_VERSION_CHECK=1
+    PIP_DISABLE_PIP_VERSION_CHECK=1 \
+    SEGCORE_EXPLORER_WORKERS=1 \
+    SEGCORE_EXPLORER_MAX_SESSIONS=30 \
+    SEGCORE_EXPLORER_JOB_SECONDS=120
 
 RUN useradd --create-home --uid 10001 explorer
 WORKDIR /home/explorer/segcore
@@ -35,4 +44,4 @@ EXPOSE 5006
 HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
     CMD ["python", "-c", "import sys, urllib.request; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=4).status == 200 else 1)"]
 
-CMD ["panel", "serve", "app", "--address", "0.0.0.0", "--port", "5006", "--liveness", "--allow-websocket-origin", "localhost:5006"]
+CMD ["panel", "serve", "app", "--address", "0.0.0.0", "--port", "5006", "--liveness", "--allow-websocket-origin", "localhost:5006", "--num-procs", "2", "--warm", "--check-unused-sessions", "2000", "--unused-session-lifetime", "10000"]

@@ -1,9 +1,14 @@
 """Entry point of the explorer: ``panel serve app`` (one :class:`Explorer` per session).
 
 Gajjar & Gray (2014), J. Fluid Mech. 757 and Gajjar et al. (2016), J. Fluid Mech. 794,
-made interactive.  Run from the project root::
+made interactive.  Run from the project root (the flags are those of the Docker image)::
 
-    panel serve app --address 0.0.0.0 --port 5006 --liveness --allow-websocket-origin=HOST:5006
+    panel serve app --address 0.0.0.0 --port 5006 --liveness --allow-websocket-origin=HOST:5006 \\
+        --num-procs 2 --warm --check-unused-sessions 2000 --unused-session-lifetime 10000
+
+Admission control: a process holds at most ``SEGCORE_EXPLORER_MAX_SESSIONS`` sessions (see
+:mod:`app.pool`); the next visitor gets a short "busy, retry shortly" page instead of a
+stalled server.  A bad serving setting in the environment gives a page naming it.
 """
 
 from __future__ import annotations
@@ -20,9 +25,39 @@ if str(_ROOT) not in sys.path:
 import panel as pn  # noqa: E402
 
 from app.figures import install_paint_fix  # noqa: E402
+from app.pool import SESSIONS, env_int, get_pool, session_owner  # noqa: E402
 from app.shell import Explorer  # noqa: E402
 
 pn.extension("katex", sizing_mode="stretch_width", notifications=False)
-install_paint_fix(pn.state.curdoc)
 
-Explorer().template().servable(title="segcore explorer")
+#: The page shown when the process is full (fixed text: nothing from the request).
+BUSY = """
+## The explorer is busy
+
+All {cap} places of this server are taken. Please retry shortly: [reload this page](.)
+(your link keeps its parameters when you reload it in the browser).
+"""
+
+
+def _admit() -> str | None:
+    """None if this session may open, else the Markdown of the page to show instead."""
+    try:
+        cap = env_int("SEGCORE_EXPLORER_MAX_SESSIONS")
+        get_pool()  # validates SEGCORE_EXPLORER_WORKERS and SEGCORE_EXPLORER_JOB_SECONDS
+    except ValueError as exc:
+        return f"## The explorer is misconfigured\n\n{exc}."
+    key = session_owner()
+    if key is not None and SESSIONS.open(key) > cap:
+        SESSIONS.close(key)
+        return BUSY.format(cap=cap)
+    return None
+
+
+_refused = _admit()
+if _refused is not None:
+    pn.pane.Markdown(_refused, disable_math=True, sizing_mode="stretch_width").servable(
+        title="segcore explorer · busy"
+    )
+else:
+    install_paint_fix(pn.state.curdoc)
+    Explorer().template().servable(title="segcore explorer")

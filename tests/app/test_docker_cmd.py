@@ -1,9 +1,11 @@
 """The Dockerfile's CMD, run exactly as written, outside Docker, on loopback.
 
 No Docker engine runs here, so this test parses the Dockerfile, checks the image contract
-(python:3.12-slim, a non-root USER, pinned requirements, a HEALTHCHECK on /liveness), then
-starts the CMD's argv unchanged from the project root (the image's WORKDIR layout) and checks
-that ``/liveness`` and the app page answer 200 on 127.0.0.1:5006.  If port 5006 is taken the
+(python:3.12-slim, a non-root USER, pinned requirements, a HEALTHCHECK on /liveness, the
+serving flags and settings of docs/hosting.md), then starts the CMD's argv unchanged from the
+project root (the image's WORKDIR layout) with the image's ENV and checks that ``/liveness``
+and the app page answer 200 on 127.0.0.1:5006, and that a full server answers with the
+"busy" page (the session cap lowered to 1 as ``docker run -e`` would).  If port 5006 is taken the
 test fails with a clear message instead of silently serving somewhere else.
 """
 
@@ -18,6 +20,7 @@ import subprocess
 import sys
 import time
 import urllib.request
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -47,6 +50,17 @@ def cmd_argv() -> list[str]:
     return json.loads(rest) if rest.startswith("[") else shlex.split(rest)
 
 
+def image_env() -> dict[str, str]:
+    """The ENV of the Dockerfile (``ENV A=1 B=2`` form)."""
+    out: dict[str, str] = {}
+    for word, rest in instructions():
+        if word == "ENV":
+            for item in shlex.split(rest):
+                k, _, v = item.partition("=")
+                out[k] = v
+    return out
+
+
 def test_dockerfile_contract():
     ins = instructions()
     words = [w for w, _ in ins]
@@ -68,6 +82,17 @@ def test_dockerfile_contract():
     for flag in ("--address", "--port", "--liveness", "--allow-websocket-origin"):
         assert flag in argv, flag
     assert argv[argv.index("--port") + 1] == "5006"
+    # serving many sessions: processes, warm start, prompt end of abandoned sessions
+    for flag in ("--num-procs", "--warm", "--check-unused-sessions", "--unused-session-lifetime"):
+        assert flag in argv, flag
+    assert int(argv[argv.index("--num-procs") + 1]) >= 1
+    assert int(argv[argv.index("--check-unused-sessions") + 1]) <= 5000
+    env = image_env()
+    from app.pool import SETTINGS, env_int
+
+    for name in SETTINGS:
+        assert name in env, name
+        env_int(name, env)  # a valid value
 
 
 def _get(url: str) -> int:
@@ -75,9 +100,15 @@ def _get(url: str) -> int:
         return r.status
 
 
+def _page(url: str) -> tuple[int, str]:
+    with urllib.request.urlopen(url, timeout=60) as r:
+        return r.status, r.read().decode(errors="replace")
+
+
 def test_cmd_serves_liveness_and_app():
     argv = cmd_argv()
     port = int(argv[argv.index("--port") + 1])
+    procs = int(argv[argv.index("--num-procs") + 1]) if "--num-procs" in argv else 1
     with socket.socket() as s:
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
@@ -90,6 +121,8 @@ def test_cmd_serves_liveness_and_app():
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     env.pop("BOKEH_ALLOW_WS_ORIGIN", None)
+    env.update(image_env())
+    env["SEGCORE_EXPLORER_MAX_SESSIONS"] = "1"  # as `docker run -e`: a full server, quickly
     proc = subprocess.Popen(
         argv, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT
     )
@@ -106,7 +139,14 @@ def test_cmd_serves_liveness_and_app():
             except OSError:
                 time.sleep(0.5)
         assert status == 200
-        assert _get(f"http://127.0.0.1:{port}/app") == 200
+        # more page requests at once than the processes have places (1 each): some are
+        # refused with the busy page (a session that never connects ends after 10 s, so
+        # the requests go out together)
+        with ThreadPoolExecutor(2 * procs + 2) as ex:
+            pages = list(ex.map(_page, [f"http://127.0.0.1:{port}/app"] * (2 * procs + 2)))
+        assert all(status == 200 for status, _ in pages)
+        busy = ["<title>segcore explorer · busy</title>" in text for _, text in pages]
+        assert 1 <= sum(busy) < len(busy), busy  # refused beyond the cap, not all
     finally:
         proc.terminate()
         try:
