@@ -9,7 +9,7 @@ PYTHON ?= $(shell if PYENV_VERSION=3.12.1 python3.12 --version >/dev/null 2>&1; 
 PYTEST_ARGS ?=
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: serve test lint bench chromium clean
+.PHONY: serve test lint bench chromium nginx clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -28,10 +28,19 @@ chromium:
 	  $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq chromium >/dev/null; fi
 	@/usr/bin/chromium --version
 
-serve: $(VENV)/.app
-	$(VENV)/bin/panel serve app --port $(PORT) --address 127.0.0.1 --allow-websocket-origin=localhost:$(PORT) --allow-websocket-origin=127.0.0.1:$(PORT)
+# nginx for the reverse-proxy test (tests/browser/test_proxy.py, deploy/run.sh)
+nginx:
+	@if [ ! -x /usr/sbin/nginx ]; then \
+	  $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq nginx-light >/dev/null; fi
+	@/usr/sbin/nginx -v
 
-test: $(VENV)/.test chromium
+# the serving flags of the Docker image (docs/hosting.md): processes, warm start, prompt
+# end of abandoned sessions; SEGCORE_EXPLORER_WORKERS / _MAX_SESSIONS / _JOB_SECONDS apply
+PROCS ?= 2
+serve: $(VENV)/.app
+	SEGCORE_EXPLORER_WORKERS=$${SEGCORE_EXPLORER_WORKERS:-1} $(VENV)/bin/panel serve app --port $(PORT) --address 127.0.0.1 --allow-websocket-origin=localhost:$(PORT) --allow-websocket-origin=127.0.0.1:$(PORT) --liveness --num-procs $(PROCS) --warm --check-unused-sessions 2000 --unused-session-lifetime 10000
+
+test: $(VENV)/.test chromium nginx
 	$(VENV)/bin/ruff check segcore app tests benchmarks
 	$(VENV)/bin/python -m pytest -n 2 --dist loadgroup -q -rfEs $(PYTEST_ARGS)
 

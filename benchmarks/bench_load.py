@@ -1,0 +1,316 @@
+"""The classroom scenario: many explorer sessions at once against the Docker image's CMD.
+
+The server is the Dockerfile's CMD, run outside Docker from the project root with the image's
+ENV (only ``--port`` and the websocket origin changed to a free loopback port).  The clients
+are **Bokeh-protocol clients** (``bokeh.client.pull_session``: the websocket a browser opens,
+the session created by the server running the app, the whole document pulled), not
+browsers: 30 Chromium pages do not fit next to the server on this 2-core machine.
+
+1. Quiet baseline: one session alone moves the γ slider of the flux scene ``--moves`` times;
+   the update latency is the time from sending the new value to the first document patch
+   the server sends back.
+2. Classroom: ``--sessions`` sessions open within ``--open-window`` seconds (time to first
+   render = ``pull_session`` time); each moves its slider ``--moves`` times spread over
+   ``--duration`` seconds.  ``/liveness`` is polled every 0.25 s the whole time.
+3. RSS (all server processes): idle, with the sessions open, and after ``--cycles``
+   open/close cycles (measured once the closed sessions have expired).
+
+Usage::
+
+    python benchmarks/bench_load.py [--sessions 30] [--cycles 100] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shlex
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results"
+
+
+def docker_cmd_and_env() -> tuple[list[str], dict[str, str]]:
+    """The Dockerfile's CMD argv and ENV (continuation lines joined)."""
+    text = re.sub(r"\\\n", " ", (ROOT / "Dockerfile").read_text())
+    cmd, env = None, {}
+    for line in text.splitlines():
+        word, _, rest = line.strip().partition(" ")
+        if word == "CMD":
+            cmd = json.loads(rest)
+        elif word == "ENV":
+            env.update(item.split("=", 1) for item in shlex.split(rest))
+    assert cmd is not None, "no CMD in the Dockerfile"
+    return cmd, env
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def start_server(port: int) -> subprocess.Popen[bytes]:
+    argv, image_env = docker_cmd_and_env()
+    argv = list(argv)
+    argv[argv.index("--port") + 1] = str(port)
+    argv[argv.index("--allow-websocket-origin") + 1] = f"127.0.0.1:{port}"
+    argv[argv.index("--address") + 1] = "127.0.0.1"
+    env = {**os.environ, **image_env}
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    proc = subprocess.Popen(argv, cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)  # fmt: skip
+    deadline = time.monotonic() + 180
+    while time.monotonic() < deadline:
+        try:
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/liveness", timeout=5):
+                return proc
+        except OSError:
+            time.sleep(0.5)
+    proc.kill()
+    raise RuntimeError("the server did not answer /liveness within 180 s")
+
+
+def server_rss_mb(proc: subprocess.Popen[bytes]) -> float:
+    """Resident memory of the server and its child processes (MB)."""
+    pids = [proc.pid]
+    try:
+        pids += [int(p) for p in Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
+                 .read_text().split()]  # fmt: skip
+    except OSError:
+        pass
+    total = 0
+    for pid in pids:
+        try:
+            for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    total += int(line.split()[1])
+        except OSError:
+            pass
+    return total / 1024
+
+
+class Liveness(threading.Thread):
+    """Polls ``/liveness`` every 0.25 s; records each answer time (30 s = no answer)."""
+
+    def __init__(self, port: int) -> None:
+        super().__init__(daemon=True)
+        self.url = f"http://127.0.0.1:{port}/liveness"
+        self.times: list[float] = []
+        self.errors = 0
+        self.stop = threading.Event()
+
+    def run(self) -> None:
+        while not self.stop.wait(0.25):
+            t0 = time.perf_counter()
+            try:
+                with urllib.request.urlopen(self.url, timeout=30) as r:
+                    r.read()
+            except OSError:
+                self.errors += 1
+            self.times.append(time.perf_counter() - t0)
+
+
+def _register_models() -> None:
+    """Import the custom Bokeh models of Panel and of the app (the client must know them)."""
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    import importlib
+    import pkgutil
+
+    import panel.models
+
+    for m in pkgutil.walk_packages(panel.models.__path__, "panel.models."):
+        try:
+            importlib.import_module(m.name)
+        except Exception:  # optional models with missing extras
+            pass
+    import app.figures  # noqa: F401
+    import app.shell  # noqa: F401
+
+
+class Client:
+    """One Bokeh-protocol session of the app; moves the γ slider of the flux scene."""
+
+    def __init__(self, url: str) -> None:
+        from bokeh.client import pull_session
+
+        _register_models()
+        t0 = time.perf_counter()
+        self.session = pull_session(url=url)
+        self.first_render = time.perf_counter() - t0
+        doc = self.session.document
+        # the γ slider: the flux scene's slider at γ's default 0.9 with γ's step 0.005
+        sliders = [m for m in doc.models if type(m).__name__ == "Slider"
+                   and m.value == 0.9 and m.step == 0.005]  # fmt: skip
+        if not sliders:
+            raise RuntimeError("no γ slider in the pulled document")
+        self.slider = sliders[0]
+        self._patched = False
+        doc.on_change(self._on_change)
+
+    def _on_change(self, event: Any) -> None:
+        if getattr(event, "setter", None) is self.session:  # a patch from the server
+            self._patched = True
+
+    def move(self, value: float, timeout: float = 60.0) -> float:
+        """Send a slider value; seconds until the server's first patch (inf on timeout)."""
+        conn = self.session._connection
+        loop = conn._loop
+        self._patched = False
+        timed_out = []
+        handle = loop.call_later(timeout, lambda: (timed_out.append(1), loop.stop()))
+        t0 = time.perf_counter()
+        self.slider.value = value
+        conn._loop_until(lambda: self._patched)
+        dt = time.perf_counter() - t0
+        loop.remove_timeout(handle)
+        return float("inf") if timed_out else dt
+
+    def close(self) -> None:
+        self.session.close()
+
+
+def _pct(xs: list[float], q: float) -> float:
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, max(0, round(q / 100 * (len(xs) - 1))))] if xs else float("nan")
+
+
+def quiet_baseline(url: str, moves: int) -> list[float]:
+    c = Client(url)
+    c.move(0.5)  # warm
+    lat = []
+    for i in range(moves):
+        lat.append(c.move(0.3 + 0.6 * ((i * 0.37) % 1.0)))
+        time.sleep(0.3)
+    c.close()
+    return lat
+
+
+def classroom(url: str, sessions: int, window: float, moves: int, duration: float) -> dict:
+    out: dict[str, Any] = {"first_render": [], "latency": [], "errors": []}
+    lock = threading.Lock()
+    clients: list[Client] = []
+
+    def student(i: int) -> None:
+        time.sleep(window * i / max(sessions - 1, 1))
+        try:
+            c = Client(url)
+        except Exception as exc:
+            with lock:
+                out["errors"].append(f"open: {type(exc).__name__}: {exc}")
+            return
+        with lock:
+            out["first_render"].append(c.first_render)
+            clients.append(c)
+        for k in range(moves):
+            time.sleep(duration / moves)
+            try:
+                dt = c.move(0.3 + 0.6 * (((i + 1) * 0.61 + k * 0.37) % 1.0))
+            except Exception as exc:
+                dt = float("inf")
+                with lock:
+                    out["errors"].append(f"move: {type(exc).__name__}: {exc}")
+            with lock:
+                if dt == float("inf"):
+                    out["errors"].append("move: no answer within 60 s")
+                else:
+                    out["latency"].append(dt)
+
+    threads = [threading.Thread(target=student, args=(i,)) for i in range(sessions)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    out["clients"] = clients
+    return out
+
+
+def cycles(url: str, n: int) -> list[str]:
+    errors = []
+    for _ in range(n):
+        try:
+            Client(url).close()
+        except Exception as exc:
+            errors.append(f"cycle: {type(exc).__name__}: {exc}")
+    return errors
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sessions", type=int, default=30)
+    ap.add_argument("--open-window", type=float, default=10.0)
+    ap.add_argument("--moves", type=int, default=20)
+    ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--cycles", type=int, default=100)
+    ap.add_argument("--json", type=Path, default=RESULTS / "bench_load.json")
+    a = ap.parse_args(argv)
+    port = free_port()
+    url = f"http://127.0.0.1:{port}/app"
+    proc = start_server(port)
+    live = Liveness(port)
+    try:
+        time.sleep(2)
+        rss_idle = server_rss_mb(proc)
+        quiet = quiet_baseline(url, a.moves)
+        live.start()
+        room = classroom(url, a.sessions, a.open_window, a.moves, a.duration)
+        rss_open = server_rss_mb(proc)
+        for c in room.pop("clients"):
+            c.close()
+        live.stop.set()
+        live.join()
+        errs = cycles(url, 1)
+        time.sleep(14)  # closed sessions expire (check 2 s + lifetime 10 s)
+        rss_first = server_rss_mb(proc)
+        errs += cycles(url, max(a.cycles - 1, 0))
+        time.sleep(14)
+        rss_cycles = server_rss_mb(proc)
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+    lat, fr = room["latency"], room["first_render"]
+    res = {
+        "clients": "Bokeh-protocol clients (bokeh.client.pull_session), not browsers",
+        "load_average": os.getloadavg(),
+        "cpus": os.cpu_count(),
+        "settings": vars(a) | {"json": str(a.json)},
+        "first_render_s": {"median": statistics.median(fr) if fr else None, "p95": _pct(fr, 95),
+                           "n": len(fr)},  # fmt: skip
+        "quiet_update_s": {"p50": _pct(quiet, 50), "p95": _pct(quiet, 95)},
+        "update_s": {"p50": _pct(lat, 50), "p95": _pct(lat, 95), "n": len(lat)},
+        "liveness_s": {"p95": _pct(live.times, 95), "max": max(live.times, default=None),
+                       "n": len(live.times), "errors": live.errors},  # fmt: skip
+        "rss_mb": {"idle": rss_idle, "open": rss_open,
+                   "per_session": (rss_open - rss_idle) / max(len(fr), 1),
+                   "after_first_cycle": rss_first, "after_cycles": rss_cycles,
+                   "cycles": a.cycles},  # fmt: skip
+        "errors": room["errors"] + errs,
+    }
+    res["goals"] = {
+        "no errors": not res["errors"],
+        "p95 update <= 3x quiet p95": res["update_s"]["p95"] <= 3 * res["quiet_update_s"]["p95"],
+        "liveness max <= 1 s": (res["liveness_s"]["max"] or 0) <= 1.0,
+        "RSS after cycles <= 1.2x first": rss_cycles <= 1.2 * rss_first,
+    }
+    a.json.parent.mkdir(parents=True, exist_ok=True)
+    a.json.write_text(json.dumps(res, indent=2, default=str))
+    print(json.dumps(res, indent=2, default=str))
+
+
+if __name__ == "__main__":
+    main()
