@@ -69,8 +69,9 @@ def start_server(port: int) -> subprocess.Popen[bytes]:
     argv[argv.index("--address") + 1] = "127.0.0.1"
     env = {**os.environ, **image_env}
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    # its own process group: --num-procs forks children that outlive a terminated parent
     proc = subprocess.Popen(argv, cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)  # fmt: skip
+                            stderr=subprocess.DEVNULL, start_new_session=True)  # fmt: skip
     deadline = time.monotonic() + 180
     while time.monotonic() < deadline:
         try:
@@ -78,8 +79,24 @@ def start_server(port: int) -> subprocess.Popen[bytes]:
                 return proc
         except OSError:
             time.sleep(0.5)
-    proc.kill()
+    stop_server(proc)
     raise RuntimeError("the server did not answer /liveness within 180 s")
+
+
+def stop_server(proc: subprocess.Popen[bytes]) -> None:
+    """Stop the server and its forked processes (the whole process group)."""
+    import signal
+
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=30)
+    except (ProcessLookupError, subprocess.TimeoutExpired):
+        pass
+    try:  # whatever of the group is left (forked processes)
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.wait()
 
 
 def server_rss_mb(proc: subprocess.Popen[bytes]) -> float:
@@ -278,11 +295,7 @@ def main(argv: list[str] | None = None) -> None:
         time.sleep(14)
         rss_cycles = server_rss_mb(proc)
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        stop_server(proc)
     lat, fr = room["latency"], room["first_render"]
     res = {
         "clients": "Bokeh-protocol clients (bokeh.client.pull_session), not browsers",

@@ -15,6 +15,7 @@ import json
 import os
 import re
 import shlex
+import signal
 import socket
 import subprocess
 import sys
@@ -123,8 +124,10 @@ def test_cmd_serves_liveness_and_app():
     env.pop("BOKEH_ALLOW_WS_ORIGIN", None)
     env.update(image_env())
     env["SEGCORE_EXPLORER_MAX_SESSIONS"] = "1"  # as `docker run -e`: a full server, quickly
+    # its own process group: --num-procs forks children that outlive a terminated parent
     proc = subprocess.Popen(
-        argv, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT
+        argv, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+        start_new_session=True,
     )
     try:
         deadline = time.monotonic() + 90
@@ -148,9 +151,17 @@ def test_cmd_serves_liveness_and_app():
         busy = ["<title>segcore explorer · busy</title>" in text for _, text in pages]
         assert 1 <= sum(busy) < len(busy), busy  # refused beyond the cap, not all
     finally:
-        proc.terminate()
+        os.killpg(proc.pid, signal.SIGTERM)
         try:
             proc.wait(timeout=20)
         except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+            pass
+        try:  # whatever of the group is left (the forked processes)
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
+        time.sleep(1)
+        with socket.socket() as s:  # the forked processes are gone too: the port is free
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            s.bind(("127.0.0.1", port))
