@@ -40,6 +40,23 @@ frame (aligned in x, where the steady position is neutral).
 """
 
 
+#: The largest 2D run a session may start, as n³·t_end (2n × n cells, steps ∝ n·t_end): the
+#: corner of the sliders, n = 128 at t_end = 60 (about a minute of one core).  The URL
+#: accepts larger values, which would keep a core busy for hours (n = 2000, t_end = 1000).
+MAX_N3T = 128.0**3 * 60.0
+
+
+def check_work(n: float, t_end: float) -> None:
+    """``ValueError`` naming n and t_end when the run exceeds :data:`MAX_N3T`."""
+    work = float(n) ** 3 * float(t_end)
+    if work > MAX_N3T:
+        n_max = int((MAX_N3T / float(t_end)) ** (1 / 3))
+        raise ValueError(
+            f"n and t_end: n³·t_end = {work:.3g} exceeds the server's limit {MAX_N3T:.3g} "
+            f"(n = 128 at t_end = 60; at t_end = {float(t_end):g}, n ≤ {n_max})"
+        )
+
+
 def _num(default, soft, step, label, hard=(-1e3, 1e3)):
     return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
 
@@ -90,6 +107,7 @@ class WaveFormationScene(BackgroundSolve, Scene):
         check_positive("Sr", self.Sr)
         check_positive("t", self.t_end)
         check_cells(self.n, "cells in z")
+        check_work(self.n, self.t_end)
         kw = dict(n=int(self.n), gamma=self.gamma, alpha=self.alpha, Sr=self.Sr, t=self.t_end,
                   snapshots=self.n_frames)  # fmt: skip
 

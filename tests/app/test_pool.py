@@ -279,3 +279,18 @@ def test_solver_scene_status_says_queued_and_how_many_ahead(monkeypatch):
     assert all(s.wait(30) for s in scenes)
     doc.run_ticks()
     assert all(s.status.object.startswith("Done") for s in scenes)
+
+
+@pytest.mark.parametrize(("n", "t_end"), [(2000, 1000.0), (400, 60.0), (129, 60.0)])
+def test_wave_formation_refuses_runs_beyond_the_slider_corner(n, t_end):
+    from app.controls import Controls
+    from app.scenes.wave_formation import WaveFormationScene
+
+    s = WaveFormationScene(Controls())
+    s.activate()
+    gen = s.runner.generation
+    s.param.update(n=n, t_end=t_end)
+    assert s.alert.visible and "n and t_end" in s.alert.object and "n ≤" in s.alert.object
+    assert s.runner.generation == gen  # nothing was submitted
+    s.cancel_run()
+    assert s.wait(30)
