@@ -41,7 +41,10 @@ RUN pip install --no-deps . && chown -R explorer:explorer /home/explorer
 USER explorer
 EXPOSE 5006
 
-HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
-    CMD ["python", "-c", "import sys, urllib.request; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=4).status == 200 else 1)"]
+# Sized from benchmarks/bench_load.py (README, "Explorer benchmarks"): on the 2-core machine
+# at load ≈ 20, the --warm start took 35 s and /liveness answered with p95 0.3 s but up to
+# 13 s while a crowd of sessions was being built; three misses in a row mean a dead loop.
+HEALTHCHECK --interval=30s --timeout=20s --start-period=90s --retries=3 \
+    CMD ["python", "-c", "import sys, urllib.request; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=19).status == 200 else 1)"]
 
 CMD ["panel", "serve", "app", "--address", "0.0.0.0", "--port", "5006", "--liveness", "--allow-websocket-origin", "localhost:5006", "--num-procs", "2", "--warm", "--check-unused-sessions", "2000", "--unused-session-lifetime", "10000"]
