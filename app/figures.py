@@ -761,11 +761,22 @@ def button_style(widget_cls: type, style: str) -> dict[str, str]:
 
 
 def figure_grid(items: Iterable[Any], min_px: int = 440) -> pn.Column:
-    """A responsive CSS grid: as many columns of ≥ ``min_px`` as fit (one on a phone)."""
+    """A responsive CSS grid: as many columns of ≥ ``min_px`` as fit (one on a phone).
+
+    Projector mode (:mod:`app.theme_css`) sets ``--segcore-grid-min`` to half the width
+    (at most two plots per row) and ``--segcore-plot-order`` to −1: a grid of figures is
+    then drawn above the scene's prose.
+    """
+    items = list(items)
+    has_plots = any(
+        isinstance(o, pn.pane.Bokeh) or not isinstance(o, pn.viewable.Viewable) for o in items
+    )
+    order = "order: var(--segcore-plot-order, 0); " if has_plots else ""
+    width = f"min(max({min_px}px, var(--segcore-grid-min, 0px)), 100%)"
     css = (
         ":host { display: grid !important; "
-        f"grid-template-columns: repeat(auto-fit, minmax(min({min_px}px, 100%), 1fr)) !important; "
-        "gap: 8px; align-items: start; }"
+        f"grid-template-columns: repeat(auto-fit, minmax({width}, 1fr)) !important; "
+        f"gap: 8px; align-items: start; {order}}}"
     )
     objs = [
         pn.pane.Bokeh(o, sizing_mode="stretch_width")

@@ -18,7 +18,11 @@ import panel as pn
 import param
 
 from .controls import URL_PARAMETERS, Controls
+from .export import ExportBar
+from .lecture import Lecture
+from .page import PageBridge
 from .scenes import SCENES, SceneSpec
+from .theme_css import PAGE_CSS, TABS_CSS, ExplorerDesign
 
 __all__ = ["Explorer", "STATIC", "UrlMirror"]
 
@@ -27,16 +31,12 @@ log = logging.getLogger(__name__)
 #: The project's static directory (logo, screenshot, css).
 STATIC = Path(__file__).resolve().parent.parent / "static"
 
-#: Phone layout: the sidebar stacks above the plots instead of squeezing them.
-PHONE_CSS = """
-@media (max-width: 720px) {
-  #content { flex-direction: column !important; flex-wrap: nowrap !important; overflow: auto !important; }
-  #sidebar { max-width: 100% !important; width: 100% !important; height: auto !important;
-             border-right: none !important; border-bottom: 1px solid var(--bs-border-color); }
-  #main { width: 100% !important; max-width: 100% !important; }
-  a.title { font-size: 1.05rem !important; white-space: normal !important; }
-}
-"""
+#: Page CSS (phone, projector); kept under its old name for existing imports.
+PHONE_CSS = PAGE_CSS
+
+#: The viewport of phones: lay out at the device width, not a 980 px desktop page.
+META_VIEWPORT = "width=device-width, initial-scale=1"
+
 
 _ABOUT = """
 **segcore explorer** — exact solutions of the continuum theory of particle-size
@@ -44,8 +44,9 @@ segregation in dense granular flows (Gajjar & Gray 2014, *J. Fluid Mech.* 757;
 Gajjar *et al.* 2016, *J. Fluid Mech.* 794).
 
 Drag a slider: the plots redraw while you drag. The address bar always holds the current
-parameters — copy it to share the view. Use the toolbar's save tool for PNG (or SVG, see
-*Display*), and the CSV buttons for the data behind each plot.
+parameters — *Copy link* (under *Export*) shares the view. *Export* has PNG and SVG
+buttons for every plot; the CSV buttons of each scene give the data behind the plots.
+*Lecture* steps through the thesis (← / → keys).
 """
 
 
@@ -136,6 +137,7 @@ class Explorer(param.Parameterized):
             dynamic=True,
             sizing_mode="stretch_width",
             margin=(0, 0),
+            stylesheets=[TABS_CSS],  # headers wrap: every scene stays in sight
         )
         self.sidebar_box = pn.Column(sizing_mode="stretch_width", margin=0)
         self.display_box = pn.Card(
@@ -259,22 +261,51 @@ class Explorer(param.Parameterized):
 
     # -- page --------------------------------------------------------------------------
     def template(self) -> pn.template.BaseTemplate:
-        """The page: a responsive BootstrapTemplate (sidebar collapses on phones)."""
+        """The page: a responsive BootstrapTemplate (☰ hides the sidebar; phones open on plots).
+
+        Also builds the page's helpers: :attr:`bridge` (projector class, lecture keys),
+        :attr:`export_bar` (PNG/SVG/copy link) and :attr:`lecture` (opened from
+        ``?lecture=N``).
+        """
         logo = STATIC / "logo.svg"
         agent = ""
         try:
             agent = str(pn.state.headers.get("User-Agent", "")) if pn.state.curdoc else ""
         except Exception:  # no request (tests, scripts)
             agent = ""
+        self.bridge = PageBridge(projector=self.controls.projector)
+        self.controls.param.watch(self._on_projector, "projector")
+        self.export_bar = ExportBar(self)
+        self.lecture = Lecture(self, self.bridge)
+        self.lecture.start_from_url()
         tmpl = pn.template.BootstrapTemplate(
             title="segcore explorer · particle-size segregation",
-            sidebar=[self.sidebar_box, self.display_box, self.about],
-            main=[pn.Column(self.url_alert, self.tabs, sizing_mode="stretch_width")],
+            sidebar=[
+                self.lecture.start,
+                self.sidebar_box,
+                self.display_box,
+                self.export_bar.card,
+                self.about,
+            ],
+            main=[
+                pn.Column(
+                    self.url_alert,
+                    self.lecture.panel,
+                    self.tabs,
+                    self.bridge,
+                    sizing_mode="stretch_width",
+                )
+            ],
             header_background="#7a3410",
             sidebar_width=330,
             logo=str(logo) if logo.exists() else "",
             favicon=str(logo) if logo.exists() else "",
             collapsed_sidebar="Mobi" in agent,  # phones open on the plots; ☰ shows the controls
+            meta_viewport=META_VIEWPORT,
+            design=ExplorerDesign,
         )
-        tmpl.config.raw_css.append(PHONE_CSS)
+        tmpl.config.raw_css.append(PAGE_CSS)
         return tmpl
+
+    def _on_projector(self, event: param.parameterized.Event) -> None:
+        self.bridge.projector = bool(event.new)

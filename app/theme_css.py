@@ -1,0 +1,99 @@
+"""Page CSS of the explorer: phone layout, projector mode, wrapping scene tabs.
+
+The explorer shows the exact solutions of Gajjar & Gray (2014), *J. Fluid Mech.* 757 and
+Gajjar *et al.* (2016), *J. Fluid Mech.* 794.  This module only holds static style sheets
+(no visitor input ever reaches them):
+
+- :data:`PAGE_CSS` goes into the document head.  Bokeh and Panel draw every component in
+  its own shadow root, which a document style sheet cannot reach, but CSS custom properties
+  and the root font size (``rem``) are inherited through shadow boundaries: projector mode
+  scales the root font size, Bokeh's ``--bokeh-font-size`` (the base size of every widget),
+  and sets ``--segcore-grid-min`` and ``--segcore-plot-order``, read by
+  :func:`app.figures.figure_grid` (at most two plots per row, plots above the prose).
+- :data:`SHADOW_CSS` goes into every component's shadow root (through the page's design,
+  :class:`ExplorerDesign`): form controls (text boxes, selects) take the browser's fixed
+  13.33 px instead of the page's size, so they scale with ``--segcore-text-scale``.
+- :data:`TABS_CSS` goes into the scene tabs' own shadow root: the tab headers wrap onto a
+  second line instead of scrolling out of sight.
+
+Projector mode is switched by the class :data:`PROJECTOR_CLASS` on ``<html>``
+(see :class:`app.page.PageBridge`).
+"""
+
+from __future__ import annotations
+
+import panel as pn
+from panel.theme.base import Inherit
+from panel.viewable import Viewable
+
+__all__ = [
+    "PAGE_CSS",
+    "SHADOW_CSS",
+    "TABS_CSS",
+    "ExplorerDesign",
+    "PROJECTOR_CLASS",
+    "PROJECTOR_SCALE",
+    "PHONE_MAX_PX",
+]
+
+#: Class on ``<html>`` while projector mode is on.
+PROJECTOR_CLASS = "segcore-projector"
+
+#: Scale of every text in projector mode (prose, equations, tables, sidebar, widgets).
+PROJECTOR_SCALE = 1.45
+
+#: Widest viewport (CSS px) laid out as a phone: sidebar above the plots, one plot per row.
+PHONE_MAX_PX = 720
+
+_BASE_PX = 16  # browsers' default root font size; Bootstrap's rem unit
+_BOKEH_PX = 12  # BokehJS's default --bokeh-font-size
+
+PAGE_CSS = f"""
+/* -- phone: the sidebar stacks above the plots instead of squeezing them ------------- */
+@media (max-width: {PHONE_MAX_PX}px) {{
+  #content {{ flex-direction: column !important; flex-wrap: nowrap !important;
+             overflow: auto !important; }}
+  #sidebar {{ max-width: 100% !important; width: 100% !important; height: auto !important;
+             border-right: none !important;
+             border-bottom: 1px solid var(--bs-border-color); }}
+  #main {{ width: 100% !important; max-width: 100% !important; padding-left: 4px !important;
+          padding-right: 4px !important; }}
+  #header a.title {{ font-size: 1.05rem !important; white-space: normal !important; }}
+  html, body {{ overflow-x: hidden; }}
+}}
+
+/* -- projector: every text at least {PROJECTOR_SCALE}x, at most two plots per row ------ */
+html.{PROJECTOR_CLASS} {{
+  font-size: {_BASE_PX * PROJECTOR_SCALE:.1f}px;
+  --bokeh-font-size: {_BOKEH_PX * PROJECTOR_SCALE:.1f}px;
+  --segcore-text-scale: {PROJECTOR_SCALE};
+  --segcore-grid-min: calc(50% - 4px);
+  --segcore-plot-order: -1;
+}}
+html.{PROJECTOR_CLASS} body {{ font-size: 1rem; color: #000; }}
+html.{PROJECTOR_CLASS} #header a.title {{ font-size: 1.6rem; }}
+html.{PROJECTOR_CLASS} #sidebar {{
+  --sidebar-width: 420px; max-width: 420px !important; width: 420px;
+}}
+"""
+
+#: Style sheet of the scene tabs (inside their shadow root): headers wrap, none hides.
+TABS_CSS = """
+.bk-header { overflow: visible !important; }
+.bk-headers-wrapper { flex-wrap: wrap !important; overflow: visible !important;
+                      row-gap: 2px; }
+.bk-tab { white-space: nowrap; }
+"""
+
+#: Inside every shadow root: form controls follow the text scale (browser default 13.33 px).
+SHADOW_CSS = """
+input, select, textarea, .bk-input {
+  font-size: calc(13.3333px * var(--segcore-text-scale, 1));
+}
+"""
+
+
+class ExplorerDesign(pn.theme.Bootstrap):
+    """Panel's Bootstrap design plus :data:`SHADOW_CSS` in every component."""
+
+    modifiers = {Viewable: {"stylesheets": [Inherit, SHADOW_CSS]}}
