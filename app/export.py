@@ -21,7 +21,7 @@ from typing import Any
 
 import panel as pn
 
-from .figures import button_style
+from .figures import button_style, caption
 
 __all__ = ["ExportBar", "EXPORT_JS", "COPY_LINK_JS", "export_buttons", "figure_label", "slug"]
 
@@ -91,7 +91,7 @@ def export_buttons(fig: Any, basename: str) -> tuple[pn.widgets.Button, pn.widge
     out = []
     for kind in ("png", "svg"):
         b = pn.widgets.Button(
-            name=kind.upper(),
+            **caption(pn.widgets.Button, kind.upper()),
             width=58,
             margin=(2, 3),
             **button_style(pn.widgets.Button, "light"),
@@ -113,7 +113,7 @@ class ExportBar:
     def __init__(self, explorer: Any) -> None:
         self.explorer = explorer
         self.copy_link = pn.widgets.Button(
-            name="Copy link to this view",
+            **caption(pn.widgets.Button, "Copy link to this view"),
             sizing_mode="stretch_width",
             css_classes=["segcore-copy-link"],
             **button_style(pn.widgets.Button, "primary"),

@@ -25,7 +25,7 @@ from typing import Any
 import panel as pn
 import param
 
-from .figures import button_style
+from .figures import button_style, caption
 
 __all__ = ["LectureStep", "STEPS", "Lecture", "parse_step", "URL_KEY"]
 
@@ -153,15 +153,12 @@ class Lecture(param.Parameterized):
         self.bridge = bridge
         self.steps = STEPS
         light = button_style(pn.widgets.Button, "light")
-        self.back = pn.widgets.Button(
-            name="◀ Back", width=90, css_classes=["segcore-back"], **light
-        )
-        self.next = pn.widgets.Button(
-            name="Next ▶", width=90, css_classes=["segcore-next"], **light
-        )
-        self.end = pn.widgets.Button(name="✕ End", width=80, css_classes=["segcore-end"], **light)
+        btn = pn.widgets.Button
+        self.back = btn(**caption(btn, "◀ Back"), width=90, css_classes=["segcore-back"], **light)
+        self.next = btn(**caption(btn, "Next ▶"), width=90, css_classes=["segcore-next"], **light)
+        self.end = btn(**caption(btn, "✕ End"), width=80, css_classes=["segcore-end"], **light)
         self.start = pn.widgets.Button(
-            name=f"▶ Lecture: the thesis in {len(STEPS)} steps",
+            **caption(pn.widgets.Button, f"▶ Lecture: the thesis in {len(STEPS)} steps"),
             sizing_mode="stretch_width",
             css_classes=["segcore-lecture-start"],
             **button_style(pn.widgets.Button, "primary"),

@@ -12,7 +12,8 @@ Gajjar *et al.* (2016), *J. Fluid Mech.* 794.  This module only holds static sty
   :func:`app.figures.figure_grid` (at most two plots per row, plots above the prose).
 - :data:`SHADOW_CSS` goes into every component's shadow root (through the page's design,
   :class:`ExplorerDesign`): form controls (text boxes, selects) take the browser's fixed
-  13.33 px instead of the page's size, so they scale with ``--segcore-text-scale``.
+  13.33 px instead of the page's size, so they scale with ``--segcore-text-scale``; a
+  displayed equation wider than a phone scrolls inside its own box.
 - :data:`TABS_CSS` goes into the scene tabs' own shadow root: the tab headers wrap onto a
   second line instead of scrolling out of sight.
 
@@ -58,7 +59,11 @@ PAGE_CSS = f"""
              border-bottom: 1px solid var(--bs-border-color); }}
   #main {{ width: 100% !important; max-width: 100% !important; padding-left: 4px !important;
           padding-right: 4px !important; }}
-  #header a.title {{ font-size: 1.05rem !important; white-space: normal !important; }}
+  #header {{ flex-wrap: nowrap !important; padding-top: 4px; padding-bottom: 4px; }}
+  #header .app-header {{ flex: 1 1 auto; min-width: 0; display: flex; align-items: center; }}
+  #header a.title {{ font-size: 1rem !important; white-space: nowrap !important;
+                    overflow: hidden; text-overflow: ellipsis; }}
+  #header img.app-logo {{ height: 28px; }}
   html, body {{ overflow-x: hidden; }}
 }}
 
@@ -90,6 +95,7 @@ SHADOW_CSS = """
 input, select, textarea, .bk-input {
   font-size: calc(13.3333px * var(--segcore-text-scale, 1));
 }
+.katex-display { overflow-x: auto; overflow-y: hidden; max-width: 100%; }
 """
 
 

@@ -1,0 +1,199 @@
+"""Headless tests of the explorer's page: lecture path, export bar, page bridge, template.
+
+The lecture steps must name scenes of the registry and presets of those scenes (the
+presets reproduce figures of Gajjar & Gray 2014 and Gajjar et al. 2016); applying a step
+must show that scene and set exactly that preset's values.
+"""
+
+from __future__ import annotations
+
+import re
+
+import panel as pn
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from app.export import ExportBar, figure_label, slug
+from app.figures import figure_grid, make_figure
+from app.lecture import STEPS, Lecture, parse_step
+from app.page import KEY_STEPS, PageBridge
+from app.scenes import SCENES, scene_spec
+from app.shell import META_VIEWPORT, Explorer
+from app.theme_css import PAGE_CSS, PROJECTOR_CLASS, PROJECTOR_SCALE, TABS_CSS, ExplorerDesign
+
+SLUGS = [s.slug for s in SCENES]
+
+
+def test_lecture_follows_the_thesis_order():
+    # flux → homogeneous → graded → breaking waves → particle paths → shear box → cone
+    assert [s.slug for s in STEPS] == [
+        "flux",
+        "homogeneous",
+        "graded",
+        "breaking",
+        "breaking",
+        "shearbox",
+        "cone",
+    ]
+
+
+@pytest.mark.parametrize("k", range(1, len(STEPS) + 1))
+def test_every_step_names_a_scene_and_one_of_its_presets(k):
+    step = STEPS[k - 1]
+    assert step.slug in SLUGS
+    cls = scene_spec(step.slug).load()
+    assert step.preset in cls.presets, (step.slug, step.preset, list(cls.presets))
+
+
+@pytest.mark.parametrize("k", range(1, len(STEPS) + 1))
+def test_every_narrative_is_short_static_and_cites_equations(k):
+    text = STEPS[k - 1].text
+    sentences = [s for s in re.split(r"(?<=[.!?])\s+(?=[A-Z])", text.strip()) if s]
+    assert 2 <= len(sentences) <= 4, sentences
+    assert re.search(r"\(\d\.\d{1,2}\)", text), "no equation number of the thesis"
+    assert re.search(r"part [2-5]", text), "the part whose numbering is used"
+    assert "{" not in text and not re.search(r"<[A-Za-z/!]", text)  # no templating, no HTML
+
+
+@pytest.fixture(scope="module")
+def explorer():
+    return Explorer()
+
+
+@pytest.mark.parametrize("k", range(1, len(STEPS) + 1))
+def test_applying_a_step_shows_its_scene_and_sets_its_preset(explorer, k):
+    lec = Lecture(explorer)
+    # start from other values, so that the preset really has to move them
+    lec.go(k % len(STEPS) + 1)
+    lec.go(k)
+    step = STEPS[k - 1]
+    assert explorer.scene == step.slug
+    assert explorer.tabs.active == SLUGS.index(step.slug)
+    scene = explorer.scenes[step.slug]
+    assert scene.active and not scene.alert.visible
+    preset = scene_spec(step.slug).load().presets[step.preset]
+    for name, value in preset.items():
+        owner = explorer.controls if name in explorer.controls.param else scene
+        assert getattr(owner, name) == pytest.approx(value), name
+    assert scene.preset.value == step.preset
+    assert lec.panel.visible and lec.step == k
+    assert f"step {k} of {len(STEPS)}" in lec.heading.object
+    assert lec.narrative.object == step.text
+    assert lec.back.disabled == (k == 1) and lec.next.disabled == (k == len(STEPS))
+
+
+def test_buttons_step_and_clip_and_end(explorer):
+    lec = Lecture(explorer)
+    lec.go(1)
+    lec.back.clicks += 1  # already at the first step
+    assert lec.step == 1
+    lec.next.clicks += 1
+    assert lec.step == 2 and explorer.scene == STEPS[1].slug
+    lec.go(99)
+    assert lec.step == len(STEPS)
+    lec.end.clicks += 1
+    assert lec.step == 0 and not lec.panel.visible
+    lec.start.clicks += 1
+    assert lec.step == 1 and lec.panel.visible
+
+
+@pytest.mark.parametrize("k", range(1, len(STEPS) + 1))
+def test_parse_step_accepts_integers_in_range(k):
+    assert parse_step(str(k)) == k
+    assert parse_step(f" {k} ") == k
+    assert parse_step([str(k).encode()]) == k
+    assert parse_step(k) == k
+
+
+@pytest.mark.parametrize(
+    "raw",
+    ["0", str(len(STEPS) + 1), "-1", "+2", "2.0", "1e0", "two", "", " ", "0x2", "２", "2;3",
+     None, True, [], [b"1", b"2"], 1.0, {"a": 1}],
+)  # fmt: skip
+def test_parse_step_ignores_anything_else(raw):
+    assert parse_step(raw) is None
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.text(max_size=8))
+def test_parse_step_is_a_range_check_of_plain_digits(text):
+    k = parse_step(text)
+    plain = text.strip()
+    expected = (
+        int(plain)
+        if plain.isascii() and plain.isdigit() and len(plain) <= 3 and 1 <= int(plain) <= len(STEPS)
+        else None
+    )
+    assert k == expected
+
+
+def test_page_bridge_reports_only_valid_key_messages():
+    got: list[int] = []
+    bridge = PageBridge()
+    bridge.on_step(got.append)
+    for msg in ({"step": 1}, {"step": -1}, {"step": 2}, {"step": True}, {"step": "1"}, [1], None):
+        bridge._handle_msg(msg)
+    assert got == [1, -1]
+    assert set(KEY_STEPS.values()) == {1, -1} and "ArrowRight" in KEY_STEPS
+
+
+def test_arrow_key_message_steps_the_lecture_only_while_it_runs(explorer):
+    bridge = PageBridge()
+    lec = Lecture(explorer, bridge)
+    bridge._handle_msg({"step": 1})  # lecture off: nothing happens
+    assert lec.step == 0 and not bridge.keys
+    lec.go(2)
+    assert bridge.keys
+    bridge._handle_msg({"step": 1})
+    assert lec.step == 3 and explorer.scene == STEPS[2].slug
+    lec.stop()
+    assert not bridge.keys
+
+
+def test_export_bar_has_png_and_svg_for_every_plot_of_the_scene(explorer):
+    bar = ExportBar(explorer)
+    for slug_ in ("flux", "homogeneous"):
+        explorer.show(slug_)
+        figs = explorer.scenes[slug_].figures
+        assert figs
+        rows = bar.rows.objects
+        assert len(rows) == len(figs)
+        for i, (row, fig) in enumerate(zip(rows, figs, strict=True)):
+            png, svg = row.objects[1], row.objects[2]
+            text = [getattr(b, "label", None) or b.name for b in (png, svg)]
+            assert text == ["PNG", "SVG"]
+            for b, kind in ((png, "png"), (svg, "svg")):
+                cb = b.get_root().js_event_callbacks["button_click"][0]
+                assert cb.args["fig"] is fig and cb.args["kind"] == kind
+                assert cb.args["name"] == f"segcore-{slug_}-{i + 1}.{kind}"
+
+
+def test_export_labels_are_escaped_and_names_are_safe():
+    fig = make_figure("<b>x</b> & φ", "x", "y")
+    assert figure_label(fig, 0) == "1. <b>x</b> & φ"
+    assert slug("<script>alert(1)</script> φ") == "script-alert-1-script"
+    assert slug("φφ") == "plot"
+
+
+def test_template_has_viewport_design_css_and_wrapping_tabs():
+    ex = Explorer()
+    tmpl = ex.template()
+    assert tmpl.meta_viewport == META_VIEWPORT == "width=device-width, initial-scale=1"
+    assert tmpl.design is ExplorerDesign
+    assert PAGE_CSS in tmpl.config.raw_css
+    assert TABS_CSS in ex.tabs.stylesheets
+    assert f"html.{PROJECTOR_CLASS}" in PAGE_CSS and f"{16 * PROJECTOR_SCALE:.1f}px" in PAGE_CSS
+    assert PROJECTOR_SCALE >= 1.4
+    assert ex.bridge.projector is False
+    ex.controls.projector = True
+    assert ex.bridge.projector is True
+    assert ex.lecture.start in tmpl.sidebar.objects and ex.export_bar.card in tmpl.sidebar.objects
+
+
+def test_figure_grid_reads_the_projector_variables():
+    plots = figure_grid([make_figure("a", "x", "y"), make_figure("b", "x", "y")])
+    prose = figure_grid([pn.pane.Markdown("text")])
+    assert "var(--segcore-grid-min" in plots.stylesheets[0]
+    assert "var(--segcore-plot-order" in plots.stylesheets[0]
+    assert "--segcore-plot-order" not in prose.stylesheets[0]
