@@ -1,0 +1,85 @@
+"""Helpers of the page-layout browser tests (layout, export, lecture).
+
+Geometry is read with ``getBoundingClientRect`` through Playwright's CSS locators, which
+pierce the open shadow roots that Panel and Bokeh draw into.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .conftest import wait_for_bokeh
+
+#: A phone as in issue 10: 390 × 844 CSS px at 3 device pixels per px, touch, mobile UA.
+PHONE = {
+    "viewport": {"width": 390, "height": 844},
+    "device_scale_factor": 3,
+    "is_mobile": True,
+    "has_touch": True,
+    "user_agent": (
+        "Mozilla/5.0 (iPhone; CPU iPhone OS 17_0 like Mac OS X) AppleWebKit/605.1.15 "
+        "(KHTML, like Gecko) Version/17.0 Mobile/15E148 Safari/604.1"
+    ),
+}
+
+#: JavaScript: font sizes (px) of the first visible elements of each kind, by kind.
+FONT_SIZES_JS = """() => {
+  const out = {};
+  const kinds = [
+    ['prose', (e) => e.tagName === 'P' && e.closest('.markdown, .bk-panel-models-markup-HTML, div') && e.innerText.length > 20],
+    ['table', (e) => e.tagName === 'TD'],
+    ['label', (e) => e.tagName === 'LABEL' && e.innerText.trim().length > 0],
+    ['input', (e) => e.tagName === 'INPUT' && e.type !== 'checkbox' && e.type !== 'hidden'],
+    ['select', (e) => e.tagName === 'SELECT'],
+    ['button', (e) => e.tagName === 'BUTTON' && e.innerText.trim().length > 1],
+    ['tab', (e) => e.classList && e.classList.contains('bk-tab')],
+    ['math', (e) => e.classList && e.classList.contains('katex')],
+  ];
+  const walk = (root) => {
+    for (const el of root.querySelectorAll('*')) {
+      const r = el.getBoundingClientRect();
+      if (r.width > 0 && r.height > 0) {
+        for (const [k, f] of kinds) {
+          if (!(k in out) && f(el)) out[k] = parseFloat(getComputedStyle(el).fontSize);
+        }
+      }
+      if (el.shadowRoot) walk(el.shadowRoot);
+    }
+  };
+  walk(document);
+  return out;
+}"""
+
+
+def boxes(page: Any, selector: str) -> list[dict[str, float]]:
+    """Bounding boxes (CSS px, viewport coordinates) of the visible matches of ``selector``."""
+    out = []
+    loc = page.locator(selector)
+    for i in range(loc.count()):
+        b = loc.nth(i).bounding_box()
+        if b and b["width"] > 0 and b["height"] > 0:
+            out.append(b)
+    return out
+
+
+def plot_boxes(page: Any) -> list[dict[str, float]]:
+    """Boxes of the Bokeh figures on screen (visible tab only: the tabs are dynamic)."""
+    return [b for b in boxes(page, ".bk-Figure") if b["width"] > 50 and b["height"] > 50]
+
+
+def goto(page: Any, url: str, timeout_ms: int = 90000) -> None:
+    """Open ``url`` and wait until the Bokeh documents exist and a plot is laid out."""
+    page.goto(url, wait_until="load", timeout=timeout_ms)
+    wait_for_bokeh(page, timeout_ms)
+    wait_for_plots(page, timeout_ms)
+
+
+def wait_for_plots(page: Any, timeout_ms: int = 60000) -> None:
+    """Wait until at least one figure of the visible scene has a size."""
+    page.locator(".bk-Figure").first.wait_for(state="visible", timeout=timeout_ms)
+    page.wait_for_timeout(300)
+
+
+def scroll_width(page: Any) -> int:
+    """The page's scroll width: larger than the viewport means horizontal scrolling."""
+    return int(page.evaluate("() => document.documentElement.scrollWidth"))
