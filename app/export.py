@@ -11,19 +11,38 @@ scenes' own static titles (escaped anyway).
 
 "Copy link" writes ``window.location.href`` (which always holds the current parameters,
 see :mod:`app.shell`) to the clipboard.
+
+"CSV" (one per plot, made on click on the server) writes the data of every glyph of the
+figure in long form, :func:`figure_csv`; the scenes' own CSV buttons, where they exist,
+give the same data in the scene's own columns.
 """
 
 from __future__ import annotations
 
 import html
 import re
+from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
 import panel as pn
 
-from .figures import button_style, caption
+from .controls import URL_PARAMETERS
+from .figures import button_style, caption, csv_download
+from .plots import columns_to_csv
 
-__all__ = ["ExportBar", "EXPORT_JS", "COPY_LINK_JS", "export_buttons", "figure_label", "slug"]
+__all__ = [
+    "ExportBar",
+    "EXPORT_JS",
+    "COPY_LINK_JS",
+    "export_buttons",
+    "figure_csv",
+    "figure_label",
+    "slug",
+]
+
+#: At most this many CSV rows per plot (a bounded cost known before the click).
+MAX_CSV_ROWS = 400_000
 
 #: BokehJS: export ``fig`` as ``kind`` ("png" | "svg") and download it as ``name``.
 EXPORT_JS = """
@@ -86,6 +105,85 @@ def figure_label(fig: Any, index: int) -> str:
     return f"{index + 1}. {title}" if title else f"Plot {index + 1}"
 
 
+def _unpacked(data: Mapping[str, Any]) -> dict[str, Any]:
+    """Undo :func:`app.figures._pack` (all lines in row 0 of ``xs``), if it was applied."""
+    if not {"start", "stop", "xs"} <= set(data) or not len(data["stop"]):
+        return dict(data)
+    packed = np.asarray(data["xs"][0], dtype=float)
+    n = int(data["stop"][-1])
+    out = dict(data)
+    out["xs"] = [packed[int(a) : int(b)] for a, b in zip(data["start"], data["stop"], strict=True)]
+    out["ys"] = [
+        packed[n + int(a) : n + int(b)] for a, b in zip(data["start"], data["stop"], strict=True)
+    ]
+    del out["start"], out["stop"]
+    return out
+
+
+def _source_rows(data: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """One row per point: list-of-array columns (lines, images) are spread out."""
+    rows: list[dict[str, Any]] = []
+    names = list(data)
+    length = max((len(data[k]) for k in names if hasattr(data[k], "__len__")), default=0)
+    for item in range(length):
+        cells = {
+            k: data[k][item] for k in names if hasattr(data[k], "__len__") and item < len(data[k])
+        }
+        arrays = {k: np.asarray(v) for k, v in cells.items() if np.ndim(v) >= 1}
+        scalars = {k: v for k, v in cells.items() if k not in arrays}
+        if not arrays:
+            rows.append({"item": item, "point": 0, **scalars})
+            continue
+        size = max(a.size for a in arrays.values())
+        flat = {k: a.ravel() for k, a in arrays.items()}
+        for j in range(size):
+            row = {"item": item, "point": j, **scalars}
+            row.update({k: a[j] for k, a in flat.items() if j < a.size})
+            rows.append(row)
+            if len(rows) > MAX_CSV_ROWS:
+                return rows
+    return rows
+
+
+def figure_csv(fig: Any, header: str = "") -> str:
+    """The data of every glyph of ``fig`` as CSV: one row per point, in long form.
+
+    Columns: ``layer`` (renderer number and glyph type), ``item`` (row of its data
+    source), ``point`` (index along a line or, for an image, in row-major order), then the
+    union of the data columns.  Packed multi-lines are unpacked first.  At most
+    :data:`MAX_CSV_ROWS` rows; beyond that the file says it is cut.
+    """
+    rows: list[dict[str, Any]] = []
+    cut = False
+    for i, r in enumerate(getattr(fig, "renderers", [])):
+        src = getattr(r, "data_source", None)
+        data = getattr(src, "data", None)
+        if not data:
+            continue
+        layer = f"{i + 1}:{type(getattr(r, 'glyph', r)).__name__}"
+        for row in _source_rows(_unpacked(data)):
+            rows.append({"layer": layer, **row})
+        if len(rows) > MAX_CSV_ROWS:
+            rows, cut = rows[:MAX_CSV_ROWS], True
+            break
+    names: dict[str, None] = {"layer": None, "item": None, "point": None}
+    for row in rows:
+        names.update(dict.fromkeys(row))
+    cols = {k: [_cell(row.get(k, "")) for row in rows] for k in names}
+    if cut:
+        header += f"\ncut at {MAX_CSV_ROWS} rows"
+    return columns_to_csv(cols, header=header.strip())
+
+
+def _cell(v: Any) -> Any:
+    """A CSV cell: numbers as numbers (NaN empty), anything else as text."""
+    if isinstance(v, (np.floating, float)):
+        return "" if not np.isfinite(v) else float(v)
+    if isinstance(v, (np.integer, int)) and not isinstance(v, bool):
+        return int(v)
+    return "" if v is None else str(v)
+
+
 def export_buttons(fig: Any, basename: str) -> tuple[pn.widgets.Button, pn.widgets.Button]:
     """The "PNG" and "SVG" buttons of one Bokeh figure (downloads ``basename.png|svg``)."""
     out = []
@@ -104,7 +202,7 @@ def export_buttons(fig: Any, basename: str) -> tuple[pn.widgets.Button, pn.widge
 
 
 class ExportBar:
-    """A sidebar card: PNG/SVG buttons for each plot of the visible scene, "copy link".
+    """A sidebar card: PNG/SVG/CSV buttons for each plot of the visible scene, "copy link".
 
     The rows follow the visible scene (``explorer.scene``); a scene's buttons are built
     once and kept.  CSV buttons stay with each scene (next to its tables).
@@ -145,16 +243,33 @@ class ExportBar:
         rows = []
         for i, fig in enumerate(getattr(scene, "figures", [])):
             label = figure_label(fig, i)
-            png, svg = export_buttons(fig, f"segcore-{slug(slug_)}-{i + 1}")
+            base = f"segcore-{slug(slug_)}-{i + 1}"
+            png, svg = export_buttons(fig, base)
+            data = csv_download(
+                lambda fig=fig, label=label: figure_csv(fig, self.header(slug_, scene, label)),
+                f"{base}.csv",
+                "CSV",
+                width=58,
+                margin=(2, 3),
+                css_classes=["segcore-export-csv"],
+            )
             text = pn.pane.HTML(
                 f"<span title='{html.escape(label)}'>{html.escape(label)}</span>",
                 sizing_mode="stretch_width",
-                margin=(6, 4),
+                margin=(2, 4, 0, 4),
                 styles={"font-size": "0.85em", "overflow": "hidden", "white-space": "nowrap"},
             )
-            rows.append(pn.Row(text, png, svg, sizing_mode="stretch_width", margin=0))
+            buttons = pn.Row(png, svg, data, margin=0)
+            rows.append(pn.Column(text, buttons, sizing_mode="stretch_width", margin=(0, 0, 4, 0)))
         self._built[slug_] = rows
         return rows
+
+    def header(self, slug_: str, scene: Any, label: str) -> str:
+        """The CSV header: scene, plot, and every parameter value it depends on."""
+        values = {n: getattr(self.explorer.controls, n) for n in URL_PARAMETERS}
+        values.update({n: getattr(scene, n) for n in getattr(scene, "url_parameters", ())})
+        params = ", ".join(f"{k} = {v}" for k, v in values.items())
+        return f"segcore explorer, scene {slug_}, plot {label}\n{params}"
 
     def refresh(self) -> None:
         """Show the rows of the visible scene."""

@@ -7,14 +7,17 @@ must show that scene and set exactly that preset's values.
 
 from __future__ import annotations
 
+import csv
+import io
 import re
 
+import numpy as np
 import panel as pn
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from app.export import ExportBar, figure_label, slug
+from app.export import ExportBar, figure_csv, figure_label, slug
 from app.figures import figure_grid, make_figure
 from app.lecture import STEPS, Lecture, parse_step
 from app.page import KEY_STEPS, PageBridge
@@ -160,9 +163,10 @@ def test_export_bar_has_png_and_svg_for_every_plot_of_the_scene(explorer):
         rows = bar.rows.objects
         assert len(rows) == len(figs)
         for i, (row, fig) in enumerate(zip(rows, figs, strict=True)):
-            png, svg = row.objects[1], row.objects[2]
-            text = [getattr(b, "label", None) or b.name for b in (png, svg)]
-            assert text == ["PNG", "SVG"]
+            png, svg, data = row.objects[1].objects
+            text = [getattr(b, "label", None) or b.name for b in (png, svg, data)]
+            assert text == ["PNG", "SVG", "CSV"]
+            assert data.filename == f"segcore-{slug_}-{i + 1}.csv"
             for b, kind in ((png, "png"), (svg, "svg")):
                 cb = b.get_root().js_event_callbacks["button_click"][0]
                 assert cb.args["fig"] is fig and cb.args["kind"] == kind
@@ -197,3 +201,52 @@ def test_figure_grid_reads_the_projector_variables():
     assert "var(--segcore-grid-min" in plots.stylesheets[0]
     assert "var(--segcore-plot-order" in plots.stylesheets[0]
     assert "--segcore-plot-order" not in prose.stylesheets[0]
+
+
+def _csv(text):
+    lines = text.splitlines()
+    header = [x[2:] for x in lines if x.startswith("# ")]
+    body = [x for x in lines if not x.startswith("#")]
+    return header, list(csv.DictReader(io.StringIO("\n".join(body))))
+
+
+def test_plot_csv_of_the_flux_curve_is_the_cubic_flux(explorer):
+    explorer.show("flux")
+    explorer.controls.param.update(family="cubic", gamma=0.9)
+    scene = explorer.scenes["flux"]
+    bar = ExportBar(explorer)
+    header, rows = _csv(figure_csv(scene.figures[0], bar.header("flux", scene, "F")))
+    assert "scene flux" in header[0] and "gamma = 0.9" in header[1]
+    pts = [(float(r["phi"]), float(r["F"])) for r in rows if r.get("phi") and r.get("F")]
+    assert len(pts) > 100
+    # part 2, (3.4): F = A φ(1 − φ)(1 − γφ), A such that max F = 1/4 (independent grid)
+    grid = np.linspace(0.0, 1.0, 200001)
+    g = 0.9
+    a = 0.25 / np.max(grid * (1 - grid) * (1 - g * grid))
+    phi, F = np.array(pts).T
+    np.testing.assert_allclose(F, a * phi * (1 - phi) * (1 - g * phi), atol=1e-9)
+
+
+def test_plot_csv_unpacks_the_packed_feature_lines(explorer):
+    explorer.show("homogeneous")
+    scene = explorer.scenes["homogeneous"]
+    layers = [la for la in getattr(scene, "line_layers", ()) if hasattr(la, "lines_by_kind")]
+    assert layers
+    layer = layers[0]
+    fig = next(f for f in scene.figures if layer.renderer in f.renderers)
+    _, rows = _csv(figure_csv(fig))
+    i = fig.renderers.index(layer.renderer)
+    mine = [
+        (float(r["xs"]), float(r["ys"]))
+        for r in rows
+        if r["layer"].startswith(f"{i + 1}:") and r["xs"] != ""  # "": the NaN between lines
+    ]
+    theirs = [
+        (float(x), float(y))
+        for lines in layer.lines_by_kind().values()
+        for xs, ys in zip(lines["xs"], lines["ys"], strict=True)
+        for x, y in zip(xs, ys, strict=True)
+    ]
+    assert len(theirs) > 10
+    assert len(mine) == len(theirs)
+    assert np.array(sorted(mine)) == pytest.approx(np.array(sorted(theirs)), rel=1e-8, abs=1e-12)

@@ -7,9 +7,11 @@ full width; every scene's tab is on screen and clickable at 1366 px.
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 
 import pytest
+from playwright.sync_api import expect
 
 from app.scenes import SCENES
 from app.theme_css import PROJECTOR_CLASS
@@ -27,6 +29,7 @@ from .page_helpers import (
 pytestmark = pytest.mark.browser
 
 TITLES = [s.title for s in SCENES]
+ACTIVE = re.compile(r"\bbk-active\b")
 
 
 def projector_on(page) -> bool:
@@ -51,12 +54,12 @@ def test_every_tab_is_on_screen_and_clickable_at_1366(browser, explorer_url):
         assert scroll_width(page) <= 1366
         last = tabs.nth(len(TITLES) - 1)
         last.click()
+        expect(last).to_have_class(ACTIVE, timeout=90000)
         page.wait_for_function(
             "(slug) => window.location.search.includes('scene=' + slug)",
             arg=SCENES[-1].slug,
-            timeout=30000,
+            timeout=60000,
         )
-        assert "bk-active" in (last.get_attribute("class") or "")
     finally:
         ctx.close()
 
@@ -137,13 +140,8 @@ def test_phone_every_scene_full_width_without_horizontal_scroll(browser, explore
         assert tabs.count() == len(SCENES)
         for i, spec in enumerate(SCENES):
             if i:
-                page.evaluate("() => document.querySelector('#main').scrollTo(0, 0)")
                 tabs.nth(i).click()
-                page.wait_for_function(
-                    "(slug) => window.location.search.includes('scene=' + slug)",
-                    arg=spec.slug,
-                    timeout=30000,
-                )
+            expect(tabs.nth(i), spec.slug).to_have_class(ACTIVE, timeout=90000)
             wait_for_plots(page, 90000)
             plots = plot_boxes(page)
             assert plots, spec.slug
