@@ -24,12 +24,15 @@ Projector mode is switched by the class :data:`PROJECTOR_CLASS` on ``<html>``
 from __future__ import annotations
 
 import panel as pn
+from panel.layout.base import ListPanel
 from panel.theme.base import Inherit
 from panel.viewable import Viewable
 
 __all__ = [
     "PAGE_CSS",
     "SHADOW_CSS",
+    "ROW_CSS",
+    "LAYOUT_CSS",
     "TABS_CSS",
     "ExplorerDesign",
     "PROJECTOR_CLASS",
@@ -57,14 +60,17 @@ PAGE_CSS = f"""
   #sidebar {{ max-width: 100% !important; width: 100% !important; height: auto !important;
              border-right: none !important;
              border-bottom: 1px solid var(--bs-border-color); }}
-  #main {{ width: 100% !important; max-width: 100% !important; padding-left: 4px !important;
-          padding-right: 4px !important; }}
+  #main {{ width: 100% !important; max-width: 100% !important; padding-left: 0 !important;
+          padding-right: 0 !important; }}
+  /* a plot's title longer than the screen must not make the page scroll sideways */
+  #main {{ overflow-x: clip !important; overflow-y: visible !important;
+          max-height: none !important; }}
+  #content {{ overflow-x: hidden !important; }}
   #header {{ flex-wrap: nowrap !important; padding-top: 4px; padding-bottom: 4px; }}
   #header .app-header {{ flex: 1 1 auto; min-width: 0; display: flex; align-items: center; }}
   #header a.title {{ font-size: 1rem !important; white-space: nowrap !important;
                     overflow: hidden; text-overflow: ellipsis; }}
   #header img.app-logo {{ height: 28px; }}
-  html, body {{ overflow-x: hidden; }}
 }}
 
 /* -- projector: every text at least {PROJECTOR_SCALE}x, at most two plots per row ------ */
@@ -91,15 +97,44 @@ TABS_CSS = """
 """
 
 #: Inside every shadow root: form controls follow the text scale (browser default 13.33 px).
-SHADOW_CSS = """
-input, select, textarea, .bk-input {
+SHADOW_CSS = f"""
+input, select, textarea, .bk-input {{
   font-size: calc(13.3333px * var(--segcore-text-scale, 1));
-}
-.katex-display { overflow-x: auto; overflow-y: hidden; max-width: 100%; }
+}}
+.katex-display, mjx-container[display="true"] {{
+  overflow-x: auto; overflow-y: hidden; max-width: 100%;
+}}
+@media (max-width: {PHONE_MAX_PX}px) {{
+  :host {{ max-width: 100% !important; }}
+}}
+"""
+
+
+#: Inside every layout (row, column, tabs): on a phone no layout is wider than the
+#: screen, whatever minimum width its children add up to.
+LAYOUT_CSS = f"""
+@media (max-width: {PHONE_MAX_PX}px) {{
+  :host {{ min-width: 0 !important; }}
+}}
+"""
+
+#: Inside every row: on a phone, a row too wide for the screen (a few buttons) wraps.
+ROW_CSS = f"""
+@media (max-width: {PHONE_MAX_PX}px) {{
+  :host {{ flex-wrap: wrap !important; }}
+  .bk-panel-models-widgets-Button, .bk-panel-models-widgets-FileDownload {{ flex-shrink: 0; }}
+  :host > .bk-panel-models-layout-Column, :host > .bk-panel-models-markup-HTML {{
+    flex: 1 1 100% !important; }}
+}}
 """
 
 
 class ExplorerDesign(pn.theme.Bootstrap):
     """Panel's Bootstrap design plus :data:`SHADOW_CSS` in every component."""
 
-    modifiers = {Viewable: {"stylesheets": [Inherit, SHADOW_CSS]}}
+    modifiers = {
+        Viewable: {"stylesheets": [Inherit, SHADOW_CSS]},
+        ListPanel: {"stylesheets": [Inherit, LAYOUT_CSS]},
+        pn.Tabs: {"stylesheets": [Inherit, LAYOUT_CSS]},
+        pn.Row: {"stylesheets": [Inherit, ROW_CSS]},
+    }

@@ -118,7 +118,7 @@ def test_parse_step_ignores_anything_else(raw):
     assert parse_step(raw) is None
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, database=None)
 @given(st.text(max_size=8))
 def test_parse_step_is_a_range_check_of_plain_digits(text):
     k = parse_step(text)

@@ -80,6 +80,58 @@ def wait_for_plots(page: Any, timeout_ms: int = 60000) -> None:
     page.wait_for_timeout(300)
 
 
+#: JavaScript: True if the page or one of its scrolling boxes can scroll sideways.
+SIDEWAYS_JS = """() => {
+  const els = [document.scrollingElement, document.querySelector('#content'),
+               document.querySelector('#main')].filter((e) => e != null);
+  let moved = false;
+  for (const e of els) {
+    const old = e.scrollLeft;
+    e.scrollLeft = 60;
+    if (e.scrollLeft > 0) moved = true;
+    e.scrollLeft = old;
+  }
+  return moved;
+}"""
+
+#: JavaScript: visible page elements (outside the plots' own canvases) beyond the right edge.
+OUTSIDE_JS = """() => {
+  const vw = window.innerWidth, out = [];
+  const walk = (root) => {
+    for (const el of root.children) {
+      const cls = (el.className || '').toString();
+      const r = el.getBoundingClientRect();
+      if (r.width > 0 && r.height > 0 && r.right > vw + 1 && out.length < 10) {
+        out.push(el.tagName + '.' + cls.slice(0, 50) + ' right=' + Math.round(r.right));
+      }
+      if (cls.includes('bk-Figure')) continue;  // a plot's insides are its own business
+      if (el.shadowRoot) walk(el.shadowRoot);
+      walk(el);
+    }
+  };
+  walk(document.body);
+  return out;
+}"""
+
+
+def sideways(page: Any) -> bool:
+    """True if the page can be scrolled horizontally."""
+    return bool(page.evaluate(SIDEWAYS_JS))
+
+
+def outside(page: Any) -> list[str]:
+    """Page elements that stick out beyond the right edge of the viewport (not plot parts)."""
+    return list(page.evaluate(OUTSIDE_JS))
+
+
 def scroll_width(page: Any) -> int:
-    """The page's scroll width: larger than the viewport means horizontal scrolling."""
-    return int(page.evaluate("() => document.documentElement.scrollWidth"))
+    """The widest scroll width of the page and its scrolling boxes (#content, #main).
+
+    Larger than the viewport means horizontal scrolling (or content cut off).
+    """
+    return int(
+        page.evaluate(
+            "() => Math.max(document.documentElement.scrollWidth,"
+            " ...['#content', '#main'].map((s) => document.querySelector(s)?.scrollWidth ?? 0))"
+        )
+    )

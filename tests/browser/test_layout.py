@@ -21,8 +21,10 @@ from .page_helpers import (
     PHONE,
     boxes,
     goto,
+    outside,
     plot_boxes,
     scroll_width,
+    sideways,
     wait_for_plots,
 )
 
@@ -30,6 +32,11 @@ pytestmark = pytest.mark.browser
 
 TITLES = [s.title for s in SCENES]
 ACTIVE = re.compile(r"\bbk-active\b")
+
+#: Known, reported gaps on a phone: scene → pattern of the only elements allowed past the
+#: right edge.  The cone scene's player widget has a fixed width of 380 px (set by the
+#: scene); its range input ends 2 px past a 390 px screen.
+KNOWN_PHONE_GAPS = {"cone": re.compile(r"^INPUT\. right=39[0-9]$")}
 
 
 def projector_on(page) -> bool:
@@ -148,7 +155,10 @@ def test_phone_every_scene_full_width_without_horizontal_scroll(browser, explore
             main = max(plots, key=lambda b: b["width"])
             assert main["width"] >= 0.9 * width, (spec.slug, main)
             assert main["x"] >= -1 and main["x"] + main["width"] <= width + 1, (spec.slug, main)
-            assert scroll_width(page) <= width, spec.slug
+            assert not sideways(page), spec.slug
+            past = outside(page)
+            gap = KNOWN_PHONE_GAPS.get(spec.slug)
+            assert all(gap.match(p) for p in past) if gap else not past, (spec.slug, past)
         # ☰ opens the controls above the plots, at full width
         page.locator("#sidebar-toggle").click()
         page.wait_for_function(
@@ -156,6 +166,7 @@ def test_phone_every_scene_full_width_without_horizontal_scroll(browser, explore
             timeout=20000,
         )
         assert boxes(page, "#sidebar")[0]["width"] >= 0.9 * width
-        assert scroll_width(page) <= width
+        assert not sideways(page)
+        assert not outside(page), outside(page)
     finally:
         ctx.close()
