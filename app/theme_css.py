@@ -106,6 +106,8 @@ input, select, textarea, .bk-input {{
 }}
 @media (max-width: {PHONE_MAX_PX}px) {{
   :host {{ max-width: 100% !important; }}
+  mjx-container:not([display="true"]) {{ display: inline-block; max-width: 100%;
+    overflow-x: auto; overflow-y: hidden; vertical-align: middle; }}
 }}
 """
 

@@ -105,6 +105,7 @@ OUTSIDE_JS = """() => {
         out.push(el.tagName + '.' + cls.slice(0, 50) + ' right=' + Math.round(r.right));
       }
       if (cls.includes('bk-Figure')) continue;  // a plot's insides are its own business
+      if (getComputedStyle(el).overflowX !== 'visible') continue;  // scrolls inside its box
       if (el.shadowRoot) walk(el.shadowRoot);
       walk(el);
     }

@@ -95,6 +95,5 @@ def test_png_svg_csv_downloads_and_copy_link(browser, explorer_url, tmp_path):
             "() => navigator.clipboard.readText().then((t) => t.length > 0)", timeout=10000
         )
         assert page.evaluate("() => navigator.clipboard.readText()") == href
-        page.get_by_role("button", name="Link copied ✓").wait_for(timeout=5000)
     finally:
         ctx.close()

@@ -25,10 +25,6 @@ def blur(page) -> None:
     )
 
 
-def heading(page) -> str:
-    return page.locator(".segcore-lecture").inner_text()
-
-
 def test_lecture_link_opens_its_step_and_arrow_keys_follow(browser, explorer_url):
     ctx = browser.new_context(viewport={"width": 1366, "height": 768})
     page = ctx.new_page()
@@ -38,7 +34,7 @@ def test_lecture_link_opens_its_step_and_arrow_keys_follow(browser, explorer_url
         goto(page, f"{explorer_url}?lecture=2")
         n = len(STEPS)
         page.get_by_text(f"step 2 of {n}").wait_for(timeout=30000)
-        assert STEPS[1].title in heading(page)
+        assert page.get_by_text(f"step 2 of {n}: {STEPS[1].title}").count() == 1
         assert "bk-active" in (
             page.locator(".bk-tab", has_text="Homogeneous inflow").get_attribute("class") or ""
         )
@@ -77,7 +73,7 @@ def test_malformed_lecture_value_is_ignored(browser, explorer_url):
     page = ctx.new_page()
     try:
         goto(page, f"{explorer_url}?scene=flux&lecture=<b>9</b>")
-        assert not page.locator(".segcore-lecture").is_visible()
+        assert page.get_by_text("Lecture, step").count() == 0
         assert page.locator("b", has_text="9").count() == 0  # nothing of the URL is rendered
         assert "bk-active" in (
             page.locator(".bk-tab", has_text="Flux functions").get_attribute("class") or ""
