@@ -222,9 +222,15 @@ class Lecture(param.Parameterized):
             self.go(k)
         return k
 
-    @staticmethod
-    def _write_url(value: str | None) -> None:
-        """Set (or, for None, remove) ``lecture`` in the address bar."""
+    def _write_url(self, value: str | None) -> None:
+        """Set (or, for None, remove) ``lecture`` in the address bar.
+
+        Through the explorer's own URL writer when it has one (its query holds the step).
+        """
+        writer = getattr(self.explorer, "url", None)
+        if writer is not None and hasattr(writer, "flush"):
+            writer.flush()
+            return
         loc = pn.state.location
         if loc is None:
             return

@@ -215,6 +215,9 @@ class Explorer(param.Parameterized):
                 text = format_value(scene.declaration(name), getattr(scene, name))
                 if text is not None:
                     pairs.append((url_key(spec.slug, name), text))
+        step = getattr(getattr(self, "lecture", None), "step", 0)
+        if step:
+            pairs.append(("lecture", str(step)))
         return encode(pairs)
 
     # -- scenes ------------------------------------------------------------------------

@@ -109,6 +109,7 @@ class ParsedQuery:
 
     scene: str | None = None
     preset: str | None = None
+    lecture: int | None = None
     controls: dict[str, Any] = field(default_factory=dict)
     scenes: dict[str, dict[str, Any]] = field(default_factory=dict)
     ignored: list[tuple[str, str]] = field(default_factory=list)  # (key, reason)
@@ -160,6 +161,12 @@ def parse_query(
                 out.scene = text
             elif key == "preset":
                 out.preset = text  # checked against the scene's presets below
+            elif key == "lecture":
+                from .lecture import parse_step
+
+                out.lecture = parse_step(text)
+                if out.lecture is None:
+                    raise ValueError("lecture must be a step number of the lecture")
             elif key in controls:
                 out.controls[key] = controls[key].parse(text)
             elif key in own:

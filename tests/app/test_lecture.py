@@ -77,7 +77,8 @@ def test_applying_a_step_shows_its_scene_and_sets_its_preset(explorer, k):
     assert scene.active and not scene.alert.visible
     preset = scene_spec(step.slug).load().presets[step.preset]
     for name, value in preset.items():
-        owner = explorer.controls if name in explorer.controls.param else scene
+        # a scene's own parameter takes the preset's value (docs/url.md: one source of truth)
+        owner = scene if name in scene.param else explorer.controls
         assert getattr(owner, name) == pytest.approx(value), name
     assert scene.preset.value == step.preset
     assert lec.panel.visible and lec.step == k
