@@ -29,6 +29,9 @@ COPY app ./app
 COPY static ./static
 RUN pip install --no-deps . && chown -R explorer:explorer /home/explorer
 
+# compile the numba kernels once into the installed package's cache (docs/numerics.md)
+RUN python -m segcore.numerics.warm
+
 USER explorer
 EXPOSE 5006
 

@@ -17,7 +17,7 @@ import sys
 
 from packaging.requirements import Requirement
 
-ROOTS = ("numpy", "scipy", "panel", "bokeh", "param", "contourpy")
+ROOTS = ("numpy", "scipy", "panel", "bokeh", "param", "contourpy", "numba")
 
 
 def closure(roots: tuple[str, ...] = ROOTS) -> dict[str, str]:

@@ -8,8 +8,13 @@ a loss of accuracy in anything the tests assert.
 
 from __future__ import annotations
 
+import os
+import tempfile
+
 import numpy as np
 import pytest
+
+os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(tempfile.gettempdir(), "segcore-numba"))
 
 
 @pytest.fixture(autouse=True)

@@ -72,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
         f"  L1 error {'n/a' if l1 is None else format(l1, '.4e')}, mass drift "
         f"{out['mass_drift']:.3e}, phi in [{out['min_phi']:.6g}, {out['max_phi']:.6g}]",
     ]
+    if l1 is None and out.get("l1_exact_Dr0") is not None:  # inflow with D_r > 0
+        lines.append(f"  L1 distance to the exact D_r = 0 solution: {out['l1_exact_Dr0']:.4e}")
     if out.get("l1_steady") is not None:
         lines.append(f"  L1 distance to the steady profile (3.14): {out['l1_steady']:.4e}")
     emit(args, out, "\n".join(lines))

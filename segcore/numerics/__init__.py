@@ -12,7 +12,8 @@ diffusion; the schemes are conservative to round-off and keep 0 ≤ φ ≤ 1.
 """
 
 from .godunov import GodunovKernel, cell_averages, godunov_flux, march_xi_first_order
-from .march import MarchResult, inflow_cells, march_xi
+from .loop import Evolution, evolve
+from .march import inflow_cells, march_xi
 from .problems import PROBLEMS, run_problem
 from .schemes import DEFAULT_SCHEME, SCHEME_NAMES, parse_scheme
 from .shearbox import box_height, solve_shearbox
@@ -23,7 +24,8 @@ __all__ = [
     "godunov_flux",
     "march_xi_first_order",
     "cell_averages",
-    "MarchResult",
+    "Evolution",
+    "evolve",
     "march_xi",
     "inflow_cells",
     "solve_shearbox",

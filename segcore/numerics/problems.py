@@ -4,7 +4,8 @@ Each runner takes plain keyword parameters and returns a JSON-ready dict with
 ``runtime_s``, ``steps``, ``l1_error`` (``None`` where no exact solution exists), ``mass_drift``,
 ``min_phi``, ``max_phi``, ``exact_time_s`` and the final profile or field:
 
-- ``homogeneous`` / ``graded``: the ξ-march of part 2 §5/§6 against the exact solutions;
+- ``homogeneous`` / ``graded``: the ξ-march of part 2 §5/§6 against the exact solutions
+  (with D_r > 0 the diffusive march, ``l1_exact_Dr0`` its distance to the D_r = 0 solution);
 - ``shearbox``: part 3 (3.2)–(3.3); with D_r = 0 against the exact graded solution (ξ = t̂/H),
   with D_r > 0 the distance ``l1_steady`` to the steady profile (3.14) is reported;
 - ``breaking-wave``: the 2D belt solve of part 4 (1.1) against the exact steady wave, in L1
@@ -14,6 +15,8 @@ Each runner takes plain keyword parameters and returns a JSON-ready dict with
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -21,16 +24,14 @@ from scipy import optimize
 
 from ..flux import Flux, make_flux
 from ..profiles import parse_profile
-from .march import check_cells, inflow_cells, march_xi
+from .march import check_cells, check_positive, inflow_cells, march_xi
 from .reference import cell_mean, l1_error, steady_profile_cells
 from .schemes import DEFAULT_SCHEME
 from .shearbox import box_height, solve_shearbox
 from .solver2d import solve_2d
 
-__all__ = ["PROBLEMS", "run_problem", "resolve_flux", "exact_inflow"]
-
-PROBLEMS = ("homogeneous", "graded", "shearbox", "breaking-wave")
-
+__all__ = ["PROBLEMS", "RUNNERS", "FVProblem", "register_fv_problem", "run_problem",
+           "resolve_flux", "exact_inflow"]  # fmt: skip
 
 def resolve_flux(
     gamma: float | None = None, family: str | None = None, r: float | None = None
@@ -63,122 +64,187 @@ def _summary(res, l1: float | None, exact_time: float | None) -> dict[str, Any]:
         "max_phi": res.max_phi,
         "exact_time_s": exact_time,
         "scheme": res.scheme,
+        "backend": res.backend,
         "cancelled": bool(res.history.get("cancelled", False)),
     }
 
 
-def _inflow(problem, value, Sr, xi, n, flux, scheme, cfl, progress=None):
-    phi0 = inflow_cells(problem, value, n)
-    res = march_xi(flux, Sr, phi0, xi, scheme, cfl, progress=progress)
-    t0 = time.perf_counter()
-    sol = exact_inflow(problem, value, Sr, flux)
-    ref = cell_mean(lambda p: sol.phi(xi, p), n, 0.0, 1.0)
-    t_exact = time.perf_counter() - t0
-    out = _summary(res, l1_error(res.phi, ref), t_exact)
-    out["structure"] = sol.structure
-    psi = (np.arange(n) + 0.5) / n
-    out["profile"] = {"xi": xi, "psi": psi, "phi": res.phi, "phi_exact": ref}
+@dataclass(frozen=True)
+class Common:
+    """The validated parameters every problem takes."""
+
+    n: int
+    scheme: str
+    cfl: float | None
+    flux: Flux
+    Sr: float
+    Dr: float
+    snapshots: int
+    progress: Callable[[float], bool | None] | None
+    on_snapshot: Callable[[float, np.ndarray], None] | None
+
+
+@dataclass(frozen=True)
+class FVProblem:
+    """A named finite-volume problem: its runner, its own keywords and the required ones."""
+
+    name: str
+    run: Callable[..., dict[str, Any]]
+    keys: tuple[str, ...]
+    required: dict[str, str]
+
+
+#: name → :class:`FVProblem` (filled by :func:`register_fv_problem`)
+RUNNERS: dict[str, FVProblem] = {}
+_COMMON = {"n": 200, "scheme": DEFAULT_SCHEME, "cfl": None, "gamma": None, "family": None,
+           "r": None, "Sr": 1.0, "Dr": 0.0, "snapshots": 0}  # fmt: skip
+
+
+def register_fv_problem(name: str, keys: tuple[str, ...], required: dict[str, str]):
+    """Decorator registering ``run(common, **keys)`` as the runner of ``name``."""
+
+    def deco(fn: Callable[..., dict[str, Any]]) -> Callable[..., dict[str, Any]]:
+        RUNNERS[name] = FVProblem(name, fn, keys, required)
+        return fn
+
+    return deco
+
+
+def _with_history(out: dict[str, Any], res, snapshots: int) -> dict[str, Any]:
+    if snapshots:
+        out["history"] = {"t": res.history["t"], "phi": res.history["phi"]}
     return out
 
 
-def run_problem(
-    problem: str,
-    *,
-    n: int = 200,
-    scheme: str = DEFAULT_SCHEME,
-    cfl: float | None = None,
-    gamma: float | None = None,
-    family: str | None = None,
-    r: float | None = None,
-    Sr: float = 1.0,
-    phi0: float | None = None,
-    psiA: float | None = None,
-    xi: float | None = None,
-    Phi: float | None = None,
-    Dr: float = 0.0,
-    t: float | None = None,
-    theta_max: float = 30.0,
-    alpha: float | None = None,
-    profile: str | None = None,
-    Hup: float = 0.9,
-    Hdown: float = 0.1,
-    nx: int | None = None,
-    x0: float | None = None,
-    x1: float | None = None,
-    snapshots: int = 0,
-    progress=None,
-) -> dict[str, Any]:
-    """Run one named problem (see the module docstring); returns the JSON-ready result."""
-    n = check_cells(n)
-    if problem not in PROBLEMS:
-        raise ValueError(f"problem must be one of {', '.join(PROBLEMS)}, got {problem!r}")
-    flux = resolve_flux(gamma, family, r)
-    if problem in ("homogeneous", "graded"):
-        key, val = ("phi0", phi0) if problem == "homogeneous" else ("psiA", psiA)
-        if val is None:
-            raise ValueError(f"{key} is required (a number in [0, 1])")
-        if xi is None:
-            raise ValueError("xi is required (a number >= 0)")
-        out = _inflow(problem, val, Sr, xi, n, flux, scheme, cfl, progress)
-        out["params"] = {key: val, "Sr": Sr, "xi": xi, **flux.params, "family": flux.name}
-        return out
-    if problem == "shearbox":
-        if Phi is None:
-            raise ValueError("Phi is required (a number in [0, 1])")
-        if t is None:
-            raise ValueError("t is required (a number >= 0)")
-        H = box_height(theta_max)
-        res = solve_shearbox(
-            flux, Sr, Dr, Phi, t, n, H=H, scheme=scheme, cfl=cfl, snapshots=snapshots,
-            progress=progress,
-        )  # fmt: skip
-        t0 = time.perf_counter()
-        l1 = l1s = None
-        if Dr == 0.0:
-            sol = exact_inflow("graded", 1.0 - Phi, Sr, flux)
-            ref = cell_mean(lambda z: sol.phi(t / H, z / H), n, 0.0, H)
-            l1 = l1_error(res.phi, ref, H)
-        else:
-            ref = steady_profile_cells(flux, Sr, Dr, Phi, H, n)
-            l1s = l1_error(res.phi, ref, H)
-        out = _summary(res, l1, time.perf_counter() - t0)
-        out["l1_steady"] = l1s
-        out["params"] = {"Phi": Phi, "Sr": Sr, "Dr": Dr, "t": t, "H": H, **flux.params}
-        out["profile"] = {"t": t, "z": res.history["z"], "phi": res.phi, "phi_reference": ref}
-        if snapshots:
-            out["history"] = {"t": res.history["t"], "phi": res.history["phi"]}
-        return out
-    # breaking wave
-    if t is None:
-        raise ValueError("t is required (a number >= 0)")
-    prof = parse_profile(profile) if profile is not None else parse_profile(
-        f"linear:{0.5 if alpha is None else alpha}"
-    )  # fmt: skip
+def _inflow(problem: str, c: Common, value: float, xi: float) -> dict[str, Any]:
+    """The ξ-march of part 2 §5/§6 (with remixing D_r) against the exact D_r = 0 solution."""
+    phi0 = inflow_cells(problem, value, c.n)
+    res = march_xi(c.flux, c.Sr, phi0, xi, c.scheme, c.cfl, progress=c.progress, Dr=c.Dr,
+                   snapshots=c.snapshots, on_snapshot=c.on_snapshot)  # fmt: skip
+    t0 = time.perf_counter()
+    sol = exact_inflow(problem, value, c.Sr, c.flux)
+    ref = cell_mean(lambda p: sol.phi(xi, p), c.n, 0.0, 1.0)
+    t_exact = time.perf_counter() - t0
+    dist = l1_error(res.phi, ref)
+    out = _summary(res, dist if c.Dr == 0.0 else None, t_exact)
+    out["l1_exact_Dr0"] = dist  # L1 distance to the exact D_r = 0 solution
+    out["structure"] = sol.structure
+    psi = (np.arange(c.n) + 0.5) / c.n
+    out["profile"] = {"xi": xi, "psi": psi, "phi": res.phi, "phi_exact": ref}
+    key = "phi0" if problem == "homogeneous" else "psiA"
+    out["params"] = {key: value, "Sr": c.Sr, "Dr": c.Dr, "xi": xi, **c.flux.params,
+                     "family": c.flux.name}  # fmt: skip
+    return _with_history(out, res, c.snapshots)
+
+
+@register_fv_problem("homogeneous", ("phi0", "xi"),
+                     {"phi0": "a number in [0, 1]", "xi": "a number >= 0"})  # fmt: skip
+def _homogeneous(c: Common, phi0: float, xi: float) -> dict[str, Any]:
+    return _inflow("homogeneous", c, phi0, xi)
+
+
+@register_fv_problem("graded", ("psiA", "xi"),
+                     {"psiA": "a number in [0, 1]", "xi": "a number >= 0"})  # fmt: skip
+def _graded(c: Common, psiA: float, xi: float) -> dict[str, Any]:
+    return _inflow("graded", c, psiA, xi)
+
+
+@register_fv_problem("shearbox", ("Phi", "t", "theta_max"),
+                     {"Phi": "a number in [0, 1]", "t": "a number >= 0"})  # fmt: skip
+def _shearbox(c: Common, Phi: float, t: float, theta_max: float = 30.0) -> dict[str, Any]:
+    """Part 3 (3.2)–(3.3): exact graded solution at D_r = 0, else the steady profile (3.14)."""
+    H = box_height(theta_max)
+    res = solve_shearbox(c.flux, c.Sr, c.Dr, Phi, t, c.n, H=H, scheme=c.scheme, cfl=c.cfl,
+                         snapshots=c.snapshots, progress=c.progress,
+                         on_snapshot=c.on_snapshot)  # fmt: skip
+    t0 = time.perf_counter()
+    l1 = l1s = None
+    if c.Dr == 0.0:
+        sol = exact_inflow("graded", 1.0 - Phi, c.Sr, c.flux)
+        ref = cell_mean(lambda z: sol.phi(t / H, z / H), c.n, 0.0, H)
+        l1 = l1_error(res.phi, ref, H)
+    else:
+        ref = steady_profile_cells(c.flux, c.Sr, c.Dr, Phi, H, c.n)
+        l1s = l1_error(res.phi, ref, H)
+    out = _summary(res, l1, time.perf_counter() - t0)
+    out["l1_steady"] = l1s
+    out["params"] = {"Phi": Phi, "Sr": c.Sr, "Dr": c.Dr, "t": t, "H": H, **c.flux.params}
+    out["profile"] = {"t": t, "z": res.history["z"], "phi": res.phi, "phi_reference": ref}
+    return _with_history(out, res, c.snapshots)
+
+
+@register_fv_problem("breaking-wave", ("t", "alpha", "profile", "Hup", "Hdown", "nx", "x0", "x1"),
+                     {"t": "a number >= 0"})  # fmt: skip
+def _breaking_wave(c: Common, t: float, alpha: float | None = None, profile: str | None = None,
+                   Hup: float = 0.9, Hdown: float = 0.1, nx: int | None = None,
+                   x0: float | None = None, x1: float | None = None) -> dict[str, Any]:  # fmt: skip
+    """The 2D belt solve of part 4 (1.1) against the exact steady wave (D_r = 0)."""
+    spec = profile if profile is not None else f"linear:{0.5 if alpha is None else alpha}"
+    prof = parse_profile(spec)
     from ..waves.breaking import breaking_wave
 
     t0 = time.perf_counter()
-    sol = breaking_wave(flux=flux, profile=prof, Hup=Hup, Hdown=Hdown, Sr=Sr)
+    sol = breaking_wave(flux=c.flux, profile=prof, Hup=Hup, Hdown=Hdown, Sr=c.Sr)
     t_build = time.perf_counter() - t0
     xa, xb = sol.x_range(margin=0.6)
     x0 = xa if x0 is None else x0
     x1 = xb if x1 is None else x1
-    nx = 2 * n if nx is None else check_cells(nx, "nx", 4)
-    res = solve_2d(
-        flux, prof, Sr, t, nx, n, Dr=Dr, x0=x0, x1=x1, bc="belt", Hup=Hup, Hdown=Hdown,
-        scheme=scheme, cfl=cfl, snapshots=snapshots, progress=progress,
-    )  # fmt: skip
+    nx = 2 * c.n if nx is None else check_cells(nx, "nx", 4)
+    res = solve_2d(c.flux, prof, c.Sr, t, nx, c.n, Dr=c.Dr, x0=x0, x1=x1, bc="belt", Hup=Hup,
+                   Hdown=Hdown, scheme=c.scheme, cfl=c.cfl, snapshots=c.snapshots,
+                   progress=c.progress, on_snapshot=c.on_snapshot)  # fmt: skip
     t0 = time.perf_counter()
-    l1, shift, ref = wave_l1(sol, res.phi, x0, x1) if Dr == 0.0 else (None, None, None)
+    l1, shift, ref = wave_l1(sol, res.phi, x0, x1) if c.Dr == 0.0 else (None, None, None)
     out = _summary(res, l1, t_build + time.perf_counter() - t0)
     out["structure"] = sol.structure
     out["shift"] = shift
-    out["params"] = {"Sr": Sr, "Dr": Dr, "t": t, "Hup": Hup, "Hdown": Hdown,
-                     "profile": prof.spec(), **flux.params}  # fmt: skip
+    out["params"] = {"Sr": c.Sr, "Dr": c.Dr, "t": t, "Hup": Hup, "Hdown": Hdown,
+                     "profile": prof.spec(), **c.flux.params}  # fmt: skip
     out["field"] = {"x": res.history["x"], "z": res.history["z"], "phi": res.phi,
                     "phi_exact": ref}  # fmt: skip
-    if snapshots:
-        out["history"] = {"t": res.history["t"], "phi": res.history["phi"]}
-    return out
+    return _with_history(out, res, c.snapshots)
+
+
+PROBLEMS = tuple(RUNNERS)
+
+
+def run_problem(problem: str, *, progress=None, on_snapshot=None, **params: Any) -> dict[str, Any]:
+    """Run one named problem of :data:`RUNNERS`; returns the JSON-ready result.
+
+    Parameters
+    ----------
+    problem : str
+        One of :data:`PROBLEMS`.
+    progress : callable, optional
+        ``progress(fraction)`` about every 0.05 s of work; ``False`` cancels the run.
+    on_snapshot : callable, optional
+        ``on_snapshot(t, phi)`` as each of the ``snapshots`` states is stored.
+    **params
+        The common ones (``n``, ``scheme``, ``cfl``, ``gamma``, ``family``, ``r``, ``Sr``,
+        ``Dr``, ``snapshots``) and the problem's own (:attr:`FVProblem.keys`); ``None``
+        means the default.  Keywords of the other problems are ignored (the CLI passes
+        them all); unknown ones raise ``ValueError``.
+    """
+    if problem not in RUNNERS:
+        raise ValueError(f"problem must be one of {', '.join(PROBLEMS)}, got {problem!r}")
+    spec = RUNNERS[problem]
+    known = set(_COMMON).union(*(p.keys for p in RUNNERS.values()))
+    unknown = sorted(set(params) - known)
+    if unknown:
+        raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    for key, what in spec.required.items():
+        if params.get(key) is None:
+            raise ValueError(f"{key} is required ({what})")
+    kw = {k: (params[k] if params.get(k) is not None else d) for k, d in _COMMON.items()}
+    common = Common(
+        n=check_cells(kw["n"]), scheme=kw["scheme"], cfl=kw["cfl"],
+        flux=resolve_flux(kw["gamma"], kw["family"], kw["r"]), Sr=kw["Sr"],
+        Dr=check_positive("Dr", kw["Dr"], allow_zero=True),
+        snapshots=check_cells(kw["snapshots"], "snapshots", 0, 10**5),
+        progress=progress, on_snapshot=on_snapshot,
+    )  # fmt: skip
+    own = {k: params[k] for k in spec.keys if params.get(k) is not None}
+    return spec.run(common, **own)
 
 
 def wave_l1(sol, phi: np.ndarray, x0: float, x1: float, sub: int = 4):

@@ -14,18 +14,15 @@ point of the step.  The step is CFL-adaptive in the segregation speed only.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..flux import Flux, check_unit
-from .diffusion import Diffusion
-from .godunov import GodunovKernel
-from .march import MarchResult, check_cells, check_positive
-from .muscl import SegregationOperator
+from .column import solve_column
+from .loop import Evolution
+from .march import check_cells, check_positive
 from .schemes import DEFAULT_SCHEME, check_cfl, parse_scheme
-from .timestep import kahan_add, ssp_increment
 
 __all__ = ["box_height", "shearbox_initial", "solve_shearbox"]
 
@@ -72,7 +69,8 @@ def solve_shearbox(
     snapshots: int = 0,
     max_steps: int | None = None,
     progress=None,
-) -> MarchResult:
+    on_snapshot=None,
+) -> Evolution:
     """Evolve the shear box from t̂ = 0 to ``t_end``.
 
     Parameters
@@ -98,11 +96,14 @@ def solve_shearbox(
     snapshots : int
         Store this many evenly spaced states (plus t = 0) in ``history`` (``t``, ``phi``).
     progress : callable, optional
-        ``progress(fraction)``; returning ``False`` cancels the run (``history['cancelled']``).
+        ``progress(fraction)`` about every 0.05 s; returning ``False`` cancels the run
+        (``history['cancelled']``).
+    on_snapshot : callable, optional
+        ``on_snapshot(t, phi)`` as each snapshot is stored.
 
     Returns
     -------
-    MarchResult
+    Evolution
         ``phi`` on cell centres ``history['z']``.
     """
     sch = parse_scheme(scheme)
@@ -118,53 +119,6 @@ def solve_shearbox(
         phi = np.array(phi0, dtype=float, copy=True)
         if phi.shape != (n,) or not (phi.min() >= 0.0 and phi.max() <= 1.0):
             raise ValueError(f"phi0 must hold n={n} values in [0, 1]")
-    dz = H / n
-    # the pure-phase ghosts (1 below, 0 above) enter only the limited slopes of the wall cells
-    op = SegregationOperator(GodunovKernel(flux, Sr), n, dz, sch.limiter)
-    diff = Diffusion(Dr, n, dz) if Dr > 0.0 else None
-
-    def increment(v: FloatArray, dt: float) -> FloatArray:
-        if diff is None:
-            return dt * op(v)
-        return diff.solve(dt * (op(v) + diff.apply(v)), dt)
-
-    def hancock(v: FloatArray, dt: float) -> FloatArray:  # one-step MUSCL–Hancock + BE diffusion
-        d = op.hancock_increment(v, dt)
-        return d if diff is None else diff.solve(d + dt * diff.apply(v), dt)
-
-    out_t = list(np.linspace(0.0, t_end, snapshots + 1)[1:]) if snapshots > 0 else []
-    hist_t, hist_phi = [0.0], [phi.copy()]
-    comp = np.zeros_like(phi)
-    mass0 = float(np.sum(phi) * dz)
-    t, steps, cancelled = 0.0, 0, False
-    smax, saturated = op.kernel.max_speed, False
-    t0 = time.perf_counter()
-    with np.errstate(under="ignore"):
-        while t < t_end * (1.0 - 1e-15):
-            # the local bound can never exceed the global one: once it is reached, stop
-            # evaluating it (the pure phases at the walls make this happen within steps)
-            s = smax if saturated else op.max_speed(phi)
-            saturated = saturated or s >= smax
-            target = out_t[0] if out_t else t_end
-            dt = target - t if s == 0.0 else min(nu * dz / s, target - t)
-            if sch.rk == "hancock":
-                kahan_add(phi, comp, hancock(phi, dt))
-            else:
-                kahan_add(phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk))
-            t += dt
-            steps += 1
-            if out_t and t >= out_t[0] * (1.0 - 1e-15):
-                out_t.pop(0)
-                hist_t.append(t)
-                hist_phi.append(phi.copy())
-            if max_steps is not None and steps > max_steps:
-                raise ValueError(f"max_steps={max_steps} exceeded at t={t:g}")
-            if progress is not None and steps % 200 == 0 and progress(t / t_end) is False:
-                cancelled = True
-                break
-    runtime = time.perf_counter() - t0
-    hist = {"z": (np.arange(n) + 0.5) * dz, "H": H, "cancelled": cancelled}
-    if snapshots > 0:
-        hist["t"] = np.array(hist_t)
-        hist["phi"] = np.array(hist_phi)
-    return MarchResult(phi, steps, t, runtime, mass0, float(np.sum(phi) * dz), sch.name, hist)
+    return solve_column(flux, Sr, Dr, phi, t_end, H / n, sch, nu, snapshots=snapshots,
+                        max_steps=max_steps, progress=progress, on_snapshot=on_snapshot,
+                        extra={"z": (np.arange(n) + 0.5) * H / n, "H": H})  # fmt: skip

@@ -21,16 +21,16 @@ The mass balance ∫φ − (initial + net inflow) is tracked to round-off.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from numpy.typing import NDArray
 
 from ..flux import Flux, check_unit
 from ..profiles import VelocityProfile
+from . import kernels as K
 from .diffusion import Diffusion
 from .godunov import GodunovKernel
-from .march import MarchResult, check_cells, check_positive
+from .loop import Evolution, evolve
+from .march import check_cells, check_positive
 from .muscl import LIMITERS, SegregationOperator
 from .schemes import DEFAULT_SCHEME, check_cfl, parse_scheme
 from .timestep import kahan_add, ssp_increment
@@ -130,6 +130,69 @@ def _flush_roundoff(phi: FloatArray, comp: FloatArray) -> float:
     return change
 
 
+def _numpy_advance_2d(phi: FloatArray, grid: tuple, flux: Flux, Sr: float, sch, nu: float,
+                      bc: str, acc: FloatArray):  # fmt: skip
+    """The numpy path of :func:`solve_2d`: one Python-level SSP step per iteration."""
+    ubar, left, right, dx, dz, Dr = grid
+    nz = phi.shape[0]
+    seg = SegregationOperator(GodunovKernel(flux, Sr), nz, dz, sch.limiter)
+    adv = _XAdvection(ubar, dx, sch.limiter, bc, left, right)
+    diff = Diffusion(Dr, nz, dz) if Dr > 0.0 else None
+    umax = float(np.max(np.abs(ubar)))
+    stage_flux: list[float] = []
+    comp = np.zeros_like(phi)
+
+    def increment(v: FloatArray, dt: float) -> FloatArray:
+        rhs = adv(v) + seg(v)
+        stage_flux.append(adv.boundary_flux * dt * dz)
+        if diff is None:
+            return dt * rhs
+        return diff.solve(dt * (rhs + diff.apply(v)), dt)
+
+    def advance(t: float, target: float, max_steps: int) -> tuple[float, int]:
+        steps = 0
+        with np.errstate(under="ignore"):
+            while t < target * (1.0 - 1e-15) and steps < max_steps:
+                rate = umax / dx + seg.max_speed(phi) / dz
+                dt = target - t if rate == 0.0 else min(nu / rate, target - t)
+                stage_flux.clear()
+                kahan_add(phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk))
+                acc[1] += _flush_roundoff(phi, comp) * dx * dz
+                acc[0] += sum(b * f for b, f in zip(_B[sch.rk], stage_flux, strict=True))
+                t += dt
+                steps += 1
+        return t, steps
+
+    return advance
+
+
+def _numba_advance_2d(phi: FloatArray, grid: tuple, p: FloatArray, sch, nu: float,
+                      acc: FloatArray):  # fmt: skip
+    """The compiled path of :func:`solve_2d`: chunks of steps in :func:`kernels.plane_advance`."""
+    ubar, left, right, dx, dz, Dr = grid
+    nz, nx = phi.shape
+    belt = left is not None
+    zeros = np.zeros(nz)
+    geo = (np.ascontiguousarray(ubar, dtype=float), zeros if left is None else left,
+           zeros if right is None else right, belt, K.LIMITER_CODES[sch.limiter], dx, dz)  # fmt: skip
+    comp = np.zeros_like(phi)
+    work = np.zeros((5, nz, nx))
+    rows = np.zeros((6, max(nx + 4, nz)))
+    umax = float(np.max(np.abs(ubar)))
+    rk = K.RK_CODES[sch.rk]
+    kacc = np.zeros(2)
+
+    def advance(t: float, target: float, max_steps: int) -> tuple[float, int]:
+        kacc[:] = 0.0
+        out = K.plane_advance(phi, comp, work, rows, kacc, t, target, max_steps, nu, rk, geo, p,
+                              umax, Dr, _ROUNDOFF)  # fmt: skip
+        acc[0] += kacc[0]
+        acc[1] += kacc[1] * dx * dz
+        return out
+
+    return advance
+
+
 def solve_2d(
     flux: Flux,
     profile: VelocityProfile,
@@ -151,7 +214,8 @@ def solve_2d(
     snapshots: int = 0,
     max_steps: int | None = None,
     progress=None,
-) -> MarchResult:
+    on_snapshot=None,
+) -> Evolution:
     """Evolve φ(x, z, t) from a monotone interface (or ``phi0``) to ``t_end``.
 
     Parameters
@@ -177,11 +241,13 @@ def solve_2d(
     snapshots : int
         Store this many evenly spaced states in ``history``.
     progress : callable, optional
-        ``progress(fraction)``; returning ``False`` cancels the run.
+        ``progress(fraction)`` about every 0.05 s; returning ``False`` cancels the run.
+    on_snapshot : callable, optional
+        ``on_snapshot(t, phi)`` as each snapshot is stored (live animation).
 
     Returns
     -------
-    MarchResult
+    Evolution
         ``phi`` of shape (nz, nx); ``history`` holds ``x``, ``z`` (centres), ``u``,
         ``u_frame``, ``inflow`` (net mass inflow) and the snapshots.
     """
@@ -216,60 +282,30 @@ def solve_2d(
         phi = np.array(phi0, dtype=float, copy=True)
         if phi.shape != (nz, nx) or not (phi.min() >= 0.0 and phi.max() <= 1.0):
             raise ValueError(f"phi0 must have shape (nz, nx) = ({nz}, {nx}) with values in [0, 1]")
-    seg = SegregationOperator(GodunovKernel(flux, Sr), nz, dz, sch.limiter)
-    adv = _XAdvection(ubar, dx, sch.limiter, bc, left, right)
-    diff = Diffusion(Dr, nz, dz) if Dr > 0.0 else None
-    umax = float(np.max(np.abs(ubar)))
-    stage_flux: list[float] = []
-
-    def increment(v: FloatArray, dt: float) -> FloatArray:
-        rhs = adv(v) + seg(v)
-        stage_flux.append(adv.boundary_flux * dt * dz)
-        if diff is None:
-            return dt * rhs
-        return diff.solve(dt * (rhs + diff.apply(v)), dt)
-
-    out_t = list(np.linspace(0.0, t_end, snapshots + 1)[1:]) if snapshots > 0 else []
-    hist_t, hist_phi = [0.0], [phi.copy()]
-    comp = np.zeros_like(phi)
     cell = dx * dz
     mass0 = float(np.sum(phi) * cell)
-    inflow = flushed = 0.0
-    t, steps, cancelled = 0.0, 0, False
-    t0 = time.perf_counter()
-    with np.errstate(under="ignore"):
-        while t < t_end * (1.0 - 1e-15):
-            rate = umax / dx + seg.max_speed(phi) / dz
-            target = out_t[0] if out_t else t_end
-            dt = target - t if rate == 0.0 else min(nu / rate, target - t)
-            stage_flux.clear()
-            kahan_add(phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk))
-            flushed += _flush_roundoff(phi, comp) * cell
-            inflow += sum(b * f for b, f in zip(_B[sch.rk], stage_flux, strict=True))
-            t += dt
-            steps += 1
-            if out_t and t >= out_t[0] * (1.0 - 1e-15):
-                out_t.pop(0)
-                hist_t.append(t)
-                hist_phi.append(phi.copy())
-            if max_steps is not None and steps > max_steps:
-                raise ValueError(f"max_steps={max_steps} exceeded at t={t:g}")
-            if progress is not None and steps % 50 == 0 and progress(t / t_end) is False:
-                cancelled = True
-                break
-    runtime = time.perf_counter() - t0
+    acc = np.zeros(2)  # net inflow, flushed round-off (mass units)
+    grid = (ubar, left, right, dx, dz, Dr)
+    name = "numpy" if sch.rk == "hancock" else K.backend(flux)
+    if name == "numba":
+        advance = _numba_advance_2d(phi, grid, K.cubic_params(flux, Sr), sch, nu, acc)
+    else:
+        advance = _numpy_advance_2d(phi, grid, flux, Sr, sch, nu, bc, acc)
+    run = evolve(advance, phi, t_end, snapshots=snapshots, progress=progress,
+                 max_steps=max_steps, on_snapshot=on_snapshot)  # fmt: skip
+    inflow = float(acc[0])
     hist = {
         "x": x0 + (np.arange(nx) + 0.5) * dx,
         "z": zc,
         "u": ubar + u_frame,
         "u_frame": u_frame,
         "inflow": inflow,
-        "cancelled": cancelled,
-        "flushed": flushed,  # mass removed by _flush_roundoff (part of mass_drift)
+        "cancelled": run["cancelled"],
+        "flushed": float(acc[1]),  # mass removed by _flush_roundoff (part of mass_drift)
     }
     if snapshots > 0:
-        hist["t"] = np.array(hist_t)
-        hist["phi"] = np.array(hist_phi)
+        hist["t"], hist["phi"] = run["hist_t"], run["hist_phi"]
     mass = float(np.sum(phi) * cell)
-    # MarchResult.mass_drift compares mass with mass0: fold the net inflow into mass0
-    return MarchResult(phi, steps, t, runtime, mass0 + inflow, mass, sch.name, hist)
+    # Evolution.mass_drift compares mass with mass0: fold the net inflow into mass0
+    return Evolution(phi, run["steps"], run["t"], run["runtime_s"], mass0 + inflow, mass,
+                     sch.name, hist, name)  # fmt: skip
