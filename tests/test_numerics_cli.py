@@ -140,3 +140,27 @@ def test_sweep_rejects_out_of_range_grid_values_up_front(tmp_path, capsys, grid,
     name = grid.split("=")[0]
     assert len(err) == 1 and f"--grid {name}" in err[0] and rng in err[0]
     assert not out.exists()
+
+
+def test_solve_Dr_is_passed_to_the_inflow_march(capsys):
+    base = ["solve", "homogeneous", "--gamma", "0.9", "--phi0", "0.5", "--Sr", "0.5", "--xi",
+            "2", "--n", "100"]  # fmt: skip
+    d0 = _json(capsys, base)
+    d = _json(capsys, base + ["--Dr", "0.002"])
+    assert d["params"]["Dr"] == 0.002 and d["l1_error"] is None
+    assert abs(d["mass_drift"]) <= 1e-12
+    # remixing changes the profile by far more than the D_r = 0 scheme's own error
+    diff = np.abs(np.array(d["profile"]["phi"]) - np.array(d0["profile"]["phi"])).mean()
+    assert diff > 5 * d0["l1_error"]
+    assert d["l1_exact_Dr0"] == pytest.approx(
+        np.abs(np.array(d["profile"]["phi"]) - np.array(d["profile"]["phi_exact"])).mean()
+    )
+
+
+@pytest.mark.parametrize("bad", ["nan", "-0.01"])
+def test_solve_bad_Dr_exits_2_naming_Dr(capsys, bad):
+    argv = ["solve", "graded", "--gamma", "0.9", "--psiA", "0.5", "--xi", "1", "--n", "20",
+            "--Dr", bad]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "Dr" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
