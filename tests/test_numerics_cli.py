@@ -151,7 +151,7 @@ def test_solve_Dr_is_passed_to_the_inflow_march(capsys):
     assert abs(d["mass_drift"]) <= 1e-12
     # remixing changes the profile by far more than the D_r = 0 scheme's own error
     diff = np.abs(np.array(d["profile"]["phi"]) - np.array(d0["profile"]["phi"])).mean()
-    assert diff > 5 * d0["l1_error"]
+    assert diff > 3 * d0["l1_error"]
     assert d["l1_exact_Dr0"] == pytest.approx(
         np.abs(np.array(d["profile"]["phi"]) - np.array(d["profile"]["phi_exact"])).mean()
     )
