@@ -17,10 +17,20 @@ import pytest
 
 from segcore.flux import CubicFlux, QuadraticFlux
 from segcore.inflow.graded import graded
+from segcore.numerics import kernels
 from segcore.numerics.problems import run_problem
 from segcore.numerics.reference import cell_mean
 from segcore.numerics.solver2d import solve_2d, wave_speed
 from segcore.profiles import PROFILES, LinearProfile, make_profile
+
+BACKENDS = ["numpy", "numba"] if kernels.HAVE_NUMBA else ["numpy"]
+
+@pytest.fixture(autouse=True, params=BACKENDS)
+def backend(request, monkeypatch):
+    """Every test of this file runs on both kernel backends (``SEGCORE_KERNELS``)."""
+    monkeypatch.setenv("SEGCORE_KERNELS", request.param)
+    return request.param
+
 
 
 def test_wave_speed_is_the_mean_speed_113():

@@ -13,10 +13,19 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from segcore.flux import FLUXES, CubicFlux, make_flux
-from segcore.numerics import godunov_flux, march_xi_first_order
+from segcore.numerics import godunov_flux, kernels, march_xi_first_order
 from segcore.numerics.godunov import GodunovKernel
 from segcore.numerics.march import inflow_cells, march_xi
 from segcore.numerics.schemes import SCHEME_NAMES, parse_scheme
+
+BACKENDS = ["numpy", "numba"] if kernels.HAVE_NUMBA else ["numpy"]
+
+@pytest.fixture(autouse=True, params=BACKENDS)
+def backend(request, monkeypatch):
+    """Every test of this file runs on both kernel backends (``SEGCORE_KERNELS``)."""
+    monkeypatch.setenv("SEGCORE_KERNELS", request.param)
+    return request.param
+
 
 FAMILIES = sorted(FLUXES)
 

@@ -19,7 +19,17 @@ import numpy as np
 import pytest
 
 from segcore.flux import FLUXES
+from segcore.numerics import kernels
 from segcore.numerics.problems import run_problem
+
+BACKENDS = ["numpy", "numba"] if kernels.HAVE_NUMBA else ["numpy"]
+
+@pytest.fixture(autouse=True, params=BACKENDS)
+def backend(request, monkeypatch):
+    """Every test of this file runs on both kernel backends (``SEGCORE_KERNELS``)."""
+    monkeypatch.setenv("SEGCORE_KERNELS", request.param)
+    return request.param
+
 
 CASES = [
     ("homogeneous", "three-shock", dict(gamma=0.35, phi0=0.5, Sr=1.0, xi=0.6)),

@@ -19,8 +19,18 @@ from scipy import integrate, optimize
 
 from segcore.flux import CubicFlux, QuadraticFlux
 from segcore.inflow.graded import graded
+from segcore.numerics import kernels
 from segcore.numerics.reference import cell_mean, steady_profile_cells
 from segcore.numerics.shearbox import box_height, solve_shearbox
+
+BACKENDS = ["numpy", "numba"] if kernels.HAVE_NUMBA else ["numpy"]
+
+@pytest.fixture(autouse=True, params=BACKENDS)
+def backend(request, monkeypatch):
+    """Every test of this file runs on both kernel backends (``SEGCORE_KERNELS``)."""
+    monkeypatch.setenv("SEGCORE_KERNELS", request.param)
+    return request.param
+
 
 H = box_height(30.0)
 
