@@ -37,6 +37,7 @@ from segcore.numerics.march import inflow_cells, march_xi
 from segcore.numerics.problems import exact_inflow
 from segcore.numerics.reference import cell_mean, l1_error, steady_profile_cells
 from segcore.numerics.shearbox import box_height, solve_shearbox
+from segcore.numerics.warm import warm
 
 CASES = [
     ("homogeneous", "three-shock", dict(gamma=0.35, value=0.5, Sr=1.0, xi=0.6)),
@@ -151,6 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.replot:
         return replot(args)
+    warm()  # compile (or load) the numba kernels before any timing
     rows: list[dict] = []
     for problem, structure, p in CASES:
         flux = CubicFlux(p["gamma"])

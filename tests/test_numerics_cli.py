@@ -164,3 +164,29 @@ def test_solve_bad_Dr_exits_2_naming_Dr(capsys, bad):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "Dr" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_sweep_workers_are_warmed_and_run_the_compiled_kernels(tmp_path, capsys, monkeypatch):
+    import pandas as pd
+
+    from segcore.cli import sweep
+    from segcore.numerics import kernels
+
+    calls = []
+    real = sweep.warm_kernels_plugin
+
+    def spy():
+        plugin = real()
+        setup = plugin.setup
+        plugin.setup = lambda worker: (calls.append(worker.address), setup(worker))
+        return plugin
+
+    monkeypatch.setattr(sweep, "warm_kernels_plugin", spy)
+    out = tmp_path / "s.csv"
+    argv = ["sweep", "graded", "--gamma", "0.9", "--psiA", "0.5", "--xi", "0.5", "--n", "40",
+            "--out", str(out), "--workers", "2", "--threads"]  # fmt: skip
+    assert main(argv) == 0
+    capsys.readouterr()
+    assert len(calls) == 2  # the setup hook ran once on each worker
+    df = pd.read_csv(out)
+    assert list(df["backend"]) == ["numba" if kernels.HAVE_NUMBA else "numpy"]

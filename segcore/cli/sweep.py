@@ -9,7 +9,8 @@ Each grid point is one :func:`segcore.numerics.problems.run_problem` call, submi
 Grid values are comma lists or ``start:stop:count`` (evenly spaced), e.g.
 ``--grid gamma=0.35,0.9 --grid phi0=0.1:0.9:5 --n 100,200,400 --scheme godunov,muscl-mc``.
 
-dask and pandas are imported here only (``pip install segcore[sweep]``); segcore itself needs
+Every worker compiles the numba kernels once, when it joins (:func:`warm_kernels_plugin`),
+so the grid points run the compiled code.  dask and pandas are imported here only (``pip install segcore[sweep]``); segcore itself needs
 only numpy and scipy.
 """
 
@@ -30,7 +31,7 @@ from .solve import add_problem_options, problem_kwargs
 _GRID_KEYS = ("gamma", "Sr", "phi0", "psiA", "Phi", "Dr", "alpha", "Hup", "Hdown", "xi", "t", "r",
               "theta_max", "cfl")  # fmt: skip
 _RESULT_KEYS = ("runtime_s", "steps", "l1_error", "mass_drift", "min_phi", "max_phi",
-                "exact_time_s", "l1_steady", "structure")  # fmt: skip
+                "exact_time_s", "l1_steady", "structure", "backend")  # fmt: skip
 
 
 #: valid ranges of the swept values (lo, hi, lo_open, hi_open), checked before any run
@@ -126,6 +127,22 @@ def run_one(problem: str, kw: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
+def warm_kernels_plugin():
+    """A ``dask.distributed`` worker plugin whose ``setup`` compiles (or loads from numba's
+    cache) the kernels once per worker, before the worker runs any grid point."""
+    from dask.distributed import WorkerPlugin
+
+    class WarmKernels(WorkerPlugin):
+        name = "segcore-warm-kernels"
+
+        def setup(self, worker) -> None:
+            from ..numerics.warm import warm
+
+            warm()
+
+    return WarmKernels()
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep", help="parameter/resolution sweep on Dask, tidy CSV/Parquet out")
     p.add_argument("problem", choices=PROBLEMS)
@@ -168,6 +185,7 @@ def run(args: argparse.Namespace) -> int:
         client = Client(cluster)
     rows = []
     try:
+        client.register_plugin(warm_kernels_plugin())  # compile once per worker
         futures = client.map(run_one, [args.problem] * len(tasks), tasks, pure=False)
         for k, fut in enumerate(as_completed(futures), 1):
             rows.append(fut.result())

@@ -72,13 +72,13 @@ def backend(flux: Flux | None = None) -> str:
 
 
 def cubic_params(flux: Flux, Sr: float) -> FloatArray | None:
-    """Kernel parameters (S_r A, γ, φ_max, A, φ_inf or −1, S_r max|F′|) of a cubic flux."""
+    """Kernel parameters (S_r A, γ, φ_max, A, φ_inf or −1, S_r max|F′|, S_r) of a cubic flux."""
     if not isinstance(flux, CubicFlux) or len(flux.critical_points) != 1:
         return None
     pi = flux.phi_inf
     pinf = pi if pi is not None and 0.0 < pi < 1.0 else -1.0
     return np.array([Sr * flux.A, flux.gamma, flux.critical_points[0], flux.A, pinf,
-                     Sr * flux.max_abs_dF])  # fmt: skip
+                     Sr * flux.max_abs_dF, Sr])  # fmt: skip
 
 
 # --------------------------------------------------------------------------- flux, slopes
@@ -149,7 +149,7 @@ def _speed(v: FloatArray, p: FloatArray) -> float:
         prev = q
     if straddle:
         s = max(s, abs(A * (3.0 * g * pinf * pinf - 2.0 * (1.0 + g) * pinf + 1.0)))
-    return p[0] / p[3] * s
+    return p[6] * s
 
 
 # --------------------------------------------------------------------------- 1D operators
@@ -313,7 +313,7 @@ def _plane_speed(v: FloatArray, p: FloatArray) -> float:
             s = max(s, abs(A * (3.0 * g * q * q - 2.0 * (1.0 + g) * q + 1.0)))
     if straddle:
         s = max(s, abs(A * (3.0 * g * pinf * pinf - 2.0 * (1.0 + g) * pinf + 1.0)))
-    return p[0] / p[3] * s
+    return p[6] * s
 
 
 @njit(cache=True)

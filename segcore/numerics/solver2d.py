@@ -130,6 +130,28 @@ def _flush_roundoff(phi: FloatArray, comp: FloatArray) -> float:
     return change
 
 
+def _check_scheme(scheme: str, cfl: float | None):
+    """The 2D scheme (MUSCL–Hancock is 1D only) and its CFL number."""
+    sch = parse_scheme(scheme)
+    if sch.rk == "hancock":
+        raise ValueError(
+            f"scheme {scheme!r} is 1D only; use godunov or muscl-<limiter>[-rk3] in 2D"
+        )
+    return sch, check_cfl(cfl, sch)
+
+
+def _columns(profile: VelocityProfile, nz: int, u_frame: float, bc: str, Hup: float,
+             Hdown: float) -> tuple:  # fmt: skip
+    """Cell averages of û (exact, (4.2) part 2), the centres, and the belt inflow columns."""
+    zf = np.linspace(0.0, 1.0, nz + 1)
+    ubar = np.diff(profile.psi(zf)) / (1.0 / nz) - u_frame
+    left = right = None
+    if bc == "belt":  # exact cell averages of the inflow columns
+        left = np.clip((np.minimum(zf[1:], Hup) - zf[:-1]) * nz, 0.0, 1.0)
+        right = np.clip((np.minimum(zf[1:], Hdown) - zf[:-1]) * nz, 0.0, 1.0)
+    return ubar, 0.5 * (zf[1:] + zf[:-1]), left, right
+
+
 def _numpy_advance_2d(phi: FloatArray, grid: tuple, flux: Flux, Sr: float, sch, nu: float,
                       bc: str, acc: FloatArray):  # fmt: skip
     """The numpy path of :func:`solve_2d`: one Python-level SSP step per iteration."""
@@ -251,31 +273,18 @@ def solve_2d(
         ``phi`` of shape (nz, nx); ``history`` holds ``x``, ``z`` (centres), ``u``,
         ``u_frame``, ``inflow`` (net mass inflow) and the snapshots.
     """
-    sch = parse_scheme(scheme)
-    if sch.rk == "hancock":
-        raise ValueError(
-            f"scheme {scheme!r} is 1D only; use godunov or muscl-<limiter>[-rk3] in 2D"
-        )
-    nu = check_cfl(cfl, sch)
+    sch, nu = _check_scheme(scheme, cfl)
     Sr = check_positive("Sr", Sr)
     Dr = check_positive("Dr", Dr, allow_zero=True)
     t_end = check_positive("t", t_end, allow_zero=True)
-    nx = check_cells(nx, "nx", 4)
-    nz = check_cells(nz, "nz")
-    if bc not in ("belt", "periodic"):
-        raise ValueError(f"bc must be 'belt' or 'periodic', got {bc!r}")
-    if not x1 > x0:
-        raise ValueError(f"x1 must be > x0, got x0={x0!r}, x1={x1!r}")
+    nx, nz = check_cells(nx, "nx", 4), check_cells(nz, "nz")
+    if bc not in ("belt", "periodic") or not x1 > x0:
+        raise ValueError(f"bc must be 'belt' or 'periodic' and x1 > x0, got bc={bc!r}, "
+                         f"x0={x0!r}, x1={x1!r}")  # fmt: skip
     if u_frame is None:
         u_frame = wave_speed(profile, Hup, Hdown) if bc == "belt" else 0.0
     dx, dz = (x1 - x0) / nx, 1.0 / nz
-    zf = np.linspace(0.0, 1.0, nz + 1)
-    ubar = np.diff(profile.psi(zf)) / dz - u_frame  # exact cell averages of û
-    zc = 0.5 * (zf[1:] + zf[:-1])
-    left = right = None
-    if bc == "belt":  # exact cell averages of the inflow columns
-        left = np.clip((np.minimum(zf[1:], Hup) - zf[:-1]) * nz, 0.0, 1.0)
-        right = np.clip((np.minimum(zf[1:], Hdown) - zf[:-1]) * nz, 0.0, 1.0)
+    ubar, zc, left, right = _columns(profile, nz, u_frame, bc, Hup, Hdown)
     if phi0 is None:
         phi = monotone_interface(nx, nz, x0, x1, Hup, Hdown)
     else:
@@ -286,7 +295,7 @@ def solve_2d(
     mass0 = float(np.sum(phi) * cell)
     acc = np.zeros(2)  # net inflow, flushed round-off (mass units)
     grid = (ubar, left, right, dx, dz, Dr)
-    name = "numpy" if sch.rk == "hancock" else K.backend(flux)
+    name = K.backend(flux)
     if name == "numba":
         advance = _numba_advance_2d(phi, grid, K.cubic_params(flux, Sr), sch, nu, acc)
     else:
@@ -294,15 +303,10 @@ def solve_2d(
     run = evolve(advance, phi, t_end, snapshots=snapshots, progress=progress,
                  max_steps=max_steps, on_snapshot=on_snapshot)  # fmt: skip
     inflow = float(acc[0])
-    hist = {
-        "x": x0 + (np.arange(nx) + 0.5) * dx,
-        "z": zc,
-        "u": ubar + u_frame,
-        "u_frame": u_frame,
-        "inflow": inflow,
-        "cancelled": run["cancelled"],
-        "flushed": float(acc[1]),  # mass removed by _flush_roundoff (part of mass_drift)
-    }
+    # "flushed": the mass removed by _flush_roundoff (part of mass_drift)
+    hist = {"x": x0 + (np.arange(nx) + 0.5) * dx, "z": zc, "u": ubar + u_frame,
+            "u_frame": u_frame, "inflow": inflow, "cancelled": run["cancelled"],
+            "flushed": float(acc[1])}  # fmt: skip
     if snapshots > 0:
         hist["t"], hist["phi"] = run["hist_t"], run["hist_phi"]
     mass = float(np.sum(phi) * cell)
