@@ -1,7 +1,8 @@
 """Compiled-kernel goals as same-run ratios (segcore finite volumes, parts 2 and 4 of Gajjar 2016).
 
-Measured in one run on one machine (medians of ``--repeat`` runs; the load average is
-recorded because the machine may be shared):
+Measured in one run on one machine (medians of ``--repeat`` runs, wall-clock and process
+CPU time; the load average is recorded because the machine may be shared, and on a loaded
+machine the CPU-time ratios are the meaningful ones):
 
 1. first-order Godunov, homogeneous inflow γ = 0.9, φ₀ = 0.5, S_r = 0.5, ξ = 2, N = 3200,
    CFL 0.9 (part 2 §5): segcore's march against a plain C loop of the same scheme (the
@@ -56,6 +57,7 @@ int main(int argc, char **argv) {
     for (int r = 0; r < reps; r++) {
         for (int i = 0; i < n; i++) { phi[i] = phi0; comp[i] = 0.0; }
         struct timespec t0, t1;
+        clock_t c0 = clock();
         clock_gettime(CLOCK_MONOTONIC, &t0);
         double xi = 0.0;
         steps = 0;
@@ -80,7 +82,8 @@ int main(int argc, char **argv) {
             steps++;
         }
         clock_gettime(CLOCK_MONOTONIC, &t1);
-        printf("%.9f\n", (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec));
+        printf("%.9f %.9f\n", (t1.tv_sec - t0.tv_sec) + 1e-9 * (t1.tv_nsec - t0.tv_nsec),
+               (double)(clock() - c0) / CLOCKS_PER_SEC);
     }
     printf("steps %ld\n", steps);
     for (int i = 0; i < n; i++) printf("%.17g\n", phi[i]);
@@ -91,8 +94,8 @@ int main(int argc, char **argv) {
 GAMMA, PHI0, SR, XI, N, CFL = 0.9, 0.5, 0.5, 2.0, 3200, 0.9
 
 
-def c_loop(tmp: str, repeat: int) -> tuple[float, int, np.ndarray]:
-    """Compile and run the C reference: (median loop time, steps, final profile)."""
+def c_loop(tmp: str, repeat: int) -> tuple[float, float, int, np.ndarray]:
+    """Compile and run the C reference: (median wall, median CPU time, steps, profile)."""
     src, exe = os.path.join(tmp, "godunov.c"), os.path.join(tmp, "godunov")
     with open(src, "w") as fh:
         fh.write(C_SOURCE)
@@ -102,30 +105,39 @@ def c_loop(tmp: str, repeat: int) -> tuple[float, int, np.ndarray]:
     out = subprocess.run([exe] + [repr(float(a)) if isinstance(a, float) else str(a)
                                   for a in args], check=True, capture_output=True, text=True)  # fmt: skip
     lines = out.stdout.split("\n")
-    times = [float(v) for v in lines[:repeat]]
+    wall = [float(v.split()[0]) for v in lines[:repeat]]
+    cpu = [float(v.split()[1]) for v in lines[:repeat]]
     steps = int(lines[repeat].split()[1])
     phi = np.array([float(v) for v in lines[repeat + 1 : repeat + 1 + N]])
-    return statistics.median(times), steps, phi
+    return statistics.median(wall), statistics.median(cpu), steps, phi
 
 
-def segcore_godunov(repeat: int) -> tuple[float, int, np.ndarray]:
-    """segcore's first-order march (the step loop time it reports), median of ``repeat``."""
-    runs = [march_xi(CubicFlux(GAMMA), SR, np.full(N, PHI0), XI, "godunov", CFL)
+def _cpu(fn):
+    c0 = time.process_time()
+    out = fn()
+    return out, time.process_time() - c0
+
+
+def segcore_godunov(repeat: int) -> tuple[float, float, int, np.ndarray]:
+    """segcore's first-order march: median step-loop wall time it reports, median CPU time."""
+    runs = [_cpu(lambda: march_xi(CubicFlux(GAMMA), SR, np.full(N, PHI0), XI, "godunov", CFL))
             for _ in range(repeat)]  # fmt: skip
-    return statistics.median(r.runtime_s for r in runs), runs[-1].steps, runs[-1].phi
+    r = runs[-1][0]
+    return (statistics.median(x[0].runtime_s for x in runs),
+            statistics.median(x[1] for x in runs), r.steps, r.phi)  # fmt: skip
 
 
 def wave(repeat: int, snapshots: int = 0) -> tuple[float, float, int, dict]:
-    """The breaking-wave job at 96 × 48 cells, t = 60: (median call wall time, median step-loop
-    time, steps, last result)."""
-    walls, loops, out = [], [], {}
+    """The breaking-wave job at 96 × 48 cells, t = 60: (median call wall time, median call
+    CPU time, steps, last result)."""
+    walls, cpus, out = [], [], {}
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = run_problem("breaking-wave", n=48, gamma=0.0, alpha=0.5, Sr=1.0, t=60.0,
                           snapshots=snapshots)  # fmt: skip
         walls.append(time.perf_counter() - t0)
-        loops.append(out["runtime_s"])
-    return statistics.median(walls), statistics.median(loops), out["steps"], out
+        cpus.append(time.process_time() - c0)
+    return statistics.median(walls), statistics.median(cpus), out["steps"], out
 
 
 def compile_times() -> dict[str, float]:
@@ -153,22 +165,24 @@ def main(argv: list[str] | None = None) -> int:
     load0 = os.getloadavg()
     warm()
     with tempfile.TemporaryDirectory() as tmp:
-        t_c, steps_c, phi_c = c_loop(tmp, args.repeat)
-    t_s, steps_s, phi_s = segcore_godunov(args.repeat)
-    wall_w, loop_w, steps_w, _ = wave(max(1, args.repeat // 2))
-    wall_scene, _, _, scene = wave(max(1, args.repeat // 2), snapshots=60)
-    c_cell = t_c / (steps_c * N)
-    w_cell = loop_w / (steps_w * 96 * 48)
+        t_c, cpu_c, steps_c, phi_c = c_loop(tmp, args.repeat)
+    t_s, cpu_s, steps_s, phi_s = segcore_godunov(args.repeat)
+    m = max(1, args.repeat // 2)
+    wall_w, cpu_w, steps_w, _ = wave(m)
+    wall_scene, cpu_scene, _, scene = wave(m, snapshots=60)
+    cells = steps_w * 96 * 48
     res = {
         "load_avg_before": load0,
         "backend": scene["backend"],
-        "godunov_1d": {"c_s": t_c, "segcore_s": t_s, "ratio": t_s / t_c, "goal": 1.5,
-                       "steps": [steps_c, steps_s],
+        "godunov_1d": {"c_wall_s": t_c, "segcore_wall_s": t_s, "wall_ratio": t_s / t_c,
+                       "c_cpu_s": cpu_c, "segcore_cpu_s": cpu_s, "cpu_ratio": cpu_s / cpu_c,
+                       "goal": 1.5, "steps": [steps_c, steps_s],
                        "max_abs_diff": float(np.max(np.abs(phi_c - phi_s)))},
-        "muscl_2d": {"loop_s": loop_w, "steps": steps_w, "ns_per_cell_step": 1e9 * w_cell,
-                     "c_1d_ns_per_cell_step": 1e9 * c_cell, "ratio": w_cell / c_cell,
-                     "goal": 8.0, "call_wall_s": wall_w},
-        "scene_wave_96x48_t60": {"wall_s": wall_scene, "goal": 3.0,
+        "muscl_2d": {"steps": steps_w, "cpu_ns_per_cell_step": 1e9 * cpu_w / cells,
+                     "c_1d_cpu_ns_per_cell_step": 1e9 * cpu_c / (steps_c * N),
+                     "cpu_ratio": (cpu_w / cells) / (cpu_c / (steps_c * N)),
+                     "wall_ratio": (wall_w / cells) / (t_c / (steps_c * N)), "goal": 8.0},
+        "scene_wave_96x48_t60": {"wall_s": wall_scene, "cpu_s": cpu_scene, "goal": 3.0,
                                  "snapshots": len(scene["history"]["t"])},
     }  # fmt: skip
     if not args.no_compile:

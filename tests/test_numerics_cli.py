@@ -169,19 +169,12 @@ def test_solve_bad_Dr_exits_2_naming_Dr(capsys, bad):
 def test_sweep_workers_are_warmed_and_run_the_compiled_kernels(tmp_path, capsys, monkeypatch):
     import pandas as pd
 
-    from segcore.cli import sweep
-    from segcore.numerics import kernels
+    from segcore.numerics import kernels, warm
 
     calls = []
-    real = sweep.warm_kernels_plugin
-
-    def spy():
-        plugin = real()
-        setup = plugin.setup
-        plugin.setup = lambda worker: (calls.append(worker.address), setup(worker))
-        return plugin
-
-    monkeypatch.setattr(sweep, "warm_kernels_plugin", spy)
+    real = warm.warm
+    # thread workers share this process: count the warm-ups their setup hook runs
+    monkeypatch.setattr(warm, "warm", lambda: (calls.append(1), real())[1])
     out = tmp_path / "s.csv"
     argv = ["sweep", "graded", "--gamma", "0.9", "--psiA", "0.5", "--xi", "0.5", "--n", "40",
             "--out", str(out), "--workers", "2", "--threads"]  # fmt: skip
