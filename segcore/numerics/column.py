@@ -78,6 +78,7 @@ def _numba_advance(p: FloatArray, Dr: float, phi: FloatArray, dz: float, sch: Sc
         return K.column_advance(phi, comp, work, state, t, target, max_steps, nu, dz, lim, rk,
                                 p, Dr)  # fmt: skip
 
+    advance(0.0, 0.0, 0)  # compile (or load from the cache) outside the timed loop
     return advance
 
 

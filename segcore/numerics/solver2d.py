@@ -212,6 +212,7 @@ def _numba_advance_2d(phi: FloatArray, grid: tuple, p: FloatArray, sch, nu: floa
         acc[1] += kacc[1] * dx * dz
         return out
 
+    advance(0.0, 0.0, 0)  # compile (or load from the cache) outside the timed loop
     return advance
 
 
