@@ -11,6 +11,7 @@ temporary directory.
 
 from __future__ import annotations
 
+import os
 import tempfile
 from pathlib import Path
 
@@ -24,6 +25,8 @@ settings.register_profile(
     database=DirectoryBasedExampleDatabase(Path(tempfile.gettempdir()) / "segcore-hypothesis"),
 )
 settings.load_profile("segcore")
+
+os.environ.setdefault("NUMBA_CACHE_DIR", os.path.join(tempfile.gettempdir(), "segcore-numba"))
 
 
 @pytest.fixture(autouse=True)
