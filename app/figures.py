@@ -34,6 +34,8 @@ from bokeh.plotting import figure
 
 from segcore.solution import FEATURE_KINDS
 
+from .theme import PHI_PALETTE, POINT
+
 __all__ = [
     "PALETTE",
     "KIND_STYLE",
@@ -41,6 +43,7 @@ __all__ = [
     "make_figure",
     "live",
     "legend_above",
+    "legends_outside",
     "FittedRange",
     "install_paint_fix",
     "FeatureLayer",
@@ -137,20 +140,8 @@ def set_data(source: ColumnDataSource, data: Mapping[str, Any]) -> bool:
     return True
 
 
-def _palette(n: int = 256) -> list[str]:
-    """White (φ = 0, large particles) → burnt orange (φ = 1, small particles)."""
-    stops = np.array(
-        [[255, 255, 255], [253, 224, 178], [246, 170, 90], [214, 104, 30], [150, 60, 12]],
-        dtype=float,
-    )
-    t = np.linspace(0.0, 1.0, n)
-    pos = np.linspace(0.0, 1.0, len(stops))
-    rgb = np.stack([np.interp(t, pos, stops[:, k]) for k in range(3)], axis=1).round().astype(int)
-    return ["#{:02x}{:02x}{:02x}".format(*c) for c in rgb]
-
-
-#: φ colour map of every concentration plot.
-PALETTE = _palette()
+#: φ colour map of every concentration plot (one map for all scenes, :mod:`app.theme`).
+PALETTE = PHI_PALETTE
 
 #: Line style of each feature kind (as in the papers' figures).
 KIND_STYLE: dict[str, dict[str, Any]] = {
@@ -329,6 +320,28 @@ def legend_above(fig: figure, ncols: int | None = None) -> None:
     fig.add_layout(leg, "above")
 
 
+def legends_outside(figs: Iterable[figure]) -> None:
+    """Move every legend still inside a frame above it, in place (legends never hide data).
+
+    One entry gets one row; more entries are laid out in two columns.  A legend already
+    beside the frame (:func:`legend_above`, a ``right`` legend) is left where it is.
+    """
+    from bokeh.models import Legend
+
+    for fig in figs:
+        for leg in [r for r in fig.center if isinstance(r, Legend)]:
+            n = len(leg.items)
+            leg.orientation = "horizontal" if n > 1 else "vertical"
+            if n > 1:
+                leg.ncols = 2
+            leg.location = "top_left"
+            leg.background_fill_alpha = 1.0
+            leg.label_text_font_size = "9.5pt"
+            leg.spacing = 0
+            leg.padding = 4
+            fig.add_layout(leg, "above")
+
+
 class FittedRange:
     """A fixed axis range that the server fits to the data, with hysteresis.
 
@@ -349,16 +362,22 @@ class FittedRange:
         """True if the user moved the range away from the last fitted values."""
         return (float(self.range.start), float(self.range.end)) != self._set
 
-    def fit(self, lo: float, hi: float) -> bool:
-        """Make ``[lo, hi]`` visible (with padding); True if the range changed."""
+    def fit(self, lo: float, hi: float, force: bool = False) -> bool:
+        """Make ``[lo, hi]`` visible (with padding); True if the range changed.
+
+        ``force`` (a preset, a change of structure) frames ``[lo, hi]`` exactly, whatever
+        the hysteresis or the user's zoom: the figure is then framed as in the paper.
+        """
         lo, hi = float(lo), float(hi)
-        if not (np.isfinite(lo) and np.isfinite(hi)) or self.zoomed:
+        if not (np.isfinite(lo) and np.isfinite(hi)) or (self.zoomed and not force):
             return False
         span = max(hi - lo, 1e-12)
         a, b = self._set
-        if a <= lo and hi <= b and span >= self.shrink * (b - a):
+        if not force and a <= lo and hi <= b and span >= self.shrink * (b - a):
             return False
         a, b = lo - self.pad * span, hi + self.pad * span
+        if (a, b) == self._set and not self.zoomed:
+            return False
         self._set = (a, b)
         self.range.update(start=a, end=b, reset_start=a, reset_end=b)
         return True
@@ -597,10 +616,20 @@ def _split(a: Any) -> list[np.ndarray]:
 
 
 class PointLayer:
-    """Named points (A, B, …) as markers with text labels."""
+    """Named points (A, B, …) as markers with text labels that never overlap or clip.
 
-    def __init__(self, fig: figure, color: str = "#1f4e9c", size: int = 9) -> None:
-        self.source = ColumnDataSource({"x": [], "y": [], "label": []})
+    Each update places the labels (:func:`app.plots.place_labels`) for the figure's current
+    axes: above right of the marker where that is free, else another side.
+    """
+
+    #: label font size (px; 12 pt)
+    FONT_PX = 16.0
+
+    def __init__(self, fig: figure, color: str = POINT, size: int = 9) -> None:
+        self.fig = fig
+        self.source = ColumnDataSource(
+            {"x": [], "y": [], "label": [], "dx": [], "dy": [], "align": []}
+        )
         self.renderer = fig.scatter(
             "x", "y", source=self.source, size=size, color=color, line_color="white"
         )
@@ -609,9 +638,11 @@ class PointLayer:
             y="y",
             text="label",
             source=self.source,
-            x_offset=5,
-            y_offset=4,
-            text_font_size="12pt",
+            x_offset="dx",
+            y_offset="dy",
+            text_align="align",
+            text_baseline="bottom",
+            text_font_size=f"{self.FONT_PX * 0.75:g}pt",
             text_font_style="bold",
             text_color=color,
         )
@@ -621,8 +652,32 @@ class PointLayer:
         """Draw markers and labels on the overlay level (see :func:`live`)."""
         live(self.renderer, self.labels)
 
-    def update(self, data: Mapping[str, Any]) -> None:
-        set_data(self.source, data)
+    def limits(self, data: Mapping[str, Any]) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The axes the labels are placed for: the figure's ranges, or the points' extent."""
+        out = []
+        for rng, col in ((self.fig.x_range, "x"), (self.fig.y_range, "y")):
+            lo, hi = getattr(rng, "start", None), getattr(rng, "end", None)
+            if lo is None or hi is None or not np.isfinite([lo, hi]).all() or hi <= lo:
+                v = np.asarray(data.get(col, []), dtype=float)
+                v = v[np.isfinite(v)]
+                lo, hi = (float(v.min()), float(v.max())) if v.size else (0.0, 1.0)
+                pad = 0.05 * (hi - lo) if hi > lo else 0.5
+                lo, hi = lo - pad, hi + pad
+            out.append((float(lo), float(hi)))
+        return out[0], out[1]
+
+    def update(self, data: Mapping[str, Any], xlim: Any = None, ylim: Any = None) -> None:
+        """Show the points ``{x, y, label}``; labels placed for ``xlim``/``ylim`` (or the axes)."""
+        from .plots import place_labels
+
+        cols = {k: data[k] for k in ("x", "y", "label")}
+        fx, fy = self.limits(cols)
+        cols.update(
+            place_labels(
+                cols["x"], cols["y"], cols["label"], xlim or fx, ylim or fy, font_px=self.FONT_PX
+            )
+        )
+        set_data(self.source, cols)
 
 
 def colour_codes(phi: np.ndarray, n: int = len(PALETTE)) -> np.ndarray:

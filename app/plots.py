@@ -39,6 +39,10 @@ __all__ = [
     "simplify_lines",
     "lines_of",
     "raster_to_columns",
+    "FRAME_PX",
+    "label_box",
+    "place_labels",
+    "to_screen",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -414,3 +418,114 @@ def raster_to_columns(
     img = np.asarray(data["image"][0], dtype=float)
     X, Z = np.meshgrid(xs, zs)
     return {xname: X.ravel(), zname: Z.ravel(), "phi": img.ravel()}
+
+
+# -------------------------------------------------------------------------------------
+# point labels that neither overlap nor leave the frame
+# -------------------------------------------------------------------------------------
+
+#: The frame size (px) that labels are placed for: the narrowest figure of the explorer's
+#: grid (a 440 px column less the axes; 340 px high less title, toolbar, axis and legend).
+FRAME_PX = (360.0, 200.0)
+
+#: Candidate label positions around a marker, in order of preference: the anchor offset
+#: along x (px), where the text's box starts along y (``above``: 4 px over the marker,
+#: ``below``: 4 px under it, ``mid``: centred on it), and the alignment at the anchor.
+_CANDIDATES = (
+    (6.0, "above", "left"),
+    (-6.0, "above", "right"),
+    (6.0, "below", "left"),
+    (-6.0, "below", "right"),
+    (9.0, "mid", "left"),
+    (-9.0, "mid", "right"),
+)
+
+
+def _dy(where: str, font_px: float) -> float:
+    """The ``y_offset`` (px, y up) of a bottom-baseline label ``where`` the marker."""
+    h = 1.2 * font_px
+    return {"above": 4.0, "below": -4.0 - h, "mid": -0.5 * h}[where]
+
+
+def label_box(
+    px: float, py: float, dx: float, dy: float, align: str, text: str, font_px: float
+) -> tuple[float, float, float, float]:
+    """Screen box (x0, x1, y0, y1; px, y up) of a label with offsets (dx, dy) at (px, py).
+
+    As Bokeh draws a ``LabelSet`` with ``text_baseline="bottom"``: the anchor is the box's
+    bottom left (``align="left"``) or bottom right (``"right"``) corner.  The text's width
+    is estimated as 0.62 em per character (a bold sans-serif), its height as 1.2 em.
+    """
+    w, h = 0.62 * font_px * max(len(text), 1), 1.2 * font_px
+    x0 = px + dx if align == "left" else px + dx - w
+    return x0, x0 + w, py + dy, py + dy + h
+
+
+def _overlap(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    dx = min(a[1], b[1]) - max(a[0], b[0])
+    dy = min(a[3], b[3]) - max(a[2], b[2])
+    return dx * dy if dx > 0 and dy > 0 else 0.0
+
+
+def _outside(box: tuple[float, ...], frame: tuple[float, float]) -> float:
+    """Area of ``box`` outside the frame [0, W] × [0, H]."""
+    inside = _overlap(box, (0.0, frame[0], 0.0, frame[1]))
+    return (box[1] - box[0]) * (box[3] - box[2]) - inside
+
+
+def to_screen(
+    x: Sequence[float],
+    y: Sequence[float],
+    xlim: tuple[float, float],
+    ylim: tuple[float, float],
+    frame: tuple[float, float] = FRAME_PX,
+) -> list[tuple[float, float]]:
+    """Data points as frame pixels (origin bottom left, y up) for the axes ``xlim``, ``ylim``."""
+    (x0, x1), (y0, y1) = (float(v) for v in xlim), (float(v) for v in ylim)
+    sx = frame[0] / (x1 - x0) if x1 > x0 else 0.0
+    sy = frame[1] / (y1 - y0) if y1 > y0 else 0.0
+    return [((float(a) - x0) * sx, (float(b) - y0) * sy) for a, b in zip(x, y, strict=True)]
+
+
+def place_labels(
+    x: Sequence[float],
+    y: Sequence[float],
+    labels: Sequence[str],
+    xlim: tuple[float, float],
+    ylim: tuple[float, float],
+    *,
+    font_px: float = 16.0,
+    marker_px: float = 5.0,
+    frame: tuple[float, float] = FRAME_PX,
+) -> ColumnData:
+    """Offsets of point labels so that no two overlap and none is clipped by the frame.
+
+    Greedy, label by label (in the given order): the first of six positions around the
+    marker (above right, above left, below right, below left, right, left) whose box
+    (:func:`label_box`) stays inside the frame and clear of every label already placed and
+    of every marker; if none is free, the one with the least overlap.  Returns the columns
+    ``dx``, ``dy`` (px, y up) and ``align`` (``left``/``right``) for a ``LabelSet``.
+    """
+    pts = to_screen(x, y, xlim, ylim, frame)
+    m = float(marker_px)
+    markers = [(p - m, p + m, q - m, q + m) for p, q in pts]
+    placed: list[tuple[float, ...]] = []
+    out: ColumnData = {"dx": [], "dy": [], "align": []}
+    for (p, q), text in zip(pts, labels, strict=True):
+        best, best_cost = _CANDIDATES[0], np.inf
+        for dx, where, align in _CANDIDATES:
+            box = label_box(p, q, dx, _dy(where, font_px), align, str(text), font_px)
+            cost = _outside(box, frame) * 4.0
+            cost += sum(_overlap(box, b) for b in placed) * 2.0
+            cost += sum(_overlap(box, b) for b in markers)
+            if cost < best_cost:
+                best, best_cost = (dx, where, align), cost
+            if cost == 0.0:
+                break
+        dx, where, align = best
+        dy = _dy(where, font_px)
+        placed.append(label_box(p, q, dx, dy, align, str(text), font_px))
+        out["dx"].append(dx)
+        out["dy"].append(dy)
+        out["align"].append(align)
+    return out

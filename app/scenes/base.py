@@ -28,9 +28,9 @@ import panel as pn
 import param
 
 from ..controls import Controls
-from ..figures import caption, style_figures
+from ..figures import caption, legends_outside, style_figures
 
-__all__ = ["Scene", "slider", "selector"]
+__all__ = ["Scene", "slider", "selector", "link_profile_widgets", "PROFILE_OF"]
 
 log = logging.getLogger(__name__)
 
@@ -78,6 +78,27 @@ def slider(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widget
     return w
 
 
+#: Which profile each profile parameter belongs to (the others ignore it).
+PROFILE_OF = {"alpha": "linear", "beta": "exponential"}
+
+
+def link_profile_widgets(controls: param.Parameterized, widgets: dict[str, Any]) -> None:
+    """Disable the α (β) widget unless the profile is linear (exponential), in place.
+
+    ``widgets`` maps a parameter name of :data:`PROFILE_OF` to its widget; the widgets follow
+    every later change of ``controls.profile``.
+    """
+
+    def _sync(*_: Any) -> None:
+        for name, w in widgets.items():
+            off = controls.profile != PROFILE_OF[name]
+            if w.disabled != off:
+                w.disabled = off
+
+    _sync()
+    controls.param.watch(_sync, "profile")
+
+
 def selector(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widgets.Widget:
     """A select widget for a ``param.Selector``."""
     return pn.widgets.Select.from_param(controls.param[name], sizing_mode="stretch_width", **kwargs)
@@ -116,10 +137,13 @@ class Scene(pn.viewable.Viewer):
         )
         self.preset.param.watch(self._on_preset, "value")
         self._holding = False
+        #: True from a preset until the next successful update: figures refit their axes
+        self.reframe = True
         self._text_pending: dict[int, tuple[Any, str]] = {}
         self._text_doc: Any = None
         self._text_due = 0.0
         self._build()
+        legends_outside(self.figures)  # no legend inside a frame, over the data
         self._on_style()
         if self.watch:
             self.controls.param.watch(self._on_change, list(self.watch))
@@ -185,6 +209,7 @@ class Scene(pn.viewable.Viewer):
         finally:
             self.update_times_ms.append((time.perf_counter() - t0) * 1e3)
         self.stale = set()
+        self.reframe = False
         self.n_updates += 1
         if self.alert.visible:
             self.alert.visible = False
@@ -241,6 +266,7 @@ class Scene(pn.viewable.Viewer):
         ctrl = {k: v for k, v in values.items() if k in self.controls.param}
         local = {k: v for k, v in values.items() if k not in ctrl}
         self._holding = True
+        self.reframe = True
         try:
             if ctrl:
                 self.controls.param.update(**ctrl)

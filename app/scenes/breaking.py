@@ -24,7 +24,7 @@ from segcore.waves.paths import default_x_start, entry_range, particle_path, rec
 from ..controls import profile_spec
 from ..figures import FeatureLayer, FieldLayer, PointLayer, csv_download, figure_grid, make_figure
 from ..plots import columns_to_csv
-from .base import Scene, slider
+from .base import Scene, link_profile_widgets, slider
 from .cache import cached_flux, cached_profile, rounded
 
 __all__ = ["BreakingScene", "unfold"]
@@ -276,12 +276,17 @@ class BreakingScene(Scene):
         else:  # hidden meanwhile: draw the full picture when the tab is shown again
             self.stale.add("refine")
 
-    def _draw_field(self, nx: int, nz: int) -> None:
+    def _xlim(self) -> tuple[float, float]:
+        """The x extent of the drawn field (the lens and, for a lens-tail, its tail)."""
         sol = self.sol
-        fr = sol.frame
         x0, x1 = sol.x_range(0.1)
         if not np.isfinite(x0):
-            x0 = fr.x_of_xi(sol.struct.xi_A) - 1.5 * sol.values["lens_length"]
+            x0 = sol.frame.x_of_xi(sol.struct.xi_A) - 1.5 * sol.values["lens_length"]
+        return float(x0), float(x1)
+
+    def _draw_field(self, nx: int, nz: int) -> None:
+        sol = self.sol
+        x0, x1 = self._xlim()
         x, z, phi = sol.raster(nx, nz, xlim=(x0, x1))
         self.field.update({"image": [phi], "x": [x0], "y": [0.0], "dw": [x1 - x0], "dh": [1.0]})
         self.compute_counts["field"] += 1
@@ -315,7 +320,9 @@ class BreakingScene(Scene):
                 "x": [v[0] for v in pts.values()],
                 "y": [v[1] for v in pts.values()],
                 "label": list(pts),
-            }
+            },
+            xlim=self._xlim(),
+            ylim=(0.0, 1.0),
         )
         chars = sol.characteristics(24)
         self.char_src.data = {
@@ -374,12 +381,16 @@ class BreakingScene(Scene):
     # -- layout --------------------------------------------------------------------------
     def sidebar(self) -> list[Any]:
         c = self.controls
+        self.profile_widgets = {"alpha": slider(c, "alpha"), "beta": slider(c, "beta")}
+        link_profile_widgets(c, self.profile_widgets)  # α, β only for their profile
         return [
             self.preset,
-            *(slider(c, k) for k in ("gamma", "alpha", "Sr")),
+            slider(c, "gamma"),
+            self.profile_widgets["alpha"],
+            slider(c, "Sr"),
             *(slider(self, k) for k in ("Hup", "Hdown")),
             pn.widgets.Select.from_param(c.param.profile, sizing_mode="stretch_width"),
-            slider(c, "beta"),
+            self.profile_widgets["beta"],
             pn.widgets.Select.from_param(c.param.family, sizing_mode="stretch_width"),
             pn.widgets.RadioButtonGroup.from_param(self.param.species, sizing_mode="stretch_width"),
         ]

@@ -35,7 +35,7 @@ from ..figures import (
     make_figure,
     set_data,
 )
-from .base import Scene, selector, slider
+from .base import Scene, link_profile_widgets, selector, slider
 from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, rounded
 
 __all__ = ["InflowScene", "cached_solution", "cached_xi_plot", "cached_xz_plot", "SOLVERS"]
@@ -68,6 +68,9 @@ PREFETCH = os.environ.get("SEGCORE_EXPLORER_PREFETCH", "1") != "0"
 XI_HEADROOM = 1.15
 #: … and is kept while that end stays between this fraction of it and the window's end.
 XI_KEEP = 0.7
+#: After a preset or a change of structure the window is refitted to the domain end times
+#: this: the figure is framed as in the paper (the solution fills the ξ axis).
+XI_FRAME = 1.04
 
 
 def _solve_homogeneous(x: float, Sr: float, flux: Any, xi_end: float | None = None) -> Solution:
@@ -246,15 +249,18 @@ class InflowScene(Scene):
         """The current exact solution on the drawn ξ window (memoised)."""
         return cached_solution(*self.key(), self._xi_end)
 
-    def _window(self, natural_end: float) -> float | None:
+    def _window(self, natural_end: float, reframe: bool = False) -> float | None:
         """The drawn ξ window: steady while the solution's own domain end stays inside it.
 
         A slider step then leaves the ξ axis of both solution plots where it was, so the
         browser repaints only their live (overlay) content; the window is refitted when the
-        domain end leaves ``[XI_KEEP·W, W]``.
+        domain end leaves ``[XI_KEEP·W, W]``, and framed tightly (:data:`XI_FRAME`) on
+        ``reframe`` (a preset or a change of structure).
         """
         W = self._xi_end
-        if W is None or not (XI_KEEP * W <= natural_end <= W):
+        if reframe:
+            W = rounded(natural_end * XI_FRAME)
+        elif W is None or not (XI_KEEP * W <= natural_end <= W):
             W = rounded(natural_end * XI_HEADROOM)
         self._xi_end = W
         return W
@@ -323,12 +329,15 @@ class InflowScene(Scene):
         # the parameter on bad input)
         key = (*self.key(), self._xi_end)
         sol = cached_solution(*key)
-        W = self._window(float(sol.default_xi_end or sol.domain[1]))
+        # a preset or a new structure frames the figures as in the paper
+        reframe = self.reframe or sol.structure != getattr(self, "_structure", sol.structure)
+        self._structure = sol.structure
+        W = self._window(float(sol.default_xi_end or sol.domain[1]), reframe)
         if key[-1] != W:
             key = (*self.key(), W)
             sol = cached_solution(*key)
         for r in self.xi_ranges:
-            r.fit(0.0, W)
+            r.fit(0.0, W, force=reframe)
         c = self.controls
         spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
         n = int(self.n_characteristics)
@@ -506,14 +515,16 @@ class InflowScene(Scene):
     # -- layout --------------------------------------------------------------------------
     def common_sidebar(self) -> list[Any]:
         c = self.controls
+        self.profile_widgets = {"alpha": slider(c, "alpha"), "beta": slider(c, "beta")}
+        link_profile_widgets(c, self.profile_widgets)  # α, β only for their profile
         return [
             self.preset,
             slider(c, "gamma"),
             slider(c, self.inflow_param),
             slider(c, "Sr"),
             selector(c, "profile"),
-            slider(c, "alpha"),
-            slider(c, "beta"),
+            self.profile_widgets["alpha"],
+            self.profile_widgets["beta"],
             selector(c, "family"),
             pn.widgets.IntSlider.from_param(
                 self.param.n_characteristics, sizing_mode="stretch_width"

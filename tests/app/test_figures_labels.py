@@ -1,0 +1,102 @@
+"""Legends and point labels never hide data (issue 10 C).
+
+Checked on the plotted data: where each Legend sits in its figure, and the screen boxes of
+the point labels, estimated here from the font size (0.62 em per bold character, 1.2 em
+high) for the narrowest frame of the explorer's grid.  The points themselves come from
+segcore's solutions (every named point must be labelled).
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from bokeh.models import Legend
+
+from app.controls import Controls
+from app.plots import FRAME_PX
+from app.scenes import SCENES
+from app.scenes.breaking import BreakingScene
+from app.scenes.graded import GradedScene
+from app.scenes.homogeneous import HomogeneousScene
+
+
+@pytest.mark.parametrize("spec", SCENES, ids=lambda s: s.slug)
+def test_no_legend_inside_a_frame(spec):
+    scene = spec.load()(Controls())
+    n = 0
+    for fig in scene.figures:
+        assert not [r for r in fig.center if isinstance(r, Legend)], (spec.slug, fig.title.text)
+        n += sum(isinstance(r, Legend) for r in (*fig.above, *fig.right, *fig.below, *fig.left))
+    assert n >= 1 or spec.slug in ("solver-lab", "shearbox", "wave-formation")
+
+
+def _boxes(layer):
+    """Screen boxes of the labels of a PointLayer, from the source and the font size."""
+    d = layer.source.data
+    font = float(str(layer.labels.text_font_size).removesuffix("pt")) * 4.0 / 3.0
+    (x0, x1), (y0, y1) = layer.limits(d)
+    if layer is not None and hasattr(layer, "_test_lims"):
+        (x0, x1), (y0, y1) = layer._test_lims
+    W, H = FRAME_PX
+    out = []
+    for x, y, t, dx, dy, al in zip(
+        d["x"], d["y"], d["label"], d["dx"], d["dy"], d["align"], strict=True
+    ):
+        px, py = (x - x0) / (x1 - x0) * W, (y - y0) / (y1 - y0) * H
+        w, h = 0.62 * font * len(t), 1.2 * font
+        left = px + dx if al == "left" else px + dx - w
+        out.append((t, left, left + w, py + dy, py + dy + h))
+    return out
+
+
+def _check(layer, where):
+    boxes = _boxes(layer)
+    W, H = FRAME_PX
+    for t, a, b, c, d in boxes:
+        assert a >= -0.5 and b <= W + 0.5 and c >= -0.5 and d <= H + 0.5, (where, t, a, b, c, d)
+    for (s, *p), (t, *q) in itertools.combinations(boxes, 2):
+        ox = min(p[1], q[1]) - max(p[0], q[0])
+        oy = min(p[3], q[3]) - max(p[2], q[2])
+        assert not (ox > 0 and oy > 0), (where, s, t)
+
+
+@pytest.mark.parametrize("scene_cls", [HomogeneousScene, GradedScene])
+def test_inflow_point_labels_are_all_there_and_apart(scene_cls):
+    s = scene_cls(Controls())
+    s.activate()
+    for label in s.presets:
+        s.apply_preset(label)
+        names = sorted(s._sol.points)
+        assert sorted(s.pts_xi.source.data["label"]) == names
+        assert sorted(s.pts_xz.source.data["label"]) == names
+        _check(s.pts_xi, label)
+        _check(s.pts_xz, label)
+
+
+def test_the_corner_points_are_labelled_inside_the_frame():
+    # B = (0, 1) of homogeneous inflow and C on ψ = 1 of graded inflow sat at the frame's edge
+    s = HomogeneousScene(Controls(gamma=0.9, phi0=0.5, Sr=0.5, family="cubic"))
+    s.activate()
+    d = s.pts_xi.source.data
+    i = list(d["label"]).index("B")
+    assert (d["x"][i], d["y"][i]) == (0.0, 1.0)
+    assert d["align"][i] == "left" and d["dy"][i] < 0  # below right of the top-left corner
+    g = GradedScene(Controls(gamma=0.9, psiA=0.5, Sr=0.5, family="cubic"))
+    g.activate()
+    d = g.pts_xi.source.data
+    i = list(d["label"]).index("C")
+    assert np.isclose(d["y"][i], 1.0) and d["dy"][i] < 0
+
+
+def test_breaking_wave_labels_apart():
+    s = BreakingScene(Controls())
+    s.activate()
+    for label in s.presets:
+        s.apply_preset(label)
+        assert sorted(s.points.source.data["label"]) == sorted(
+            k for k, v in s.sol.to_physical().points.items() if np.isfinite(v[0])
+        )
+        s.points._test_lims = (s._xlim(), (0.0, 1.0))
+        _check(s.points, label)
