@@ -34,7 +34,7 @@ from bokeh.plotting import figure
 
 from segcore.solution import FEATURE_KINDS
 
-from .theme import PHI_PALETTE, POINT
+from .theme import MAX_PINS, PHI_PALETTE, PIN_STYLE, POINT
 
 __all__ = [
     "PALETTE",
@@ -49,6 +49,7 @@ __all__ = [
     "FeatureLayer",
     "MergedFeatureLayer",
     "PointLayer",
+    "PinLayer",
     "FieldLayer",
     "colour_codes",
     "style_figures",
@@ -615,6 +616,23 @@ def _split(a: Any) -> list[np.ndarray]:
     return [p for p in pieces if p.size]
 
 
+def axis_limits(
+    fig: figure, data: Mapping[str, Any]
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The figure's (x, y) axes; an auto range (unknown on the server) → the data's extent."""
+    out = []
+    for rng, col in ((fig.x_range, "x"), (fig.y_range, "y")):
+        lo, hi = getattr(rng, "start", None), getattr(rng, "end", None)
+        if lo is None or hi is None or not np.isfinite([lo, hi]).all() or hi <= lo:
+            v = np.asarray(data.get(col, []), dtype=float)
+            v = v[np.isfinite(v)]
+            lo, hi = (float(v.min()), float(v.max())) if v.size else (0.0, 1.0)
+            pad = 0.05 * (hi - lo) if hi > lo else 0.5
+            lo, hi = lo - pad, hi + pad
+        out.append((float(lo), float(hi)))
+    return out[0], out[1]
+
+
 class PointLayer:
     """Named points (A, B, …) as markers with text labels that never overlap or clip.
 
@@ -653,18 +671,8 @@ class PointLayer:
         live(self.renderer, self.labels)
 
     def limits(self, data: Mapping[str, Any]) -> tuple[tuple[float, float], tuple[float, float]]:
-        """The axes the labels are placed for: the figure's ranges, or the points' extent."""
-        out = []
-        for rng, col in ((self.fig.x_range, "x"), (self.fig.y_range, "y")):
-            lo, hi = getattr(rng, "start", None), getattr(rng, "end", None)
-            if lo is None or hi is None or not np.isfinite([lo, hi]).all() or hi <= lo:
-                v = np.asarray(data.get(col, []), dtype=float)
-                v = v[np.isfinite(v)]
-                lo, hi = (float(v.min()), float(v.max())) if v.size else (0.0, 1.0)
-                pad = 0.05 * (hi - lo) if hi > lo else 0.5
-                lo, hi = lo - pad, hi + pad
-            out.append((float(lo), float(hi)))
-        return out[0], out[1]
+        """The axes the labels are placed for (:func:`axis_limits`)."""
+        return axis_limits(self.fig, data)
 
     def update(self, data: Mapping[str, Any], xlim: Any = None, ylim: Any = None) -> None:
         """Show the points ``{x, y, label}``; labels placed for ``xlim``/``ylim`` (or the axes)."""
@@ -678,6 +686,75 @@ class PointLayer:
             )
         )
         set_data(self.source, cols)
+
+
+class PinLayer:
+    """Pinned curves of a figure: earlier states kept for comparison (thin, grey, dashed).
+
+    :meth:`add` keeps a copy of some curves under a label naming their parameters; at most
+    :data:`~app.theme.MAX_PINS` pins are kept (the oldest goes first), so what a session can
+    pile up is bounded.  Each pin's label sits at the end of its longest curve.
+    """
+
+    def __init__(self, fig: figure, max_pins: int = MAX_PINS) -> None:
+        self.fig = fig
+        self.max_pins = int(max_pins)
+        self.pins: list[dict[str, Any]] = []
+        self.source = ColumnDataSource({"xs": [], "ys": [], "pin": [], "name": []})
+        self.renderer = fig.multi_line("xs", "ys", source=self.source, **PIN_STYLE)
+        self.label_source = ColumnDataSource(
+            {"x": [], "y": [], "label": [], "dx": [], "dy": [], "align": []}
+        )
+        self.labels = LabelSet(
+            x="x",
+            y="y",
+            text="label",
+            source=self.label_source,
+            x_offset="dx",
+            y_offset="dy",
+            text_align="align",
+            text_baseline="bottom",
+            text_font_size="9pt",
+            text_color=PIN_STYLE["line_color"],
+        )
+        fig.add_layout(self.labels)
+
+    def add(self, label: str, xs: Sequence[Any], ys: Sequence[Any], names: Sequence[str] = ()) -> None:
+        """Pin the curves ``xs``/``ys`` (copied) under ``label``."""
+        xs = [np.array(x, dtype=float) for x in xs]
+        ys = [np.array(y, dtype=float) for y in ys]
+        if not xs:
+            return
+        names = list(names) or [label] * len(xs)
+        self.pins = [*self.pins, {"label": str(label), "xs": xs, "ys": ys, "names": names}]
+        self.pins = self.pins[-self.max_pins :]
+        self._push()
+
+    def clear(self) -> None:
+        """Remove every pin."""
+        self.pins = []
+        self._push()
+
+    def _push(self) -> None:
+        cols: dict[str, list[Any]] = {"xs": [], "ys": [], "pin": [], "name": []}
+        at: dict[str, list[Any]] = {"x": [], "y": [], "label": []}
+        for k, p in enumerate(self.pins):
+            cols["xs"].extend(p["xs"])
+            cols["ys"].extend(p["ys"])
+            cols["pin"].extend([k] * len(p["xs"]))
+            cols["name"].extend(f"{p['label']}: {n}" for n in p["names"])
+            i = int(np.argmax([np.isfinite(x).sum() for x in p["xs"]]))
+            ok = np.isfinite(p["xs"][i]) & np.isfinite(p["ys"][i])
+            if ok.any():
+                at["x"].append(float(p["xs"][i][ok][-1]))
+                at["y"].append(float(p["ys"][i][ok][-1]))
+                at["label"].append(p["label"])
+        set_data(self.source, cols)
+        from .plots import place_labels
+
+        lims = axis_limits(self.fig, at)
+        at.update(place_labels(at["x"], at["y"], at["label"], *lims, font_px=12.0))
+        set_data(self.label_source, at)
 
 
 def colour_codes(phi: np.ndarray, n: int = len(PALETTE)) -> np.ndarray:

@@ -30,7 +30,7 @@ import param
 from ..controls import Controls
 from ..figures import caption, legends_outside, style_figures
 
-__all__ = ["Scene", "slider", "selector", "link_profile_widgets", "PROFILE_OF"]
+__all__ = ["Scene", "slider", "selector", "link_profile_widgets", "PROFILE_OF", "pin_buttons"]
 
 log = logging.getLogger(__name__)
 
@@ -97,6 +97,20 @@ def link_profile_widgets(controls: param.Parameterized, widgets: dict[str, Any])
 
     _sync()
     controls.param.watch(_sync, "profile")
+
+
+def pin_buttons(scene: Any) -> pn.Row:
+    """"Pin" (keep the current curves for comparison) and "Clear pins" for ``scene``.
+
+    ``scene`` has ``pin()`` and ``clear_pins()`` (see :class:`~app.figures.PinLayer`).
+    """
+    pin = pn.widgets.Button(
+        **caption(pn.widgets.Button, "Pin the current curves"), sizing_mode="stretch_width"
+    )
+    clear = pn.widgets.Button(**caption(pn.widgets.Button, "Clear pins"), width=110)
+    pin.on_click(lambda *_: scene.pin())
+    clear.on_click(lambda *_: scene.clear_pins())
+    return pn.Row(pin, clear, sizing_mode="stretch_width")
 
 
 def selector(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widgets.Widget:

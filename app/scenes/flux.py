@@ -18,8 +18,17 @@ from bokeh.models import ColumnDataSource, LabelSet, Span
 from segcore.flux import CubicFlux, QuadraticFlux
 
 from .. import plots
-from ..figures import FittedRange, csv_download, figure_grid, live, make_figure, set_data
-from .base import Scene, selector, slider
+from ..figures import (
+    FittedRange,
+    PinLayer,
+    csv_download,
+    figure_grid,
+    live,
+    make_figure,
+    set_data,
+)
+from ..theme import fmt
+from .base import Scene, pin_buttons, selector, slider
 from .cache import flux_of
 
 __all__ = ["FluxScene"]
@@ -221,6 +230,8 @@ class FluxScene(Scene):
         f3.legend.location = "top_center"
         live(r_wl, r_ws, r_wm, lab3, *f3.legend)
 
+        # pinned states (thin grey dashed): F, −F and both speeds of each pinned flux
+        self.pins = {"F": PinLayer(f1), "negF": PinLayer(f2), "w": PinLayer(f3)}
         self.fig_F, self.fig_negF, self.fig_w = f1, f2, f3
         self.figures = [f1, f2, f3]
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
@@ -298,6 +309,25 @@ class FluxScene(Scene):
             )
         return "| quantity | value |\n|---|---|\n" + "\n".join(f"| {a} | {b} |" for a, b in rows)
 
+    # -- pins ----------------------------------------------------------------------------
+    def pin_label(self) -> str:
+        """The current flux as a pin's label."""
+        c = self.controls
+        g = f", γ = {fmt(c.gamma, 3)}" if "gamma" in flux_of(c).params else ""
+        return f"{c.family}{g}, S_r = {fmt(c.Sr, 3)}"
+
+    def pin(self) -> None:
+        """Keep the current F, −F, |w^l| and |w^s| (drawn thin grey dashed), labelled."""
+        label = self.pin_label()
+        d, w = self.src_F.data, self.src_w.data
+        self.pins["F"].add(label, [d["phi"]], [d["F"]], ["F"])
+        self.pins["negF"].add(label, [d["phi"]], [d["negF"]], ["−F"])
+        self.pins["w"].add(label, [w["phi"], w["phi"]], [w["wl"], w["ws"]], ["|w^l|", "|w^s|"])
+
+    def clear_pins(self) -> None:
+        for layer in self.pins.values():
+            layer.clear()
+
     # -- CSV ---------------------------------------------------------------------------
     def _csv_curves(self) -> str:
         d = dict(self.src_F.data)
@@ -321,6 +351,7 @@ class FluxScene(Scene):
             slider(c, "gamma"),
             slider(c, "Sr"),
             slider(self, "probe"),
+            pin_buttons(self),
         ]
 
     def main(self) -> Any:

@@ -21,6 +21,7 @@ from segcore.solution import Solution
 from .. import plots
 from ..figures import (
     FittedRange,
+    PinLayer,
     button_style,
     caption,
     csv_download,
@@ -270,6 +271,7 @@ class GradedScene(InflowScene):
         g.add_layout(self.span_measured)
         g.add_layout(self.span_estimate)
         legend_above(g)
+        self.pins_ratio = PinLayer(g)
         live(r_ratio, r_now, self.span_measured, self.span_estimate)
         self.fig_ratio = g
         self.figures.extend([f, g])
@@ -282,6 +284,13 @@ class GradedScene(InflowScene):
         )
         self.apply_button.on_click(self._apply_estimate)
         self._estimate: float | None = None
+
+    def pin_extra(self, label: str) -> None:
+        d = self.src_ratio.data
+        self.pins_ratio.add(label, [d["gamma"]], [d["ratio"]], ["ξ_C/ξ_B"])
+
+    def pin_layers(self) -> list[Any]:
+        return [*super().pin_layers(), self.pins_ratio]
 
     def _apply_estimate(self, *_: Any) -> None:
         if self._estimate is not None:

@@ -17,7 +17,7 @@ from bokeh.models import ColumnDataSource, Label
 from segcore.solution import Solution
 
 from .. import plots
-from ..figures import FittedRange, csv_download, live, make_figure, set_data
+from ..figures import FittedRange, PinLayer, csv_download, live, make_figure, set_data
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
 
@@ -253,10 +253,17 @@ class HomogeneousScene(InflowScene):
             fill_color="#1f4e9c",
             line_color="white",
         )
-        g.legend.location = "top_left"
-        live(r_cur, r_curE, r_circ, r_now, *g.legend)
+        self.pins_xiF = PinLayer(g)
+        live(r_cur, r_curE, r_circ, r_now)
         self.fig_xiF = g
         self.figures.extend([f, g])
+
+    def pin_extra(self, label: str) -> None:
+        d = self.src_cur.data
+        self.pins_xiF.add(label, [d["phi0"]], [d["xi_F"]], ["ξ_F"])
+
+    def pin_layers(self) -> list[Any]:
+        return [*super().pin_layers(), self.pins_xiF]
 
     def _update_extra(self, sol: Solution, changed: set[str]) -> None:
         c = self.controls

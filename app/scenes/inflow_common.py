@@ -27,6 +27,7 @@ from ..figures import (
     FieldLayer,
     FittedRange,
     MergedFeatureLayer,
+    PinLayer,
     PointLayer,
     csv_download,
     figure_grid,
@@ -35,7 +36,8 @@ from ..figures import (
     make_figure,
     set_data,
 )
-from .base import Scene, link_profile_widgets, selector, slider
+from ..theme import fmt
+from .base import Scene, link_profile_widgets, pin_buttons, selector, slider
 from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, rounded
 
 __all__ = ["InflowScene", "cached_solution", "cached_xi_plot", "cached_xz_plot", "SOLVERS"]
@@ -291,6 +293,8 @@ class InflowScene(Scene):
         self.field_xz = FieldLayer(fxz, codes=True, contours=False)
         self.feat_xz = MergedFeatureLayer(fxz, kinds=("iso-line", *kinds), legend=False)
         self.pts_xz = PointLayer(fxz)
+        # pinned states (thin grey dashed), drawn under the live curves
+        self.pins_xi, self.pins_xz = PinLayer(fxi), PinLayer(fxz)
         for layer in (self.field_xi, self.feat_xi, self.pts_xi):
             layer.make_live()
         for layer in (self.field_xz, self.feat_xz, self.pts_xz):
@@ -321,6 +325,41 @@ class InflowScene(Scene):
 
     def extra_downloads(self) -> list[Any]:
         return []
+
+    # -- pins (compare states) -------------------------------------------------------------
+    #: the kinds of lines that a pin keeps (the structure; not the characteristics)
+    PIN_KINDS = ("shock", "semi-shock", "fan-edge")
+
+    def pin_label(self) -> str:
+        """The parameters of the current state, as a pin's label."""
+        c = self.controls
+        sym = {"phi0": "φ₀", "psiA": "ψ_A"}.get(self.inflow_param, self.inflow_param)
+        return (
+            f"γ = {fmt(c.gamma, 3)}, {sym} = {fmt(getattr(c, self.inflow_param), 3)}, "
+            f"S_r = {fmt(c.Sr, 3)}"
+        )
+
+    def pin(self) -> None:
+        """Keep the current structure lines (both plots) and the scene's curve, labelled."""
+        label = self.pin_label()
+        for layer, feat in ((self.pins_xi, self.feat_xi), (self.pins_xz, self.feat_xz)):
+            lines = feat.lines_by_kind()
+            xs = [x for k in self.PIN_KINDS for x in lines[k]["xs"]]
+            ys = [y for k in self.PIN_KINDS for y in lines[k]["ys"]]
+            names = [n for k in self.PIN_KINDS for n in lines[k]["name"]]
+            layer.add(label, xs, ys, names)
+        self.pin_extra(label)
+
+    def pin_extra(self, label: str) -> None:
+        """Pin the scene's own curve (ξ_F, ξ_C/ξ_B)."""
+
+    def clear_pins(self) -> None:
+        """Remove every pin of every figure."""
+        for layer in self.pin_layers():
+            layer.clear()
+
+    def pin_layers(self) -> list[PinLayer]:
+        return [self.pins_xi, self.pins_xz]
 
     # -- updates -------------------------------------------------------------------------
     def update(self, changed: set[str]) -> None:
@@ -529,6 +568,7 @@ class InflowScene(Scene):
             pn.widgets.IntSlider.from_param(
                 self.param.n_characteristics, sizing_mode="stretch_width"
             ),
+            pin_buttons(self),
         ]
 
     def sidebar(self) -> list[Any]:
