@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import panel as pn
 import param
-from bokeh.models import ColumnDataSource, LabelSet, Span
+from bokeh.models import ColumnDataSource, LabelSet, LinearAxis, Range1d, Span
 
 from segcore.flux import CubicFlux, QuadraticFlux
 
@@ -21,13 +21,14 @@ from .. import plots
 from ..figures import (
     FittedRange,
     PinLayer,
+    PointLayer,
     csv_download,
     figure_grid,
     live,
     make_figure,
     set_data,
 )
-from ..theme import fmt
+from ..theme import ACCENT, GREY, INK, fmt
 from .base import Scene, pin_buttons, selector, slider
 from .cache import flux_of
 
@@ -68,6 +69,11 @@ def _labels(fig: Any, source: ColumnDataSource, y: str, text: str, offset: tuple
     return lab
 
 
+#: The members of fig. 3a of part 2 and their dash styles (caption order).
+PAPER_GAMMAS = ((0.35, "dashed"), (0.9, "solid"))
+#: The members of fig. 4 of part 2 besides the quadratic (solid), and their dash styles.
+FIG4_GAMMAS = ((0.35, "dashed"), (0.9, "dashdot"))
+
 #: φ axis of the three figures (a little wider than [0, 1] so the end points show).
 _PHI_RANGE = (-0.02, 1.02)
 
@@ -87,15 +93,20 @@ class FluxScene(Scene):
         label="probe concentration φ (chords)",
     )
 
+    paper = param.Boolean(
+        True, label="the paper's curves: γ = 0.35, 0.9 and the quadratic (figs 3a, 4)"
+    )
+
     watch = ("gamma", "family", "Sr")
-    local_watch = ("probe",)
-    url_parameters = ("probe",)
+    local_watch = ("probe", "paper")
+    url_parameters = ("probe", "paper")
     explanation = _EXPLANATION
     presets = {
         "Part 2, fig. 3a: γ = 0.35 (convex) and the quadratic": {
             "family": "cubic",
             "gamma": 0.35,
             "probe": 0.5,
+            "paper": True,
         },
         "Part 2, fig. 3a/b: γ = 0.9 (non-convex), chords 1–φ_C, φ_D–1": {
             "family": "cubic",
@@ -107,12 +118,14 @@ class FluxScene(Scene):
             "gamma": 0.35,
             "Sr": 1.0,
             "probe": 0.5,
+            "paper": True,
         },
         "Part 2, fig. 4: velocities, γ = 0.9": {
             "family": "cubic",
             "gamma": 0.9,
             "Sr": 1.0,
             "probe": 0.5,
+            "paper": True,
         },
         "Part 4, fig. 7b: chords at φ = φ_R, γ = 0.9": {
             "family": "cubic",
@@ -143,9 +156,35 @@ class FluxScene(Scene):
             line_width=1.2,
             legend_label="quadratic (2.14)",
         )
+        # fig. 3a: γ = 0.35 thick dashed (convex), γ = 0.90 thick solid (non-convex) with its
+        # inflexion φ_inf (grey circle), the quadratic thin solid
+        self.paper_renderers: list[Any] = []
+        for gam, dash in PAPER_GAMMAS:
+            fx = CubicFlux(gam)
+            F = np.asarray(fx.F(quad["phi"]), dtype=float)
+            self.paper_renderers.append(
+                f1.line(
+                    quad["phi"],
+                    F,
+                    line_color=INK,
+                    line_width=2.2,
+                    line_dash=dash,
+                    legend_label=f"γ = {gam:.2f} (fig. 3a)",
+                )
+            )
+            if fx.phi_inf is not None and fx.phi_inf <= 1.0:
+                p = float(fx.phi_inf)
+                self.paper_renderers.append(
+                    f1.scatter([p], [float(fx.F(p))], size=9, color=GREY, legend_label="φ_inf")
+                )
         self.src_F = ColumnDataSource({"phi": [], "F": [], "negF": []})
         r_F = f1.line(
-            "phi", "F", source=self.src_F, line_color="#111111", line_width=3, legend_label="F(φ)"
+            "phi",
+            "F",
+            source=self.src_F,
+            line_color=ACCENT,
+            line_width=3,
+            legend_label="current F(φ)",
         )
         self.src_probe_chords = ColumnDataSource(plots.empty_lines())
         r_pc = f1.multi_line(
@@ -207,22 +246,49 @@ class FluxScene(Scene):
             y_range=(0.0, 1.0),
         )
         self.w_range = FittedRange(f3.y_range, shrink=0.6)
+        # the upper axis of fig. 4: the large-particle concentration 1 − φ
+        f3.extra_x_ranges = {"large": Range1d(1.0 - _PHI_RANGE[0], 1.0 - _PHI_RANGE[1])}
+        f3.add_layout(
+            LinearAxis(x_range_name="large", axis_label="1 − φ (large-particle concentration)"),
+            "above",
+        )
+        # fig. 4: large grey, small black; quadratic solid, γ = 0.35 dashed, γ = 0.9 dash-dot
+        self.src_wref: dict[float, ColumnDataSource] = {}
+        for gam, dash in ((0.0, "solid"), *FIG4_GAMMAS):
+            src = ColumnDataSource({"phi": [], "wl": [], "ws": []})
+            name = "quadratic" if gam == 0.0 else f"γ = {gam:g}"
+            for col, colour in (("wl", GREY), ("ws", INK)):
+                self.paper_renderers.append(
+                    f3.line(
+                        "phi",
+                        col,
+                        source=src,
+                        line_color=colour,
+                        line_width=1.8,
+                        line_dash=dash,
+                        legend_label=f"{name} (fig. 4)",
+                    )
+                )
+            self.src_wref[gam] = src
+        self.pts_w = PointLayer(f3, color=INK, size=8)
+        self.paper_renderers += [self.pts_w.renderer, self.pts_w.labels]
         self.src_w = ColumnDataSource({"phi": [], "one_minus_phi": [], "wl": [], "ws": []})
         r_wl = f3.line(
             "phi",
             "wl",
             source=self.src_w,
-            line_color="#888888",
+            line_color=ACCENT,
+            line_alpha=0.55,
             line_width=3,
-            legend_label="|w^l| large",
+            legend_label="current |w^l| (large)",
         )
         r_ws = f3.line(
             "phi",
             "ws",
             source=self.src_w,
-            line_color="#111111",
+            line_color=ACCENT,
             line_width=3,
-            legend_label="|w^s| small",
+            legend_label="current |w^s| (small)",
         )
         self.src_wmax = ColumnDataSource({"phi": [], "w": [], "label": []})
         r_wm = f3.scatter("phi", "w", source=self.src_wmax, size=9, color="#c0392b")
@@ -255,6 +321,11 @@ class FluxScene(Scene):
             pinf = flux.phi_inf
             self.span_inf.visible = pinf is not None and pinf < 1.0
             self.span_inf.location = float(pinf) if pinf is not None else 0.0
+        if changed & {"paper"}:
+            for r in self.paper_renderers:
+                r.visible = bool(self.paper)
+        if changed & {"Sr"} or not len(self.src_wref[0.0].data["phi"]):
+            self._update_fig4(Sr)
         if changed & {"gamma", "family", "Sr"}:
             w = plots.velocity_curves(flux, Sr)
             set_data(self.src_w, w)
@@ -283,6 +354,29 @@ class FluxScene(Scene):
             self.src_chords, {k: v[:n_fixed] + v[n_fixed + 2 :] for k, v in probe_chords.items()}
         )
         self.set_text(self.summary, self._summary_md(flux, Sr, probe))
+
+    def _update_fig4(self, Sr: float) -> None:
+        """The velocities of fig. 4 at this S_r, and its points A, B, C (part 2 §3)."""
+        for gam, src in self.src_wref.items():
+            fx = QuadraticFlux() if gam == 0.0 else CubicFlux(gam)
+            w = plots.velocity_curves(fx, Sr)
+            set_data(src, {k: w[k] for k in ("phi", "wl", "ws")})
+        convex, nonconvex = CubicFlux(FIG4_GAMMAS[0][0]), CubicFlux(FIG4_GAMMAS[1][0])
+        pc = float(nonconvex.phi_crit)
+        # A: a small grain among large ones, |w^s|(0) = S_r F′(0); B: a large grain among
+        # small ones, |w^l|(1) = −S_r F′(1) (γ = 0.35); C: the fastest large grains at φ_C
+        # (γ = 0.9), faster than an isolated one
+        self.pts_w.update(
+            {
+                "x": [0.0, 1.0, pc],
+                "y": [
+                    Sr * float(convex.dF(0.0)),
+                    -Sr * float(convex.dF(1.0)),
+                    float(nonconvex.w_large(pc, Sr)),
+                ],
+                "label": ["A", "B", "C"],
+            }
+        )
 
     def _summary_md(self, flux: Any, Sr: float, probe: float) -> str:
         def fmt(v: float | None) -> str:

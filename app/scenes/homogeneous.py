@@ -211,11 +211,33 @@ class HomogeneousScene(InflowScene):
             y_range=(0.0, 1.0),
         )
         self.xiF_range = FittedRange(g.y_range, pad=0.03, shrink=0.6)
+        # fig. 9 inset: ξ_E(φ₀) (5.8) of the same fluxes, in the same styles
+        h = make_figure(
+            "Inset of fig. 9: intermediate distance ξ_E(φ₀)  (5.8)",
+            "φ₀ (dimensionless)",
+            "ξ_E (dimensionless)",
+            height=220,
+            x_range=(-0.02, 1.02),
+            y_range=(0.0, 1.0),
+        )
+        self.xiE_range = FittedRange(h.y_range, pad=0.03, shrink=0.6)
         self.src_ref = {}
         for gam, label, style in _REFERENCE_GAMMAS:
-            src = ColumnDataSource({"phi0": [], "xi_F": []})
+            src = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
             g.line("phi0", "xi_F", source=src, legend_label=label, **style)
+            h.line("phi0", "xi_E", source=src, legend_label=label, **style)
             self.src_ref[gam] = src
+        # the black circles of fig. 9: where ξ_F changes form (φ₀ = φ_D, (5.14))
+        self.src_ref_circles = ColumnDataSource({"phi0": [], "xi_F": []})
+        g.scatter(
+            "phi0",
+            "xi_F",
+            source=self.src_ref_circles,
+            size=9,
+            color="#111111",
+            legend_label="φ₀ = φ_D",
+        )
+        self.fig_xiE = h
         self.src_cur = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
         r_cur = g.line(
             "phi0",
@@ -241,7 +263,6 @@ class HomogeneousScene(InflowScene):
             source=self.src_circles,
             size=9,
             color="#111111",
-            legend_label="φ₀ = φ_D",
         )
         self.src_now = ColumnDataSource({"phi0": [], "xi": [], "label": []})
         r_now = g.scatter(
@@ -256,7 +277,7 @@ class HomogeneousScene(InflowScene):
         self.pins_xiF = PinLayer(g)
         live(r_cur, r_curE, r_circ, r_now)
         self.fig_xiF = g
-        self.figures.extend([f, g])
+        self.figures.extend([f, g, h])
 
     def pin_extra(self, label: str) -> None:
         d = self.src_cur.data
@@ -273,16 +294,24 @@ class HomogeneousScene(InflowScene):
         Sr = rounded(c.Sr)
         if changed & {"Sr", "family", "*"} or len(self.src_ref[0.0].data["phi0"]) == 0:
             fam = c.family if c.family in ("cubic", "quartic") else "cubic"
+            circles: dict[str, list[float]] = {"phi0": [], "xi_F": []}
             for gam, src in self.src_ref.items():
                 d = xi_F_family("quadratic" if gam == 0.0 else fam, gam, Sr)
-                set_data(src, {"phi0": d["phi0"], "xi_F": d["xi_F"]})
+                set_data(src, {"phi0": d["phi0"], "xi_F": d["xi_F"], "xi_E": d["xi_E"]})
+                if d["phi_D"] is not None and d["xi_F_at_phi_D"] is not None:
+                    circles["phi0"].append(float(d["phi_D"]))
+                    circles["xi_F"].append(float(d["xi_F_at_phi_D"]))
+            set_data(self.src_ref_circles, circles)
+            e = np.concatenate([np.asarray(v.data["xi_E"], float) for v in self.src_ref.values()])
+            e = e[np.isfinite(e)]  # the quadratic has no point E
+            self.xiE_range.fit(0.0, float(e.max()) if e.size else 1.0, force=self.reframe)
         cur = xi_F_family(c.family, rounded(c.gamma), Sr)
         set_data(self.src_cur, {"phi0": cur["phi0"], "xi_F": cur["xi_F"], "xi_E": cur["xi_E"]})
         top = [
             np.nanmax(np.asarray(src.data["xi_F"], dtype=float), initial=0.0)
             for src in (*self.src_ref.values(), self.src_cur)
         ]
-        self.xiF_range.fit(0.0, float(max(top)) if max(top) > 0 else 1.0)
+        self.xiF_range.fit(0.0, float(max(top)) if max(top) > 0 else 1.0, force=self.reframe)
         pD, xD = cur["phi_D"], cur["xi_F_at_phi_D"]
         set_data(
             self.src_circles,
