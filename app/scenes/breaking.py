@@ -10,20 +10,37 @@ from __future__ import annotations
 
 import time
 from collections import Counter
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
 import panel as pn
 import param
 from bokeh.events import Tap
-from bokeh.models import ColumnDataSource, Span
+from bokeh.models import Arrow, ColumnDataSource, Span, VeeHead
 
 from segcore.waves.breaking import GAMMA_TAIL, breaking_wave
-from segcore.waves.paths import default_x_start, entry_range, particle_path, recirculation_times
+from segcore.waves.paths import (
+    critical_heights,
+    default_x_start,
+    entry_range,
+    particle_path,
+    recirculation_times,
+)
 
 from ..controls import profile_spec
-from ..figures import FeatureLayer, FieldLayer, PointLayer, csv_download, figure_grid, make_figure
+from ..figures import (
+    _DASH,
+    FeatureLayer,
+    FieldLayer,
+    PointLayer,
+    csv_download,
+    figure_grid,
+    make_figure,
+    set_data,
+)
 from ..plots import columns_to_csv
+from ..theme import ACCENT, GREY, INK, SPECIES_STYLE
 from .base import Scene, link_profile_widgets, slider
 from .cache import cached_flux, cached_profile, rounded
 
@@ -45,6 +62,14 @@ The lens has length $$-4\psi_R = (1-\alpha)(H_{up}-H_{down})^2/S_r$$ (2.16), (2.
 $$d\psi^l/d\xi = F/(1-\phi),\ d\psi^s/d\xi = -F/\phi$$ (3.3). **Tap the field** to launch a particle.
 """
 
+
+def _structure_of(gamma: float) -> str:
+    """The breaking-wave structure of the cubic flux (§2 of part 4: γ = 1/2, Γ)."""
+    return (
+        "convex-lens" if gamma <= 0.5 else "nonconvex-lens" if gamma <= GAMMA_TAIL else "lens-tail"
+    )
+
+
 STRUCTURE_LABEL = {
     "convex-lens": "convex lens (γ ≤ 1/2, fig. 10a)",
     "nonconvex-lens": "non-convex lens (1/2 < γ ≤ Γ, fig. 10b)",
@@ -56,6 +81,72 @@ def unfold(sol, psi: np.ndarray, upper: bool) -> np.ndarray:
     """Height in the characteristics diagram: −ψ below z_R, ψ − 2ψ_R above (fig. 10)."""
     psi = np.asarray(psi, dtype=float)
     return psi - 2.0 * sol.frame.psi_R if upper else -psi
+
+
+#: Fig. 16 of part 4: the three structures of fig. 12 (γ, dash style), H_up = 0.9,
+#: H_down = 0.1, linear profile α = 0.5, S_r = 1; large particles start at x = 0.1888.
+FIG16_GAMMAS = ((0.35, "dashed"), (0.65, "dashdot"), (0.9, "solid"))
+FIG16_X_START = 0.1888
+#: The inset of fig. 16 spans z_enter ∈ [H_down, H_down + this].
+FIG16_INSET = 0.012
+
+
+def entry_heights(sol, species: str, n: int = 40) -> np.ndarray:
+    """Entry heights for a recirculation-time curve: clustered at the lower end, and on both
+    sides of the critical height Z*_A^l of a lens-tail (figs 15–16 of part 4).
+
+    A quarter of the points are spaced geometrically towards the lower end of the entry
+    range (the times rise steeply towards H_down for a lens-tail), the rest evenly; for
+    large particles in a lens-tail six points sit within 1e-4 of Z*_A^l, where the curve
+    has its corner (paths below it also cross the tail).
+    """
+    lo, hi = entry_range(sol, species)
+    k = max(n // 4, 2)
+    frac = np.concatenate([np.geomspace(1e-4, 0.08, k), np.linspace(0.1, 0.98, n - k)])
+    z = lo + (hi - lo) * frac
+    zc = critical_heights(sol).get("Z_A_large") if species == "large" else None
+    if zc is not None and lo < zc - 1e-4 and zc + 1e-4 < hi:
+        z = np.concatenate([z, zc + np.array([-1e-4, -1e-5, -1e-6, 1e-6, 1e-5, 1e-4])])
+    return np.unique(z)
+
+
+@lru_cache(maxsize=2)
+def fig16_curves(species: str = "large") -> dict[float, dict[str, np.ndarray]]:
+    """Recirculation time against entry height for the three structures of fig. 16.
+
+    About 40 particle paths per structure, computed once per process (a few seconds).
+    """
+    out = {}
+    for gam, _ in FIG16_GAMMAS:
+        sol = breaking_wave(gamma=gam, alpha=0.5, Hup=0.9, Hdown=0.1, Sr=1.0)
+        z = entry_heights(sol, species)
+        x0 = FIG16_X_START if species == "large" else default_x_start(sol, species)
+        t, _ = recirculation_times(sol, species, z, x0, n=30)
+        zc = critical_heights(sol).get("Z_A_large")
+        out[gam] = {"z": z, "t": t, "Z_A": np.array([np.nan if zc is None else zc])}
+    return out
+
+
+def _arrow_at_middle(x: np.ndarray, z: np.ndarray) -> tuple[float, float, float, float] | None:
+    """(x0, z0, x1, z1) of an arrow halfway along a path (in arc length), pointing onwards.
+
+    The path is ordered in time (segcore's particle paths run from the start line back to
+    it); the arrow spans 2 % of the path's length, so its direction is well defined.
+    """
+    ok = np.isfinite(x) & np.isfinite(z)
+    x, z = x[ok], z[ok]
+    if x.size < 2:
+        return None
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(z)))])
+    if s[-1] <= 0.0:
+        return None
+    a, b = 0.5 * s[-1], 0.52 * s[-1]
+    return (
+        float(np.interp(a, s, x)),
+        float(np.interp(a, s, z)),
+        float(np.interp(b, s, x)),
+        float(np.interp(b, s, z)),
+    )
 
 
 def _num(default, soft, step, label, hard=(-1e3, 1e3)):
@@ -72,9 +163,12 @@ class BreakingScene(Scene):
         default="large", objects=["large", "small"], label="particle to launch"
     )
     launched = param.List(default=[], label="launched particles (species, z)")
+    fig16 = param.Boolean(
+        False, label="fig. 16: recirculation times of the three structures (a few seconds)"
+    )
 
     watch = ("gamma", "alpha", "beta", "Sr", "profile", "family")
-    local_watch = ("Hup", "Hdown", "species", "launched")
+    local_watch = ("Hup", "Hdown", "species", "launched", "fig16")
     url_parameters = ("Hup", "Hdown", "species")
     explanation = _EXPLANATION
     presets = {
@@ -105,6 +199,17 @@ class BreakingScene(Scene):
             "Sr": 1.0,
             "profile": "linear",
         },
+        "Fig. 16: recirculation times of the three structures (large particles)": {
+            "family": "cubic",
+            "gamma": 0.9,
+            "alpha": 0.5,
+            "Hup": 0.9,
+            "Hdown": 0.1,
+            "Sr": 1.0,
+            "profile": "linear",
+            "species": "large",
+            "fig16": True,
+        },
     }
     n_paths = 5
     n_curve = 40
@@ -131,14 +236,41 @@ class BreakingScene(Scene):
         self.field = FieldLayer(self.fig_field, contours=False)
         self.field_features = FeatureLayer(self.fig_field)
         self.points = PointLayer(self.fig_field)
-        self.path_src = ColumnDataSource({"xs": [], "ys": [], "species": [], "color": []})
-        self.fig_field.multi_line(
-            "xs", "ys", source=self.path_src, line_color="color", line_width=2
+        # fig. 13: large-particle paths solid with black arrows, small ones dashed with red
+        self.path_src = ColumnDataSource(
+            {"xs": [], "ys": [], "species": [], "color": [], "dash": []}
         )
+        self.fig_field.multi_line(
+            "xs", "ys", source=self.path_src, line_color="color", line_dash="dash", line_width=2
+        )
+        self.arrow_src = {
+            k: ColumnDataSource({"x0": [], "y0": [], "x1": [], "y1": []}) for k in SPECIES_STYLE
+        }
+        for k, st in SPECIES_STYLE.items():
+            head = VeeHead(size=11, fill_color=st["color"], line_color=st["color"])
+            self.fig_field.add_layout(
+                Arrow(
+                    end=head,
+                    source=self.arrow_src[k],
+                    x_start="x0",
+                    y_start="y0",
+                    x_end="x1",
+                    y_end="y1",
+                    line_alpha=0.0,
+                )
+            )
         self.fig_field.on_event(Tap, self._on_tap)
         self.fig_time = make_figure("recirculation time  (fig. 16)", "z_enter", "t")
         self.time_src = ColumnDataSource({"z": [], "t": [], "z_exit": []})
-        self.fig_time.line("z", "t", source=self.time_src, line_width=2, color="#1f4e9c")
+        self.fig_time.line(
+            "z",
+            "t",
+            source=self.time_src,
+            line_width=2.5,
+            color=ACCENT,
+            legend_label="current parameters",
+        )
+        self._build_fig16()
         self.fig_strip = make_figure("structure against γ", "γ", "", height=150)
         self.fig_strip.yaxis.visible = False
         bands = {
@@ -166,7 +298,13 @@ class BreakingScene(Scene):
                 Span(location=v, dimension="height", line_color="#111111", line_width=2)
             )
         self.structure_label = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
-        self.figures = [self.fig_field, self.fig_char, self.fig_time, self.fig_strip]
+        self.figures = [
+            self.fig_field,
+            self.fig_char,
+            self.fig_time,
+            self.fig_time_inset,
+            self.fig_strip,
+        ]
         self.sol = None
         #: what each output was last drawn from (an output is recomputed only if its key moved)
         self._drawn: dict[str, Any] = {}
@@ -178,6 +316,61 @@ class BreakingScene(Scene):
         #: None: detect a drag (rapid updates inside a server); True/False: force it
         self.force_drag: bool | None = None
         self.fast_path = True
+
+    def _build_fig16(self) -> None:
+        """Fig. 16 of part 4: the three structures' curves and the inset near H_down."""
+        self.fig_time_inset = make_figure(
+            "inset of fig. 16: z_enter near H_down = 0.1",
+            "z_enter",
+            "t",
+            height=240,
+            x_range=(0.1 - 0.04 * FIG16_INSET, 0.1 + FIG16_INSET),
+        )
+        self.fig_time_inset.visible = False
+        self.fig16_src: dict[float, ColumnDataSource] = {}
+        self.fig16_inset_src: dict[float, ColumnDataSource] = {}
+        self.fig16_renderers: list[Any] = []
+        for gam, dash in FIG16_GAMMAS:
+            label = f"fig. 16, γ = {gam:g} ({STRUCTURE_LABEL[_structure_of(gam)].split(' (')[0]})"
+            for fig, store in (
+                (self.fig_time, self.fig16_src),
+                (self.fig_time_inset, self.fig16_inset_src),
+            ):
+                src = ColumnDataSource({"z": [], "t": []})
+                r = fig.line(
+                    "z",
+                    "t",
+                    source=src,
+                    line_color=INK,
+                    line_width=1.8,
+                    line_dash=dash,
+                    legend_label=label,
+                    visible=False,
+                )
+                store[gam] = src
+                self.fig16_renderers.append(r)
+        # Z*_A^l of the lens-tail: below it, large grains also cross the tail
+        self.fig16_zc = Span(
+            location=0.1, dimension="height", line_color=GREY, line_dash="dotted", visible=False
+        )
+        self.fig_time_inset.add_layout(self.fig16_zc)
+
+    def _draw_fig16(self) -> None:
+        """Show or hide fig. 16's reference curves (computed once per process)."""
+        on = bool(self.fig16)
+        for r in self.fig16_renderers:
+            r.visible = on
+        self.fig_time_inset.visible = self.fig16_zc.visible = on
+        if not on:
+            return
+        curves = fig16_curves("large")
+        for gam, d in curves.items():
+            set_data(self.fig16_src[gam], {"z": d["z"], "t": d["t"]})
+            near = d["z"] <= 0.1 + FIG16_INSET
+            set_data(self.fig16_inset_src[gam], {"z": d["z"][near], "t": d["t"][near]})
+        zc = curves[FIG16_GAMMAS[-1][0]]["Z_A"][0]
+        if np.isfinite(zc):
+            self.fig16_zc.location = float(zc)
 
     # -- computation ---------------------------------------------------------------------
     def _wave_key(self) -> tuple[Any, ...]:
@@ -230,6 +423,9 @@ class BreakingScene(Scene):
         if self._drawn.get("paths") != pkey:
             self._draw_paths()
             self._drawn["paths"] = pkey
+        if self._drawn.get("fig16") != self.fig16:
+            self._draw_fig16()
+            self._drawn["fig16"] = self.fig16
         if self._drawn.get("curve") != self.species:
             if drag:
                 self.fig_time.title.text = (
@@ -343,23 +539,30 @@ class BreakingScene(Scene):
 
     def _draw_paths(self) -> None:
         sol = self.sol
-        colors = {"large": "#111111", "small": "#c0392b"}
         items = [(self.species, float(z)) for z in self.default_heights(sol, self.species)]
         items += [(s, float(z)) for s, z in self.launched]
-        xs, ys, sp, col = [], [], [], []
+        xs, ys, sp, col, dash = [], [], [], [], []
+        arrows = {k: {"x0": [], "y0": [], "x1": [], "y1": []} for k in SPECIES_STYLE}
         for s, z in items:
             lo, hi = entry_range(sol, s)
             if not lo < z < hi:
                 continue
             p = particle_path(sol, s, z, n=60)
-            xs.append(list(p.x)), ys.append(list(p.z)), sp.append(s), col.append(colors[s])
-        self.path_src.data = {"xs": xs, "ys": ys, "species": sp, "color": col}
+            xs.append(list(p.x)), ys.append(list(p.z)), sp.append(s)
+            col.append(SPECIES_STYLE[s]["color"])
+            dash.append(list(_DASH[SPECIES_STYLE[s]["dash"]]))
+            head = _arrow_at_middle(np.asarray(p.x, float), np.asarray(p.z, float))
+            if head is not None:  # halfway along the path, in the direction of motion
+                for key, v in zip(("x0", "y0", "x1", "y1"), head, strict=True):
+                    arrows[s][key].append(v)
+        self.path_src.data = {"xs": xs, "ys": ys, "species": sp, "color": col, "dash": dash}
+        for k, src in self.arrow_src.items():
+            src.data = arrows[k]
         self.compute_counts["paths"] += 1
 
     def _draw_curve(self) -> None:
         sol = self.sol
-        lo, hi = entry_range(sol, self.species)
-        zz = lo + (hi - lo) * np.linspace(0.01, 0.99, self.n_curve)
+        zz = entry_heights(sol, self.species, self.n_curve)
         t, ze = recirculation_times(sol, self.species, zz, default_x_start(sol, self.species), n=30)
         self.time_src.data = {"z": zz, "t": t, "z_exit": ze}
         self.fig_time.title.text = f"recirculation time of {self.species} particles  (fig. 16)"
