@@ -24,6 +24,7 @@ from segcore.profiles import LinearProfile
 from segcore.waves.breaking import breaking_wave
 
 from ..figures import figure_grid, make_figure
+from ..theme import INK, PHI_PALETTE, fmt
 from .base import Scene, slider
 from .solver_common import BackgroundSolve
 
@@ -40,6 +41,10 @@ frame (aligned in x, where the steady position is neutral).
 """
 
 
+#: The times of panels (a)–(d) of fig. 9, part 4; panel (e) is the steady wave.
+FIG9_TIMES = (0.0, 0.5, 1.0, 1.5)
+
+
 def _num(default, soft, step, label, hard=(-1e3, 1e3)):
     return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
 
@@ -53,33 +58,78 @@ class WaveFormationScene(BackgroundSolve, Scene):
     t_end = _num(20.0, (1.0, 60.0), 0.5, "t end")
     n = param.Integer(40, bounds=(-10, 2000), softbounds=(16, 128), label="cells in z")
     frame = param.Integer(0, bounds=(0, 10_000), label="frame")
+    fig9 = param.Boolean(
+        False, label="fig. 9 panels: t = 0, 0.5, 1, 1.5 and the steady wave (part 4)"
+    )
 
-    local_watch = ("gamma", "alpha", "Sr", "t_end", "n", "frame")
+    local_watch = ("gamma", "alpha", "Sr", "t_end", "n", "frame", "fig9")
     url_parameters = ("gamma", "alpha", "Sr", "t_end", "n")
     explanation = _EXPLANATION
     presets = {
-        "Fig. 9: quadratic flux, a lens forms (γ = 0)": {"gamma": 0.0, "alpha": 0.5},
+        "Fig. 9: quadratic flux, a lens forms (γ = 0)": {
+            "gamma": 0.0,
+            "alpha": 0.5,
+            "t_end": 20.0,
+            "fig9": True,
+        },
         "Fig. 12(b): non-convex lens (γ = 0.65)": {"gamma": 0.65, "alpha": 0.5},
         "Fig. 12(c): lens-tail (γ = 0.9)": {"gamma": 0.9, "alpha": 0.5},
     }
-    n_frames = 60
+    #: snapshots of a run (every t_end/80: 0.25 for t_end = 20, so fig. 9's times are frames)
+    n_frames = 80
 
     def _build(self) -> None:
         self._build_runner()
-        self.mapper = LinearColorMapper(palette="Viridis256", low=0.0, high=1.0)
+        self.mapper = LinearColorMapper(palette=PHI_PALETTE, low=0.0, high=1.0)
         self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
         f = make_figure("φ(x, z, t)", "x (wave frame)", "z", height=380)
         f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
                 color_mapper=self.mapper)  # fmt: skip
         f.add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
         self.src_feat = ColumnDataSource({"xs": [], "ys": [], "kind": []})
-        f.multi_line("xs", "ys", source=self.src_feat, line_color="#ffffff", line_width=1.5)
+        f.multi_line("xs", "ys", source=self.src_feat, line_color=INK, line_width=1.5)
         self.fig = f
-        self.figures = [self.fig]
+        self._build_fig9()
+        self.figures = [self.fig, *self.fig9_figs]
         self.player = pn.widgets.Player(start=0, end=1, value=0, loop_policy="once",
                                         interval=120, sizing_mode="stretch_width")  # fmt: skip
         self.player.link(self, value="frame")
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
+
+    def _build_fig9(self) -> None:
+        """Fig. 9 of part 4: the field at t = 0, 0.5, 1, 1.5 and the steady wave (e)."""
+        self.fig9_figs, self.fig9_src = [], []
+        for k in range(len(FIG9_TIMES) + 1):
+            g = make_figure(f"({'abcde'[k]})", "x (wave frame, dimensionless)", "z / h", height=230)
+            src = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
+            g.image("image", x="x", y="y", dw="dw", dh="dh", source=src, color_mapper=self.mapper)
+            g.visible = False
+            self.fig9_figs.append(g)
+            self.fig9_src.append(src)
+        # (e): the steady exact wave, its shocks and fan edges drawn on the last frame
+        self.fig9_figs[-1].multi_line(
+            "xs", "ys", source=self.src_feat, line_color=INK, line_width=1.5
+        )
+        self.fig9_figs[-1].add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
+
+    def _show_fig9(self) -> None:
+        """Fill the fig. 9 panels from the result (the frames nearest to t = 0, 0.5, 1, 1.5)."""
+        on = bool(self.fig9) and self.result is not None
+        for g in self.fig9_figs:
+            g.visible = on
+        if not on:
+            return
+        r = self.result
+        t = np.asarray(r["history"]["t"])
+        hist = np.asarray(r["history"]["phi"])
+        x = np.asarray(r["field"]["x"])
+        dx = x[1] - x[0]
+        frames = [int(np.argmin(np.abs(t - v))) for v in FIG9_TIMES] + [len(t) - 1]
+        for j, (k, g, src) in enumerate(zip(frames, self.fig9_figs, self.fig9_src, strict=True)):
+            src.data = {"image": [hist[k]], "x": [x[0] - dx / 2], "y": [0.0],
+                        "dw": [x[-1] - x[0] + dx], "dh": [1.0]}  # fmt: skip
+            what = "steady wave" if j == len(FIG9_TIMES) else "t"
+            g.title.text = f"({'abcde'[j]}) {what} — frame t = {fmt(t[k], 3)}"
 
     def job_key(self) -> tuple:
         return tuple(round(float(getattr(self, k)), 12) for k in self.url_parameters)
@@ -105,9 +155,11 @@ class WaveFormationScene(BackgroundSolve, Scene):
         return run
 
     def update(self, changed: set[str]) -> None:
-        if changed == {"frame"}:
-            if self.result is not None:
+        if changed <= {"frame", "fig9"}:
+            if self.result is not None and "frame" in changed:
                 self._show_frame(self.frame)
+            if "fig9" in changed:
+                self._show_fig9()
             return
         self.start_run()
 
@@ -123,6 +175,7 @@ class WaveFormationScene(BackgroundSolve, Scene):
 
     def show_result(self, r: dict) -> None:
         self.src_feat.data = r["features"]
+        self._show_fig9()
         last = len(r["history"]["t"]) - 1
         self.player.end = last
         self._show_frame(last)

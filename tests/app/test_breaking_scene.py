@@ -91,7 +91,8 @@ def test_bad_input_shows_alert_and_keeps_plots(scene):
 
 
 def test_presets_reproduce_fig12(scene):
-    for label, g in zip(scene.presets, (0.35, 0.65, 0.9), strict=True):
+    fig12 = [p for p in scene.presets if p.startswith("Fig. 12")]
+    for label, g in zip(fig12, (0.35, 0.65, 0.9), strict=True):
         scene.apply_preset(label)
         assert scene.controls.gamma == g
         assert scene.sol.structure == breaking_wave(g, 0.5).structure

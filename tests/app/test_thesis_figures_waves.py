@@ -97,3 +97,25 @@ def test_fig13_paths_dashed_small_solid_large_with_arrows(species):
         i1 = np.argmin(np.hypot(xs - x1, ys - y1))
         assert i1 >= i0 and np.hypot(x1 - x0, y1 - y0) > 0
         assert np.hypot(xs[i0] - x0, ys[i0] - y0) < 0.05
+
+
+def test_part4_fig9_time_series_panels():
+    from app.scenes.wave_formation import FIG9_TIMES, WaveFormationScene
+
+    s = WaveFormationScene(Controls())
+    s.param.update(gamma=0.0, alpha=0.5, Sr=1.0, t_end=2.0, n=16, fig9=True)
+    s.activate()
+    assert s.wait(120)
+    r = s.result
+    t = np.asarray(r["history"]["t"])
+    assert all(g.visible for g in s.fig9_figs) and len(s.fig9_figs) == len(FIG9_TIMES) + 1
+    for v, src, g in zip(FIG9_TIMES, s.fig9_src, s.fig9_figs, strict=False):
+        k = int(np.flatnonzero(np.isclose(t, v, atol=1e-9))[0])  # the snapshot at that time
+        np.testing.assert_array_equal(src.data["image"][0], r["history"]["phi"][k])
+        assert f"t = {v:g}" in g.title.text
+    np.testing.assert_array_equal(s.fig9_src[-1].data["image"][0], r["history"]["phi"][-1])
+    # (a) the initial monotone interface; the steady panel carries the exact wave's lines
+    assert np.all(np.diff(s.fig9_src[0].data["image"][0], axis=0) <= 1e-12)
+    assert len(s.src_feat.data["xs"]) > 0
+    s.fig9 = False
+    assert not any(g.visible for g in s.fig9_figs)
