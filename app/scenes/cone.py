@@ -23,10 +23,12 @@ from segcore.cone.simulation import GATE_RADIUS, ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
 from ..figures import figure_grid, make_figure
+from ..theme import errata_note, fmt
 from . import cone_plots as cp
 from .base import Scene, slider
 from .cone_runner import BoundedCache, SimRunner
 from .cone_sim_view import PLAN_RIM_MM, ConeSimViews
+from .stale import StaleMarks
 
 __all__ = ["ConeScene"]
 
@@ -54,7 +56,7 @@ printed (5.58) implies and as the overhead photographs of Table B measure.
 """
 
 
-class ConeScene(ConeSimViews, Scene):
+class ConeScene(StaleMarks, ConeSimViews, Scene):
     """Steady theory, Tables B–C and the axisymmetric simulation of part 5."""
 
     Q = _num(20.0, (5.0, 40.0), 0.1, "Q (cm³/s, gate flux)", 1e3)
@@ -237,6 +239,13 @@ class ConeScene(ConeSimViews, Scene):
         g.legend.location = "top_left"
         self.fig_fingers = g
 
+    # -- the simulation's figures: stale while a run is not done (app.scenes.stale) ---------
+    def stale_figures(self) -> list[Any]:
+        return [self.fig_sim, self.fig_front, self.fig_plan]
+
+    def result_label(self, result: Any) -> str:
+        return f"Q = {fmt(result.config.Q * 1e6, 4)} cm³/s"
+
     # -- helpers -----------------------------------------------------------------------
     def material(self) -> Material:
         """The scene's material (raises ValueError naming a bad parameter)."""
@@ -327,8 +336,14 @@ class ConeScene(ConeSimViews, Scene):
             ("fit kQ + e at this Q", f"{float(fit.r_crit(self.Q)):.1f} mm"),
             ("r where h = h_stop (Fr = β)", f"{rs:.1f} mm"),
         ]
-        self.summary.object = "| quantity | value |\n|---|---|\n" + "\n".join(
-            f"| {a} | {b} |" for a, b in rows
+        self.summary.object = (
+            "| quantity | value |\n|---|---|\n"
+            + "\n".join(f"| {a} | {b} |" for a, b in rows)
+            + "\n\n"
+            + errata_note(
+                f"h_crit = {fmt(hc * 1e3, 4)} mm differs from the thesis: (5.64) is printed "
+                "as (2πkU₀)^{2/5} with 1.10 mm; (5.63) gives the exponent −2/5 (erratum 1)"
+            )
         )
 
     # -- layout ------------------------------------------------------------------------
@@ -354,7 +369,8 @@ class ConeScene(ConeSimViews, Scene):
 
     def main(self) -> Any:
         controls = pn.Column(
-            pn.Row(self.run_button, self.sweep_button, self.cancel_button),
+            # wraps on a narrow column: no button overlaps another
+            pn.FlexBox(self.run_button, self.sweep_button, self.cancel_button),
             self.progress,
             self.status,
             self.player,

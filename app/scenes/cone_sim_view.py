@@ -24,6 +24,7 @@ from segcore.cone.simulation import ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
 from ..figures import make_figure
+from ..theme import PHI_PALETTE
 from . import cone_plots as cp
 
 __all__ = ["ConeSimViews"]
@@ -123,7 +124,7 @@ class ConeSimViews:
             height=420,
         )
         self.cmap = LinearColorMapper(
-            palette="Oranges256", low=2.5, high=0.0, nan_color=(0, 0, 0, 0)
+            palette=PHI_PALETTE, low=2.5, high=0.0, nan_color=(0, 0, 0, 0)
         )
         self.src_plan = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
         f.image(
@@ -178,7 +179,10 @@ class ConeSimViews:
         k = int(np.clip(k, 0, res.t.size - 1))
         cols = cp.frame_columns(res, k)
         self.src_frame.data = cols
-        self.fig_sim.title.text = f"Simulation h(r, t) at t = {res.t[k]:.2f} s  (§5.4)"
+        q = res.config.Q * 1e6
+        self.fig_sim.title.text = (
+            f"Simulation h(r, t) at t = {res.t[k]:.2f} s, Q = {q:.4g} cm³/s  (§5.4)"
+        )
         self._plan(cols["r"], cols["h"], res.config.material)
 
     # -- simulation in the background -------------------------------------------------
@@ -269,7 +273,7 @@ class ConeSimViews:
         self.cancel_button.disabled = True
         rt = "not reached" if res.r_thin is None else f"{res.r_thin * 1e3:.1f} mm"
         self.status.object = (
-            f"t = {res.t[-1]:.1f} s: front at {res.r_front[-1] * 1e3:.1f} mm; layer first "
+            f"Q = {res.config.Q * 1e6:.4g} cm³/s, t = {res.t[-1]:.1f} s: front at {res.r_front[-1] * 1e3:.1f} mm; layer first "
             f"below h_start at r = {rt}; mass error {res.mass_error:.1e}; "
             f"{res.runtime_s:.2f} s{' (cached)' if cached else ''}."
         )

@@ -30,6 +30,7 @@ from ..figures import (
     make_figure,
     set_data,
 )
+from ..theme import errata_note
 from .base import slider
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
@@ -105,6 +106,10 @@ def ratio_curve(family: str, psiA: float, n: int = 201) -> dict[str, Any]:
     fam = family if family in ("cubic", "quartic") else "cubic"
     base = _normalised_ratio(fam, n)
     return {"gamma": g, "ratio": base * ((1.0 - psiA) / psiA), "normalised": base.copy()}
+
+
+#: ψ_A of §6.3 (z_A = 0.7, exponential profile β = 3.3, via (4.2); erratum 3: not 0.374).
+PSI_A_63 = 0.3475
 
 
 class GradedScene(InflowScene):
@@ -342,13 +347,17 @@ class GradedScene(InflowScene):
         self.span_measured.location = float(raw)
         self.span_estimate.location = float(est)
         self.span_estimate.visible = self.span_measured.visible = True
-        self.set_text(
-            self.estimate_md,
-            (
-                f"**Estimated γ = {est:.3f}** from ξ_C/ξ_B = {raw:.4g} at ψ_A = {pa:g} "
-                f"(normalised ratio {raw / scale:.4g})."
-            ),
+        text = (
+            f"**Estimated γ = {est:.3f}** from ξ_C/ξ_B = {raw:.4g} at ψ_A = {pa:g} "
+            f"(normalised ratio {raw / scale:.4g})."
         )
+        if abs(pa - PSI_A_63) < 5e-4:
+            text += "\n\n" + errata_note(
+                "ψ_A = 0.3475 differs from the thesis: the exponential profile (6.30) with "
+                "β = 3.3 maps z_A = 0.7 to 0.3475 under (4.2), not to the printed 0.374 "
+                "(erratum 3)"
+            )
+        self.set_text(self.estimate_md, text)
 
     def values_rows(self, sol: Solution) -> list[tuple[str, str]]:
         v = sol.values

@@ -278,7 +278,7 @@ class InflowScene(Scene):
             x_range=(0.0, 1.0),
             y_range=_UNIT_RANGE,
         )
-        self.field_xi = FieldLayer(fxi, colorbar=False, contours=False, codes=True)
+        self.field_xi = FieldLayer(fxi, contours=False, codes=True)  # with its colour bar
         self.field_xi.renderer.glyph.global_alpha = 0.5
         kinds = ("shock", "semi-shock", "fan-edge", "characteristic", "boundary")
         self.feat_xi = MergedFeatureLayer(fxi, kinds=kinds)

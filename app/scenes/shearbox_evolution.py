@@ -23,8 +23,10 @@ from segcore.numerics.reference import steady_profile_cells
 from segcore.numerics.shearbox import box_height, solve_shearbox
 
 from ..figures import figure_grid, make_figure
+from ..theme import INK, PHI_PALETTE
 from .base import Scene, slider
 from .solver_common import BackgroundSolve
+from .stale import StaleMarks
 
 __all__ = ["ShearBoxScene", "segregation_time"]
 
@@ -49,7 +51,7 @@ def _num(default, soft, step, label, hard=(-1e6, 1e6)):
     return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
 
 
-class ShearBoxScene(BackgroundSolve, Scene):
+class ShearBoxScene(StaleMarks, BackgroundSolve, Scene):
     """Heat map of φ(ẑ, t̂), steady profile (3.14) and t̂_s."""
 
     kappa = _num(0.89, (0.0, 1.0), 0.01, "κ (asymmetry)")
@@ -72,14 +74,14 @@ class ShearBoxScene(BackgroundSolve, Scene):
     def _build(self) -> None:
         self._build_runner()
         self.H = box_height(30.0)
-        self.mapper = LinearColorMapper(palette="Viridis256", low=0.0, high=1.0)
+        self.mapper = LinearColorMapper(palette=PHI_PALETTE, low=0.0, high=1.0)
         self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
         f = make_figure("φ(ẑ/h, t̂)  (fig. 5b/c)", "t̂ (cycles)", "ẑ/h")
         f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
                 color_mapper=self.mapper)  # fmt: skip
         f.add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
         self.span_ts = Span(location=0.0, dimension="height", line_dash="dashed",
-                            line_color="#ffffff", line_width=2, visible=False)  # fmt: skip
+                            line_color=INK, line_width=2, visible=False)  # fmt: skip
         f.add_layout(self.span_ts)
         self.fig_map = f
         self.src_prof = ColumnDataSource({"z": [], "phi": [], "steady": []})
@@ -119,6 +121,9 @@ class ShearBoxScene(BackgroundSolve, Scene):
 
     def update(self, changed: set[str]) -> None:
         self.start_run()
+
+    def stale_figures(self) -> list[Any]:
+        return list(self.figures)
 
     def show_result(self, r: dict) -> None:
         t, phi = np.asarray(r["t"]), np.asarray(r["phi"])  # (frames, n)

@@ -23,8 +23,10 @@ from segcore.numerics.problems import resolve_flux, run_problem
 from segcore.numerics.schemes import DEFAULT_SCHEME, SCHEME_NAMES, parse_scheme
 
 from ..figures import figure_grid, make_figure
+from ..theme import fmt
 from .base import Scene, slider
 from .solver_common import BackgroundSolve
+from .stale import StaleMarks
 
 __all__ = ["SolverLabScene"]
 
@@ -45,7 +47,7 @@ def _num(default, soft, step, label, hard=(-10.0, 10.0)):
     return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
 
 
-class SolverLabScene(BackgroundSolve, Scene):
+class SolverLabScene(StaleMarks, BackgroundSolve, Scene):
     """Numerical profile, exact profile, error, cost and the work-precision diagram."""
 
     problem = param.Selector(default="homogeneous", objects=["homogeneous", "graded"],
@@ -113,6 +115,9 @@ class SolverLabScene(BackgroundSolve, Scene):
     def update(self, changed: set[str]) -> None:
         self.start_run()
 
+    def stale_figures(self) -> list[Any]:
+        return list(self.figures)
+
     def show_result(self, r: dict) -> None:
         p = r["profile"]
         phi, ex = np.asarray(p["phi"]), np.asarray(p["phi_exact"])
@@ -126,7 +131,7 @@ class SolverLabScene(BackgroundSolve, Scene):
             ("run time (solve)", f"{r['runtime_s'] * 1e3:.1f} ms, {r['steps']} steps"),
             ("exact solution time", f"{r['exact_time_s'] * 1e3:.1f} ms"),
             ("mass drift (relative)", f"{r['mass_drift']:.1e}"),
-            ("min φ, max φ", f"{r['min_phi']:.3g}, {r['max_phi']:.6g}"),
+            ("min φ, max φ", f"{fmt(r['min_phi'], 3)}, {fmt(r['max_phi'], 6)}"),
         ]
         self.summary.object = "| quantity | value |\n|---|---|\n" + "\n".join(
             f"| {a} | {b} |" for a, b in rows

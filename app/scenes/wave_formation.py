@@ -27,6 +27,7 @@ from ..figures import figure_grid, make_figure
 from ..theme import INK, PHI_PALETTE, fmt
 from .base import Scene, slider
 from .solver_common import BackgroundSolve
+from .stale import StaleMarks
 
 __all__ = ["WaveFormationScene"]
 
@@ -49,7 +50,7 @@ def _num(default, soft, step, label, hard=(-1e3, 1e3)):
     return param.Number(float(default), bounds=hard, softbounds=soft, step=step, label=label)
 
 
-class WaveFormationScene(BackgroundSolve, Scene):
+class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
     """Animated φ(x, z, t) with the exact steady wave overlaid."""
 
     gamma = _num(0.0, (0.0, 1.0), 0.01, "γ (flux asymmetry)")
@@ -172,6 +173,9 @@ class WaveFormationScene(BackgroundSolve, Scene):
         self.src_img.data = {"image": [hist[k]], "x": [x[0] - dx / 2], "y": [0.0],
                              "dw": [x[-1] - x[0] + dx], "dh": [1.0]}  # fmt: skip
         self.fig.title.text = f"φ(x, z, t) at t = {r['history']['t'][k]:.2f}  ({r['structure']})"
+
+    def stale_figures(self) -> list[Any]:
+        return list(self.figures)
 
     def show_result(self, r: dict) -> None:
         self.src_feat.data = r["features"]

@@ -105,3 +105,45 @@ def test_alpha_and_beta_are_enabled_only_for_their_profile(scene_cls, profile, a
     assert w["alpha"].disabled is (not alpha_on)
     assert w["beta"].disabled is (not beta_on)
     assert np.isfinite(c.alpha) and np.isfinite(c.beta)
+
+
+def test_errata_notes_where_values_differ_from_the_thesis():
+    from app.scenes.cone import ConeScene
+    from app.theme import ERRATA_URL
+
+    g = GradedScene(Controls())
+    g.activate()
+    g.apply_preset("§6.3: ratio 1.86 (normalised), exponential β = 3.3, ψ_A = 0.3475")
+    text = g.estimate_md.object
+    assert "0.3475" in text and "0.374" in text and ERRATA_URL in text
+    g.controls.psiA = 0.5  # no erratum involved: no note
+    assert ERRATA_URL not in g.estimate_md.object
+    c = ConeScene(Controls())
+    c.activate()
+    assert ERRATA_URL in c.summary.object and "1.10 mm" in c.summary.object
+
+
+def test_one_phi_colour_map_and_a_colour_bar_on_every_field():
+    from bokeh.models import ColorBar, GlyphRenderer, Image
+
+    from app.scenes import SCENES
+    from app.theme import PHI_PALETTE
+
+    n = 0
+    for spec in SCENES:
+        scene = spec.load()(Controls())
+        for fig in scene.figures:
+            images = [
+                r
+                for r in fig.renderers
+                if isinstance(r, GlyphRenderer) and isinstance(r.glyph, Image)
+            ]
+            for r in images:
+                assert list(r.glyph.color_mapper.palette) == PHI_PALETTE, (
+                    spec.slug,
+                    fig.title.text,
+                )
+                n += 1
+    assert n >= 6
+    h = HomogeneousScene(Controls())
+    assert any(isinstance(a, ColorBar) for a in h.fig_xi.right)  # the (ξ, ψ) plot too
