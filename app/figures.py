@@ -719,7 +719,9 @@ class PinLayer:
         )
         fig.add_layout(self.labels)
 
-    def add(self, label: str, xs: Sequence[Any], ys: Sequence[Any], names: Sequence[str] = ()) -> None:
+    def add(
+        self, label: str, xs: Sequence[Any], ys: Sequence[Any], names: Sequence[str] = ()
+    ) -> None:
         """Pin the curves ``xs``/``ys`` (copied) under ``label``."""
         xs = [np.array(x, dtype=float) for x in xs]
         ys = [np.array(y, dtype=float) for y in ys]

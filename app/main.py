@@ -22,7 +22,8 @@ import panel as pn  # noqa: E402
 from app.figures import install_paint_fix  # noqa: E402
 from app.shell import Explorer  # noqa: E402
 
-pn.extension("katex", sizing_mode="stretch_width", notifications=False)
+# "mathjax": the figures' TeX labels (Bokeh math text) in every scene, also those built later
+pn.extension("katex", "mathjax", sizing_mode="stretch_width", notifications=False)
 install_paint_fix(pn.state.curdoc)
 
 Explorer().template().servable(title="segcore explorer")

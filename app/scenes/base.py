@@ -100,7 +100,7 @@ def link_profile_widgets(controls: param.Parameterized, widgets: dict[str, Any])
 
 
 def pin_buttons(scene: Any) -> pn.Row:
-    """"Pin" (keep the current curves for comparison) and "Clear pins" for ``scene``.
+    """The buttons "Pin" (keep the current curves for comparison) and "Clear pins".
 
     ``scene`` has ``pin()`` and ``clear_pins()`` (see :class:`~app.figures.PinLayer`).
     """

@@ -216,7 +216,9 @@ class BreakingScene(Scene):
 
     def _build(self) -> None:
         self.fig_char = make_figure(
-            "characteristics in (ξ, ψ)  (fig. 10)", "ξ", "−ψ (lower) | ψ − 2ψ_R (upper)"
+            r"characteristics in $$(\xi, \psi)$$  (fig. 10)",
+            r"$$\xi$$ (dimensionless)",
+            r"$$-\psi$$ (lower), $$\psi - 2\psi_R$$ (upper) (dimensionless)",
         )
         self.char_src = ColumnDataSource({"xs": [], "ys": []})
         self.fig_char.multi_line(
@@ -228,9 +230,9 @@ class BreakingScene(Scene):
         )
         self.fig_char.add_layout(self.char_line)
         self.fig_field = make_figure(
-            "φ(x, z) in the wave frame — tap to launch  (figs 12–13)",
-            "x",
-            "z",
+            r"$$\phi(x, z)$$ in the wave frame — tap to launch  (figs 12–13)",
+            r"$$x$$ (wave frame, dimensionless)",
+            r"$$z$$ (dimensionless)",
             tools="tap,pan,wheel_zoom,box_zoom,reset,save",
         )
         self.field = FieldLayer(self.fig_field, contours=False)
@@ -260,7 +262,11 @@ class BreakingScene(Scene):
                 )
             )
         self.fig_field.on_event(Tap, self._on_tap)
-        self.fig_time = make_figure("recirculation time  (fig. 16)", "z_enter", "t")
+        self.fig_time = make_figure(
+            "recirculation time  (fig. 16)",
+            r"$$z^l_{enter}$$ (dimensionless)",
+            r"$$t$$ (dimensionless)",
+        )
         self.time_src = ColumnDataSource({"z": [], "t": [], "z_exit": []})
         self.fig_time.line(
             "z",
@@ -271,7 +277,12 @@ class BreakingScene(Scene):
             legend_label="current parameters",
         )
         self._build_fig16()
-        self.fig_strip = make_figure("structure against γ", "γ", "", height=150)
+        self.fig_strip = make_figure(
+            r"structure against $$\gamma$$",
+            r"$$\gamma$$ (flux asymmetry, dimensionless)",
+            "",
+            height=150,
+        )
         self.fig_strip.yaxis.visible = False
         bands = {
             "left": [0.0, 0.5, GAMMA_TAIL],
@@ -320,9 +331,9 @@ class BreakingScene(Scene):
     def _build_fig16(self) -> None:
         """Fig. 16 of part 4: the three structures' curves and the inset near H_down."""
         self.fig_time_inset = make_figure(
-            "inset of fig. 16: z_enter near H_down = 0.1",
-            "z_enter",
-            "t",
+            r"inset of fig. 16: $$z^l_{enter}$$ near $$H_{down} = 0.1$$",
+            r"$$z^l_{enter}$$ (dimensionless)",
+            r"$$t$$ (dimensionless)",
             height=240,
             x_range=(0.1 - 0.04 * FIG16_INSET, 0.1 + FIG16_INSET),
         )

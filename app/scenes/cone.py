@@ -112,7 +112,7 @@ class ConeScene(StaleMarks, ConeSimViews, Scene):
 
     def _build_steady(self) -> None:
         self.src_steady = ColumnDataSource({"r": [], "h": [], "u": [], "Fr": []})
-        f = make_figure("Thickness h(r)  (5.59a)", "r from the apex (mm)", "h (mm)")
+        f = make_figure(r"Thickness $$h(r)$$  (5.59a)", r"$$r$$ from the apex (mm)", r"$$h$$ (mm)")
         f.line(
             "r",
             "h",
@@ -143,9 +143,13 @@ class ConeScene(StaleMarks, ConeSimViews, Scene):
             legend_label="r_crit (h_start), r_stop (h_stop)",
         )
         self.fig_h = f
-        self.fig_u = make_figure("Depth-averaged velocity ū(r)  (5.59b)", "r (mm)", "ū (mm/s)")
+        self.fig_u = make_figure(
+            r"Depth-averaged velocity $$\bar u(r)$$  (5.59b)", r"$$r$$ (mm)", r"$$\bar u$$ (mm/s)"
+        )
         self.fig_u.line("r", "u", source=self.src_steady, line_width=3, color="#111111")
-        self.fig_Fr = make_figure("Froude number Fr(r)  (5.60)", "r (mm)", "Fr")
+        self.fig_Fr = make_figure(
+            r"Froude number $$Fr(r)$$  (5.60)", r"$$r$$ (mm)", r"$$Fr$$ (dimensionless)"
+        )
         self.fig_Fr.line("r", "Fr", source=self.src_steady, line_width=3, color="#111111")
         self.span_beta = Span(
             location=_A.beta, dimension="width", line_dash="dashed", line_color="#c0392b"
@@ -155,7 +159,9 @@ class ConeScene(StaleMarks, ConeSimViews, Scene):
     def _build_rcrit(self) -> None:
         self.src_tableB = ColumnDataSource(cp.table_b_columns(self.runs))
         f = make_figure(
-            "Critical radius r_crit against Q  (fig. 5.10, (5.63))", "Q (cm³/s)", "r_crit (mm)"
+            r"Critical radius $$r_{crit}$$ against $$Q$$  (fig. 5.10, (5.63))",
+            r"$$Q$$ (cm³/s)",
+            r"$$r_{crit}$$ (mm)",
         )
         f.add_layout(
             Whisker(source=self.src_tableB, base="Q", lower="lo", upper="hi", line_color="#777777")
@@ -207,7 +213,9 @@ class ConeScene(StaleMarks, ConeSimViews, Scene):
         f.scatter("Q", "r", source=self.src_Qnow, size=12, marker="star", color="#1f4e9c")
         f.legend.location = "top_left"
         self.fig_rc = f
-        g = make_figure("Number of fingers against Q  (fig. 5.11)", "Q (cm³/s)", "fingers")
+        g = make_figure(
+            r"Number of fingers against $$Q$$  (fig. 5.11)", r"$$Q$$ (cm³/s)", "fingers (count)"
+        )
         g.scatter(
             "Q",
             "n_fingers",

@@ -53,7 +53,7 @@ class ConeSimViews:
 
     def _build_sim(self) -> None:
         self.src_frame = ColumnDataSource({"r": [], "h": [], "u": []})
-        f = make_figure("Simulation h(r, t)  (§5.4, axisymmetric)", "r (mm)", "h (mm)")
+        f = make_figure("Simulation h(r, t)  (§5.4, axisymmetric)", r"$$r$$ (mm)", r"$$h$$ (mm)")
         f.line(
             "r",
             "h",
@@ -82,7 +82,9 @@ class ConeSimViews:
         self.fig_sim = f
         self.src_front = ColumnDataSource({"t": [], "rf": [], "speed": []})
         self.src_chute = ColumnDataSource({"t": [0.0, 3.0], "rf": [0.0, 3.0 * _CHUTE_SPEED_MM_S]})
-        g = make_figure("Front r_f − r₀ against t  (fig. 5.3b)", "t (s)", "r_f − r₀ (mm)")
+        g = make_figure(
+            r"Front $$r_f - r_0$$ against $$t$$  (fig. 5.3b)", r"$$t$$ (s)", r"$$r_f - r_0$$ (mm)"
+        )
         g.line(
             "t",
             "rf",
@@ -117,9 +119,9 @@ class ConeSimViews:
 
     def _build_plan(self) -> None:
         f = make_figure(
-            "Plan view: the spreading disc and r_crit",
-            "x (mm)",
-            "y (mm)",
+            r"Plan view: the spreading disc and $$r_{crit}$$",
+            r"$$x$$ (mm)",
+            r"$$y$$ (mm)",
             match_aspect=True,
             height=420,
         )

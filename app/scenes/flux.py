@@ -143,9 +143,9 @@ class FluxScene(Scene):
         # F is normalised to max F = 1/4 (part 2 §3), so fixed axes hold every member; what γ
         # moves is drawn live (overlay canvas), the quadratic and the axes are painted once
         f1 = make_figure(
-            "Flux F(φ)  (part 2 fig. 3a)",
-            "small-particle concentration φ",
-            "F(φ)",
+            r"Flux $$F(\phi)$$  (part 2 fig. 3a)",
+            r"small-particle concentration $$\phi$$ (dimensionless)",
+            r"$$F(\phi)$$ (dimensionless)",
             x_range=_PHI_RANGE,
             y_range=(-0.01, 0.27),
         )
@@ -200,9 +200,9 @@ class FluxScene(Scene):
 
         # (b) −F(φ) with the semi-shock chords (part 2 fig. 3b)
         f2 = make_figure(
-            "−F(φ): chords and image points  (part 2 fig. 3b)",
-            "φ",
-            "−F(φ)",
+            r"$$-F(\phi)$$: chords and image points  (part 2 fig. 3b)",
+            r"$$\phi$$ (dimensionless)",
+            r"$$-F(\phi)$$ (dimensionless)",
             x_range=_PHI_RANGE,
             y_range=(-0.27, 0.01),
         )
@@ -239,9 +239,9 @@ class FluxScene(Scene):
 
         # (c) |w^l|, |w^s| (part 2 fig. 4)
         f3 = make_figure(
-            "Segregation velocities |w^l|, |w^s|  (part 2 fig. 4)",
-            "φ  (1 − φ is the large-particle concentration)",
-            "|w| / S_r-scaled",
+            r"Segregation velocities $$|w^l|,\ |w^s|$$  (part 2 fig. 4)",
+            r"small-particle concentration $$\phi$$ (dimensionless)",
+            r"$$|w^l|,\ |w^s|$$ (relative to the bulk, dimensionless)",
             x_range=_PHI_RANGE,
             y_range=(0.0, 1.0),
         )
@@ -249,7 +249,10 @@ class FluxScene(Scene):
         # the upper axis of fig. 4: the large-particle concentration 1 − φ
         f3.extra_x_ranges = {"large": Range1d(1.0 - _PHI_RANGE[0], 1.0 - _PHI_RANGE[1])}
         f3.add_layout(
-            LinearAxis(x_range_name="large", axis_label="1 − φ (large-particle concentration)"),
+            LinearAxis(
+                x_range_name="large",
+                axis_label=r"large-particle concentration $$1 - \phi$$ (dimensionless)",
+            ),
             "above",
         )
         # fig. 4: large grey, small black; quadratic solid, γ = 0.35 dashed, γ = 0.9 dash-dot

@@ -194,9 +194,9 @@ class GradedScene(InflowScene):
     # -- diagram and ratio plot ------------------------------------------------------------
     def _build_extra(self) -> None:
         f = make_figure(
-            "(γ, ψ_A) diagram — click to choose  (fig. 11)",
-            "γ (flux asymmetry)",
-            "ψ_A (interface height)",
+            r"$$(\gamma, \psi_A)$$ diagram — click to choose  (fig. 11)",
+            r"$$\gamma$$ (flux asymmetry, dimensionless)",
+            r"$$\psi_A$$ (interface height, dimensionless)",
             tools="tap,pan,wheel_zoom,reset,save",
             x_range=(-0.01, 1.01),
             y_range=(-0.01, 1.01),
@@ -250,9 +250,9 @@ class GradedScene(InflowScene):
         self.fig_diag = f
 
         g = make_figure(
-            "ξ_C/ξ_B against γ and the γ estimator  (6.28)–(6.29)",
-            "γ",
-            "ξ_C / ξ_B",
+            r"$$\xi_C/\xi_B$$ against $$\gamma$$ and the $$\gamma$$ estimator  (6.28)–(6.29)",
+            r"$$\gamma$$ (dimensionless)",
+            r"$$\xi_C/\xi_B$$ (dimensionless)",
             x_range=(-0.02, 1.02),
             y_range=(0.0, 1.0),
         )

@@ -146,9 +146,9 @@ class HomogeneousScene(InflowScene):
     # -- the phase diagram and ξ_F curves --------------------------------------------------
     def _build_extra(self) -> None:
         f = make_figure(
-            "(γ, φ₀) phase diagram — click to choose  (fig. 8)",
-            "γ (flux asymmetry)",
-            "φ₀ (inflow concentration)",
+            r"$$(\gamma, \phi_0)$$ phase diagram — click to choose  (fig. 8)",
+            r"$$\gamma$$ (flux asymmetry, dimensionless)",
+            r"$$\phi_0$$ (inflow concentration, dimensionless)",
             tools="tap,pan,wheel_zoom,reset,save",
             x_range=(-0.01, 1.01),
             y_range=(-0.01, 1.01),
@@ -204,18 +204,18 @@ class HomogeneousScene(InflowScene):
         self.fig_phase = f
 
         g = make_figure(
-            "Complete-segregation distance ξ_F(φ₀)  (fig. 9)",
-            "φ₀",
-            "ξ_F, ξ_E",
+            r"Complete-segregation distance $$\xi_F(\phi_0)$$  (fig. 9)",
+            r"$$\phi_0$$ (dimensionless)",
+            r"$$\xi_F,\ \xi_E$$ (dimensionless)",
             x_range=(-0.02, 1.02),
             y_range=(0.0, 1.0),
         )
         self.xiF_range = FittedRange(g.y_range, pad=0.03, shrink=0.6)
         # fig. 9 inset: ξ_E(φ₀) (5.8) of the same fluxes, in the same styles
         h = make_figure(
-            "Inset of fig. 9: intermediate distance ξ_E(φ₀)  (5.8)",
-            "φ₀ (dimensionless)",
-            "ξ_E (dimensionless)",
+            r"Inset of fig. 9: intermediate distance $$\xi_E(\phi_0)$$  (5.8)",
+            r"$$\phi_0$$ (dimensionless)",
+            r"$$\xi_E$$ (dimensionless)",
             height=220,
             x_range=(-0.02, 1.02),
             y_range=(0.0, 1.0),

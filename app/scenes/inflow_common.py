@@ -272,9 +272,9 @@ class InflowScene(Scene):
         self._build_extra()
         # ψ and z span [0, 1]; the ξ axis is the steady window of :meth:`_window`
         fxi = make_figure(
-            "(ξ, ψ): characteristics, shocks, fans",
-            "ξ (downstream)",
-            "ψ (streamfunction)",
+            r"$$(\xi, \psi)$$: characteristics, shocks, fans",
+            r"$$\xi$$ (downstream, dimensionless)",
+            r"$$\psi$$ (streamfunction, dimensionless)",
             x_range=(0.0, 1.0),
             y_range=_UNIT_RANGE,
         )
@@ -284,9 +284,9 @@ class InflowScene(Scene):
         self.feat_xi = MergedFeatureLayer(fxi, kinds=kinds)
         self.pts_xi = PointLayer(fxi)
         fxz = make_figure(
-            "Physical (x, z): concentration φ",
-            "x (downstream)",
-            "z (height)",
+            r"Physical $$(x, z)$$: concentration $$\phi$$",
+            r"$$x$$ (downstream, dimensionless)",
+            r"$$z$$ (height, dimensionless)",
             x_range=(0.0, 1.0),
             y_range=_UNIT_RANGE,
         )
@@ -395,7 +395,9 @@ class InflowScene(Scene):
             self.feat_xz.update(d["lines"])
             self.pts_xz.update(_copy(d["points"]))
             self.field_xz.update(d["raster"])
-            self.fig_xz.title.text = f"Physical (x, z): φ for the {spec} velocity profile"
+            self.fig_xz.title.text = (
+                rf"Physical $$(x, z)$$: $$\phi$$ for the {spec} velocity profile"
+            )
             self._last["xz"] = xz_key
         self._update_current_point()
         self._update_extra(sol, changed)

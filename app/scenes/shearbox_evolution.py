@@ -76,7 +76,11 @@ class ShearBoxScene(StaleMarks, BackgroundSolve, Scene):
         self.H = box_height(30.0)
         self.mapper = LinearColorMapper(palette=PHI_PALETTE, low=0.0, high=1.0)
         self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
-        f = make_figure("φ(ẑ/h, t̂)  (fig. 5b/c)", "t̂ (cycles)", "ẑ/h")
+        f = make_figure(
+            r"$$\phi(\hat z/h, \hat t)$$  (fig. 5b/c)",
+            r"$$\hat t$$ (shear cycles)",
+            r"$$\hat z/h$$ (height / box height)",
+        )
         f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
                 color_mapper=self.mapper)  # fmt: skip
         f.add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
@@ -85,7 +89,11 @@ class ShearBoxScene(StaleMarks, BackgroundSolve, Scene):
         f.add_layout(self.span_ts)
         self.fig_map = f
         self.src_prof = ColumnDataSource({"z": [], "phi": [], "steady": []})
-        g = make_figure("Last profile against the steady balance (3.14)", "φ", "ẑ/h")
+        g = make_figure(
+            "Last profile against the steady balance (3.14)",
+            r"$$\phi$$ (dimensionless)",
+            r"$$\hat z/h$$ (height / box height)",
+        )
         g.line("steady", "z", source=self.src_prof, line_width=3, color="#999999",
                legend_label="steady (3.14)")  # fmt: skip
         g.line("phi", "z", source=self.src_prof, line_width=1.8, color="#d35400",

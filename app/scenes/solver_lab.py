@@ -74,14 +74,20 @@ class SolverLabScene(StaleMarks, BackgroundSolve, Scene):
     def _build(self) -> None:
         self._build_runner()
         self.src = ColumnDataSource({"psi": [], "phi": [], "exact": [], "err": []})
-        f = make_figure("φ(ψ) at the chosen ξ", "ψ", "φ")
+        f = make_figure(
+            "φ(ψ) at the chosen ξ", r"$$\psi$$ (dimensionless)", r"$$\phi$$ (dimensionless)"
+        )
         f.line("psi", "exact", source=self.src, line_width=3, color="#999999",
                legend_label="exact (part 2 §5–6)")  # fmt: skip
         f.line("psi", "phi", source=self.src, line_width=1.8, color="#d35400",
                legend_label="finite volume")  # fmt: skip
         f.legend.location = "top_right"
         self.fig_profile = f
-        g = make_figure("Cell error φ − φ_exact", "ψ", "error")
+        g = make_figure(
+            r"Cell error $$\phi - \phi_{exact}$$",
+            r"$$\psi$$ (dimensionless)",
+            "error (dimensionless)",
+        )
         g.line("psi", "err", source=self.src, line_width=1.5, color="#1f4e9c")
         self.fig_err = g
         self.figures = [self.fig_profile, self.fig_err]

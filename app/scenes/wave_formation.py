@@ -83,7 +83,9 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
         self._build_runner()
         self.mapper = LinearColorMapper(palette=PHI_PALETTE, low=0.0, high=1.0)
         self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
-        f = make_figure("φ(x, z, t)", "x (wave frame)", "z", height=380)
+        f = make_figure(
+            "φ(x, z, t)", r"$$x$$ (wave frame, dimensionless)", r"$$z$$ (dimensionless)", height=380
+        )
         f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
                 color_mapper=self.mapper)  # fmt: skip
         f.add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
@@ -101,7 +103,12 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
         """Fig. 9 of part 4: the field at t = 0, 0.5, 1, 1.5 and the steady wave (e)."""
         self.fig9_figs, self.fig9_src = [], []
         for k in range(len(FIG9_TIMES) + 1):
-            g = make_figure(f"({'abcde'[k]})", "x (wave frame, dimensionless)", "z / h", height=230)
+            g = make_figure(
+                f"({'abcde'[k]})",
+                r"$$x$$ (wave frame, dimensionless)",
+                r"$$z$$ (dimensionless)",
+                height=230,
+            )
             src = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
             g.image("image", x="x", y="y", dw="dw", dh="dh", source=src, color_mapper=self.mapper)
             g.visible = False

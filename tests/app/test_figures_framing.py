@@ -147,3 +147,21 @@ def test_one_phi_colour_map_and_a_colour_bar_on_every_field():
     assert n >= 6
     h = HomogeneousScene(Controls())
     assert any(isinstance(a, ColorBar) for a in h.fig_xi.right)  # the (ξ, ψ) plot too
+
+
+@pytest.mark.parametrize("slug", ["flux", "homogeneous", "graded", "breaking", "cone", "shearbox"])
+def test_axis_labels_are_typeset_and_carry_units(slug):
+    from app.scenes import scene_spec
+
+    scene = scene_spec(slug).load()(Controls())
+    n = 0
+    for fig in scene.figures:
+        for ax in (*fig.xaxis, *fig.yaxis):
+            if not ax.visible:
+                continue
+            label = str(ax.axis_label)
+            assert "$$" in label or label == "fingers (count)", (slug, label)
+            # a unit or a scale: "(mm)", "(dimensionless)", "z/h (height / box height)", …
+            assert label.rstrip().endswith(")"), (slug, label)
+            n += 1
+    assert n >= 2 * len(scene.figures) - 1
