@@ -22,6 +22,7 @@ from ..figures import (
     FittedRange,
     PinLayer,
     PointLayer,
+    axis_limits,
     csv_download,
     figure_grid,
     live,
@@ -54,19 +55,35 @@ and a semi-shock joins φ to φ°. Two pairs matter: {1, φ_C} with $$\phi_C = 1
 """
 
 
-def _labels(fig: Any, source: ColumnDataSource, y: str, text: str, offset: tuple[int, int]) -> Any:
-    """Text labels at (φ, ``y``) of ``source``, added to ``fig`` (11 pt, offset in px)."""
+def _labels(fig: Any, source: ColumnDataSource, y: str, text: str, key: str) -> Any:
+    """Text labels at (φ, ``y``) of ``source``, added to ``fig`` (11 pt).
+
+    Their offsets are the columns ``dx_key``, ``dy_key``, ``al_key`` (:func:`_placed`).
+    """
     lab = LabelSet(
         x="phi",
         y=y,
         text=text,
         source=source,
-        x_offset=offset[0],
-        y_offset=offset[1],
+        x_offset=f"dx_{key}",
+        y_offset=f"dy_{key}",
+        text_align=f"al_{key}",
+        text_baseline="bottom",
         text_font_size="11pt",
     )
     fig.add_layout(lab)
     return lab
+
+
+#: label font size of :func:`_labels` (px; 11 pt)
+_FONT_PX = 11.0 * 4.0 / 3.0
+
+
+def _placed(fig: Any, x: Any, y: Any, text: Any, key: str) -> dict[str, list[Any]]:
+    """Offsets for labels at (x, y) on ``fig`` that neither overlap nor leave the frame."""
+    lims = axis_limits(fig, {"x": x, "y": y})
+    d = plots.place_labels(list(x), list(y), [str(t) for t in text], *lims, font_px=_FONT_PX)
+    return {f"dx_{key}": d["dx"], f"dy_{key}": d["dy"], f"al_{key}": d["align"]}
 
 
 #: The members of fig. 3a of part 2 and their dash styles (caption order).
@@ -190,11 +207,19 @@ class FluxScene(Scene):
         r_pc = f1.multi_line(
             "xs", "ys", source=self.src_probe_chords, line_color="#1f4e9c", line_width=1.6
         )
-        self.src_pts = ColumnDataSource({"name": [], "phi": [], "F": [], "negF": []})
+        self.src_pts = ColumnDataSource(
+            {
+                "name": [],
+                "phi": [],
+                "F": [],
+                "negF": [],
+                **{f"{c}_{k}": [] for c in ("dx", "dy", "al") for k in ("F", "nF")},
+            }
+        )
         r_pts = f1.scatter(
             "phi", "F", source=self.src_pts, size=9, color="#c0392b", legend_label="special points"
         )
-        lab1 = _labels(f1, self.src_pts, "F", "name", (4, 6))
+        lab1 = _labels(f1, self.src_pts, "F", "name", "F")
         f1.legend.location = "top_right"
         live(r_F, r_pc, r_pts, lab1, *f1.legend)
 
@@ -225,7 +250,7 @@ class FluxScene(Scene):
             legend_label="chords",
         )
         r_pts2 = f2.scatter("phi", "negF", source=self.src_pts, size=9, color="#c0392b")
-        lab2 = _labels(f2, self.src_pts, "negF", "name", (4, -18))
+        lab2 = _labels(f2, self.src_pts, "negF", "name", "nF")
         self.span_inf = Span(
             location=0.0,
             dimension="height",
@@ -241,7 +266,7 @@ class FluxScene(Scene):
         f3 = make_figure(
             r"Segregation velocities $$|w^l|,\ |w^s|$$  (part 2 fig. 4)",
             r"small-particle concentration $$\phi$$ (dimensionless)",
-            r"$$|w^l|,\ |w^s|$$ (relative to the bulk, dimensionless)",
+            r"$$|w^l|,\ |w^s|$$ (dimensionless)",
             x_range=_PHI_RANGE,
             y_range=(0.0, 1.0),
         )
@@ -293,9 +318,11 @@ class FluxScene(Scene):
             line_width=3,
             legend_label="current |w^s| (small)",
         )
-        self.src_wmax = ColumnDataSource({"phi": [], "w": [], "label": []})
+        self.src_wmax = ColumnDataSource(
+            {"phi": [], "w": [], "label": [], "dx_w": [], "dy_w": [], "al_w": []}
+        )
         r_wm = f3.scatter("phi", "w", source=self.src_wmax, size=9, color="#c0392b")
-        lab3 = _labels(f3, self.src_wmax, "w", "label", (5, 5))
+        lab3 = _labels(f3, self.src_wmax, "w", "label", "w")
         f3.legend.location = "top_center"
         live(r_wl, r_ws, r_wm, lab3, *f3.legend)
 
@@ -320,7 +347,10 @@ class FluxScene(Scene):
             raise ValueError(f"probe concentration phi must lie in [0, 1], got {probe!r}")
         if changed & {"gamma", "family"}:
             set_data(self.src_F, plots.flux_curves(flux))
-            set_data(self.src_pts, plots.flux_special_points(flux))
+            pts = plots.flux_special_points(flux)
+            pts.update(_placed(self.fig_F, pts["phi"], pts["F"], pts["name"], "F"))
+            pts.update(_placed(self.fig_negF, pts["phi"], pts["negF"], pts["name"], "nF"))
+            set_data(self.src_pts, pts)
             pinf = flux.phi_inf
             self.span_inf.visible = pinf is not None and pinf < 1.0
             self.span_inf.location = float(pinf) if pinf is not None else 0.0
@@ -335,14 +365,12 @@ class FluxScene(Scene):
             # the axis follows max |w| (S_r F′(0)) with hysteresis: steady while γ is dragged
             self.w_range.fit(0.0, float(max(np.max(w["wl"]), np.max(w["ws"])) * 1.12))
             i = int(np.argmax(w["wl"]))
-            set_data(
-                self.src_wmax,
-                {
-                    "phi": [float(w["phi"][i]), 0.0],
-                    "w": [float(w["wl"][i]), float(w["ws"][0])],
-                    "label": ["max |w^l| (φ_C)" if not flux.convex else "max |w^l|", "max |w^s|"],
-                },
-            )
+            wmax = {
+                "phi": [float(w["phi"][i]), 0.0],
+                "w": [float(w["wl"][i]), float(w["ws"][0])],
+                "label": ["max |w^l| (φ_C)" if not flux.convex else "max |w^l|", "max |w^s|"],
+            }
+            set_data(self.src_wmax, {**wmax, **self._place_fig4(wmax)})
         probe_chords = plots.flux_chords(flux, probe)
         n_fixed = 0 if flux.convex else 2
         set_data(
@@ -357,6 +385,26 @@ class FluxScene(Scene):
             self.src_chords, {k: v[:n_fixed] + v[n_fixed + 2 :] for k, v in probe_chords.items()}
         )
         self.set_text(self.summary, self._summary_md(flux, Sr, probe))
+
+    def _place_fig4(self, wmax: dict[str, Any]) -> dict[str, list[Any]]:
+        """Offsets of the current maxima's labels, placed together with A, B, C (fig. 4)."""
+        d = self.pts_w.source.data
+        n = len(d["x"]) if self.paper else 0
+        x = [*list(d["x"])[:n], *wmax["phi"]]
+        y = [*list(d["y"])[:n], *wmax["w"]]
+        text = [*list(d["label"])[:n], *wmax["label"]]
+        cols = _placed(self.fig_w, x, y, text, "w")
+        if n:  # A, B, C keep the places found together with the maxima
+            set_data(
+                self.pts_w.source,
+                {
+                    **dict(d),
+                    "dx": cols["dx_w"][:n],
+                    "dy": cols["dy_w"][:n],
+                    "align": cols["al_w"][:n],
+                },
+            )
+        return {k: v[n:] for k, v in cols.items()}
 
     def _update_fig4(self, Sr: float) -> None:
         """The velocities of fig. 4 at this S_r, and its points A, B, C (part 2 §3)."""

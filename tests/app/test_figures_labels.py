@@ -100,3 +100,38 @@ def test_breaking_wave_labels_apart():
         )
         s.points._test_lims = (s._xlim(), (0.0, 1.0))
         _check(s.points, label)
+
+
+def test_flux_scene_labels_apart_and_inside():
+    from app.figures import axis_limits
+    from app.scenes.flux import FluxScene
+
+    s = FluxScene(Controls())
+    s.activate()
+    font = 11.0 * 4.0 / 3.0
+    W, H = FRAME_PX
+    for label in s.presets:
+        s.apply_preset(label)
+        groups = []
+        d = s.src_pts.data
+        for fig, ycol, key in ((s.fig_F, "F", "F"), (s.fig_negF, "negF", "nF")):
+            groups.append((fig, d["phi"], d[ycol], d["name"], d[f"dx_{key}"], d[f"dy_{key}"],
+                           d[f"al_{key}"]))  # fmt: skip
+        w, p = s.src_wmax.data, s.pts_w.source.data
+        groups.append((s.fig_w, [*p["x"], *w["phi"]], [*p["y"], *w["w"]],
+                       [*p["label"], *w["label"]], [*p["dx"], *w["dx_w"]],
+                       [*p["dy"], *w["dy_w"]], [*p["align"], *w["al_w"]]))  # fmt: skip
+        for fig, xs, ys, texts, dxs, dys, als in groups:
+            (x0, x1), (y0, y1) = axis_limits(fig, {"x": xs, "y": ys})
+            boxes = []
+            for x, y, t, dx, dy, al in zip(xs, ys, texts, dxs, dys, als, strict=True):
+                px, py = (x - x0) / (x1 - x0) * W, (y - y0) / (y1 - y0) * H
+                wd, ht = 0.62 * font * len(t), 1.2 * font
+                left = px + dx if al == "left" else px + dx - wd
+                boxes.append((t, left, left + wd, py + dy, py + dy + ht))
+            for t, a, b, c, e in boxes:
+                assert a >= -0.5 and b <= W + 0.5 and c >= -0.5 and e <= H + 0.5, (label, t)
+            for (u, *q), (v, *r) in itertools.combinations(boxes, 2):
+                ox = min(q[1], r[1]) - max(q[0], r[0])
+                oy = min(q[3], r[3]) - max(q[2], r[2])
+                assert not (ox > 0 and oy > 0), (label, u, v)
