@@ -17,7 +17,7 @@ import numpy as np
 import panel as pn
 import param
 from bokeh.events import Tap
-from bokeh.models import Arrow, ColumnDataSource, Span, VeeHead
+from bokeh.models import Arrow, ColumnDataSource, LabelSet, Span, VeeHead
 
 from segcore.waves.breaking import GAMMA_TAIL, breaking_wave
 from segcore.waves.paths import (
@@ -40,7 +40,7 @@ from ..figures import (
     set_data,
 )
 from ..plots import columns_to_csv
-from ..theme import ACCENT, GREY, INK, SPECIES_STYLE
+from ..theme import ACCENT, GREY, INK, SPECIES_STYLE, fmt
 from .base import Scene, link_profile_widgets, slider
 from .cache import cached_flux, cached_profile, rounded
 
@@ -300,10 +300,23 @@ class BreakingScene(Scene):
             source=self.strip_src,
             legend_field="label",
         )
-        self.strip_marker = ColumnDataSource({"x": [self.controls.gamma], "y": [0.5]})
+        self.strip_marker = ColumnDataSource(self._strip_columns())
         self.fig_strip.scatter(
             "x", "y", source=self.strip_marker, size=14, marker="inverted_triangle", color="#111111"
         )
+        # the current γ, named beside its marker (left of it when near γ = 1)
+        self.strip_label = LabelSet(
+            x="x",
+            y="y",
+            text="label",
+            source=self.strip_marker,
+            x_offset="dx",
+            y_offset=-8,
+            text_align="align",
+            text_font_size="10pt",
+            text_font_style="bold",
+        )
+        self.fig_strip.add_layout(self.strip_label)
         for v in (0.5, GAMMA_TAIL):
             self.fig_strip.add_layout(
                 Span(location=v, dimension="height", line_color="#111111", line_width=2)
@@ -327,6 +340,21 @@ class BreakingScene(Scene):
         #: None: detect a drag (rapid updates inside a server); True/False: force it
         self.force_drag: bool | None = None
         self.fast_path = True
+
+    def _gamma_text(self) -> str:
+        return f"current γ = {fmt(self.controls.gamma, 3)}"
+
+    def _strip_columns(self) -> dict[str, list[Any]]:
+        """The current-γ marker of the structure strip and its label (inside the frame)."""
+        g = float(self.controls.gamma)
+        right = g < 0.6
+        return {
+            "x": [g],
+            "y": [0.5],
+            "label": [self._gamma_text()],
+            "dx": [10.0 if right else -10.0],
+            "align": ["left" if right else "right"],
+        }
 
     def _build_fig16(self) -> None:
         """Fig. 16 of part 4: the three structures' curves and the inset near H_down."""
@@ -538,7 +566,7 @@ class BreakingScene(Scene):
         }
         self.char_line.location = -fr.psi_R
         if self.strip_marker.data["x"] != [self.controls.gamma]:
-            self.strip_marker.data = {"x": [self.controls.gamma], "y": [0.5]}
+            self.strip_marker.data = self._strip_columns()
         v = sol.values
         wl = v["wave_length"]
         self.structure_label.object = (

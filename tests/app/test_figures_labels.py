@@ -135,3 +135,22 @@ def test_flux_scene_labels_apart_and_inside():
                 ox = min(q[1], r[1]) - max(q[0], r[0])
                 oy = min(q[3], r[3]) - max(q[2], r[2])
                 assert not (ox > 0 and oy > 0), (label, u, v)
+
+
+@pytest.mark.parametrize("gamma", [0.05, 0.35, 0.65, 0.9, 1.0])
+def test_structure_strip_marks_and_names_the_current_gamma(gamma):
+    s = BreakingScene(Controls(gamma=gamma))
+    s.activate()
+    d = s.strip_marker.data
+    assert d["x"] == [gamma] and d["label"] == [f"current γ = {gamma:g}"]
+    # the label stays inside the γ ∈ [0, 1] frame (10 pt bold text, 0.62 em per character)
+    W = FRAME_PX[0]
+    px = gamma * W
+    w = 0.62 * 10.0 * 4.0 / 3.0 * len(d["label"][0])
+    lo, hi = (
+        (px + d["dx"][0], px + d["dx"][0] + w)
+        if d["align"][0] == "left"
+        else (px + d["dx"][0] - w, px + d["dx"][0])
+    )
+    assert lo >= 0.0 and hi <= W
+    assert not [r for r in s.fig_strip.center if isinstance(r, Legend)]
