@@ -395,9 +395,13 @@ class InflowScene(Scene):
             self.feat_xz.update(d["lines"])
             self.pts_xz.update(_copy(d["points"]))
             self.field_xz.update(d["raster"])
-            self.fig_xz.title.text = (
-                rf"Physical $$(x, z)$$: $$\phi$$ for the {spec} velocity profile"
-            )
+            if self._last.get("xz_spec") != spec:
+                # a TeX title becomes a new model on every assignment (and repaints the whole
+                # figure): set it only when the profile changed
+                self.fig_xz.title.text = (
+                    rf"Physical $$(x, z)$$: $$\phi$$ for the {spec} velocity profile"
+                )
+                self._last["xz_spec"] = spec
             self._last["xz"] = xz_key
         self._update_current_point()
         self._update_extra(sol, changed)
