@@ -24,7 +24,8 @@ from .pool import SESSIONS, env_int, get_pool, session_owner
 from .shell import Explorer
 from .tuning import install_paint_fix
 
-pn.extension("katex", sizing_mode="stretch_width", notifications=False)
+# "mathjax": the figures' TeX labels (Bokeh math text) in every scene, also those built later
+pn.extension("katex", "mathjax", sizing_mode="stretch_width", notifications=False)
 
 #: The page shown when the process is full (fixed text: nothing from the request).
 BUSY = """

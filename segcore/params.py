@@ -617,6 +617,9 @@ register_problem("explorer/flux", "Flux functions (scene)", [
     Param("probe", default=0.85, bounds=(0.0, 1.0), step=0.005,
           label="probe concentration φ (chords)", symbol="φ", equation="fig. 7b, part 4",
           doc="Concentration whose chords to 0 and 1 are drawn."),
+    Param("paper", kind="boolean", default=True,
+          label="the paper's curves: γ = 0.35, 0.9 and the quadratic (figs 3a, 4)",
+          equation="figs 3a, 4, part 2", doc="Draw the thesis's reference curves too."),
 ])  # fmt: skip
 
 register_problem("explorer/graded", "Normally graded inflow (scene)", [

@@ -30,12 +30,12 @@ import param
 from segcore.params import Param, Problem
 
 from ..controls import Controls
-from ..figures import caption, style_figures
+from ..figures import caption, legends_outside, style_figures
 from ..params import APP_PARAMETERS
 from ..safe import escape_text
 from ..tuning import LiveSlider
 
-__all__ = ["Scene", "slider", "selector"]
+__all__ = ["Scene", "slider", "selector", "link_profile_widgets", "PROFILE_OF", "pin_buttons"]
 
 log = logging.getLogger(__name__)
 
@@ -63,6 +63,41 @@ def slider(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widget
     kw.update(kwargs)
     w = LiveSlider.from_param(p, **kw)
     return w
+
+
+#: Which profile each profile parameter belongs to (the others ignore it).
+PROFILE_OF = {"alpha": "linear", "beta": "exponential"}
+
+
+def link_profile_widgets(controls: param.Parameterized, widgets: dict[str, Any]) -> None:
+    """Disable the α (β) widget unless the profile is linear (exponential), in place.
+
+    ``widgets`` maps a parameter name of :data:`PROFILE_OF` to its widget; the widgets follow
+    every later change of ``controls.profile``.
+    """
+
+    def _sync(*_: Any) -> None:
+        for name, w in widgets.items():
+            off = controls.profile != PROFILE_OF[name]
+            if w.disabled != off:
+                w.disabled = off
+
+    _sync()
+    controls.param.watch(_sync, "profile")
+
+
+def pin_buttons(scene: Any) -> pn.Row:
+    """The buttons "Pin" (keep the current curves for comparison) and "Clear pins".
+
+    ``scene`` has ``pin()`` and ``clear_pins()`` (see :class:`~app.figures.PinLayer`).
+    """
+    pin = pn.widgets.Button(
+        **caption(pn.widgets.Button, "Pin the current curves"), sizing_mode="stretch_width"
+    )
+    clear = pn.widgets.Button(**caption(pn.widgets.Button, "Clear pins"), width=110)
+    pin.on_click(lambda *_: scene.pin())
+    clear.on_click(lambda *_: scene.clear_pins())
+    return pn.Row(pin, clear, sizing_mode="stretch_width")
 
 
 def selector(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widgets.Widget:
@@ -113,10 +148,13 @@ class Scene(pn.viewable.Viewer):
         self._holding = False
         self._refresh_doc: Any = None
         self._refresh_end = 0.0
+        #: True from a preset until the next successful update: figures refit their axes
+        self.reframe = True
         self._text_pending: dict[int, tuple[Any, str]] = {}
         self._text_doc: Any = None
         self._text_due = 0.0
         self._build()
+        legends_outside(self.figures)  # no legend inside a frame, over the data
         self._on_style()
         if self.watch:
             self.controls.param.watch(self._on_change, list(self.watch))
@@ -214,6 +252,7 @@ class Scene(pn.viewable.Viewer):
             self.update_times_ms.append((time.perf_counter() - t0) * 1e3)
             self._refresh_end = time.monotonic()
         self.stale = set()
+        self.reframe = False
         self.n_updates += 1
         if self.alert.visible:
             self.alert.visible = False
@@ -319,6 +358,7 @@ class Scene(pn.viewable.Viewer):
         """
         ctrl, local = self.split_preset(dict(self.presets[label]))
         self._holding = True
+        self.reframe = True
         try:
             if ctrl:
                 self.controls.param.update(**ctrl)

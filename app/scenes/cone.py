@@ -24,11 +24,13 @@ from segcore.cone.steady import SteadyCone
 
 from ..figures import figure_grid, make_figure
 from ..params import scene_problem, widget_param
+from ..theme import errata_note, fmt
 from . import cone_plots as cp
 from .base import Scene, slider
 from .cone_open import OPEN_PRESETS, ConeOpenViews
 from .cone_runner import BoundedCache, SimRunner
 from .cone_sim_view import PLAN_RIM_MM, ConeSimViews
+from .stale import StaleMarks
 
 __all__ = ["ConeScene"]
 
@@ -52,7 +54,7 @@ printed (5.58) implies and as the overhead photographs of Table B measure.
 """
 
 
-class ConeScene(ConeOpenViews, ConeSimViews, Scene):
+class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, Scene):
     """Steady theory, Tables B–C and the axisymmetric simulation of part 5."""
 
     Q = widget_param(_OWN["Q"])
@@ -112,7 +114,7 @@ class ConeScene(ConeOpenViews, ConeSimViews, Scene):
 
     def _build_steady(self) -> None:
         self.src_steady = ColumnDataSource({"r": [], "h": [], "u": [], "Fr": []})
-        f = make_figure("Thickness h(r)  (5.59a)", "r from the apex (mm)", "h (mm)")
+        f = make_figure(r"Thickness $$h(r)$$  (5.59a)", r"$$r$$ from the apex (mm)", r"$$h$$ (mm)")
         f.line(
             "r",
             "h",
@@ -143,9 +145,13 @@ class ConeScene(ConeOpenViews, ConeSimViews, Scene):
             legend_label="r_crit (h_start), r_stop (h_stop)",
         )
         self.fig_h = f
-        self.fig_u = make_figure("Depth-averaged velocity ū(r)  (5.59b)", "r (mm)", "ū (mm/s)")
+        self.fig_u = make_figure(
+            r"Depth-averaged velocity $$\bar u(r)$$  (5.59b)", r"$$r$$ (mm)", r"$$\bar u$$ (mm/s)"
+        )
         self.fig_u.line("r", "u", source=self.src_steady, line_width=3, color="#111111")
-        self.fig_Fr = make_figure("Froude number Fr(r)  (5.60)", "r (mm)", "Fr")
+        self.fig_Fr = make_figure(
+            r"Froude number $$Fr(r)$$  (5.60)", r"$$r$$ (mm)", r"$$Fr$$ (dimensionless)"
+        )
         self.fig_Fr.line("r", "Fr", source=self.src_steady, line_width=3, color="#111111")
         self.span_beta = Span(
             location=_A.beta, dimension="width", line_dash="dashed", line_color="#c0392b"
@@ -155,7 +161,9 @@ class ConeScene(ConeOpenViews, ConeSimViews, Scene):
     def _build_rcrit(self) -> None:
         self.src_tableB = ColumnDataSource(cp.table_b_columns(self.runs))
         f = make_figure(
-            "Critical radius r_crit against Q  (fig. 5.10, (5.63))", "Q (cm³/s)", "r_crit (mm)"
+            r"Critical radius $$r_{crit}$$ against $$Q$$  (fig. 5.10, (5.63))",
+            r"$$Q$$ (cm³/s)",
+            r"$$r_{crit}$$ (mm)",
         )
         f.add_layout(
             Whisker(source=self.src_tableB, base="Q", lower="lo", upper="hi", line_color="#777777")
@@ -207,7 +215,9 @@ class ConeScene(ConeOpenViews, ConeSimViews, Scene):
         f.scatter("Q", "r", source=self.src_Qnow, size=12, marker="star", color="#1f4e9c")
         f.legend.location = "top_left"
         self.fig_rc = f
-        g = make_figure("Number of fingers against Q  (fig. 5.11)", "Q (cm³/s)", "fingers")
+        g = make_figure(
+            r"Number of fingers against $$Q$$  (fig. 5.11)", r"$$Q$$ (cm³/s)", "fingers (count)"
+        )
         g.scatter(
             "Q",
             "n_fingers",
@@ -238,6 +248,13 @@ class ConeScene(ConeOpenViews, ConeSimViews, Scene):
         )
         g.legend.location = "top_left"
         self.fig_fingers = g
+
+    # -- the simulation's figures: stale while a run is not done (app.scenes.stale) ---------
+    def stale_figures(self) -> list[Any]:
+        return [self.fig_sim, self.fig_front, self.fig_plan]
+
+    def result_label(self, result: Any) -> str:
+        return f"Q = {fmt(result.config.Q * 1e6, 4)} cm³/s"
 
     # -- helpers -----------------------------------------------------------------------
     def material(self) -> Material:
@@ -331,8 +348,14 @@ class ConeScene(ConeOpenViews, ConeSimViews, Scene):
             ("fit kQ + e at this Q", f"{float(fit.r_crit(self.Q)):.1f} mm"),
             ("r where h = h_stop (Fr = β)", f"{rs:.1f} mm"),
         ]
-        self.summary.object = "| quantity | value |\n|---|---|\n" + "\n".join(
-            f"| {a} | {b} |" for a, b in rows
+        self.summary.object = (
+            "| quantity | value |\n|---|---|\n"
+            + "\n".join(f"| {a} | {b} |" for a, b in rows)
+            + "\n\n"
+            + errata_note(
+                f"h_crit = {fmt(hc * 1e3, 4)} mm differs from the thesis: (5.64) is printed "
+                "as (2πkU₀)^{2/5} with 1.10 mm; (5.63) gives the exponent −2/5 (erratum 1)"
+            )
         )
 
     # -- layout ------------------------------------------------------------------------
@@ -358,7 +381,8 @@ class ConeScene(ConeOpenViews, ConeSimViews, Scene):
 
     def main(self) -> Any:
         controls = pn.Column(
-            pn.Row(self.run_button, self.sweep_button, self.cancel_button),
+            # wraps on a narrow column: no button overlaps another
+            pn.FlexBox(self.run_button, self.sweep_button, self.cancel_button),
             self.progress,
             self.status,
             self.player,

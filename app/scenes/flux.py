@@ -12,14 +12,25 @@ from typing import Any
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColumnDataSource, LabelSet, Span
+from bokeh.models import ColumnDataSource, LabelSet, LinearAxis, Range1d, Span
 
 from segcore.flux import CubicFlux, QuadraticFlux
 
 from .. import plots
-from ..figures import FittedRange, csv_download, figure_grid, live, make_figure, set_data
+from ..figures import (
+    FittedRange,
+    PinLayer,
+    PointLayer,
+    axis_limits,
+    csv_download,
+    figure_grid,
+    live,
+    make_figure,
+    set_data,
+)
 from ..params import scene_problem, widget_param
-from .base import Scene, selector, slider
+from ..theme import ACCENT, GREY, INK, fmt
+from .base import Scene, pin_buttons, selector, slider
 from .cache import flux_of
 
 __all__ = ["FluxScene"]
@@ -44,20 +55,41 @@ and a semi-shock joins φ to φ°. Two pairs matter: {1, φ_C} with $$\phi_C = 1
 """
 
 
-def _labels(fig: Any, source: ColumnDataSource, y: str, text: str, offset: tuple[int, int]) -> Any:
-    """Text labels at (φ, ``y``) of ``source``, added to ``fig`` (11 pt, offset in px)."""
+def _labels(fig: Any, source: ColumnDataSource, y: str, text: str, key: str) -> Any:
+    """Text labels at (φ, ``y``) of ``source``, added to ``fig`` (11 pt).
+
+    Their offsets are the columns ``dx_key``, ``dy_key``, ``al_key`` (:func:`_placed`).
+    """
     lab = LabelSet(
         x="phi",
         y=y,
         text=text,
         source=source,
-        x_offset=offset[0],
-        y_offset=offset[1],
+        x_offset=f"dx_{key}",
+        y_offset=f"dy_{key}",
+        text_align=f"al_{key}",
+        text_baseline="bottom",
         text_font_size="11pt",
     )
     fig.add_layout(lab)
     return lab
 
+
+#: label font size of :func:`_labels` (px; 11 pt)
+_FONT_PX = 11.0 * 4.0 / 3.0
+
+
+def _placed(fig: Any, x: Any, y: Any, text: Any, key: str) -> dict[str, list[Any]]:
+    """Offsets for labels at (x, y) on ``fig`` that neither overlap nor leave the frame."""
+    lims = axis_limits(fig, {"x": x, "y": y})
+    d = plots.place_labels(list(x), list(y), [str(t) for t in text], *lims, font_px=_FONT_PX)
+    return {f"dx_{key}": d["dx"], f"dy_{key}": d["dy"], f"al_{key}": d["align"]}
+
+
+#: The members of fig. 3a of part 2 and their dash styles (caption order).
+PAPER_GAMMAS = ((0.35, "dashed"), (0.9, "solid"))
+#: The members of fig. 4 of part 2 besides the quadratic (solid), and their dash styles.
+FIG4_GAMMAS = ((0.35, "dashed"), (0.9, "dashdot"))
 
 #: φ axis of the three figures (a little wider than [0, 1] so the end points show).
 _PHI_RANGE = (-0.02, 1.02)
@@ -72,9 +104,11 @@ class FluxScene(Scene):
 
     probe = widget_param(scene_problem("flux")["probe"])
 
+    paper = widget_param(scene_problem("flux")["paper"])
+
     watch = ("gamma", "family", "Sr")
-    local_watch = ("probe",)
-    url_parameters = ("probe",)
+    local_watch = ("probe", "paper")
+    url_parameters = ("probe", "paper")
     own_params = scene_problem("flux")
     explanation = _EXPLANATION
     presets = {
@@ -82,6 +116,7 @@ class FluxScene(Scene):
             "family": "cubic",
             "gamma": 0.35,
             "probe": 0.5,
+            "paper": True,
         },
         "Part 2, fig. 3a/b: γ = 0.9 (non-convex), chords 1–φ_C, φ_D–1": {
             "family": "cubic",
@@ -93,12 +128,14 @@ class FluxScene(Scene):
             "gamma": 0.35,
             "Sr": 1.0,
             "probe": 0.5,
+            "paper": True,
         },
         "Part 2, fig. 4: velocities, γ = 0.9": {
             "family": "cubic",
             "gamma": 0.9,
             "Sr": 1.0,
             "probe": 0.5,
+            "paper": True,
         },
         "Part 4, fig. 7b: chords at φ = φ_R, γ = 0.9": {
             "family": "cubic",
@@ -116,9 +153,9 @@ class FluxScene(Scene):
         # F is normalised to max F = 1/4 (part 2 §3), so fixed axes hold every member; what γ
         # moves is drawn live (overlay canvas), the quadratic and the axes are painted once
         f1 = make_figure(
-            "Flux F(φ)  (part 2 fig. 3a)",
-            "small-particle concentration φ",
-            "F(φ)",
+            r"Flux $$F(\phi)$$  (part 2 fig. 3a)",
+            r"small-particle concentration $$\phi$$ (dimensionless)",
+            r"$$F(\phi)$$ (dimensionless)",
             x_range=_PHI_RANGE,
             y_range=(-0.01, 0.27),
         )
@@ -129,27 +166,61 @@ class FluxScene(Scene):
             line_width=1.2,
             legend_label="quadratic (2.14)",
         )
+        # fig. 3a: γ = 0.35 thick dashed (convex), γ = 0.90 thick solid (non-convex) with its
+        # inflexion φ_inf (grey circle), the quadratic thin solid
+        self.paper_renderers: list[Any] = []
+        for gam, dash in PAPER_GAMMAS:
+            fx = CubicFlux(gam)
+            F = np.asarray(fx.F(quad["phi"]), dtype=float)
+            self.paper_renderers.append(
+                f1.line(
+                    quad["phi"],
+                    F,
+                    line_color=INK,
+                    line_width=2.2,
+                    line_dash=dash,
+                    legend_label=f"γ = {gam:.2f} (fig. 3a)",
+                )
+            )
+            if fx.phi_inf is not None and fx.phi_inf <= 1.0:
+                p = float(fx.phi_inf)
+                self.paper_renderers.append(
+                    f1.scatter([p], [float(fx.F(p))], size=9, color=GREY, legend_label="φ_inf")
+                )
         self.src_F = ColumnDataSource({"phi": [], "F": [], "negF": []})
         r_F = f1.line(
-            "phi", "F", source=self.src_F, line_color="#111111", line_width=3, legend_label="F(φ)"
+            "phi",
+            "F",
+            source=self.src_F,
+            line_color=ACCENT,
+            line_width=3,
+            legend_label="current F(φ)",
         )
         self.src_probe_chords = ColumnDataSource(plots.empty_lines())
         r_pc = f1.multi_line(
             "xs", "ys", source=self.src_probe_chords, line_color="#1f4e9c", line_width=1.6
         )
-        self.src_pts = ColumnDataSource({"name": [], "phi": [], "F": [], "negF": []})
+        self.src_pts = ColumnDataSource(
+            {
+                "name": [],
+                "phi": [],
+                "F": [],
+                "negF": [],
+                **{f"{c}_{k}": [] for c in ("dx", "dy", "al") for k in ("F", "nF")},
+            }
+        )
         r_pts = f1.scatter(
             "phi", "F", source=self.src_pts, size=9, color="#c0392b", legend_label="special points"
         )
-        lab1 = _labels(f1, self.src_pts, "F", "name", (4, 6))
+        lab1 = _labels(f1, self.src_pts, "F", "name", "F")
         f1.legend.location = "top_right"
         live(r_F, r_pc, r_pts, lab1, *f1.legend)
 
         # (b) −F(φ) with the semi-shock chords (part 2 fig. 3b)
         f2 = make_figure(
-            "−F(φ): chords and image points  (part 2 fig. 3b)",
-            "φ",
-            "−F(φ)",
+            r"$$-F(\phi)$$: chords and image points  (part 2 fig. 3b)",
+            r"$$\phi$$ (dimensionless)",
+            r"$$-F(\phi)$$ (dimensionless)",
             x_range=_PHI_RANGE,
             y_range=(-0.27, 0.01),
         )
@@ -172,7 +243,7 @@ class FluxScene(Scene):
             legend_label="chords",
         )
         r_pts2 = f2.scatter("phi", "negF", source=self.src_pts, size=9, color="#c0392b")
-        lab2 = _labels(f2, self.src_pts, "negF", "name", (4, -18))
+        lab2 = _labels(f2, self.src_pts, "negF", "name", "nF")
         self.span_inf = Span(
             location=0.0,
             dimension="height",
@@ -186,36 +257,70 @@ class FluxScene(Scene):
 
         # (c) |w^l|, |w^s| (part 2 fig. 4)
         f3 = make_figure(
-            "Segregation velocities |w^l|, |w^s|  (part 2 fig. 4)",
-            "φ  (1 − φ is the large-particle concentration)",
-            "|w| / S_r-scaled",
+            r"Segregation velocities $$|w^l|,\ |w^s|$$  (part 2 fig. 4)",
+            r"small-particle concentration $$\phi$$ (dimensionless)",
+            r"$$|w^l|,\ |w^s|$$ (dimensionless)",
             x_range=_PHI_RANGE,
             y_range=(0.0, 1.0),
         )
         self.w_range = FittedRange(f3.y_range, shrink=0.6)
+        # the upper axis of fig. 4: the large-particle concentration 1 − φ
+        f3.extra_x_ranges = {"large": Range1d(1.0 - _PHI_RANGE[0], 1.0 - _PHI_RANGE[1])}
+        f3.add_layout(
+            LinearAxis(
+                x_range_name="large",
+                axis_label=r"large-particle concentration $$1 - \phi$$ (dimensionless)",
+            ),
+            "above",
+        )
+        # fig. 4: large grey, small black; quadratic solid, γ = 0.35 dashed, γ = 0.9 dash-dot
+        self.src_wref: dict[float, ColumnDataSource] = {}
+        for gam, dash in ((0.0, "solid"), *FIG4_GAMMAS):
+            src = ColumnDataSource({"phi": [], "wl": [], "ws": []})
+            name = "quadratic" if gam == 0.0 else f"γ = {gam:g}"
+            for col, colour in (("wl", GREY), ("ws", INK)):
+                self.paper_renderers.append(
+                    f3.line(
+                        "phi",
+                        col,
+                        source=src,
+                        line_color=colour,
+                        line_width=1.8,
+                        line_dash=dash,
+                        legend_label=f"{name} (fig. 4)",
+                    )
+                )
+            self.src_wref[gam] = src
+        self.pts_w = PointLayer(f3, color=INK, size=8)
+        self.paper_renderers += [self.pts_w.renderer, self.pts_w.labels]
         self.src_w = ColumnDataSource({"phi": [], "one_minus_phi": [], "wl": [], "ws": []})
         r_wl = f3.line(
             "phi",
             "wl",
             source=self.src_w,
-            line_color="#888888",
+            line_color=ACCENT,
+            line_alpha=0.55,
             line_width=3,
-            legend_label="|w^l| large",
+            legend_label="current |w^l| (large)",
         )
         r_ws = f3.line(
             "phi",
             "ws",
             source=self.src_w,
-            line_color="#111111",
+            line_color=ACCENT,
             line_width=3,
-            legend_label="|w^s| small",
+            legend_label="current |w^s| (small)",
         )
-        self.src_wmax = ColumnDataSource({"phi": [], "w": [], "label": []})
+        self.src_wmax = ColumnDataSource(
+            {"phi": [], "w": [], "label": [], "dx_w": [], "dy_w": [], "al_w": []}
+        )
         r_wm = f3.scatter("phi", "w", source=self.src_wmax, size=9, color="#c0392b")
-        lab3 = _labels(f3, self.src_wmax, "w", "label", (5, 5))
+        lab3 = _labels(f3, self.src_wmax, "w", "label", "w")
         f3.legend.location = "top_center"
         live(r_wl, r_ws, r_wm, lab3, *f3.legend)
 
+        # pinned states (thin grey dashed): F, −F and both speeds of each pinned flux
+        self.pins = {"F": PinLayer(f1), "negF": PinLayer(f2), "w": PinLayer(f3)}
         self.fig_F, self.fig_negF, self.fig_w = f1, f2, f3
         self.figures = [f1, f2, f3]
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
@@ -235,24 +340,30 @@ class FluxScene(Scene):
             raise ValueError(f"probe concentration phi must lie in [0, 1], got {probe!r}")
         if changed & {"gamma", "family"}:
             set_data(self.src_F, plots.flux_curves(flux))
-            set_data(self.src_pts, plots.flux_special_points(flux))
+            pts = plots.flux_special_points(flux)
+            pts.update(_placed(self.fig_F, pts["phi"], pts["F"], pts["name"], "F"))
+            pts.update(_placed(self.fig_negF, pts["phi"], pts["negF"], pts["name"], "nF"))
+            set_data(self.src_pts, pts)
             pinf = flux.phi_inf
             self.span_inf.visible = pinf is not None and pinf < 1.0
             self.span_inf.location = float(pinf) if pinf is not None else 0.0
+        if changed & {"paper"}:
+            for r in self.paper_renderers:
+                r.visible = bool(self.paper)
+        if changed & {"Sr"} or not len(self.src_wref[0.0].data["phi"]):
+            self._update_fig4(Sr)
         if changed & {"gamma", "family", "Sr"}:
             w = plots.velocity_curves(flux, Sr)
             set_data(self.src_w, w)
             # the axis follows max |w| (S_r F′(0)) with hysteresis: steady while γ is dragged
             self.w_range.fit(0.0, float(max(np.max(w["wl"]), np.max(w["ws"])) * 1.12))
             i = int(np.argmax(w["wl"]))
-            set_data(
-                self.src_wmax,
-                {
-                    "phi": [float(w["phi"][i]), 0.0],
-                    "w": [float(w["wl"][i]), float(w["ws"][0])],
-                    "label": ["max |w^l| (φ_C)" if not flux.convex else "max |w^l|", "max |w^s|"],
-                },
-            )
+            wmax = {
+                "phi": [float(w["phi"][i]), 0.0],
+                "w": [float(w["wl"][i]), float(w["ws"][0])],
+                "label": ["max |w^l| (φ_C)" if not flux.convex else "max |w^l|", "max |w^s|"],
+            }
+            set_data(self.src_wmax, {**wmax, **self._place_fig4(wmax)})
         probe_chords = plots.flux_chords(flux, probe)
         n_fixed = 0 if flux.convex else 2
         set_data(
@@ -267,6 +378,49 @@ class FluxScene(Scene):
             self.src_chords, {k: v[:n_fixed] + v[n_fixed + 2 :] for k, v in probe_chords.items()}
         )
         self.set_text(self.summary, self._summary_md(flux, Sr, probe))
+
+    def _place_fig4(self, wmax: dict[str, Any]) -> dict[str, list[Any]]:
+        """Offsets of the current maxima's labels, placed together with A, B, C (fig. 4)."""
+        d = self.pts_w.source.data
+        n = len(d["x"]) if self.paper else 0
+        x = [*list(d["x"])[:n], *wmax["phi"]]
+        y = [*list(d["y"])[:n], *wmax["w"]]
+        text = [*list(d["label"])[:n], *wmax["label"]]
+        cols = _placed(self.fig_w, x, y, text, "w")
+        if n:  # A, B, C keep the places found together with the maxima
+            set_data(
+                self.pts_w.source,
+                {
+                    **dict(d),
+                    "dx": cols["dx_w"][:n],
+                    "dy": cols["dy_w"][:n],
+                    "align": cols["al_w"][:n],
+                },
+            )
+        return {k: v[n:] for k, v in cols.items()}
+
+    def _update_fig4(self, Sr: float) -> None:
+        """The velocities of fig. 4 at this S_r, and its points A, B, C (part 2 §3)."""
+        for gam, src in self.src_wref.items():
+            fx = QuadraticFlux() if gam == 0.0 else CubicFlux(gam)
+            w = plots.velocity_curves(fx, Sr)
+            set_data(src, {k: w[k] for k in ("phi", "wl", "ws")})
+        convex, nonconvex = CubicFlux(FIG4_GAMMAS[0][0]), CubicFlux(FIG4_GAMMAS[1][0])
+        pc = float(nonconvex.phi_crit)
+        # A: a small grain among large ones, |w^s|(0) = S_r F′(0); B: a large grain among
+        # small ones, |w^l|(1) = −S_r F′(1) (γ = 0.35); C: the fastest large grains at φ_C
+        # (γ = 0.9), faster than an isolated one
+        self.pts_w.update(
+            {
+                "x": [0.0, 1.0, pc],
+                "y": [
+                    Sr * float(convex.dF(0.0)),
+                    -Sr * float(convex.dF(1.0)),
+                    float(nonconvex.w_large(pc, Sr)),
+                ],
+                "label": ["A", "B", "C"],
+            }
+        )
 
     def _summary_md(self, flux: Any, Sr: float, probe: float) -> str:
         def fmt(v: float | None) -> str:
@@ -293,6 +447,25 @@ class FluxScene(Scene):
             )
         return "| quantity | value |\n|---|---|\n" + "\n".join(f"| {a} | {b} |" for a, b in rows)
 
+    # -- pins ----------------------------------------------------------------------------
+    def pin_label(self) -> str:
+        """The current flux as a pin's label."""
+        c = self.controls
+        g = f", γ = {fmt(c.gamma, 3)}" if "gamma" in flux_of(c).params else ""
+        return f"{c.family}{g}, S_r = {fmt(c.Sr, 3)}"
+
+    def pin(self) -> None:
+        """Keep the current F, −F, |w^l| and |w^s| (drawn thin grey dashed), labelled."""
+        label = self.pin_label()
+        d, w = self.src_F.data, self.src_w.data
+        self.pins["F"].add(label, [d["phi"]], [d["F"]], ["F"])
+        self.pins["negF"].add(label, [d["phi"]], [d["negF"]], ["−F"])
+        self.pins["w"].add(label, [w["phi"], w["phi"]], [w["wl"], w["ws"]], ["|w^l|", "|w^s|"])
+
+    def clear_pins(self) -> None:
+        for layer in self.pins.values():
+            layer.clear()
+
     # -- CSV ---------------------------------------------------------------------------
     def _csv_curves(self) -> str:
         d = dict(self.src_F.data)
@@ -316,6 +489,7 @@ class FluxScene(Scene):
             slider(c, "gamma"),
             slider(c, "Sr"),
             slider(self, "probe"),
+            pin_buttons(self),
         ]
 
     def main(self) -> Any:

@@ -20,6 +20,7 @@ from segcore.solution import Solution
 from .. import plots
 from ..figures import (
     FittedRange,
+    PinLayer,
     button_style,
     caption,
     csv_download,
@@ -29,6 +30,7 @@ from ..figures import (
     set_data,
 )
 from ..params import APP_PARAMETERS, scene_problem, widget_param
+from ..theme import errata_note
 from .base import slider
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
@@ -104,6 +106,10 @@ def ratio_curve(family: str, psiA: float, n: int = 201) -> dict[str, Any]:
     fam = family if family in ("cubic", "quartic") else "cubic"
     base = _normalised_ratio(fam, n)
     return {"gamma": g, "ratio": base * ((1.0 - psiA) / psiA), "normalised": base.copy()}
+
+
+#: ψ_A of §6.3 (z_A = 0.7, exponential profile β = 3.3, via (4.2); erratum 3: not 0.374).
+PSI_A_63 = 0.3475
 
 
 class GradedScene(InflowScene):
@@ -183,9 +189,9 @@ class GradedScene(InflowScene):
     # -- diagram and ratio plot ------------------------------------------------------------
     def _build_extra(self) -> None:
         f = make_figure(
-            "(γ, ψ_A) diagram — click to choose  (fig. 11)",
-            "γ (flux asymmetry)",
-            "ψ_A (interface height)",
+            r"$$(\gamma, \psi_A)$$ diagram — click to choose  (fig. 11)",
+            r"$$\gamma$$ (flux asymmetry, dimensionless)",
+            r"$$\psi_A$$ (interface height, dimensionless)",
             tools="tap,pan,wheel_zoom,reset,save",
             x_range=(-0.01, 1.01),
             y_range=(-0.01, 1.01),
@@ -239,9 +245,9 @@ class GradedScene(InflowScene):
         self.fig_diag = f
 
         g = make_figure(
-            "ξ_C/ξ_B against γ and the γ estimator  (6.28)–(6.29)",
-            "γ",
-            "ξ_C / ξ_B",
+            r"$$\xi_C/\xi_B$$ against $$\gamma$$ and the $$\gamma$$ estimator  (6.28)–(6.29)",
+            r"$$\gamma$$ (dimensionless)",
+            r"$$\xi_C/\xi_B$$ (dimensionless)",
             x_range=(-0.02, 1.02),
             y_range=(0.0, 1.0),
         )
@@ -265,6 +271,7 @@ class GradedScene(InflowScene):
         g.add_layout(self.span_measured)
         g.add_layout(self.span_estimate)
         legend_above(g)
+        self.pins_ratio = PinLayer(g)
         live(r_ratio, r_now, self.span_measured, self.span_estimate)
         self.fig_ratio = g
         self.figures.extend([f, g])
@@ -277,6 +284,13 @@ class GradedScene(InflowScene):
         )
         self.apply_button.on_click(self._apply_estimate)
         self._estimate: float | None = None
+
+    def pin_extra(self, label: str) -> None:
+        d = self.src_ratio.data
+        self.pins_ratio.add(label, [d["gamma"]], [d["ratio"]], ["ξ_C/ξ_B"])
+
+    def pin_layers(self) -> list[Any]:
+        return [*super().pin_layers(), self.pins_ratio]
 
     def _apply_estimate(self, *_: Any) -> None:
         if self._estimate is not None:
@@ -328,13 +342,17 @@ class GradedScene(InflowScene):
         self.span_measured.location = float(raw)
         self.span_estimate.location = float(est)
         self.span_estimate.visible = self.span_measured.visible = True
-        self.set_text(
-            self.estimate_md,
-            (
-                f"**Estimated γ = {est:.3f}** from ξ_C/ξ_B = {raw:.4g} at ψ_A = {pa:g} "
-                f"(normalised ratio {raw / scale:.4g})."
-            ),
+        text = (
+            f"**Estimated γ = {est:.3f}** from ξ_C/ξ_B = {raw:.4g} at ψ_A = {pa:g} "
+            f"(normalised ratio {raw / scale:.4g})."
         )
+        if abs(pa - PSI_A_63) < 5e-4:
+            text += "\n\n" + errata_note(
+                "ψ_A = 0.3475 differs from the thesis: the exponential profile (6.30) with "
+                "β = 3.3 maps z_A = 0.7 to 0.3475 under (4.2), not to the printed 0.374 "
+                "(erratum 3)"
+            )
+        self.set_text(self.estimate_md, text)
 
     def values_rows(self, sol: Solution) -> list[tuple[str, str]]:
         v = sol.values

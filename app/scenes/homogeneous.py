@@ -17,7 +17,7 @@ from bokeh.models import ColumnDataSource, Label
 from segcore.solution import Solution
 
 from .. import plots
-from ..figures import FittedRange, csv_download, live, make_figure, set_data
+from ..figures import FittedRange, PinLayer, csv_download, live, make_figure, set_data
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
 
@@ -146,9 +146,9 @@ class HomogeneousScene(InflowScene):
     # -- the phase diagram and ξ_F curves --------------------------------------------------
     def _build_extra(self) -> None:
         f = make_figure(
-            "(γ, φ₀) phase diagram — click to choose  (fig. 8)",
-            "γ (flux asymmetry)",
-            "φ₀ (inflow concentration)",
+            r"$$(\gamma, \phi_0)$$ phase diagram — click to choose  (fig. 8)",
+            r"$$\gamma$$ (flux asymmetry, dimensionless)",
+            r"$$\phi_0$$ (inflow concentration, dimensionless)",
             tools="tap,pan,wheel_zoom,reset,save",
             x_range=(-0.01, 1.01),
             y_range=(-0.01, 1.01),
@@ -204,18 +204,40 @@ class HomogeneousScene(InflowScene):
         self.fig_phase = f
 
         g = make_figure(
-            "Complete-segregation distance ξ_F(φ₀)  (fig. 9)",
-            "φ₀",
-            "ξ_F, ξ_E",
+            r"Complete-segregation distance $$\xi_F(\phi_0)$$  (fig. 9)",
+            r"$$\phi_0$$ (dimensionless)",
+            r"$$\xi_F,\ \xi_E$$ (dimensionless)",
             x_range=(-0.02, 1.02),
             y_range=(0.0, 1.0),
         )
         self.xiF_range = FittedRange(g.y_range, pad=0.03, shrink=0.6)
+        # fig. 9 inset: ξ_E(φ₀) (5.8) of the same fluxes, in the same styles
+        h = make_figure(
+            r"Inset of fig. 9: intermediate distance $$\xi_E(\phi_0)$$  (5.8)",
+            r"$$\phi_0$$ (dimensionless)",
+            r"$$\xi_E$$ (dimensionless)",
+            height=220,
+            x_range=(-0.02, 1.02),
+            y_range=(0.0, 1.0),
+        )
+        self.xiE_range = FittedRange(h.y_range, pad=0.03, shrink=0.6)
         self.src_ref = {}
         for gam, label, style in _REFERENCE_GAMMAS:
-            src = ColumnDataSource({"phi0": [], "xi_F": []})
+            src = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
             g.line("phi0", "xi_F", source=src, legend_label=label, **style)
+            h.line("phi0", "xi_E", source=src, legend_label=label, **style)
             self.src_ref[gam] = src
+        # the black circles of fig. 9: where ξ_F changes form (φ₀ = φ_D, (5.14))
+        self.src_ref_circles = ColumnDataSource({"phi0": [], "xi_F": []})
+        g.scatter(
+            "phi0",
+            "xi_F",
+            source=self.src_ref_circles,
+            size=9,
+            color="#111111",
+            legend_label="φ₀ = φ_D",
+        )
+        self.fig_xiE = h
         self.src_cur = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
         r_cur = g.line(
             "phi0",
@@ -241,7 +263,6 @@ class HomogeneousScene(InflowScene):
             source=self.src_circles,
             size=9,
             color="#111111",
-            legend_label="φ₀ = φ_D",
         )
         self.src_now = ColumnDataSource({"phi0": [], "xi": [], "label": []})
         r_now = g.scatter(
@@ -253,10 +274,17 @@ class HomogeneousScene(InflowScene):
             fill_color="#1f4e9c",
             line_color="white",
         )
-        g.legend.location = "top_left"
-        live(r_cur, r_curE, r_circ, r_now, *g.legend)
+        self.pins_xiF = PinLayer(g)
+        live(r_cur, r_curE, r_circ, r_now)
         self.fig_xiF = g
-        self.figures.extend([f, g])
+        self.figures.extend([f, g, h])
+
+    def pin_extra(self, label: str) -> None:
+        d = self.src_cur.data
+        self.pins_xiF.add(label, [d["phi0"]], [d["xi_F"]], ["ξ_F"])
+
+    def pin_layers(self) -> list[Any]:
+        return [*super().pin_layers(), self.pins_xiF]
 
     def _update_extra(self, sol: Solution, changed: set[str]) -> None:
         c = self.controls
@@ -266,16 +294,24 @@ class HomogeneousScene(InflowScene):
         Sr = rounded(c.Sr)
         if changed & {"Sr", "family", "*"} or len(self.src_ref[0.0].data["phi0"]) == 0:
             fam = c.family if c.family in ("cubic", "quartic") else "cubic"
+            circles: dict[str, list[float]] = {"phi0": [], "xi_F": []}
             for gam, src in self.src_ref.items():
                 d = xi_F_family("quadratic" if gam == 0.0 else fam, gam, Sr)
-                set_data(src, {"phi0": d["phi0"], "xi_F": d["xi_F"]})
+                set_data(src, {"phi0": d["phi0"], "xi_F": d["xi_F"], "xi_E": d["xi_E"]})
+                if d["phi_D"] is not None and d["xi_F_at_phi_D"] is not None:
+                    circles["phi0"].append(float(d["phi_D"]))
+                    circles["xi_F"].append(float(d["xi_F_at_phi_D"]))
+            set_data(self.src_ref_circles, circles)
+            e = np.concatenate([np.asarray(v.data["xi_E"], float) for v in self.src_ref.values()])
+            e = e[np.isfinite(e)]  # the quadratic has no point E
+            self.xiE_range.fit(0.0, float(e.max()) if e.size else 1.0, force=self.reframe)
         cur = xi_F_family(c.family, rounded(c.gamma), Sr)
         set_data(self.src_cur, {"phi0": cur["phi0"], "xi_F": cur["xi_F"], "xi_E": cur["xi_E"]})
         top = [
             np.nanmax(np.asarray(src.data["xi_F"], dtype=float), initial=0.0)
             for src in (*self.src_ref.values(), self.src_cur)
         ]
-        self.xiF_range.fit(0.0, float(max(top)) if max(top) > 0 else 1.0)
+        self.xiF_range.fit(0.0, float(max(top)) if max(top) > 0 else 1.0, force=self.reframe)
         pD, xD = cur["phi_D"], cur["xi_F_at_phi_D"]
         set_data(
             self.src_circles,

@@ -27,6 +27,7 @@ from ..figures import (
     FieldLayer,
     FittedRange,
     MergedFeatureLayer,
+    PinLayer,
     PointLayer,
     csv_download,
     figure_grid,
@@ -35,7 +36,8 @@ from ..figures import (
     make_figure,
     set_data,
 )
-from .base import Scene, selector, slider
+from ..theme import fmt
+from .base import Scene, link_profile_widgets, pin_buttons, selector, slider
 from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, rounded
 
 __all__ = ["InflowScene", "cached_solution", "cached_xi_plot", "cached_xz_plot", "SOLVERS"]
@@ -68,6 +70,9 @@ PREFETCH = os.environ.get("SEGCORE_EXPLORER_PREFETCH", "1") != "0"
 XI_HEADROOM = 1.15
 #: … and is kept while that end stays between this fraction of it and the window's end.
 XI_KEEP = 0.7
+#: After a preset or a change of structure the window is refitted to the domain end times
+#: this: the figure is framed as in the paper (the solution fills the ξ axis).
+XI_FRAME = 1.04
 
 
 def _solve_homogeneous(x: float, Sr: float, flux: Any, xi_end: float | None = None) -> Solution:
@@ -246,15 +251,18 @@ class InflowScene(Scene):
         """The current exact solution on the drawn ξ window (memoised)."""
         return cached_solution(*self.key(), self._xi_end)
 
-    def _window(self, natural_end: float) -> float | None:
+    def _window(self, natural_end: float, reframe: bool = False) -> float | None:
         """The drawn ξ window: steady while the solution's own domain end stays inside it.
 
         A slider step then leaves the ξ axis of both solution plots where it was, so the
         browser repaints only their live (overlay) content; the window is refitted when the
-        domain end leaves ``[XI_KEEP·W, W]``.
+        domain end leaves ``[XI_KEEP·W, W]``, and framed tightly (:data:`XI_FRAME`) on
+        ``reframe`` (a preset or a change of structure).
         """
         W = self._xi_end
-        if W is None or not (XI_KEEP * W <= natural_end <= W):
+        if reframe:
+            W = rounded(natural_end * XI_FRAME)
+        elif W is None or not (XI_KEEP * W <= natural_end <= W):
             W = rounded(natural_end * XI_HEADROOM)
         self._xi_end = W
         return W
@@ -264,27 +272,29 @@ class InflowScene(Scene):
         self._build_extra()
         # ψ and z span [0, 1]; the ξ axis is the steady window of :meth:`_window`
         fxi = make_figure(
-            "(ξ, ψ): characteristics, shocks, fans",
-            "ξ (downstream)",
-            "ψ (streamfunction)",
+            r"$$(\xi, \psi)$$: characteristics, shocks, fans",
+            r"$$\xi$$ (downstream, dimensionless)",
+            r"$$\psi$$ (streamfunction, dimensionless)",
             x_range=(0.0, 1.0),
             y_range=_UNIT_RANGE,
         )
-        self.field_xi = FieldLayer(fxi, colorbar=False, contours=False, codes=True)
+        self.field_xi = FieldLayer(fxi, contours=False, codes=True)  # with its colour bar
         self.field_xi.renderer.glyph.global_alpha = 0.5
         kinds = ("shock", "semi-shock", "fan-edge", "characteristic", "boundary")
         self.feat_xi = MergedFeatureLayer(fxi, kinds=kinds)
         self.pts_xi = PointLayer(fxi)
         fxz = make_figure(
-            "Physical (x, z): concentration φ",
-            "x (downstream)",
-            "z (height)",
+            r"Physical $$(x, z)$$: concentration $$\phi$$",
+            r"$$x$$ (downstream, dimensionless)",
+            r"$$z$$ (height, dimensionless)",
             x_range=(0.0, 1.0),
             y_range=_UNIT_RANGE,
         )
         self.field_xz = FieldLayer(fxz, codes=True, contours=False)
         self.feat_xz = MergedFeatureLayer(fxz, kinds=("iso-line", *kinds), legend=False)
         self.pts_xz = PointLayer(fxz)
+        # pinned states (thin grey dashed), drawn under the live curves
+        self.pins_xi, self.pins_xz = PinLayer(fxi), PinLayer(fxz)
         for layer in (self.field_xi, self.feat_xi, self.pts_xi):
             layer.make_live()
         for layer in (self.field_xz, self.feat_xz, self.pts_xz):
@@ -316,6 +326,41 @@ class InflowScene(Scene):
     def extra_downloads(self) -> list[Any]:
         return []
 
+    # -- pins (compare states) -------------------------------------------------------------
+    #: the kinds of lines that a pin keeps (the structure; not the characteristics)
+    PIN_KINDS = ("shock", "semi-shock", "fan-edge")
+
+    def pin_label(self) -> str:
+        """The parameters of the current state, as a pin's label."""
+        c = self.controls
+        sym = {"phi0": "φ₀", "psiA": "ψ_A"}.get(self.inflow_param, self.inflow_param)
+        return (
+            f"γ = {fmt(c.gamma, 3)}, {sym} = {fmt(getattr(c, self.inflow_param), 3)}, "
+            f"S_r = {fmt(c.Sr, 3)}"
+        )
+
+    def pin(self) -> None:
+        """Keep the current structure lines (both plots) and the scene's curve, labelled."""
+        label = self.pin_label()
+        for layer, feat in ((self.pins_xi, self.feat_xi), (self.pins_xz, self.feat_xz)):
+            lines = feat.lines_by_kind()
+            xs = [x for k in self.PIN_KINDS for x in lines[k]["xs"]]
+            ys = [y for k in self.PIN_KINDS for y in lines[k]["ys"]]
+            names = [n for k in self.PIN_KINDS for n in lines[k]["name"]]
+            layer.add(label, xs, ys, names)
+        self.pin_extra(label)
+
+    def pin_extra(self, label: str) -> None:
+        """Pin the scene's own curve (ξ_F, ξ_C/ξ_B)."""
+
+    def clear_pins(self) -> None:
+        """Remove every pin of every figure."""
+        for layer in self.pin_layers():
+            layer.clear()
+
+    def pin_layers(self) -> list[PinLayer]:
+        return [self.pins_xi, self.pins_xz]
+
     # -- updates -------------------------------------------------------------------------
     def update(self, changed: set[str]) -> None:
         # the solution on the current ξ window; a new window only when its own domain end
@@ -323,12 +368,15 @@ class InflowScene(Scene):
         # the parameter on bad input)
         key = (*self.key(), self._xi_end)
         sol = cached_solution(*key)
-        W = self._window(float(sol.default_xi_end or sol.domain[1]))
+        # a preset or a new structure frames the figures as in the paper
+        reframe = self.reframe or sol.structure != getattr(self, "_structure", sol.structure)
+        self._structure = sol.structure
+        W = self._window(float(sol.default_xi_end or sol.domain[1]), reframe)
         if key[-1] != W:
             key = (*self.key(), W)
             sol = cached_solution(*key)
         for r in self.xi_ranges:
-            r.fit(0.0, W)
+            r.fit(0.0, W, force=reframe)
         c = self.controls
         spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
         n = int(self.n_characteristics)
@@ -347,7 +395,13 @@ class InflowScene(Scene):
             self.feat_xz.update(d["lines"])
             self.pts_xz.update(_copy(d["points"]))
             self.field_xz.update(d["raster"])
-            self.fig_xz.title.text = f"Physical (x, z): φ for the {spec} velocity profile"
+            if self._last.get("xz_spec") != spec:
+                # a TeX title becomes a new model on every assignment (and repaints the whole
+                # figure): set it only when the profile changed
+                self.fig_xz.title.text = (
+                    rf"Physical $$(x, z)$$: $$\phi$$ for the {spec} velocity profile"
+                )
+                self._last["xz_spec"] = spec
             self._last["xz"] = xz_key
         self._update_current_point()
         self._update_extra(sol, changed)
@@ -506,18 +560,21 @@ class InflowScene(Scene):
     # -- layout --------------------------------------------------------------------------
     def common_sidebar(self) -> list[Any]:
         c = self.controls
+        self.profile_widgets = {"alpha": slider(c, "alpha"), "beta": slider(c, "beta")}
+        link_profile_widgets(c, self.profile_widgets)  # α, β only for their profile
         return [
             self.preset,
             slider(c, "gamma"),
             slider(c, self.inflow_param),
             slider(c, "Sr"),
             selector(c, "profile"),
-            slider(c, "alpha"),
-            slider(c, "beta"),
+            self.profile_widgets["alpha"],
+            self.profile_widgets["beta"],
             selector(c, "family"),
             pn.widgets.IntSlider.from_param(
                 self.param.n_characteristics, sizing_mode="stretch_width"
             ),
+            pin_buttons(self),
         ]
 
     def sidebar(self) -> list[Any]:

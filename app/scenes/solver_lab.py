@@ -23,8 +23,10 @@ from segcore.numerics.schemes import parse_scheme
 
 from ..figures import figure_grid, make_figure
 from ..params import scene_problem, widget_param
+from ..theme import fmt
 from .base import Scene, slider
 from .solver_common import BackgroundSolve
+from .stale import StaleMarks
 
 __all__ = ["SolverLabScene"]
 
@@ -44,7 +46,7 @@ discontinuous solutions the L1 error falls like Δψ.
 _OWN = scene_problem("solver-lab")
 
 
-class SolverLabScene(BackgroundSolve, Scene):
+class SolverLabScene(StaleMarks, BackgroundSolve, Scene):
     """Numerical profile, exact profile, error, cost and the work-precision diagram."""
 
     problem = widget_param(_OWN["problem"])
@@ -71,14 +73,20 @@ class SolverLabScene(BackgroundSolve, Scene):
     def _build(self) -> None:
         self._build_runner()
         self.src = ColumnDataSource({"psi": [], "phi": [], "exact": [], "err": []})
-        f = make_figure("φ(ψ) at the chosen ξ", "ψ", "φ")
+        f = make_figure(
+            "φ(ψ) at the chosen ξ", r"$$\psi$$ (dimensionless)", r"$$\phi$$ (dimensionless)"
+        )
         f.line("psi", "exact", source=self.src, line_width=3, color="#999999",
                legend_label="exact (part 2 §5–6)")  # fmt: skip
         f.line("psi", "phi", source=self.src, line_width=1.8, color="#d35400",
                legend_label="finite volume")  # fmt: skip
         f.legend.location = "top_right"
         self.fig_profile = f
-        g = make_figure("Cell error φ − φ_exact", "ψ", "error")
+        g = make_figure(
+            r"Cell error $$\phi - \phi_{exact}$$",
+            r"$$\psi$$ (dimensionless)",
+            "error (dimensionless)",
+        )
         g.line("psi", "err", source=self.src, line_width=1.5, color="#1f4e9c")
         self.fig_err = g
         self.figures = [self.fig_profile, self.fig_err]
@@ -111,6 +119,9 @@ class SolverLabScene(BackgroundSolve, Scene):
     def update(self, changed: set[str]) -> None:
         self.start_run()
 
+    def stale_figures(self) -> list[Any]:
+        return list(self.figures)
+
     def show_result(self, r: dict) -> None:
         p = r["profile"]
         phi, ex = np.asarray(p["phi"]), np.asarray(p["phi_exact"])
@@ -124,7 +135,7 @@ class SolverLabScene(BackgroundSolve, Scene):
             ("run time (solve)", f"{r['runtime_s'] * 1e3:.1f} ms, {r['steps']} steps"),
             ("exact solution time", f"{r['exact_time_s'] * 1e3:.1f} ms"),
             ("mass drift (relative)", f"{r['mass_drift']:.1e}"),
-            ("min φ, max φ", f"{r['min_phi']:.3g}, {r['max_phi']:.6g}"),
+            ("min φ, max φ", f"{fmt(r['min_phi'], 3)}, {fmt(r['max_phi'], 6)}"),
         ]
         self.summary.object = "| quantity | value |\n|---|---|\n" + "\n".join(
             f"| {a} | {b} |" for a, b in rows

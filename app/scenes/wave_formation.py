@@ -25,8 +25,10 @@ from segcore.waves.breaking import breaking_wave
 
 from ..figures import figure_grid, make_figure
 from ..params import scene_problem, widget_param
+from ..theme import INK, PHI_PALETTE, fmt
 from .base import Scene, slider
 from .solver_common import BackgroundSolve
+from .stale import StaleMarks
 
 __all__ = ["WaveFormationScene"]
 
@@ -61,7 +63,11 @@ def check_work(n: float, t_end: float) -> None:
         )
 
 
-class WaveFormationScene(BackgroundSolve, Scene):
+#: The times of panels (a)–(d) of fig. 9, part 4; panel (e) is the steady wave.
+FIG9_TIMES = (0.0, 0.5, 1.0, 1.5)
+
+
+class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
     """Animated φ(x, z, t) with the exact steady wave overlaid."""
 
     gamma = widget_param(_OWN["gamma"])
@@ -70,34 +76,86 @@ class WaveFormationScene(BackgroundSolve, Scene):
     t_end = widget_param(_OWN["t_end"])
     n = widget_param(_OWN["n"])
     frame = param.Integer(0, bounds=(0, 10_000), label="frame")
+    fig9 = param.Boolean(
+        False, label="fig. 9 panels: t = 0, 0.5, 1, 1.5 and the steady wave (part 4)"
+    )
 
-    local_watch = ("gamma", "alpha", "Sr", "t_end", "n", "frame")
+    local_watch = ("gamma", "alpha", "Sr", "t_end", "n", "frame", "fig9")
     url_parameters = _OWN.names
     own_params = _OWN
     explanation = _EXPLANATION
     presets = {
-        "Fig. 9: quadratic flux, a lens forms (γ = 0)": {"gamma": 0.0, "alpha": 0.5},
+        "Fig. 9: quadratic flux, a lens forms (γ = 0)": {
+            "gamma": 0.0,
+            "alpha": 0.5,
+            "t_end": 20.0,
+            "fig9": True,
+        },
         "Fig. 12(b): non-convex lens (γ = 0.65)": {"gamma": 0.65, "alpha": 0.5},
         "Fig. 12(c): lens-tail (γ = 0.9)": {"gamma": 0.9, "alpha": 0.5},
     }
-    n_frames = 60
+    #: snapshots of a run (every t_end/80: 0.25 for t_end = 20, so fig. 9's times are frames)
+    n_frames = 80
 
     def _build(self) -> None:
         self._build_runner()
-        self.mapper = LinearColorMapper(palette="Viridis256", low=0.0, high=1.0)
+        self.mapper = LinearColorMapper(palette=PHI_PALETTE, low=0.0, high=1.0)
         self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
-        f = make_figure("φ(x, z, t)", "x (wave frame)", "z", height=380)
+        f = make_figure(
+            "φ(x, z, t)", r"$$x$$ (wave frame, dimensionless)", r"$$z$$ (dimensionless)", height=380
+        )
         f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
                 color_mapper=self.mapper)  # fmt: skip
         f.add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
         self.src_feat = ColumnDataSource({"xs": [], "ys": [], "kind": []})
-        f.multi_line("xs", "ys", source=self.src_feat, line_color="#ffffff", line_width=1.5)
+        f.multi_line("xs", "ys", source=self.src_feat, line_color=INK, line_width=1.5)
         self.fig = f
-        self.figures = [self.fig]
+        self._build_fig9()
+        self.figures = [self.fig, *self.fig9_figs]
         self.player = pn.widgets.Player(start=0, end=1, value=0, loop_policy="once",
                                         interval=120, sizing_mode="stretch_width")  # fmt: skip
         self.player.link(self, value="frame")
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
+
+    def _build_fig9(self) -> None:
+        """Fig. 9 of part 4: the field at t = 0, 0.5, 1, 1.5 and the steady wave (e)."""
+        self.fig9_figs, self.fig9_src = [], []
+        for k in range(len(FIG9_TIMES) + 1):
+            g = make_figure(
+                f"({'abcde'[k]})",
+                r"$$x$$ (wave frame, dimensionless)",
+                r"$$z$$ (dimensionless)",
+                height=230,
+            )
+            src = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
+            g.image("image", x="x", y="y", dw="dw", dh="dh", source=src, color_mapper=self.mapper)
+            g.visible = False
+            self.fig9_figs.append(g)
+            self.fig9_src.append(src)
+        # (e): the steady exact wave, its shocks and fan edges drawn on the last frame
+        self.fig9_figs[-1].multi_line(
+            "xs", "ys", source=self.src_feat, line_color=INK, line_width=1.5
+        )
+        self.fig9_figs[-1].add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
+
+    def _show_fig9(self) -> None:
+        """Fill the fig. 9 panels from the result (the frames nearest to t = 0, 0.5, 1, 1.5)."""
+        on = bool(self.fig9) and self.result is not None
+        for g in self.fig9_figs:
+            g.visible = on
+        if not on:
+            return
+        r = self.result
+        t = np.asarray(r["history"]["t"])
+        hist = np.asarray(r["history"]["phi"])
+        x = np.asarray(r["field"]["x"])
+        dx = x[1] - x[0]
+        frames = [int(np.argmin(np.abs(t - v))) for v in FIG9_TIMES] + [len(t) - 1]
+        for j, (k, g, src) in enumerate(zip(frames, self.fig9_figs, self.fig9_src, strict=True)):
+            src.data = {"image": [hist[k]], "x": [x[0] - dx / 2], "y": [0.0],
+                        "dw": [x[-1] - x[0] + dx], "dh": [1.0]}  # fmt: skip
+            what = "steady wave" if j == len(FIG9_TIMES) else "t"
+            g.title.text = f"({'abcde'[j]}) {what} — frame t = {fmt(t[k], 3)}"
 
     def job_key(self) -> tuple:
         return self.own_key()
@@ -124,9 +182,11 @@ class WaveFormationScene(BackgroundSolve, Scene):
         return run
 
     def update(self, changed: set[str]) -> None:
-        if changed == {"frame"}:
-            if self.result is not None:
+        if changed <= {"frame", "fig9"}:
+            if self.result is not None and "frame" in changed:
                 self._show_frame(self.frame)
+            if "fig9" in changed:
+                self._show_fig9()
             return
         self.start_run()
 
@@ -140,8 +200,12 @@ class WaveFormationScene(BackgroundSolve, Scene):
                              "dw": [x[-1] - x[0] + dx], "dh": [1.0]}  # fmt: skip
         self.fig.title.text = f"φ(x, z, t) at t = {r['history']['t'][k]:.2f}  ({r['structure']})"
 
+    def stale_figures(self) -> list[Any]:
+        return list(self.figures)
+
     def show_result(self, r: dict) -> None:
         self.src_feat.data = r["features"]
+        self._show_fig9()
         last = len(r["history"]["t"]) - 1
         self.player.end = last
         self._show_frame(last)
