@@ -8,14 +8,16 @@ measurement; derivative-based local solvers stall on those jumps.  The scheme (j
 1. a coarse lattice over the flux parameter and the inflow value (one exact solve per node),
    each node scanned over a log lattice of S_r at almost no cost
    (φ(ξ, ψ; S_r) = φ(S_r ξ, ψ; 1), see :mod:`segcore.fit.model`);
-2. from the best :data:`N_CHAINS` distinct coarse nodes, :data:`ZOOM_LEVELS` ever finer
-   5 × 5 (× :data:`ZOOM_SR`) lattices centred on the current best node (halving each time);
+2. from the best :data:`N_CHAINS` distinct coarse nodes, a pattern search on 3 × 3
+   (× :data:`ZOOM_SR`) lattices: move to the best node, halve the step when the centre is
+   best, at most :data:`ZOOM_ITER` lattices;
 3. a fine lattice of ± :data:`BOOT_HALF` standard errors (from a finite-difference Jacobian
    with steps of :data:`DIFF_STEP`, wider than the jumps) on which the data and every
    parametric-bootstrap replicate are refitted: the RSS of all replicates on the whole lattice
    is one matrix product, and the minimum is refined by a parabola through its neighbours.
 
-Every stage has a declared number of exact solves (:func:`budget`), fixed before it starts.
+Every stage has a declared largest number of exact solves (:func:`budget`), fixed before it
+starts.
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ __all__ = [
     "DIFF_STEP",
     "N_SR_GRID",
     "N_CHAINS",
-    "ZOOM_LEVELS",
+    "ZOOM_ITER",
     "ZOOM_SR",
     "BOOT_NODES",
     "BOOT_SR",
@@ -63,11 +65,9 @@ DIFF_STEP = 0.02
 N_SR_GRID = 25
 #: Distinct coarse nodes refined by zooming.
 N_CHAINS = 2
-#: Zoom levels (each a ZOOM_NODES² lattice of solves, ZOOM_SHRINK as wide as the one before).
-ZOOM_LEVELS = 5
-#: Nodes per solved axis of a zoom lattice (spanning ± one spacing of the level before).
-ZOOM_NODES = 3
-#: Ratio of the widths of successive zoom lattices.
+#: Most pattern-search lattices per chain (each 3**(k-1) solves, fewer with cache hits).
+ZOOM_ITER = 14
+#: Step ratio of the pattern search when the centre is best.
 ZOOM_SHRINK = 0.5
 #: S_r values of a zoom lattice.
 ZOOM_SR = 9
@@ -108,13 +108,12 @@ class Counter:
 def budget(k: int, n_grid: int, fine: bool = True) -> int:
     """Most exact solves of one fit with ``k`` parameters (``fine``: with the fine lattice).
 
-    Coarse ``n_grid**(k-1)``; zoom :data:`N_CHAINS` × :data:`ZOOM_LEVELS` ×
-    :data:`ZOOM_NODES`**(k-1);
+    Coarse ``n_grid**(k-1)``; pattern search :data:`N_CHAINS` × :data:`ZOOM_ITER` × 3**(k-1);
     Jacobian k − 1; fine lattice :data:`BOOT_NODES`**(k-1), built at most
     1 + :data:`MAX_WIDEN` times.
     """
     s = k - 1
-    n = n_grid**s + N_CHAINS * ZOOM_LEVELS * ZOOM_NODES**s
+    n = n_grid**s + N_CHAINS * ZOOM_ITER * 3**s
     return n + (s + (1 + MAX_WIDEN) * BOOT_NODES**s if fine else 0)
 
 
@@ -198,27 +197,31 @@ def zoom(
     step: FloatArray,
     counter: Counter,
 ) -> tuple[float, FloatArray]:
-    """:data:`ZOOM_LEVELS` lattices of ± one spacing around the best node, halving each time.
+    """Pattern search on 3 × 3 (× :data:`ZOOM_SR`) lattices, at most :data:`ZOOM_ITER` of them.
 
-    Returns (RSS, u) of the last lattice's parabola-refined minimum, or of its best node
-    when the refined point is no better.
+    Each lattice spans ± ``step`` around ``u``: if its best node is off-centre the search
+    moves there with the same step, otherwise the step is halved (revisited nodes are
+    cached solves).  Returns (RSS, u) of the last lattice's parabola-refined minimum, or of
+    its best node when the refined point is no better.
     """
+    s = model.k - 1
     lat, r = None, np.zeros(1)
-    for _ in range(ZOOM_LEVELS):
-        axes = [u[d] + step[d] * np.linspace(-1, 1, ZOOM_NODES) for d in range(model.k - 1)]
+    for _ in range(ZOOM_ITER):
+        axes = [u[d] + step[d] * np.linspace(-1, 1, 3) for d in range(s)]
         axes.append(u[-1] + 2 * step[-1] * np.linspace(-1, 1, ZOOM_SR))
         lat = _build(model, x, psi, axes, counter)
         r = lat.rss(y)[0]
         idx = np.unravel_index(int(np.argmin(r)), r.shape)
+        centre = all(idx[d] == 1 or lat.axes[d][idx[d]] == u[d] for d in range(s))
         u = np.array([lat.axes[d][idx[d]] for d in range(model.k)])
-        step = ZOOM_SHRINK * step
-    u = lat.best(r)  # type: ignore[union-attr]
+        if centre:
+            step = ZOOM_SHRINK * step
     assert lat is not None
-    res = model.predict_u(u, x, psi) - y
+    ref = lat.best(r)
+    res = model.predict_u(ref, x, psi) - y
     if float(res @ res) <= float(r.min()):
-        return float(res @ res), u
-    idx = np.unravel_index(int(np.argmin(r)), r.shape)
-    return float(r.min()), np.array([lat.axes[d][idx[d]] for d in range(model.k)])
+        return float(res @ res), ref
+    return float(r.min()), u
 
 
 def standard_errors(

@@ -1,0 +1,123 @@
+"""segcore.fit: recovery of known parameters from finite-volume data (an independent route).
+
+The synthetic fields come from the finite-volume ξ-march (:mod:`segcore.fit.synthetic`), not
+from the exact solutions the fit evaluates; tolerances reflect the FV error at 400 cells.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from segcore.cli import main
+from segcore.fit import FitCancelled, budget, fit
+from segcore.fit.model import Model
+from segcore.fit.synthetic import add_noise, fv_data
+from segcore.inflow.graded import graded
+from segcore.inflow.homogeneous import homogeneous
+from segcore.profiles import parse_profile
+
+Z = np.linspace(0.03, 0.97, 16)
+#: problem → (truth, stations, profile)
+CASES = {
+    "homogeneous": ({"gamma": 0.9, "phi0": 0.6, "Sr": 1.0}, [0.5, 1.0, 2.0, 3.0], "bagnold"),
+    "graded": ({"gamma": 0.8, "psiA": 0.4, "Sr": 1.0}, [0.4, 0.8, 1.6, 2.4], "plug"),
+}
+#: absolute tolerance per parameter on noise-free FV data (S_r relative)
+TOL = {"gamma": 0.02, "phi0": 0.01, "psiA": 0.01, "Sr": 0.03}
+
+
+@pytest.fixture(scope="module")
+def clean():
+    return {p: fv_data(p, t, "cubic", st, Z, prof, 400) for p, (t, st, prof) in CASES.items()}
+
+
+@pytest.mark.parametrize("problem", list(CASES))
+def test_sr_scaling_matches_direct_solve(problem):
+    """The model's φ(S_r ξ, ψ; 1) equals a direct solve at S_r (invariance of (4.3))."""
+    prof = parse_profile("bagnold")
+    model = Model(problem, "cubic", prof, x_max=4.0)
+    x = np.linspace(0.0, 4.0, 41)[:, None]
+    z = np.linspace(0.0, 1.0, 33)[None, :]
+    for sr in (0.3, 2.5):
+        params = {"gamma": 0.7, model.inflow.name: 0.45, "Sr": sr}
+        make = homogeneous if problem == "homogeneous" else graded
+        direct = make(0.45, sr, gamma=0.7).phi_xz(x, z, prof)
+        np.testing.assert_allclose(model.predict(params, x, z), direct, atol=1e-12)
+
+
+@pytest.mark.parametrize("problem", list(CASES))
+def test_recovers_truth_from_noise_free_fv(clean, problem):
+    truth, _, prof = CASES[problem]
+    res = fit(problem, clean[problem], prof, "cubic", n_boot=0)
+    for k, v in truth.items():
+        tol = TOL[k] * (v if k == "Sr" else 1.0)
+        assert abs(res.params[k] - v) < tol, (k, res.params[k], v)
+    assert res.residual_rms < 0.01
+    assert all(ci is None for ci in res.ci95.values())
+
+
+@pytest.mark.parametrize("problem", list(CASES))
+def test_noisy_ci_contains_truth(clean, problem):
+    truth, _, prof = CASES[problem]
+    data = add_noise(clean[problem], 0.03, np.random.default_rng(7))
+    res = fit(problem, data, prof, "cubic", n_boot=40, seed=1)
+    for k, v in truth.items():
+        lo, hi = res.ci95[k]
+        assert lo <= res.params[k] <= hi
+        assert lo <= v <= hi, (k, lo, v, hi)
+        assert hi - lo < (0.2 if k != "Sr" else 0.3)  # informative, not the whole range
+    assert 0.01 < res.residual_rms < 0.04
+    assert res.n_solves <= budget(3, 7)
+
+
+def test_auto_picks_generating_family_cli(clean, tmp_path, capsys):
+    """Clear data from the cubic: ``--family auto`` fits every family and picks the cubic."""
+    path = tmp_path / "h.csv"
+    path.write_text(clean["homogeneous"].to_csv())
+    code = main(["fit", "homogeneous", "--data", str(path), "--profile", "bagnold",
+                 "--family", "auto", "--boot", "10", "--grid", "5", "--json"])  # fmt: skip
+    assert code == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["family"] == "cubic"
+    fams = {c["family"]: c for c in out["candidates"]}
+    assert set(fams) == {"quadratic", "cubic", "quartic", "tunuguntla"}
+    assert fams["quadratic"]["n_params"] == 2 and "gamma" not in fams["quadratic"]["params"]
+    best = fams["cubic"]["aic"]
+    assert all(best < c["aic"] - 10 for f, c in fams.items() if f != "cubic")
+    for key in ("gamma", "phi0", "Sr"):
+        v = out[key]
+        assert v["ci95"][0] <= v["value"] <= v["ci95"][1]
+    assert abs(out["gamma"]["value"] - 0.9) < 0.02
+    assert out["n_data"] == clean["homogeneous"].n
+    assert out["aic"] == pytest.approx(best)
+
+
+def test_quadratic_fit_has_no_gamma(clean, capsys, tmp_path):
+    path = tmp_path / "g.csv"
+    path.write_text(clean["graded"].to_csv())
+    code = main(["fit", "graded", "--data", str(path), "--family", "quadratic", "--boot", "5",
+                 "--grid", "4", "--json"])  # fmt: skip
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and out["gamma"] is None and out["family"] == "quadratic"
+    assert set(out) >= {"psiA", "Sr", "residual_rms", "aic", "n_data"}
+
+
+def test_text_output_and_cancel(clean, tmp_path, capsys):
+    path = tmp_path / "h.csv"
+    path.write_text(clean["homogeneous"].to_csv())
+    assert main(["fit", "homogeneous", "--data", str(path), "--profile", "bagnold",
+                 "--boot", "4", "--grid", "3"]) == 0  # fmt: skip
+    text = capsys.readouterr().out
+    assert "γ" in text and "95 % CI" in text and "AIC" in text
+    seen = []
+
+    def progress(frac):
+        seen.append(frac)
+        return len(seen) < 5
+
+    with pytest.raises(FitCancelled):
+        fit("homogeneous", clean["homogeneous"], "bagnold", n_boot=4, progress=progress)
+    assert len(seen) == 5 and all(0 < f <= 1 for f in seen)
