@@ -19,11 +19,11 @@ from segcore.inflow.graded import graded
 from segcore.inflow.homogeneous import homogeneous
 from segcore.profiles import parse_profile
 
-Z = np.linspace(0.03, 0.97, 16)
+Z = np.linspace(0.025, 0.975, 20)
 #: problem → (truth, stations, profile)
 CASES = {
     "homogeneous": ({"gamma": 0.9, "phi0": 0.6, "Sr": 1.0}, [0.5, 1.0, 2.0, 3.0], "bagnold"),
-    "graded": ({"gamma": 0.8, "psiA": 0.4, "Sr": 1.0}, [0.4, 0.8, 1.6, 2.4], "plug"),
+    "graded": ({"gamma": 0.8, "psiA": 0.4, "Sr": 1.0}, [0.4, 0.8, 1.6, 2.4], "bagnold"),
 }
 #: absolute tolerance per parameter on noise-free FV data (S_r relative)
 TOL = {"gamma": 0.02, "phi0": 0.01, "psiA": 0.01, "Sr": 0.03}
@@ -51,11 +51,14 @@ def test_sr_scaling_matches_direct_solve(problem):
 @pytest.mark.parametrize("problem", list(CASES))
 def test_recovers_truth_from_noise_free_fv(clean, problem):
     truth, _, prof = CASES[problem]
-    res = fit(problem, clean[problem], prof, "cubic", n_boot=0)
+    data = clean[problem]
+    res = fit(problem, data, prof, "cubic", n_boot=0)
     for k, v in truth.items():
         tol = TOL[k] * (v if k == "Sr" else 1.0)
         assert abs(res.params[k] - v) < tol, (k, res.params[k], v)
-    assert res.residual_rms < 0.01
+    # the search found a minimum at least as deep as the truth's residual
+    truth_rms = np.sqrt(np.mean((res.model.predict(truth, data.x, data.z) - data.phi) ** 2))
+    assert res.residual_rms <= truth_rms + 1e-12 and res.residual_rms < 0.005
     assert all(ci is None for ci in res.ci95.values())
 
 
