@@ -57,6 +57,7 @@ SCENES: list[SceneSpec] = [
         "wave-formation", "Breaking-wave formation", "app.scenes.wave_formation:WaveFormationScene"
     ),
     SceneSpec("breaking", "Breaking waves", "app.scenes.breaking:BreakingScene"),
+    SceneSpec("fit", "Fit your data", "app.scenes.fit:FitScene"),
 ]
 
 
