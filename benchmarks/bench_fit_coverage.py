@@ -8,8 +8,10 @@ Each data set is fitted with ``--boot`` parametric-bootstrap refits; the coverag
 parameter is the fraction of data sets whose 95 % interval contains the truth (goal 90–98 %).
 Runs on a multiprocessing pool of at most 2 workers; the wall time is reported.
 
-Run: ``python benchmarks/bench_fit_coverage.py [--n 100] [--boot 30] [--workers 2]``;
-writes ``benchmarks/results/fit_coverage.{json,md}`` (``--out DIR`` elsewhere).
+Run: ``python benchmarks/bench_fit_coverage.py [--n 100] [--boot 200] [--workers 2]``;
+each finished fit is appended to ``fit_coverage_runs.jsonl`` at once, and
+``--summarise FILE`` summarises the runs recorded so far; writes
+``benchmarks/results/fit_coverage.{json,md}`` (``--out DIR`` elsewhere).
 """
 
 from __future__ import annotations
@@ -87,8 +89,9 @@ def write(summary: dict, meta: dict, rows: list[dict], out: Path) -> None:
     lines = [
         "# Coverage of the 95 % intervals of `segcore fit`",
         "",
-        f"{meta['n']} data sets per problem, σ = {SIGMA}, {meta['n_boot']} bootstrap refits, "
-        f"{meta['workers']} workers, wall time {meta['wall_s']:.0f} s.",
+        f"Data sets fitted per problem: {meta['n_done']} (of {meta['n_planned']} planned), "
+        f"σ = {SIGMA}, {meta['n_boot']} bootstrap refits, {meta['workers']} workers, "
+        f"wall time {meta['wall_s']:.0f} s.",
         "",
         "| problem | parameter | truth | coverage | MC s.e. | mean estimate | sd | median CI width |",
         "|---|---|---|---|---|---|---|---|",
@@ -107,23 +110,36 @@ def write(summary: dict, meta: dict, rows: list[dict], out: Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100, help="data sets per problem")
-    ap.add_argument("--boot", type=int, default=30, help="bootstrap refits per fit")
+    ap.add_argument("--boot", type=int, default=200, help="bootstrap refits per fit")
     ap.add_argument("--workers", type=int, default=2, choices=(1, 2))
     ap.add_argument("--problems", default="homogeneous,graded")
     ap.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results")
+    ap.add_argument("--summarise", type=Path, default=None,
+                    help="only summarise the runs recorded so far in this JSON-lines file")  # fmt: skip
     a = ap.parse_args(argv)
     problems = [p for p in a.problems.split(",") if p]
-    t0 = time.perf_counter()
-    clean = {
-        p: fv_data(p, TRUTH[p][0], "cubic", TRUTH[p][1], Z, PROFILE, N_CELLS) for p in problems
-    }
-    tasks = [(p, i, a.boot) for p in problems for i in range(a.n)]
-    with mp.get_context("fork").Pool(a.workers, initializer=_init, initargs=(clean,)) as pool:
-        rows = pool.map(_one, tasks, chunksize=1)
+    log = a.out / "fit_coverage_runs.jsonl" if a.summarise is None else a.summarise
+    if a.summarise is None:
+        t0 = time.perf_counter()
+        clean = {p: fv_data(p, TRUTH[p][0], "cubic", TRUTH[p][1], Z, PROFILE, N_CELLS)
+                 for p in problems}  # fmt: skip
+        tasks = [(p, i, a.boot) for i in range(a.n) for p in problems]  # interleaved
+        a.out.mkdir(parents=True, exist_ok=True)
+        with (
+            mp.get_context("fork").Pool(a.workers, initializer=_init, initargs=(clean,)) as pool,
+            log.open("w") as fh,
+        ):
+            for row in pool.imap_unordered(_one, tasks):
+                row["elapsed_s"] = time.perf_counter() - t0
+                fh.write(json.dumps(row) + "\n")
+                fh.flush()
+    rows = [json.loads(line) for line in log.read_text().splitlines() if line.strip()]
+    n_done = {p: sum(r["problem"] == p for r in rows) for p in problems}
     meta = {
-        "n": a.n, "n_boot": a.boot, "workers": a.workers, "sigma": SIGMA, "profile": PROFILE,
-        "n_cells": N_CELLS, "stations": {p: TRUTH[p][1] for p in problems},
-        "n_z": int(Z.size), "wall_s": time.perf_counter() - t0,
+        "n": min(n_done.values()), "n_done": n_done, "n_planned": a.n, "n_boot": a.boot,
+        "workers": a.workers, "sigma": SIGMA, "profile": PROFILE, "n_cells": N_CELLS,
+        "stations": {p: TRUTH[p][1] for p in problems}, "n_z": int(Z.size),
+        "wall_s": max((r["elapsed_s"] for r in rows), default=0.0),
     }  # fmt: skip
     write(summarise(rows, problems), meta, rows, a.out)
     return 0
