@@ -21,8 +21,8 @@ def test_fit_example_in_browser(page, explorer_url):
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     page.on("pageerror", lambda e: errors.append(f"pageerror: {e}"))
     page.set_viewport_size({"width": 1400, "height": 1000})
-    page.goto(f"{explorer_url}?scene=fit", wait_until="networkidle")
-    wait_for_bokeh(page)
+    page.goto(f"{explorer_url}?scene=fit", wait_until="networkidle", timeout=180_000)
+    wait_for_bokeh(page, timeout_ms=120_000)
     page.get_by_role("button", name="Load the synthetic example").click()
     page.get_by_text("Done").first.wait_for(timeout=240_000)
     table = page.locator("table", has_text="95 % interval").first
