@@ -76,6 +76,7 @@ def test_noisy_ci_contains_truth(clean, problem):
     assert res.n_solves <= budget(3, 7)
 
 
+@pytest.mark.slow  # four families, the quartic through its numerical fallbacks
 def test_auto_picks_generating_family_cli(clean, tmp_path, capsys):
     """Clear data from the cubic: ``--family auto`` fits every family and picks the cubic."""
     path = tmp_path / "h.csv"
