@@ -56,10 +56,12 @@ class FitResult:
     runtime_s: float = 0.0
     candidates: list[dict[str, Any]] = field(default_factory=list)
     seed: int = 0
+    #: The largest station x of the data (sets the fitted S_r range).
+    x_max: float = 1.0
 
     @property
     def model(self) -> Model:
-        return Model(self.problem, self.family, self.profile)
+        return Model(self.problem, self.family, self.profile, x_max=self.x_max)
 
     def solution(self) -> Solution:
         """The exact :class:`Solution` at the fitted parameters."""
@@ -173,7 +175,7 @@ def fit(
     return FitResult(
         problem, model.family, prof, model.to_params(u_hat), ci, cands[best]["residual_rms"],
         cands[best]["aic"], data.n, n_boot, sum(m.n_solves for m in models),
-        time.perf_counter() - t0, cands if family == "auto" else [], seed,
+        time.perf_counter() - t0, cands if family == "auto" else [], seed, x_max,
     )  # fmt: skip
 
 
