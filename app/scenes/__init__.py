@@ -62,6 +62,7 @@ SCENES: list[SceneSpec] = [
         "wave-formation", "Breaking-wave formation", ".wave_formation:WaveFormationScene"
     ),
     SceneSpec("breaking", "Breaking waves", ".breaking:BreakingScene"),
+    SceneSpec("fit", "Fit your data", ".fit:FitScene"),
 ]
 
 
