@@ -143,10 +143,8 @@ class Explorer(param.Parameterized):
         if query is None:
             loc = pn.state.location
             query = (loc.search or "") if loc is not None else ""
-        parsed = parse_query(
-            query, DECLARATIONS | {}, self._scene_declarations(), self._scene_presets()
-        )
-        parsed.controls = {k: v for k, v in parsed.controls.items() if k in URL_PARAMETERS}
+        controls = {n: DECLARATIONS[n] for n in URL_PARAMETERS}
+        parsed = parse_query(query, controls, self._scene_declarations(), self._scene_presets())
         self._url_pending = parsed
         self.apply_url_values(self.controls, parsed.controls)
         if parsed.scene is not None:
