@@ -119,7 +119,7 @@ def test_url_parameters_set_the_view(page, explorer_url):
 def test_bad_url_value_shows_alert(page, explorer_url):
     # a URL value outside its declared range is ignored (the default stays) with a warning
     con = open_scene(page, explorer_url, "scene=homogeneous&phi0=1.5")
-    msg = page.get_by_text(re.compile(r"phi0 must be a finite number in \[0, 1\], got '1\.5'"))
+    msg = page.get_by_text(re.compile(r"phi0 must be a finite number in \[0, 1\], got 1\.5"))
     msg.first.wait_for(timeout=15000)
     assert msg.first.is_visible()
     assert marker(page, "gamma", "phi0") == (0.9, 0.5)
