@@ -18,7 +18,6 @@ options, how many characteristics are drawn); they are declarations of the same 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import Any
 
 import param
@@ -88,9 +87,3 @@ def scene_problem(slug: str) -> Problem:
     """The declarations of the scene ``slug``'s own parameters (``explorer/<slug>``)."""
     return PROBLEMS[f"explorer/{slug}"]
 
-
-def declarations_of(names: Mapping[str, Param] | Problem) -> dict[str, Param]:
-    """``name → Param`` of a problem or a mapping (a copy)."""
-    if isinstance(names, Problem):
-        return {p.name: p for p in names.params}
-    return dict(names)
