@@ -86,4 +86,3 @@ def widget_param(decl: Param, **overrides: Any) -> param.Parameter:
 def scene_problem(slug: str) -> Problem:
     """The declarations of the scene ``slug``'s own parameters (``explorer/<slug>``)."""
     return PROBLEMS[f"explorer/{slug}"]
-

@@ -29,9 +29,9 @@ pytestmark = pytest.mark.browser
 
 PAYLOADS = [
     "<script>window.__xss=1</script>",
-    "<img id=xss-img src=x onerror=\"window.__xss=2;alert(document.domain)\">",
-    "<svg id=xss-svg onload=\"window.__xss=3\"></svg>",
-    "<details id=xss-details open ontoggle=\"window.__xss=4\">x</details>",
+    '<img id=xss-img src=x onerror="window.__xss=2;alert(document.domain)">',
+    '<svg id=xss-svg onload="window.__xss=3"></svg>',
+    '<details id=xss-details open ontoggle="window.__xss=4">x</details>',
     "`<img id=xss-tick src=x onerror=window.__xss=5>`",
     "[click](javascript:window.__xss=6)",
     "$$\\href{javascript:window.__xss=7}{x}$$",
