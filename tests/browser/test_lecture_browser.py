@@ -7,6 +7,7 @@ the lecture unless the focus is in a widget (a focused slider keeps its arrow ke
 from __future__ import annotations
 
 import pytest
+from playwright.sync_api import expect
 
 from app.lecture import STEPS
 
@@ -39,8 +40,8 @@ def test_lecture_link_opens_its_step_and_arrow_keys_follow(browser, explorer_url
             page.locator(".bk-tab", has_text="Homogeneous inflow").get_attribute("class") or ""
         )
         page.wait_for_function("() => window.location.search.includes('lecture=2')", timeout=20000)
-        # φ₀ = 0.50 of the fig. 7b preset reaches the URL (the preset was applied)
-        page.wait_for_function("() => window.location.search.includes('phi0=0.5')", timeout=20000)
+        # the step's preset was applied: the scene's preset menu shows it
+        expect(page.locator("select").first).to_have_value(STEPS[1].preset, timeout=20000)
 
         blur(page)  # focus outside any widget
         page.keyboard.press("ArrowRight")
