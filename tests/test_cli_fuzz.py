@@ -6,7 +6,9 @@ command line of the subcommand and replaces one or two option values by hostile 
 ±1e308, 1e-320, 0, negatives, booleans, huge integers, empty strings, paths that are directories
 or missing).  The contract checked for every case:
 
-- it ends within :data:`TIMEOUT` seconds;
+- it ends within :data:`TIMEOUT` seconds of CPU time (the cost of a call; the wall-clock
+  time also depends on how loaded the machine is, so it is only bounded loosely, by
+  :data:`WALL`);
 - exit 0 with finite JSON on stdout (``--json``), or exit 2 with exactly ONE line on stderr
   that names the fuzzed option (or the parameter it feeds);
 - never a traceback, never the internal-error exit 70.
@@ -35,8 +37,10 @@ from hypothesis import strategies as st
 
 from segcore.cli import build_parser, main
 
-#: Seconds one call may take.
+#: CPU seconds one call may take.
 TIMEOUT = 30
+#: Wall-clock seconds after which a call counts as hung (generous: shared, loaded machines).
+WALL = 600
 #: The memory bound of the subprocess sample.
 MEMORY = 1 << 30
 
@@ -141,10 +145,12 @@ def _alarm(*_):
 
 
 def run_in_process(argv: list[str]) -> tuple[object, str, str]:
-    """``main(argv)`` with a timeout: (exit code or ``"timeout"``/``"raised"``, out, err)."""
+    """``main(argv)`` with a CPU-time limit: (exit code or ``"timeout"``/``"raised …"``, out, err)."""
     out, err = io.StringIO(), io.StringIO()
-    old = signal.signal(signal.SIGALRM, _alarm)
-    signal.alarm(TIMEOUT)
+    old = signal.signal(signal.SIGPROF, _alarm)
+    old_wall = signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_PROF, TIMEOUT)  # CPU time of this process
+    signal.alarm(WALL)
     try:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             code: object = main(argv)
@@ -153,9 +159,22 @@ def run_in_process(argv: list[str]) -> tuple[object, str, str]:
     except BaseException as exc:  # noqa: BLE001 - any escape is a failure of the contract
         code = f"raised {type(exc).__name__}: {exc}"
     finally:
+        signal.setitimer(signal.ITIMER_PROF, 0)
         signal.alarm(0)
-        signal.signal(signal.SIGALRM, old)
+        signal.signal(signal.SIGPROF, old)
+        signal.signal(signal.SIGALRM, old_wall)
     return code, out.getvalue(), err.getvalue()
+
+
+def run_subprocess(args: list[str], **kw) -> tuple[subprocess.CompletedProcess, float]:
+    """``python …`` under ``RLIMIT_AS`` = 1 GiB: (result, CPU seconds of the child)."""
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    r = subprocess.run([sys.executable, *args], text=True, timeout=WALL, preexec_fn=_limit,
+                       env=env, **kw)  # fmt: skip
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return r, cpu
 
 
 def _no_nan(text: str) -> None:
@@ -275,25 +294,21 @@ HEAVY = [
 @pytest.mark.parametrize("argv", HEAVY, ids=lambda a: " ".join(a[:2]))
 def test_heavy_inputs_are_refused_within_memory(argv, tmpdir_str):
     argv = [a.replace("{tmp}", tmpdir_str) for a in argv]
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
-    r = subprocess.run(
-        [sys.executable, "-m", "segcore", *argv], capture_output=True, text=True,
-        timeout=TIMEOUT + 30, preexec_fn=_limit, env=env,
-    )  # fmt: skip
+    r, cpu = run_subprocess(["-m", "segcore", *argv], capture_output=True)
     COUNTS["subprocess cases"] += 1
+    assert cpu <= TIMEOUT, f"{cpu:.1f} s of CPU"
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1, r.stderr[-500:]
     assert "max_work" in lines[0] or "runs" in lines[0] or "must be" in lines[0], lines[0]
 
 
-def test_closed_pipe_is_one_line(tmp_path):
+def test_closed_pipe_is_one_line():
     """``segcore … | head -c 0``: a closed stdout gives one line and exit 2."""
     code = (
         "import os, sys; r, w = os.pipe(); os.close(r); os.dup2(w, 1); "
         "from segcore.cli import main; sys.exit(main(['map', '--z', *['0.5'] * 5000]))"
     )
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=TIMEOUT + 30)  # fmt: skip
+    r, _ = run_subprocess(["-c", code], capture_output=True)
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1 and "pipe" in lines[0], r.stderr
 
@@ -302,9 +317,8 @@ def test_closed_pipe_is_one_line(tmp_path):
 def test_full_disk_is_one_line():
     """``segcore … > /dev/full``: ENOSPC gives one line and exit 2."""
     with open("/dev/full", "w") as full:
-        r = subprocess.run([sys.executable, "-m", "segcore", "flux", "--gamma", "0.5"],
-                           stdout=full, stderr=subprocess.PIPE, text=True,
-                           timeout=TIMEOUT + 30)  # fmt: skip
+        r, _ = run_subprocess(["-m", "segcore", "flux", "--gamma", "0.5"], stdout=full,
+                              stderr=subprocess.PIPE)  # fmt: skip
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 2 and len(lines) == 1 and "space" in lines[0], r.stderr
 
