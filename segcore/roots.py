@@ -34,6 +34,7 @@ def anderson_bjorck(
     ghi: ArrayLike | None = None,
     xtol: float = 1e-13,
     maxiter: int = 80,
+    ftol: float | None = None,
 ) -> FloatArray:
     """Roots of ``g`` bracketed element-wise by [lo, hi] (g(lo) g(hi) ≤ 0 assumed).
 
@@ -50,6 +51,9 @@ def anderson_bjorck(
         Absolute tolerance on the root (the last step, or the bracket width).
     maxiter : int
         Iteration cap (the bisection fallback guarantees progress).
+    ftol : float, optional
+        Also stop where |g| ≤ ftol; default 1e-15 × the largest finite |g| at the brackets.
+        ``0`` stops on ``xtol`` alone (full accuracy in the argument).
 
     Returns
     -------
@@ -66,7 +70,8 @@ def anderson_bjorck(
     # with the smaller residual; a zero residual gives its end
     out = np.where((fa == 0.0) | (np.abs(fa) < np.abs(fb)), a, b)
     ends = np.abs(np.concatenate([fa, fb]))
-    ftol = 1e-15 * max(1.0, float(np.max(ends[np.isfinite(ends)], initial=0.0)))
+    if ftol is None:
+        ftol = 1e-15 * max(1.0, float(np.max(ends[np.isfinite(ends)], initial=0.0)))
     act = np.nonzero((fa != 0.0) & (fb != 0.0) & ((fa > 0) != (fb > 0)))[0]
     a, b, fa, fb = a[act], b[act], fa[act], fb[act]
     for _ in range(maxiter):
@@ -125,4 +130,4 @@ def bracketed_root(
         cur[idx] = s
         return np.asarray(f(cur.reshape(shape)), dtype=float).ravel()[idx]
 
-    return anderson_bjorck(g, a, b, xtol=xtol, maxiter=maxiter)
+    return anderson_bjorck(g, a, b, xtol=xtol, maxiter=maxiter, ftol=0.0)
