@@ -98,7 +98,6 @@ def test_metric_option(capsys):
         (2 * np.pi * k * m.U0 * np.cos(m.zeta)) ** -0.4, rel=1e-12
     )
     assert d["metric"] == "cone"
-    with pytest.raises(SystemExit) as exc:  # argparse's own choice check, also exit code 2
-        main(["cone", "--Q", "10", "--metric", "flat"])
-    assert exc.value.code == 2
+    # argparse's own choice check: main returns its exit code 2 (it never raises SystemExit)
+    assert main(["cone", "--Q", "10", "--metric", "flat"]) == 2
     assert "metric" in capsys.readouterr().err
