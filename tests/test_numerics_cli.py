@@ -125,7 +125,7 @@ def test_sweep_on_an_existing_scheduler(tmp_path, capsys):
     [
         ("phi0=0.2,1.5", "[0, 1]"),
         ("gamma=-0.1", "[0, 1]"),
-        ("Sr=0", "(0, inf)"),
+        ("Sr=0", "[1e-06, 1e+06]"),  # the declared range of S_r (segcore.params)
         ("alpha=1", "[0, 1)"),
         ("r=0.5", "[1, 100]"),
     ],
