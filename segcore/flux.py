@@ -62,16 +62,38 @@ def vbisect(
     xtol: float = 1e-15,
     maxiter: int = 200,
 ) -> FloatArray:
-    """Vectorised bracketed root solve: :func:`segcore.roots.bracketed_root` (kept name).
+    """Vectorised bracketed root solve: bisection, then one secant step on the last bracket.
 
     ``f`` maps an array to an array of the same shape.  ``f(lo)`` and ``f(hi)`` must have
-    opposite signs (or be zero) element-wise.  Accurate to about ``xtol`` in the argument.
-    The method is regula falsi with the Anderson–Björck weighting and a bisection safeguard
-    (see :mod:`segcore.roots`).
+    opposite signs (or be zero) element-wise.  Every element is bisected until its bracket
+    is narrower than ``xtol·(1 + |a|)`` (or ``maxiter`` halvings); the secant point of the
+    final bracket is returned when it lies inside it, else the midpoint.  Only the signs of
+    ``f`` are used until that last step, so infinite values at the brackets are harmless.
+    Accurate to about ``xtol`` in the argument.
     """
-    from .roots import bracketed_root
-
-    return bracketed_root(f, lo, hi, xtol=xtol, maxiter=maxiter)
+    a = np.array(lo, dtype=float, copy=True)
+    b = np.array(hi, dtype=float, copy=True)
+    a, b = np.broadcast_arrays(a, b)
+    a = a.copy()
+    b = b.copy()
+    fa = np.asarray(f(a), dtype=float)
+    fb = np.asarray(f(b), dtype=float)
+    for _ in range(maxiter):
+        width = np.abs(b - a)
+        if np.all(width <= xtol * (1.0 + np.abs(a))):
+            break
+        m = 0.5 * (a + b)
+        fm = np.asarray(f(m), dtype=float)
+        left = np.sign(fm) == np.sign(fa)
+        a = np.where(left, m, a)
+        fa = np.where(left, fm, fa)
+        b = np.where(left, b, m)
+        fb = np.where(left, fb, fm)
+    denom = fb - fa
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sec = a - fa * (b - a) / np.where(denom == 0, 1.0, denom)
+    ok = (denom != 0) & (sec >= np.minimum(a, b)) & (sec <= np.maximum(a, b))
+    return np.where(ok, sec, 0.5 * (a + b))
 
 
 class Flux:

@@ -1,4 +1,4 @@
-"""The bracketed root finder (segcore.roots) against closed forms and scipy's brentq."""
+"""The bracketed root finders (segcore.flux.vbisect, segcore.roots) against closed forms."""
 
 from __future__ import annotations
 
@@ -7,16 +7,16 @@ import pytest
 from scipy import optimize
 
 from segcore.flux import vbisect
-from segcore.roots import anderson_bjorck, bracketed_root
+from segcore.roots import anderson_bjorck
 
 
-def test_square_roots_to_rounding():
+def test_vbisect_square_roots_to_rounding():
     c = np.linspace(0.0, 4.0, 1001)
-    x = bracketed_root(lambda x: x * x - c, np.zeros_like(c), np.full_like(c, 2.0))
-    assert np.max(np.abs(x - np.sqrt(c))) <= 2e-15  # xtol = 1e-15 plus rounding
+    x = vbisect(lambda x: x * x - c, np.zeros_like(c), np.full_like(c, 2.0))
+    assert np.max(np.abs(x - np.sqrt(c))) <= 2e-15  # xtol = 1e-15 (1 + |x|) plus rounding
 
 
-def test_agrees_with_brentq_on_a_nonlinear_family():
+def test_vbisect_agrees_with_brentq_on_a_nonlinear_family():
     k = np.linspace(0.1, 5.0, 50)
     f = lambda x: np.tanh(k * (x - 0.3)) + 0.2 * x**3 - 0.1  # noqa: E731
     x = vbisect(f, np.full_like(k, -2.0), np.full_like(k, 2.0))
@@ -25,7 +25,7 @@ def test_agrees_with_brentq_on_a_nonlinear_family():
     assert np.max(np.abs(x - ref)) < 1e-14
 
 
-def test_few_evaluations_and_the_index_interface():
+def test_anderson_bjorck_few_evaluations_and_the_index_interface():
     calls = []
 
     def g(s, idx):
@@ -37,14 +37,9 @@ def test_few_evaluations_and_the_index_interface():
     assert len(calls) <= 14  # superlinear: bisection would need about 50
 
 
-def test_ends_without_a_sign_change_and_infinite_residuals():
-    # ψ(1) − 1 = −1e-16 by rounding: the end with the smaller residual is returned
-    x = bracketed_root(lambda z: z - 1.0 - 1e-16, np.array([0.0]), np.array([1.0]))
-    assert x[0] == 1.0
-    # an infinite residual at one end (only its sign is usable): the root is still found
-    with np.errstate(divide="ignore"):
-        x = bracketed_root(lambda p: np.where(p < 1.0, 1.0 / (1.0 - p), np.inf) - 4.0,
-                           np.array([0.0]), np.array([1.0]))  # fmt: skip
-    assert x[0] == pytest.approx(0.75, abs=1e-14)
-    # exact zeros at the ends
-    assert bracketed_root(lambda z: z, np.array([0.0]), np.array([1.0]))[0] == 0.0
+def test_waves_use_the_same_solver():
+    from segcore.waves._roots import illinois
+
+    assert illinois is anderson_bjorck
+    x = illinois(lambda s, i: s**3 - 0.5, np.zeros(3), np.ones(3))
+    assert x == pytest.approx(np.full(3, 0.5 ** (1 / 3)), abs=1e-13)

@@ -17,7 +17,6 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from ..flux import CubicFlux, Flux, vbisect
-from ..roots import bracketed_root
 from .homogeneous_geometry import minus_dF1, tangent_intercept
 
 __all__ = ["EFShock", "ef_shock", "fan_inverse"]
@@ -33,7 +32,7 @@ def fan_inverse(
     F′ increases on [φ_inf, 1] (F″ > 0), so the root is unique.  For the cubic, q = 1 − φ
     is the smaller root of F′(1 − q)/A_γ = 3γq² + (2 − 4γ)q − (1 − γ) = s, rationalised so
     that q keeps full relative precision as φ → 1 (needed when F′(1) → 0, γ → 1); otherwise
-    the bracketed root finder of :mod:`segcore.roots`.
+    a vectorised safeguarded Newton solve.
     """
     if isinstance(flux, CubicFlux):
         g, A = flux.gamma, flux.A
@@ -63,10 +62,27 @@ def fan_inverse(
     d_lo, d_hi = (float(v) for v in flux.dF(np.array([phi_top, 1.0])))
 
     def inv_general(c: FloatArray) -> tuple[FloatArray, FloatArray]:
-        # F′(φ) = s on [φ_top, 1], where F′ increases: one bracketed root per element
+        # safeguarded Newton on F′(φ) = s inside the shrinking bracket [a, b]
         s = np.clip(-np.asarray(c, dtype=float) / Sr, d_lo, d_hi)
-        lo, hi = np.full_like(s, phi_top), np.ones_like(s)
-        x = bracketed_root(lambda p: flux.dF(p) - s, lo, hi, xtol=1e-15)
+        a = np.full_like(s, phi_top)
+        b = np.ones_like(s)
+        span = d_hi - d_lo
+        x = phi_top + (1.0 - phi_top) * ((s - d_lo) / span if span > 0 else 0.5 + 0 * s)
+        for _ in range(80):
+            f = flux.dF(x) - s
+            a = np.where(f < 0, x, a)
+            b = np.where(f > 0, x, b)
+            d2 = flux.d2F(x)
+            newton = np.zeros_like(x)  # the step f/F″ (0 where F″ ≤ 0: bisect instead)
+            np.divide(f, d2, out=newton, where=d2 > 0)
+            newton = x - newton
+            ok = (d2 > 0) & (newton >= a) & (newton <= b)
+            xn = np.where(ok, newton, 0.5 * (a + b))
+            xn = np.where(f == 0, x, xn)
+            done = np.max(np.abs(xn - x), initial=0.0) < 1e-14
+            x = xn
+            if done:
+                break
         return x, 1.0 - x
 
     return inv_general
