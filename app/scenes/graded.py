@@ -15,6 +15,7 @@ import numpy as np
 import panel as pn
 from bokeh.models import ColumnDataSource, Label, Span
 
+from segcore.flux import takes_gamma
 from segcore.solution import Solution
 
 from .. import plots
@@ -103,7 +104,7 @@ def ratio_curve(family: str, psiA: float, n: int = 201) -> dict[str, Any]:
     flux family and scaled.
     """
     g = np.linspace(0.0, 1.0, n)
-    fam = family if family in ("cubic", "quartic") else "cubic"
+    fam = family if takes_gamma(family) else "cubic"
     base = _normalised_ratio(fam, n)
     return {"gamma": g, "ratio": base * ((1.0 - psiA) / psiA), "normalised": base.copy()}
 

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from bokeh.models import ColumnDataSource, Label
 
+from segcore.flux import takes_gamma
 from segcore.solution import Solution
 
 from .. import plots
@@ -47,7 +48,7 @@ def phase_diagram(family: str, n: int = 201) -> dict[str, Any]:
     """Fig. 8 boundaries φ_D(γ), φ_inf(γ) (from segcore), with region bands for shading."""
     from segcore.inflow.homogeneous_curves import phase_diagram_curves
 
-    fam = family if family in ("cubic", "quartic") else "cubic"
+    fam = family if takes_gamma(family) else "cubic"
     g = np.linspace(0.0, 1.0, n)
     d = phase_diagram_curves(g, fam)
     pD = np.where(np.isfinite(d["phi_D"]), np.clip(d["phi_D"], 0, 1), 1.0)
@@ -293,7 +294,7 @@ class HomogeneousScene(InflowScene):
             set_data(self.src_phase, {k: v for k, v in d.items() if k != "family"})
         Sr = rounded(c.Sr)
         if changed & {"Sr", "family", "*"} or len(self.src_ref[0.0].data["phi0"]) == 0:
-            fam = c.family if c.family in ("cubic", "quartic") else "cubic"
+            fam = c.family if takes_gamma(c.family) else "cubic"
             circles: dict[str, list[float]] = {"phi0": [], "xi_F": []}
             for gam, src in self.src_ref.items():
                 d = xi_F_family("quadratic" if gam == 0.0 else fam, gam, Sr)

@@ -22,7 +22,8 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
-from ..flux import Flux, make_flux
+from ..flux import Flux, family_params
+from ..flux import resolve_flux as resolve_any
 from ..profiles import parse_profile
 from .march import check_cells, check_positive, inflow_cells, march_xi
 from .reference import cell_mean, l1_error, steady_profile_cells
@@ -36,11 +37,18 @@ __all__ = ["PROBLEMS", "RUNNERS", "FVProblem", "register_fv_problem", "run_probl
 def resolve_flux(
     gamma: float | None = None, family: str | None = None, r: float | None = None
 ) -> Flux:
-    """A flux from ``gamma`` (cubic) or a registry ``family`` with its parameters."""
+    """A flux from ``gamma`` (cubic) or a registry ``family`` with its parameters.
+
+    :func:`segcore.flux.resolve_flux` with the parameters the family takes (the solver
+    options carry γ and r for every family; the ones a family does not take are unused).
+    """
     family = family or "cubic"
-    if family in ("cubic", "quartic") and gamma is None:
+    takes = family_params(family)
+    if "gamma" in takes and gamma is None:
         raise ValueError(f"gamma is required for the {family} flux (a number in [0, 1])")
-    return make_flux(family, gamma=gamma, r=r)
+    return resolve_any(
+        gamma if "gamma" in takes else None, family=family, r=r if "r" in takes else None
+    )
 
 
 def exact_inflow(problem: str, value: float, Sr: float, flux: Flux):
