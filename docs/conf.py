@@ -33,10 +33,16 @@ suppress_warnings = ["myst.xref_missing"]
 
 
 def _escape_bars(app, what, name, obj, options, lines):  # noqa: ARG001 - Sphinx's signature
-    """Docstrings write absolute values as ``|F′|``; reST would read a substitution."""
+    """Docstrings write absolute values as ``|F′|``; reST would read a substitution.
+
+    Bars outside double-backtick literals are escaped.
+    """
     for i, line in enumerate(lines):
-        if "|" in line and "``" not in line:
-            lines[i] = line.replace("|", r"\|")
+        if "|" in line:
+            parts = line.split("``")
+            lines[i] = "``".join(
+                p.replace("|", r"\|") if k % 2 == 0 else p for k, p in enumerate(parts)
+            )
 
 
 def setup(app):
