@@ -57,7 +57,7 @@ PAGE_CSS = f"""
 @media (max-width: {PHONE_MAX_PX}px) {{
   #content {{ flex-direction: column !important; flex-wrap: nowrap !important;
              overflow: auto !important; }}
-  #sidebar {{ max-width: 100% !important; width: 100% !important; height: auto !important;
+  #content #sidebar {{ max-width: 100% !important; width: 100% !important; height: auto !important;
              border-right: none !important;
              border-bottom: 1px solid var(--bs-border-color); }}
   #main {{ width: 100% !important; max-width: 100% !important; padding-left: 0 !important;
