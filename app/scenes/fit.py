@@ -15,7 +15,6 @@ Everything derived from an upload (file name, column names, error messages) is e
 from __future__ import annotations
 
 import hashlib
-import html
 import json
 from importlib import resources
 from io import StringIO
@@ -31,10 +30,11 @@ from segcore.flux import FLUXES
 from segcore.params import PARAMETERS
 
 from ..figures import button_style, caption, figure_grid, make_figure
+from ..safe import escape_text
 from .base import Scene
 from .solver_common import BackgroundSolve
 
-__all__ = ["FitScene", "escape_text", "EXAMPLE_FILES", "N_BOOT", "RASTER"]
+__all__ = ["FitScene", "EXAMPLE_FILES", "N_BOOT", "RASTER"]
 
 #: Bootstrap refits of a fit in the explorer (fixed: the cost is known before it starts).
 N_BOOT = 100
@@ -59,17 +59,6 @@ the chosen inflow problem is fitted by least squares (a lattice search that is b
 the jumps the shocks make in the residual), with 95 % parametric-bootstrap intervals;
 *auto* compares every flux family by AIC. Limits: 2 MiB, 20 000 rows.
 """
-
-_TRANS = str.maketrans({"`": "&#96;", "[": "&#91;", "]": "&#93;", "$": "&#36;", "*": "&#42;",
-                        "_": "&#95;", "|": "&#124;", "\\": "&#92;", "\n": " "})  # fmt: skip
-
-
-def escape_text(text: Any, limit: int = 300) -> str:
-    """``text`` safe for a Markdown/HTML pane: HTML-escaped, Markdown and TeX neutralised."""
-    s = str(text)
-    if len(s) > limit:
-        s = s[:limit] + "…"
-    return html.escape(s, quote=True).translate(_TRANS)
 
 
 def example_bytes(problem: str) -> bytes:
@@ -161,8 +150,6 @@ class FitScene(BackgroundSolve, Scene):
         if self.set_data(example_bytes(self.problem), f"{EXAMPLE_FILES[self.problem]} (synthetic)"):
             self.start_run()
 
-    def show_error(self, message: str) -> None:
-        super().show_error(escape_text(message))
 
     # -- BackgroundSolve hooks ---------------------------------------------------------
     def job_key(self) -> tuple:

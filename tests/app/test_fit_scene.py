@@ -3,14 +3,16 @@ escaping of everything derived from an upload, downloads, cancel."""
 
 from __future__ import annotations
 
+import html
 import json
 
 import numpy as np
 import pytest
 
 from app.controls import Controls
+from app.safe import escape_text
 from app.scenes import scene_spec
-from app.scenes.fit import RASTER, FitScene, escape_text
+from app.scenes.fit import RASTER, FitScene
 from segcore.inflow.graded import graded
 from segcore.inflow.homogeneous import homogeneous
 from segcore.profiles import parse_profile
@@ -71,12 +73,12 @@ def test_upload_text_is_escaped():
     shown = s.alert.object
     for bad in ("<script", "`", "[", "$", "|"):
         assert bad not in shown
-    assert "not a number" in shown and "&lt;script&gt;" in shown
+    assert "not a number" in shown and escape_text("<script>") in shown  # escaped once
     good = "x,z,phi\n" + "\n".join(f"{x},{z},{z}" for x in (0, 1) for z in (0.1, 0.4, 0.7, 0.9))
     assert s.set_data(good.encode(), EVIL + ".csv")
     for bad in ("<script", "`", "[", "$"):
         assert bad not in s.data_info.object
-    assert escape_text("a<b") == "a&lt;b"
+    assert html.unescape(escape_text("a<b")) == "a<b" and "<" not in escape_text("a<b")
 
 
 def test_no_data_and_cancel():
