@@ -160,7 +160,7 @@ class LensTailStructure(LensTailDescription, ShockAG, LensStructure):
         """Height of the semi-shock EA (2.25b)."""
         return self.psi_lower_fan(phi, self.xi_EA(phi))
 
-    def phio(self, phi: FloatArray) -> FloatArray:
+    def phio(self, phi: float | FloatArray) -> FloatArray:
         """The image concentration φ° of a semi-shock concentration φ (1.9)."""
         if self.cubic:
             return upper_image(self.flux, phi)

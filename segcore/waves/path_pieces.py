@@ -16,11 +16,13 @@ from scipy import integrate, interpolate
 
 from ..flux import CubicFlux
 from .breaking import BreakingWaveSolution
+from .lens import LensStructure
 from .lens_tail import LensTailStructure
 
 __all__ = ["Piece", "PathMachinery", "machinery", "SPECIES"]
 
 FloatArray = NDArray[np.float64]
+FloatLike = float | FloatArray  # a concentration/position, scalar or array
 SPECIES = ("large", "small")
 
 
@@ -43,7 +45,9 @@ class PathMachinery:
 
     def __init__(self, sol: BreakingWaveSolution) -> None:
         self.sol = sol
-        self.st = sol.struct
+        if sol.struct is None:
+            raise ValueError("sol: a breaking-wave solution with its structure (sol.struct) is required")
+        self.st: LensStructure = sol.struct
         self.fr = sol.frame
         self.f = sol.flux
         self.tail = isinstance(self.st, LensTailStructure)
@@ -51,18 +55,25 @@ class PathMachinery:
         if self.tail and not self.cubic:
             self._tabulate_H()
 
+    @property
+    def lt(self) -> LensTailStructure:
+        """The structure as a lens-tail (the tail's curves exist only there)."""
+        if not isinstance(self.st, LensTailStructure):
+            raise ValueError(f"sol: the tail curves need a lens-tail structure, not {self.st.name}")
+        return self.st
+
     # -- flux combinations -----------------------------------------------------------
-    def G(self, species: str, p: FloatArray) -> FloatArray:
+    def G(self, species: str, p: FloatLike) -> FloatArray:
         """F + (1−φ)F′ (large) or F − φF′ (small): the invariant factor in the fans."""
         F, dF = self.f.F(p), self.f.dF(p)
         return F + (1.0 - p) * dF if species == "large" else F - p * dF
 
-    def v(self, species: str, p: FloatArray) -> FloatArray:
+    def v(self, species: str, p: FloatLike) -> FloatArray:
         """Path slope dψ/dξ = ŵ (3.3)."""
         return self.f.w_large(p) if species == "large" else self.f.w_small(p)
 
     # -- the tail: H(c) ----------------------------------------------------------------
-    def H(self, species: str, c: FloatArray) -> FloatArray:
+    def H(self, species: str, c: FloatLike) -> FloatArray:
         """The integral H of (G ξ)′ in the tail, relative to ξ_C ((3.20b), (3.28b))."""
         c = np.asarray(c, dtype=float)
         if self.cubic:
@@ -76,16 +87,16 @@ class PathMachinery:
             return -base * (1.0 - c)
         return self._H_spline[species](c)
 
-    def Gt(self, species: str, c: FloatArray) -> FloatArray:
+    def Gt(self, species: str, c: FloatLike) -> FloatArray:
         """G of the image concentration φ°(c) (g₁ (3.20a), −g₃ (3.28a) for the cubic)."""
-        return self.G(species, self.st.phio(np.asarray(c, dtype=float)))
+        return self.G(species, self.lt.phio(np.asarray(c, dtype=float)))
 
     def _tabulate_H(self, n: int = 1601) -> None:
         st = self.st
-        c = np.linspace(st.phi_E, st.phi_R, n)
-        q = st.phio(c)
-        X = st.xi_FA(c) - st.xi_C
-        Xp = st.dxi_FA(c)
+        c = np.linspace(self.lt.phi_E, st.phi_R, n)
+        q = self.lt.phio(c)
+        X = self.lt.xi_FA(c) - st.xi_C
+        Xp = self.lt.dxi_FA(c)
         self._H_spline = {}
         for sp in SPECIES:
             Gc = self.Gt(sp, c)
@@ -99,10 +110,10 @@ class PathMachinery:
         """ξ(c) = ξ_C + (K + H(c))/G(c) on a tail path with constant K."""
         return self.st.xi_C + (K + self.H(species, c)) / self.Gt(species, c)
 
-    def tail_psi(self, c: FloatArray, xi: FloatArray) -> FloatArray:
+    def tail_psi(self, c: FloatLike, xi: FloatLike) -> FloatArray:
         """ψ on the tail characteristic c through ξ ((2.27) = (2.30))."""
-        st = self.st
-        return st.psi_R - self.f.dF(st.phio(c)) * (xi - st.xi_FA(c))
+        st, c = self.st, np.asarray(c, dtype=float)
+        return st.psi_R - self.f.dF(self.lt.phio(c)) * (np.asarray(xi, dtype=float) - self.lt.xi_FA(c))
 
     def tail_K(self, species: str, c0: float, xi0: float) -> float:
         return float(self.Gt(species, c0) * (xi0 - self.st.xi_C) - self.H(species, c0))
@@ -177,7 +188,7 @@ class PathMachinery:
     ) -> Piece:
         c = np.linspace(c0, c1, n)
         xi = self.tail_xi(species, K, c)
-        return Piece("tail", xi, self.tail_psi(c, xi), upper, self.st.phio(c))
+        return Piece("tail", xi, self.tail_psi(c, xi), upper, self.lt.phio(c))
 
     # -- the paths ----------------------------------------------------------------------
     def small(self, psi_e: float, n: int, xi_s: float | None = None) -> list[Piece]:
@@ -191,14 +202,16 @@ class PathMachinery:
             K = (xi_in - st.xi_A) * float(self.G("small", top))
             pieces.append(self.fan_piece("small", st.xi_A, K, top, st.phi_R, True, n))  # (3.5)
             return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n)
-        if psi_e >= st.psi_G:  # enter across GB (3.15)
-            if st.degenerate:  # GB is the φ_R°° ray from A, as AB in (3.14)
-                pg = st.phi_G
+        if psi_e >= self.lt.psi_G:  # enter across GB (3.15)
+            if self.lt.degenerate:  # GB is the φ_R°° ray from A, as AB in (3.14)
+                pg = self.lt.phi_G
                 xi_in = st.xi_A - (psi_e - pR) / float(f.dF(pg))
             else:
-                pg = self.first_root(lambda p: self._psi_GB(p) - psi_e, st.phi_B, st.phi_G)
-                pg = st.phi_G if pg is None else pg
-                xi_in = float(st.xi_GB(np.asarray(pg)))
+                root = self.first_root(
+                    lambda p: self._psi_GB(p) - psi_e, self.lt.phi_B, self.lt.phi_G
+                )
+                pg = self.lt.phi_G if root is None else root
+                xi_in = float(self.lt.xi_GB(np.asarray(pg)))
             K = (xi_in - st.xi_A) * float(self.G("small", pg))
             pieces.append(self.fan_piece("small", st.xi_A, K, pg, st.phi_R, True, n))
             return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n, xi_s)
@@ -208,23 +221,25 @@ class PathMachinery:
                 raise ValueError(
                     "x_start must be a finite x < x_A (inside the unbounded tail) at gamma = 1"
                 )
-            xi_in = st.xi_F + (pR - psi_e) / float(f.dF(1.0))
-            c0 = st.phi_E
-            K = self.tail_K("small", st.phi_E, xi_in)
+            xi_in = self.lt.xi_F + (pR - psi_e) / float(f.dF(1.0))
+            c0 = self.lt.phi_E
+            K = self.tail_K("small", self.lt.phi_E, xi_in)
         else:  # the start line itself lies in the tail: start on the characteristic c0
+            if xi_s is None:  # tail_start gives a c0 only for a start line ξ_s
+                raise ValueError("x_start: a start line is required inside the tail")
             K = self.tail_K("small", c0, xi_s)
         c_ag = self.first_root(
-            lambda c: self.tail_xi("small", K, c) - st.xi_AG_left(st.phio(c)),
+            lambda c: self.tail_xi("small", K, c) - self.lt.xi_AG_left(self.lt.phio(c)),
             c0 + 1e-14,
             st.phi_R,
         )
         c_fa = self.first_root(
-            lambda c: self.tail_xi("small", K, c) - st.xi_FA(c), c0 + 1e-14, st.phi_R
+            lambda c: self.tail_xi("small", K, c) - self.lt.xi_FA(c), c0 + 1e-14, st.phi_R
         )
         if c_ag is not None and (c_fa is None or c_ag <= c_fa):  # (3.23) then across AG
             pieces.append(self.tail_piece("small", K, c0, c_ag, True, n))
             xi_ag = float(pieces[-1].xi[-1])
-            r = float(st.ag_right_of_left(st.phio(c_ag)))
+            r = float(self.lt.ag_right_of_left(self.lt.phio(c_ag)))
             Ka = (xi_ag - st.xi_A) * float(self.G("small", r))
             pieces.append(self.fan_piece("small", st.xi_A, Ka, r, st.phi_R, True, n))
             return pieces + self._small_lower_fan(float(pieces[-1].xi[-1]), n, xi_s)
@@ -241,9 +256,9 @@ class PathMachinery:
         ξ_F = −∞) every finite start line with ξ_s < ξ_A is inside the tail.
         """
         st = self.st
-        if xi_s is None or not self.tail or not (st.xi_F < xi_s < st.xi_A):
+        if xi_s is None or not self.tail or not (self.lt.xi_F < xi_s < st.xi_A):
             return None
-        c_hi = self.root_towards_E(lambda c: st.xi_FA(c) - xi_s, st.phi_R)  # FA at ξ_s
+        c_hi = self.root_towards_E(lambda c: self.lt.xi_FA(c) - xi_s, st.phi_R)  # FA at ξ_s
         if c_hi is None:
             return None
         return self.root_towards_E(lambda c: self.tail_psi(c, xi_s) - psi_e, c_hi)
@@ -255,7 +270,7 @@ class PathMachinery:
         in c would miss roots there; in u = log(c − φ_E) the scan resolves them down to
         c − φ_E = 1e-15 (c − φ_E).
         """
-        pE = self.st.phi_E
+        pE = self.lt.phi_E
         d0 = c0 - pE
         if not d0 > 0:
             return None
@@ -264,14 +279,14 @@ class PathMachinery:
 
     def tail_end(self, species: str, K: float, c0: float, c1: float, xi_s: float | None) -> float:
         """Where the tail path K, running from c0 towards c1 = φ_E, reaches the start line ξ_s."""
-        if xi_s is None or not (self.st.xi_F < xi_s):
+        if xi_s is None or not (self.lt.xi_F < xi_s):
             return c1
         c = self.root_towards_E(lambda c: self.tail_xi(species, K, c) - xi_s, c0)
         return c1 if c is None else c
 
     def _psi_GB(self, p: FloatArray) -> FloatArray:
         st = self.st
-        return st.psi_upper_fan(p, st.xi_GB(p))
+        return st.psi_upper_fan(p, self.lt.xi_GB(p))
 
     def _small_lower_fan(self, xi_ac: float, n: int, xi_s: float | None = None) -> list[Piece]:
         """From AC through the C-fan to DA/DE, or EA and the lower tail (3.7)–(3.8), (3.16)."""
@@ -279,16 +294,16 @@ class PathMachinery:
         K = (xi_ac - st.xi_C) * st.F_R
         if self.tail:
             pe = self.first_root(
-                lambda p: K - self.G("small", p) * (st.xi_EA(p) - st.xi_C), st.phi_R, st.phi_E
+                lambda p: K - self.G("small", p) * (self.lt.xi_EA(p) - st.xi_C), st.phi_R, self.lt.phi_E
             )
             if (
-                pe is not None and pe > st.phi_E
+                pe is not None and pe > self.lt.phi_E
             ):  # across the semi-shock EA into EAFE, out across EF
                 fan = self.fan_piece("small", st.xi_C, K, st.phi_R, pe, False, n)
                 Kt = self.tail_K("small", pe, float(fan.xi[-1]))
-                ce = self.tail_end("small", Kt, pe, st.phi_E, xi_s)  # EF, or the start line
+                ce = self.tail_end("small", Kt, pe, self.lt.phi_E, xi_s)  # EF, or the start line
                 return [fan, self.tail_piece("small", Kt, pe, ce, False, n)]
-            lo = st.phi_E
+            lo = self.lt.phi_E
         else:
             lo = st.phi_R
         pd = self.fan_exit("small", st.xi_C, K, lo, 0.0, st.xi_DA, start=False) if lo > 0 else 0.0
@@ -305,7 +320,7 @@ class PathMachinery:
         pe = None
         if self.tail:
             pe = self.first_root(
-                lambda p: K - self.G("large", p) * (st.xi_EA(p) - st.xi_C), st.phi_E, st.phi_R
+                lambda p: K - self.G("large", p) * (self.lt.xi_EA(p) - st.xi_C), self.lt.phi_E, st.phi_R
             )
             if pe is not None and pe >= st.phi_R - 1e-15:
                 pe = None
@@ -316,16 +331,16 @@ class PathMachinery:
             return pieces + self._large_upper_fan(Ka, st.phi_R, n)
         pieces.append(self.fan_piece("large", st.xi_C, K, 0.0, pe, False, n))
         Kt = self.tail_K("large", pe, float(pieces[-1].xi[-1]))  # (3.27)
-        c_fa = self.root_towards_E(lambda c: self.tail_xi("large", Kt, c) - st.xi_FA(c), pe)
-        c_fa = st.phi_E if c_fa is None else c_fa
+        c_fa = self.root_towards_E(lambda c: self.tail_xi("large", Kt, c) - self.lt.xi_FA(c), pe)
+        c_fa = self.lt.phi_E if c_fa is None else c_fa
         pieces.append(self.tail_piece("large", Kt, pe, c_fa, False, n))
         c_ag = self.first_root(  # (3.30), retraced in the upper domain up to AG
-            lambda c: self.tail_xi("large", Kt, c) - st.xi_AG_left(st.phio(c)), c_fa, st.phi_R
+            lambda c: self.tail_xi("large", Kt, c) - self.lt.xi_AG_left(self.lt.phio(c)), c_fa, st.phi_R
         )
         c_ag = st.phi_R if c_ag is None else c_ag
         pieces.append(self.tail_piece("large", Kt, c_fa, c_ag, True, n))
         xi_ag = float(pieces[-1].xi[-1])
-        r = float(st.ag_right_of_left(st.phio(c_ag)))
+        r = float(self.lt.ag_right_of_left(self.lt.phio(c_ag)))
         Ka = (xi_ag - st.xi_A) * float(self.G("large", r))  # (3.31)
         return pieces + self._large_upper_fan(Ka, r, n)
 
@@ -343,14 +358,14 @@ class PathMachinery:
         # the rays end on BC (φ ≤ φ_B), GB (φ_B..φ_G) or AG (φ ≥ φ_G): scan each range with its
         # own shock, in the order the path meets them
         bounds = sorted(
-            {p0, pm, *(b for b in (st.phi_B, st.phi_G) if min(p0, pm) < b < max(p0, pm))},
+            {p0, pm, *(b for b in (self.lt.phi_B, self.lt.phi_G) if min(p0, pm) < b < max(p0, pm))},
             reverse=p0 > pm,
         )
         pb = pm
         for a, b in zip(bounds[:-1], bounds[1:], strict=True):
             mid = 0.5 * (a + b)
             shock = (
-                st.xi_BC if mid <= st.phi_B else (st.xi_GB if mid <= st.phi_G else st.xi_AG_right)
+                st.xi_BC if mid <= self.lt.phi_B else (self.lt.xi_GB if mid <= self.lt.phi_G else self.lt.xi_AG_right)
             )
             # exclude the start ray only if the path starts on AG (not from AC at φ_R)
             r = self.fan_exit("large", st.xi_A, Ka, a, b, shock, start=(a == p0 and p0 != st.phi_R))
