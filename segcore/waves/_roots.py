@@ -24,7 +24,7 @@ FloatArray = NDArray[np.float64]
 
 
 def illinois(
-    g: Callable[[FloatArray], FloatArray],
+    g: Callable[[FloatArray, NDArray[np.intp]], FloatArray],
     lo: FloatArray,
     hi: FloatArray,
     *,

@@ -76,11 +76,11 @@ class LensStructure:
         F, dF = self.flux.F, self.flux.dF
         return self.xi_A - self.psi_R / (F(phi) - phi * dF(phi))
 
-    def psi_lower_fan(self, phi: FloatArray, xi: FloatArray) -> FloatArray:
+    def psi_lower_fan(self, phi: FloatArray, xi: float | FloatArray) -> FloatArray:
         """Height of the C-fan characteristic of concentration φ at ξ (2.9)."""
         return self.psi_R - self.flux.dF(phi) * (xi - self.xi_C)
 
-    def psi_upper_fan(self, phi: FloatArray, xi: FloatArray) -> FloatArray:
+    def psi_upper_fan(self, phi: FloatArray, xi: float | FloatArray) -> FloatArray:
         """Height of the A-fan characteristic of concentration φ at ξ (2.17)."""
         return self.psi_R - self.flux.dF(phi) * (xi - self.xi_A)
 

@@ -33,7 +33,7 @@ __all__ = ["LensTailStructure", "upper_image"]
 FloatArray = NDArray[np.float64]
 
 
-def upper_image(flux: Flux, phi: FloatArray) -> FloatArray:
+def upper_image(flux: Flux, phi: float | FloatArray) -> FloatArray:
     """Image φ° ∈ [φ_inf, 1] of φ ∈ [φ_E, φ_R] (1.8); closed form (1.9) for the cubic."""
     p = np.asarray(phi, dtype=float)
     if isinstance(flux, CubicFlux):
@@ -137,7 +137,7 @@ class LensTailStructure(LensTailDescription, ShockAG, LensStructure):
     def xi_EA(self, phi: FloatArray) -> FloatArray:
         """Semi-shock EA, implicit in the fan concentration φ ∈ [φ_E, φ_R] (2.25a)."""
         p = np.asarray(phi, dtype=float)
-        if self.cubic:
+        if isinstance(self.flux, CubicFlux):  # self.cubic, narrowed
             g, A = self.flux.gamma, self.flux.A
             c2 = np.cbrt((3 * g * p - (1 + g)) ** 2)  # cheap form of w^(8/3)
             c2 *= c2
@@ -147,7 +147,7 @@ class LensTailStructure(LensTailDescription, ShockAG, LensStructure):
     def phi_EA_of_xi(self, xi: FloatArray) -> FloatArray:
         """The semi-shock concentration at downstream position ξ (inverse of (2.25a))."""
         x = np.clip(np.asarray(xi, dtype=float), self.xi_A, self.xi_E)
-        if self.cubic:
+        if isinstance(self.flux, CubicFlux):
             g, A = self.flux.gamma, self.flux.A
             K = self.psi_R * g * g / A * np.cbrt(256.0 / (2 * g - 1))
             ratio = np.where(x < self.xi_C, K / np.minimum(x - self.xi_C, -1e-300), 0.0)
@@ -169,7 +169,7 @@ class LensTailStructure(LensTailDescription, ShockAG, LensStructure):
     def xi_FA(self, phi: FloatArray) -> FloatArray:
         """Where the φ° characteristic from EA meets ψ = ψ_R (2.28)."""
         p = np.asarray(phi, dtype=float)
-        if self.cubic:
+        if isinstance(self.flux, CubicFlux):
             g = self.flux.gamma
             c2 = np.cbrt((3 * g * p - (1 + g)) ** 2)
             return (
@@ -181,7 +181,7 @@ class LensTailStructure(LensTailDescription, ShockAG, LensStructure):
     def slope_FA(self, phi: FloatArray) -> FloatArray:
         """F′(φ°)(ξ_FA − ξ_C), finite even where F′(φ°) → 0 and ξ_FA → −∞ (γ = 1), (2.28)."""
         p = np.asarray(phi, dtype=float)
-        if self.cubic:
+        if isinstance(self.flux, CubicFlux):
             g = self.flux.gamma
             c2 = np.cbrt((3 * g * p - (1 + g)) ** 2)
             return -self.psi_R * g * np.cbrt(4.0 / (2 * g - 1)) / c2
@@ -190,7 +190,7 @@ class LensTailStructure(LensTailDescription, ShockAG, LensStructure):
     def dxi_FA(self, phi: FloatArray) -> FloatArray:
         """dξ_FA/dφ (from (B 13) for the cubic, via dφ°/dφ = −1/2)."""
         p = np.asarray(phi, dtype=float)
-        if self.cubic:
+        if isinstance(self.flux, CubicFlux):
             g, f = self.flux.gamma, self.flux
             q = self.phio(p)
             w = 1 + g - 3 * g * q
@@ -206,7 +206,7 @@ class LensTailStructure(LensTailDescription, ShockAG, LensStructure):
     def phi_of_image(self, q: FloatArray) -> FloatArray:
         """The semi-shock concentration φ ∈ [φ_E, φ_R] whose image is q ∈ [φ_R°, 1]."""
         q = np.asarray(q, dtype=float)
-        if self.cubic:
+        if isinstance(self.flux, CubicFlux):
             g = self.flux.gamma
             return (1.0 + g) / g - 2.0 * q
         return self._inv_img_spline(q)

@@ -8,17 +8,60 @@ and the characteristic families of both fans, EAFE and FGAF.  A mixin of
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..solution import Feature
+
+if TYPE_CHECKING:
+    from ..flux import Flux
+
+FloatArray = NDArray[np.float64]
+_Curve = Callable[[FloatArray], FloatArray]  # ξ(φ) or ψ(φ) of one curve
+_Fan = Callable[[FloatArray, float | FloatArray], FloatArray]  # ψ(φ, ξ) of one fan
 
 __all__ = ["LensTailDescription"]
 
 
 class LensTailDescription:
     """Points, features and characteristics of the lens-tail."""
+
+    # set by LensTailStructure / ShockAG / LensStructure (the classes this one is mixed into)
+    psi_R: float
+    phi_R: float
+    xi_C: float
+    xi_A: float
+    phi_E: float
+    xi_F: float
+    xi_G: float
+    xi_E: float
+    xi_D: float
+    xi_B: float
+    psi_G: float
+    psi_E: float
+    phi_Roo: float
+    phi_G: float
+    phi_B: float
+    phi_Ro: float
+    phi_M: float
+    degenerate: bool
+    flux: Flux
+    ag_xi: FloatArray
+    ag_psi: FloatArray
+    xi_EA: _Curve
+    xi_DA: _Curve
+    xi_GB: _Curve
+    xi_FA: _Curve
+    xi_BC: _Curve
+    xi_AG_left: _Curve
+    psi_EA: _Curve
+    phio: _Curve
+    xi_upper_shock: _Curve
+    psi_upper_fan: _Fan
+    psi_lower_fan: _Fan
 
     # -- description --------------------------------------------------------------------
     def points(self) -> dict[str, tuple[float, float]]:
