@@ -35,6 +35,10 @@ test: $(VENV)/.test chromium docs
 	$(VENV)/bin/ruff check segcore app tests benchmarks examples
 	$(VENV)/bin/python -m pytest -n 2 --dist loadgroup -q -rfEs $(PYTEST_ARGS)
 
+# the type checker on segcore (config in pyproject.toml [tool.mypy]); to join `test` once clean
+typecheck: $(VENV)/.test
+	$(VENV)/bin/mypy segcore
+
 lint: $(VENV)/.test
 	$(VENV)/bin/ruff check segcore app tests benchmarks
 	$(VENV)/bin/ruff format --check segcore app tests benchmarks
