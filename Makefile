@@ -9,7 +9,7 @@ PYTHON ?= $(shell if PYENV_VERSION=3.12.1 python3.12 --version >/dev/null 2>&1; 
 PYTEST_ARGS ?=
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: serve test lint docs bench chromium clean
+.PHONY: serve test typecheck lint docs bench chromium clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)

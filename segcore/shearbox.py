@@ -155,7 +155,7 @@ def _G_table(f: Flux) -> CubicHermiteSpline:
     """
     key = f.key()
     if key in _TABLES:
-        return _TABLES[key]  # type: ignore[return-value]
+        return _TABLES[key]
     L = 30.0  # φ = σ(±30) is still resolved in double precision
     x = np.linspace(-L, L, 24001)
     gx, gw = np.polynomial.legendre.leggauss(8)

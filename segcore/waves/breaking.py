@@ -74,7 +74,7 @@ class BreakingWaveSolution(Solution):
                 raise ValueError(f"{name} must be a number, got NaN")
 
     # -- evaluation ---------------------------------------------------------------------
-    def phi(self, xi: ArrayLike, psi: ArrayLike, upper: ArrayLike = False) -> FloatArray:  # type: ignore[override]
+    def phi(self, xi: ArrayLike, psi: ArrayLike, upper: ArrayLike = False) -> FloatArray:
         """φ(ξ, ψ) in the lower (``upper`` False) or upper domain, vectorised."""
         # clip before broadcasting (a raster's ψ is one column)
         p = np.clip(np.asarray(psi, dtype=float), self.frame.psi_R, 0.0)
@@ -95,7 +95,7 @@ class BreakingWaveSolution(Solution):
         up = s < self.frame.psi_R
         return self.phi(xi, np.where(up, 2.0 * self.frame.psi_R - s, s), up)
 
-    def phi_xz(self, x: ArrayLike, z: ArrayLike, profile: Any = None) -> FloatArray:  # type: ignore[override]
+    def phi_xz(self, x: ArrayLike, z: ArrayLike, profile: Any = None) -> FloatArray:
         """φ(x, z) in the wave frame; pure large above H_up, pure small below H_down."""
         f = self.frame
         x, z = np.asarray(x, dtype=float), np.asarray(z, dtype=float)
