@@ -9,7 +9,7 @@ PYTHON ?= $(shell if PYENV_VERSION=3.12.1 python3.12 --version >/dev/null 2>&1; 
 PYTEST_ARGS ?=
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: serve test lint docs bench chromium nginx clean
+.PHONY: serve test typecheck lint docs bench chromium nginx clean
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -43,6 +43,10 @@ serve: $(VENV)/.app
 test: $(VENV)/.test chromium nginx docs
 	$(VENV)/bin/ruff check segcore app tests benchmarks examples
 	$(VENV)/bin/python -m pytest -n 2 --dist loadgroup -q -rfEs $(PYTEST_ARGS)
+
+# the type checker on segcore (config in pyproject.toml [tool.mypy]); to join `test` once clean
+typecheck: $(VENV)/.test
+	$(VENV)/bin/mypy segcore
 
 lint: $(VENV)/.test
 	$(VENV)/bin/ruff check segcore app tests benchmarks

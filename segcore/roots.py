@@ -25,7 +25,7 @@ FloatArray = NDArray[np.float64]
 
 
 def anderson_bjorck(
-    g: Callable[[FloatArray], FloatArray],
+    g: Callable[[FloatArray, NDArray[np.intp]], FloatArray],
     lo: FloatArray,
     hi: FloatArray,
     *,
