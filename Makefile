@@ -42,6 +42,7 @@ serve: $(VENV)/.app
 
 test: $(VENV)/.test chromium nginx docs
 	$(VENV)/bin/ruff check segcore app tests benchmarks examples
+	$(VENV)/bin/ruff format --check segcore app tests benchmarks examples
 	$(VENV)/bin/python -m pytest -n 2 --dist loadgroup -q -rfEs $(PYTEST_ARGS)
 
 # the type checker on segcore (config in pyproject.toml [tool.mypy]); to join `test` once clean
@@ -49,8 +50,8 @@ typecheck: $(VENV)/.test
 	$(VENV)/bin/mypy segcore
 
 lint: $(VENV)/.test
-	$(VENV)/bin/ruff check segcore app tests benchmarks
-	$(VENV)/bin/ruff format --check segcore app tests benchmarks
+	$(VENV)/bin/ruff check segcore app tests benchmarks examples
+	$(VENV)/bin/ruff format --check segcore app tests benchmarks examples
 
 # the documentation site (API reference + user guide + examples); warnings are errors
 DOCS_OUT ?= build/docs

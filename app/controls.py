@@ -21,7 +21,14 @@ from segcore.profiles import VelocityProfile, parse_profile
 
 from .params import APP_PARAMETERS, widget_param
 
-__all__ = ["Controls", "DECLARATIONS", "URL_PARAMETERS", "flux_from", "profile_from", "profile_spec"]
+__all__ = [
+    "Controls",
+    "DECLARATIONS",
+    "URL_PARAMETERS",
+    "flux_from",
+    "profile_from",
+    "profile_spec",
+]
 
 #: The declaration of every control (its widget, URL parsing and rounding derive from it).
 DECLARATIONS: dict[str, Param] = {

@@ -221,5 +221,3 @@ def pack_lines(cols: dict[str, list[Any]]) -> dict[str, list[Any]]:
         cols["xs"] = [packed] + [[] for _ in xs[1:]]
         cols["ys"] = [[] for _ in ys]
     return cols
-
-

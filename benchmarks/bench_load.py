@@ -302,16 +302,27 @@ def main(argv: list[str] | None = None) -> None:
         "load_average": os.getloadavg(),
         "cpus": os.cpu_count(),
         "settings": vars(a) | {"json": str(a.json)},
-        "first_render_s": {"median": statistics.median(fr) if fr else None, "p95": _pct(fr, 95),
-                           "n": len(fr)},  # fmt: skip
+        "first_render_s": {
+            "median": statistics.median(fr) if fr else None,
+            "p95": _pct(fr, 95),
+            "n": len(fr),
+        },  # fmt: skip
         "quiet_update_s": {"p50": _pct(quiet, 50), "p95": _pct(quiet, 95)},
         "update_s": {"p50": _pct(lat, 50), "p95": _pct(lat, 95), "n": len(lat)},
-        "liveness_s": {"p95": _pct(live.times, 95), "max": max(live.times, default=None),
-                       "n": len(live.times), "errors": live.errors},  # fmt: skip
-        "rss_mb": {"idle": rss_idle, "open": rss_open,
-                   "per_session": (rss_open - rss_idle) / max(len(fr), 1),
-                   "after_first_cycle": rss_first, "after_cycles": rss_cycles,
-                   "cycles": a.cycles},  # fmt: skip
+        "liveness_s": {
+            "p95": _pct(live.times, 95),
+            "max": max(live.times, default=None),
+            "n": len(live.times),
+            "errors": live.errors,
+        },  # fmt: skip
+        "rss_mb": {
+            "idle": rss_idle,
+            "open": rss_open,
+            "per_session": (rss_open - rss_idle) / max(len(fr), 1),
+            "after_first_cycle": rss_first,
+            "after_cycles": rss_cycles,
+            "cycles": a.cycles,
+        },  # fmt: skip
         "errors": room["errors"] + errs,
     }
     res["goals"] = {

@@ -192,7 +192,9 @@ def estimate_fv(problem: str, **kw: Any) -> float:
         nx = int(kw.get("nx") or 2 * n)
         umax, length = _wave_scales(kw, flux)
         return estimate_wave2d(nx, n, t, Sr, flux, umax, length, scheme, cfl, snaps)
-    raise ValueError(f"problem must be homogeneous, graded, shearbox or breaking-wave, got {problem!r}")
+    raise ValueError(
+        f"problem must be homogeneous, graded, shearbox or breaking-wave, got {problem!r}"
+    )
 
 
 def _wave_scales(kw: dict[str, Any], flux: Any) -> tuple[float, float]:

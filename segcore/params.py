@@ -461,9 +461,7 @@ def register_problem(
 register_problem(
     "homogeneous", "Homogeneous inflow", ["gamma", "phi0", "Sr", "family"], "part 2 §5"
 )
-register_problem(
-    "graded", "Normally graded inflow", ["gamma", "psiA", "Sr", "family"], "part 2 §6"
-)
+register_problem("graded", "Normally graded inflow", ["gamma", "psiA", "Sr", "family"], "part 2 §6")
 register_problem(
     "shearbox",
     "Shear box",
@@ -551,7 +549,6 @@ register_problem(
     ],
     "part 5 §5.4",
 )
-
 
 
 # -- cone: the open questions of part 5 (bidisperse spreading, fingering onset) -----------------

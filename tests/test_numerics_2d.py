@@ -25,12 +25,12 @@ from segcore.profiles import PROFILES, LinearProfile, make_profile
 
 BACKENDS = ["numpy", "numba"] if kernels.HAVE_NUMBA else ["numpy"]
 
+
 @pytest.fixture(autouse=True, params=BACKENDS)
 def backend(request, monkeypatch):
     """Every test of this file runs on both kernel backends (``SEGCORE_KERNELS``)."""
     monkeypatch.setenv("SEGCORE_KERNELS", request.param)
     return request.param
-
 
 
 def test_wave_speed_is_the_mean_speed_113():

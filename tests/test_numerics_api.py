@@ -20,6 +20,7 @@ from segcore.numerics.schemes import SCHEME_NAMES, parse_scheme
 
 BACKENDS = ["numpy", "numba"] if kernels.HAVE_NUMBA else ["numpy"]
 
+
 @pytest.fixture(autouse=True, params=BACKENDS)
 def backend(request, monkeypatch):
     """Every test of this file runs on both kernel backends (``SEGCORE_KERNELS``)."""

@@ -24,6 +24,7 @@ from segcore.numerics.problems import run_problem
 
 BACKENDS = ["numpy", "numba"] if kernels.HAVE_NUMBA else ["numpy"]
 
+
 @pytest.fixture(autouse=True, params=BACKENDS)
 def backend(request, monkeypatch):
     """Every test of this file runs on both kernel backends (``SEGCORE_KERNELS``)."""

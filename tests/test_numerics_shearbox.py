@@ -25,6 +25,7 @@ from segcore.numerics.shearbox import box_height, solve_shearbox
 
 BACKENDS = ["numpy", "numba"] if kernels.HAVE_NUMBA else ["numpy"]
 
+
 @pytest.fixture(autouse=True, params=BACKENDS)
 def backend(request, monkeypatch):
     """Every test of this file runs on both kernel backends (``SEGCORE_KERNELS``)."""

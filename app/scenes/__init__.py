@@ -58,9 +58,7 @@ SCENES: list[SceneSpec] = [
     SceneSpec("cone", "Cone spreading", ".cone:ConeScene"),
     SceneSpec("solver-lab", "Solver lab", ".solver_lab:SolverLabScene"),
     SceneSpec("shearbox", "Shear-box evolution", ".shearbox_evolution:ShearBoxScene"),
-    SceneSpec(
-        "wave-formation", "Breaking-wave formation", ".wave_formation:WaveFormationScene"
-    ),
+    SceneSpec("wave-formation", "Breaking-wave formation", ".wave_formation:WaveFormationScene"),
     SceneSpec("breaking", "Breaking waves", ".breaking:BreakingScene"),
     SceneSpec("fit", "Fit your data", ".fit:FitScene"),
 ]

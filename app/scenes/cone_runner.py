@@ -68,7 +68,6 @@ class SimRunner(BackgroundRunner):
         for i, (key, cfg) in enumerate(jobs):
             res = self.cache.get(key)
             if res is None:
-
                 progress = self._reporter(gen, ticket, i / n, 1.0 / n)
                 try:
                     res = run_job(cfg, progress, stale)

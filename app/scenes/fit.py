@@ -150,7 +150,6 @@ class FitScene(BackgroundSolve, Scene):
         if self.set_data(example_bytes(self.problem), f"{EXAMPLE_FILES[self.problem]} (synthetic)"):
             self.start_run()
 
-
     # -- BackgroundSolve hooks ---------------------------------------------------------
     def job_key(self) -> tuple:
         return (self.data_key, self.problem, self.profile, self.family, N_BOOT)

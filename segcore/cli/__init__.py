@@ -191,9 +191,10 @@ def flux_from_args(args: argparse.Namespace, gamma: float | None = None,
     extra = [k for k, v in given.items() if v is not None and k not in takes]
     if extra:
         opt = {"gamma": gamma_name}
-        need = ", ".join(
-            f"--{opt.get(k, k)} {PARAMETERS[k].range_text()}" for k in takes
-        ) or "no parameters"
+        need = (
+            ", ".join(f"--{opt.get(k, k)} {PARAMETERS[k].range_text()}" for k in takes)
+            or "no parameters"
+        )
         got = ", ".join(f"--{opt.get(k, k)}" for k in extra)
         raise ValueError(f"flux family {args.family!r} takes {need}; got {got}")
     return resolve_flux(gamma, family=args.family, r=given["r"], name=gamma_name)
@@ -254,12 +255,7 @@ def join_negative_values(argv: Sequence[str]) -> list[str]:
     out: list[str] = []
     for a in argv:
         prev = out[-1] if out else ""
-        if (
-            _NEGATIVE.match(a)
-            and prev.startswith("--")
-            and "=" not in prev
-            and prev != "--"
-        ):
+        if _NEGATIVE.match(a) and prev.startswith("--") and "=" not in prev and prev != "--":
             out[-1] = f"{prev}={a}"
         else:
             out.append(a)

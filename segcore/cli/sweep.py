@@ -52,7 +52,9 @@ def check_range(name: str, vals: list[float]) -> None:
         try:
             par.check(v)
         except ValueError:
-            raise ValueError(f"--grid {name} values must be {par.range_text()}, got {v!r}") from None
+            raise ValueError(
+                f"--grid {name} values must be {par.range_text()}, got {v!r}"
+            ) from None
 
 
 def parse_values(name: str, text: str) -> list[float]:

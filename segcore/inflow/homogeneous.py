@@ -210,9 +210,7 @@ def _fan_structure(fl: Flux, sr: float, p0: float, d: dict[str, float], xi_max: 
     """
     xi_F, xi_E = d["xi_F"], d["xi_E"]
     sB, c1, top, cE = d["sB"], d["c1"], d["phi_top"], d["cE"]
-    values.update(
-        xi_E=_none_if_nonfinite(xi_E), psi_E=d["psi_E"] if math.isfinite(xi_E) else None
-    )
+    values.update(xi_E=_none_if_nonfinite(xi_E), psi_E=d["psi_E"] if math.isfinite(xi_E) else None)
     if structure == "semi-shock-fan":
         values["phi_image"] = top
     ef = ef_shock(fl, sr, p0, top, xi_E, method)

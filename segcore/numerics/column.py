@@ -57,7 +57,9 @@ def _numpy_advance(flux: Flux, Sr: float, Dr: float, phi: FloatArray, dz: float,
                 if sch.rk == "hancock":
                     kahan_add(phi, comp, hancock(phi, dt))
                 else:
-                    kahan_add(phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk))
+                    kahan_add(
+                        phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk)
+                    )
                 t += dt
                 steps += 1
         return t, steps

@@ -377,7 +377,7 @@ def _thomas_rows(d: FloatArray, r: float, cp: FloatArray, bi: FloatArray) -> Non
     """d ← (I − Δt D)⁻¹ d along z for every column (one factorisation, r = Δt D_r/Δz²)."""
     nz, nx = d.shape
     for j in range(nz):
-        b = (1.0 + r if (j == 0 or j == nz - 1) else 1.0 + 2.0 * r)
+        b = 1.0 + r if (j == 0 or j == nz - 1) else 1.0 + 2.0 * r
         if j > 0:
             b += r * cp[j - 1]
         cp[j] = -r / b

@@ -34,6 +34,7 @@ from .solver2d import solve_2d
 __all__ = ["PROBLEMS", "RUNNERS", "FVProblem", "register_fv_problem", "run_problem",
            "resolve_flux", "exact_inflow"]  # fmt: skip
 
+
 def resolve_flux(
     gamma: float | None = None, family: str | None = None, r: float | None = None
 ) -> Flux:
@@ -239,7 +240,9 @@ def run_problem(problem: str, *, progress=None, on_snapshot=None, **params: Any)
     known = set(_COMMON).union(*(p.keys for p in RUNNERS.values()))
     unknown = sorted(set(params) - known)
     if unknown:
-        raise ValueError(f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+        raise ValueError(
+            f"unknown parameter(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+        )
     for key, what in spec.required.items():
         if params.get(key) is None:
             raise ValueError(f"{key} is required ({what})")

@@ -117,7 +117,9 @@ class BreakingWaveSolution(Solution):
         z = np.linspace(0.0, 1.0, int(nz))
         return x, z, self.phi_xz(x[None, :], z[:, None])
 
-    def profile_at_x(self, x: float, n: int = 101, *, max_work: float | None = None) -> dict[str, Any]:
+    def profile_at_x(
+        self, x: float, n: int = 101, *, max_work: float | None = None
+    ) -> dict[str, Any]:
         """φ on ``n`` heights spread evenly over z ∈ [0, 1] at the section x (the CLI's profile).
 
         ``x`` must be finite; ``n`` is checked against the work budget (:mod:`segcore.budget`).

@@ -46,7 +46,9 @@ class PathMachinery:
     def __init__(self, sol: BreakingWaveSolution) -> None:
         self.sol = sol
         if sol.struct is None:
-            raise ValueError("sol: a breaking-wave solution with its structure (sol.struct) is required")
+            raise ValueError(
+                "sol: a breaking-wave solution with its structure (sol.struct) is required"
+            )
         self.st: LensStructure = sol.struct
         self.fr = sol.frame
         self.f = sol.flux
@@ -113,7 +115,9 @@ class PathMachinery:
     def tail_psi(self, c: FloatLike, xi: FloatLike) -> FloatArray:
         """ψ on the tail characteristic c through ξ ((2.27) = (2.30))."""
         st, c = self.st, np.asarray(c, dtype=float)
-        return st.psi_R - self.f.dF(self.lt.phio(c)) * (np.asarray(xi, dtype=float) - self.lt.xi_FA(c))
+        return st.psi_R - self.f.dF(self.lt.phio(c)) * (
+            np.asarray(xi, dtype=float) - self.lt.xi_FA(c)
+        )
 
     def tail_K(self, species: str, c0: float, xi0: float) -> float:
         return float(self.Gt(species, c0) * (xi0 - self.st.xi_C) - self.H(species, c0))
@@ -294,7 +298,9 @@ class PathMachinery:
         K = (xi_ac - st.xi_C) * st.F_R
         if self.tail:
             pe = self.first_root(
-                lambda p: K - self.G("small", p) * (self.lt.xi_EA(p) - st.xi_C), st.phi_R, self.lt.phi_E
+                lambda p: K - self.G("small", p) * (self.lt.xi_EA(p) - st.xi_C),
+                st.phi_R,
+                self.lt.phi_E,
             )
             if (
                 pe is not None and pe > self.lt.phi_E
@@ -320,7 +326,9 @@ class PathMachinery:
         pe = None
         if self.tail:
             pe = self.first_root(
-                lambda p: K - self.G("large", p) * (self.lt.xi_EA(p) - st.xi_C), self.lt.phi_E, st.phi_R
+                lambda p: K - self.G("large", p) * (self.lt.xi_EA(p) - st.xi_C),
+                self.lt.phi_E,
+                st.phi_R,
             )
             if pe is not None and pe >= st.phi_R - 1e-15:
                 pe = None
@@ -335,7 +343,9 @@ class PathMachinery:
         c_fa = self.lt.phi_E if c_fa is None else c_fa
         pieces.append(self.tail_piece("large", Kt, pe, c_fa, False, n))
         c_ag = self.first_root(  # (3.30), retraced in the upper domain up to AG
-            lambda c: self.tail_xi("large", Kt, c) - self.lt.xi_AG_left(self.lt.phio(c)), c_fa, st.phi_R
+            lambda c: self.tail_xi("large", Kt, c) - self.lt.xi_AG_left(self.lt.phio(c)),
+            c_fa,
+            st.phi_R,
         )
         c_ag = st.phi_R if c_ag is None else c_ag
         pieces.append(self.tail_piece("large", Kt, c_fa, c_ag, True, n))
@@ -365,7 +375,9 @@ class PathMachinery:
         for a, b in zip(bounds[:-1], bounds[1:], strict=True):
             mid = 0.5 * (a + b)
             shock = (
-                st.xi_BC if mid <= self.lt.phi_B else (self.lt.xi_GB if mid <= self.lt.phi_G else self.lt.xi_AG_right)
+                st.xi_BC
+                if mid <= self.lt.phi_B
+                else (self.lt.xi_GB if mid <= self.lt.phi_G else self.lt.xi_AG_right)
             )
             # exclude the start ray only if the path starts on AG (not from AC at φ_R)
             r = self.fan_exit("large", st.xi_A, Ka, a, b, shock, start=(a == p0 and p0 != st.phi_R))

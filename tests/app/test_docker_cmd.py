@@ -126,7 +126,11 @@ def test_cmd_serves_liveness_and_app():
     env["SEGCORE_EXPLORER_MAX_SESSIONS"] = "1"  # as `docker run -e`: a full server, quickly
     # its own process group: --num-procs forks children that outlive a terminated parent
     proc = subprocess.Popen(
-        argv, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+        argv,
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
         start_new_session=True,
     )
     try:

@@ -62,6 +62,7 @@ def test_cone_run_says_its_Q_and_buttons_wrap():
     s.cancel_simulation()
     assert s.wait(60)
     assert "cancelled" in s._badge().text
+
     # the run/sweep/cancel buttons sit in a wrapping box (never on top of each other)
     def parent_of(obj, root):
         for child in getattr(root, "objects", []):
