@@ -106,12 +106,10 @@ def fmt(value: Any, digits: int = 4, *, none: str = "—") -> str:
     return f"{v:.{int(digits)}g}"
 
 
-#: Where the errata of the reference are documented: the docs page of the figures (its
-#: section repeats README "Errata found in the reference"); a deployment that publishes the
-#: docs elsewhere sets ``SEGCORE_EXPLORER_ERRATA_URL``.
-ERRATA_URL = os.environ.get(
-    "SEGCORE_EXPLORER_ERRATA_URL", "docs/explorer-figures.md#errata-shown-on-screen"
-)
+#: Where the errata of the reference are documented: the page the explorer itself serves
+#: (``docs/errata.md`` rendered by :mod:`app.errata`, relative to the ``/app`` page); a
+#: deployment that publishes the docs elsewhere sets ``SEGCORE_EXPLORER_ERRATA_URL``.
+ERRATA_URL = os.environ.get("SEGCORE_EXPLORER_ERRATA_URL", "app/static/errata.html")
 
 
 def errata_note(text: str) -> str:

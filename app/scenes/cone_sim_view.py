@@ -114,8 +114,9 @@ class ConeSimViews:
         self.sweep_button.on_click(lambda e: self.run_sweep())
         self.cancel_button.on_click(lambda e: self.cancel_simulation())
         self.player = pn.widgets.Player.from_param(
-            self.param.frame, start=0, end=1, interval=80, loop_policy="once", width=380
-        )
+            self.param.frame, start=0, end=1, interval=80, loop_policy="once",
+            sizing_mode="stretch_width", max_width=380,  # fits a phone
+        )  # fmt: skip
 
     def _build_plan(self) -> None:
         f = make_figure(

@@ -33,10 +33,9 @@ pytestmark = pytest.mark.browser
 TITLES = [s.title for s in SCENES]
 ACTIVE = re.compile(r"\bbk-active\b")
 
-#: Known, reported gaps on a phone: scene → pattern of the only elements allowed past the
-#: right edge.  The cone scene's player widget has a fixed width of 380 px (set by the
-#: scene); its range input ends 2 px past a 390 px screen.
-KNOWN_PHONE_GAPS = {"cone": re.compile(r"^INPUT\. right=39[0-9]$")}
+#: Known gaps on a phone: scene → pattern of the only elements allowed past the right edge
+#: (none: the cone's player, once 380 px wide, now stretches up to that width).
+KNOWN_PHONE_GAPS: dict[str, re.Pattern[str]] = {}
 
 
 def projector_on(page) -> bool:
