@@ -30,7 +30,7 @@ HEADERS: dict[str, str] = {
         "style-src 'self' 'unsafe-inline'; "
         "img-src 'self' data: blob:; "
         "font-src 'self' data:; "
-        "connect-src 'self'; "
+        "connect-src 'self' blob:; "
         "worker-src 'self' blob:; "
         "object-src 'none'; "
         "base-uri 'self'; "
