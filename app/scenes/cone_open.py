@@ -131,14 +131,22 @@ class ConeOpenViews(param.Parameterized):
             {"t": [], "phi_front": [], "phi_source": [], "r_front": []}
         )
         self.src_bi_steady = ColumnDataSource({"t": [], "phi": []})
-        f = make_figure("Bidisperse: h and φ̄ at the last time  (5.84)–(5.85)", "r (mm)", "")
+        f = make_figure(
+            "Bidisperse: h and φ̄ at the last time  (5.84)–(5.85)",
+            r"$$r$$ (mm)",
+            r"$$h$$ (mm), $$\bar\phi$$ (volume fraction)",
+        )
         f.line("r", "h", source=self.src_bi, line_width=3, color="#111111", legend_label="h (mm)")
         f.line(
             "r", "phi", source=self.src_bi, line_width=3, color="#d35400",
             legend_label="φ̄ (small fraction)",
         )  # fmt: skip
         self.fig_bi = f
-        g = make_figure("Bidisperse: φ̄ at the front and at the gate", "t (s)", "φ̄")
+        g = make_figure(
+            "Bidisperse: φ̄ at the front and at the gate",
+            r"$$t$$ (s)",
+            r"$$\bar\phi$$ (volume fraction)",
+        )
         g.line("t", "phi_front", source=self.src_bi_hist, line_width=3, color="#8e44ad",
                legend_label="front (large-rich)")  # fmt: skip
         g.line("t", "phi_source", source=self.src_bi_hist, line_width=3, color="#d35400",
@@ -151,8 +159,8 @@ class ConeOpenViews(param.Parameterized):
         self.src_fg_thin = ColumnDataSource({"r": [], "sigma": [], "h": []})
         k = make_figure(
             "Fingering test: growth rate of a seeded mode  (§5.3.3)",
-            "front radius at the seed (mm)",
-            "σ (1/s)",
+            r"front radius at the seed $$r_f$$ (mm)",
+            r"$$\sigma$$ (1/s)",
         )
         k.scatter("r", "sigma", source=self.src_fg_thick, size=10, color="#1f4e9c",
                   legend_label="seeded at h_f ≥ h_start")  # fmt: skip

@@ -29,7 +29,7 @@ from segcore.fit import MAX_BYTES, FitCancelled, FitData, FitResult, fit, parse_
 from segcore.flux import FLUXES
 from segcore.params import PARAMETERS
 
-from ..figures import button_style, caption, figure_grid, make_figure
+from ..figures import PALETTE, button_style, caption, figure_grid, legend_above, make_figure
 from ..safe import escape_text
 from .base import Scene
 from .solver_common import BackgroundSolve
@@ -100,10 +100,14 @@ class FitScene(BackgroundSolve, Scene):
         self._build_figures()
 
     def _build_figures(self) -> None:
-        self.mapper = LinearColorMapper(palette="Viridis256", low=0.0, high=1.0)
+        self.mapper = LinearColorMapper(palette=PALETTE, low=0.0, high=1.0)  # the one φ map
         self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
         self.src_pts = ColumnDataSource({"x": [], "z": [], "phi": []})
-        f = make_figure("Data over the fitted φ(x, z)", "x", "z")
+        f = make_figure(
+            r"Data over the fitted $$\phi(x, z)$$",
+            r"$$x$$ (downstream, dimensionless)",
+            r"$$z$$ (height, dimensionless)",
+        )
         f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
                 color_mapper=self.mapper)  # fmt: skip
         f.scatter("x", "z", source=self.src_pts, size=8, line_color="#ffffff", line_width=1.2,
@@ -112,11 +116,18 @@ class FitScene(BackgroundSolve, Scene):
         self.fig_field = f
         self.src_prof = ColumnDataSource({"xs": [], "ys": [], "colour": [], "label": []})
         self.src_obs = ColumnDataSource({"phi": [], "z": [], "res": [], "colour": []})
-        g = make_figure("Profiles: data (dots), fit (lines)", "φ", "z")
+        g = make_figure(
+            "Profiles: data (dots), fit (lines)", r"$$\phi$$", r"$$z$$ (height, dimensionless)"
+        )
         g.multi_line("xs", "ys", source=self.src_prof, line_color="colour", line_width=2)
-        g.scatter("phi", "z", source=self.src_obs, color="colour", size=6)
+        g.scatter("phi", "z", source=self.src_obs, color="colour", size=6, legend_label="data")
+        legend_above(g)
         self.fig_prof = g
-        h = make_figure("Residuals (data − fit)", "residual", "z")
+        h = make_figure(
+            "Residuals (data − fit)",
+            r"residual $$\phi - \phi_{fit}$$",
+            r"$$z$$ (height, dimensionless)",
+        )
         h.scatter("res", "z", source=self.src_obs, color="colour", size=6)
         self.fig_res = h
         self.figures = [self.fig_field, self.fig_prof, self.fig_res]
