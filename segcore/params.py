@@ -601,6 +601,19 @@ CONE_FINGERING = register_problem(
     "part 5 §5.3.3",
 )  # fmt: skip
 
+#: One seeding time of :func:`segcore.cone.fingering.seeded_growth` (the CLI takes 1 to 12).
+FINGERING_T_SEED = Param(
+    "t_seed", default=1.0, bounds=(0.0, 60.0), open_lo=True, soft=(0.25, 8.0), step=0.25,
+    label="seeding time", symbol="t_s", unit="s",
+    doc="Time of the axisymmetric run at which the azimuthal mode is seeded.",
+)  # fmt: skip
+#: The time a seeded mode is followed on the (r, θ) solver.
+FINGERING_WINDOW = Param(
+    "window", default=0.5, bounds=(0.05, 20.0), soft=(0.2, 2.0), step=0.05,
+    label="time followed after a seed", unit="s",
+    doc="Length of the (r, θ) run after each seed; its growth rate is fitted over it.",
+)  # fmt: skip
+
 
 # -- the explorer's scene parameters --------------------------------------------------------
 # Each scene of the explorer (``app/scenes``) that has parameters of its own declares them

@@ -62,7 +62,15 @@ BASE = {
     "cone-fit": ["--json"],
     "cone": ["--Q", "50", "--json"],
     "cone-sim": ["--Q", "50", "--t", "0.2", "--n", "40", "--json"],
+    "cone-bidisperse": ["--Q", "15", "--t-end", "0.4", "--n", "40", "--json"],
+    "cone-fingering": ["--n", "40", "--t-seed", "0.3", "--window", "0.1", "--json"],
+    "fit homogeneous": ["--data", "{data}/fit_example_homogeneous.csv", "--boot", "0",
+                        "--grid", "3", "--json"],
+    "fit graded": ["--data", "{data}/fit_example_graded.csv", "--boot", "0", "--grid", "3",
+                   "--json"],
 }  # fmt: skip
+#: Where ``{data}`` points: the example data sets shipped with segcore.
+DATA = str(Path(__file__).resolve().parents[1] / "segcore" / "data")
 
 HOSTILE = [
     "nan", "-nan", "inf", "-inf", "1e308", "-1e308", "1e-320", "-1e-320", "0", "-0", "-1",
@@ -80,12 +88,24 @@ COUNTS: Counter[str] = Counter()
 FAILURES: list[str] = []
 
 
-def _subcommands() -> dict[str, argparse.ArgumentParser]:
-    parser = build_parser()
-    for a in parser._actions:  # argparse keeps the subparsers here
+def _leaves(
+    parser: argparse.ArgumentParser, prefix: str = ""
+) -> dict[str, argparse.ArgumentParser]:
+    """Every runnable subcommand, nested ones as ``"fit homogeneous"`` (argparse keeps them in
+    the parser's ``_SubParsersAction``)."""
+    out: dict[str, argparse.ArgumentParser] = {}
+    for a in parser._actions:
         if isinstance(a, argparse._SubParsersAction):
-            return dict(a.choices)
-    raise AssertionError("segcore has no subcommands")
+            for name, sub in a.choices.items():
+                out |= _leaves(sub, f"{prefix}{name} ") or {f"{prefix}{name}": sub}
+    return out
+
+
+def _subcommands() -> dict[str, argparse.ArgumentParser]:
+    subs = _leaves(build_parser())
+    if not subs:
+        raise AssertionError("segcore has no subcommands")
+    return subs
 
 
 SUBCOMMANDS = _subcommands()
@@ -102,8 +122,8 @@ def _options(sub: argparse.ArgumentParser) -> list[argparse.Action]:
 
 def _base(name: str, tmp: str) -> list[str]:
     if name in BASE:
-        return [name] + [v.replace("{tmp}", tmp) for v in BASE[name]]
-    argv = [name]  # a new subcommand: its required options at their declared defaults
+        return name.split() + [v.replace("{tmp}", tmp).replace("{data}", DATA) for v in BASE[name]]
+    argv = name.split()  # a new subcommand: its required options at their declared defaults
     for a in SUBCOMMANDS[name]._actions:
         if a.required and a.option_strings:
             param = getattr(a.type, "param", None)

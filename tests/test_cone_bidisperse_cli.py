@@ -18,6 +18,11 @@ def test_cone_bidisperse_json_matches_the_api(capsys):
     ref = simulate_bidisperse(15e-6, 1.6, n=40, alpha=0.3, dt_out=0.2)
     np.testing.assert_allclose(d["front_r_mm"], ref.r_front * 1e3, rtol=1e-12)
     assert d["phi_steady"] == pytest.approx(steady_concentration(0.7, 0.3))
+    # φ̄ is undefined (null) exactly where the API's front cell is dry, equal elsewhere
+    dry = np.isnan(ref.phi_front)
+    assert [v is None for v in d["phi_front"]] == dry.tolist() and dry[0]
+    got = np.array([np.nan if v is None else v for v in d["phi_front"]])
+    np.testing.assert_allclose(got[~dry], ref.phi_front[~dry], rtol=1e-12)
     assert d["mass_error_small"] < 1e-13 and d["mass_error_large"] < 1e-13
     assert d["steps"] <= d["steps_estimated"]
 

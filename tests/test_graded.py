@@ -456,6 +456,7 @@ unit = st.one_of(st.sampled_from([0.0, 0.5, 1.0]), st.floats(0.0, 1.0))
 @example(g=1.0, pa=1e-12, frac=0.5)  # used to hang in the EC shock integration
 @example(g=0.999999999, pa=1e-12, frac=0.5)
 @example(g=0.99, pa=1e-12, frac=0.5)
+@example(g=1.0, pa=0.96875, frac=1.0)  # EF stopped one sample short of the domain end
 def test_property_square(g, pa, frac):
     # every example has bounded work by construction: fan_shock raises after
     # graded_fan._MAX_RHS right-hand-side evaluations instead of running on

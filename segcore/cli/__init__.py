@@ -147,6 +147,9 @@ def add_param(
         help = f"{par.label or par.name}, {par.range_text()}"
         if par.unit:
             help += f" {par.unit}"
+        if par.default is not None:
+            shown_default = f"{par.default:g}" if par.kind in ("number", "integer") else par.default
+            help += f"; default {shown_default}"
     return p.add_argument(*flags, type=param_type(par, shown), help=help, **kw)
 
 

@@ -22,7 +22,7 @@ from ..cone.fits import cone_fit
 from ..cone.material import Material, table_a_material
 from ..cone.simulation import GATE_RADIUS, ConeSimConfig, ConeSimulation
 from ..cone.steady import METRICS, SteadyCone, check_flux
-from ..params import PARAMETERS
+from ..params import FINGERING_T_SEED, FINGERING_WINDOW, PARAMETERS
 from . import add_max_work, add_param, emit
 
 _DEFAULT_R_MM = [50.0, 100.0, 150.0, 200.0, 300.0, 400.0]
@@ -227,16 +227,8 @@ def _declared_options(p: argparse.ArgumentParser, problem: str) -> None:
     """One ``--name`` option per parameter declared in :mod:`segcore.params` for ``problem``."""
     from ..params import PROBLEMS
 
-    for prm in PROBLEMS[problem].params:
-        flag = "--" + prm.name.replace("_", "-")
-        unit = f" ({prm.unit})" if prm.unit else ""
-        p.add_argument(
-            flag,
-            dest=prm.name,
-            default=None,
-            metavar=prm.kind.upper(),
-            help=f"{prm.label}{unit}, {prm.range_text()}; default {prm.default}",
-        )
+    for prm in PROBLEMS[problem].params:  # unset options take the declared defaults later
+        add_param(p, prm, "--" + prm.name.replace("_", "-"), dest=prm.name, default=None)
 
 
 def _declared_values(args: argparse.Namespace, problem: str) -> Any:
@@ -256,11 +248,27 @@ def register_open(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run_bidisperse)
     p = sub.add_parser("cone-fingering", help="growth of seeded azimuthal modes (§5.3.3)")
     _declared_options(p, "cone-fingering")
-    p.add_argument("--t-seed", type=float, nargs="+", default=[0.5, 1.0, 2.0, 4.0],
-                   help="seeding times (s), 1 to 12 of them")  # fmt: skip
-    p.add_argument("--window", type=float, default=0.5, help="time followed after a seed (s)")
+    add_param(
+        p,
+        FINGERING_T_SEED,
+        "--t-seed",
+        dest="t_seed",
+        nargs="+",
+        default=[0.5, 1.0, 2.0, 4.0],
+        help=f"seeding times, 1 to 12 of them, each {FINGERING_T_SEED.range_text()} s",
+    )
+    add_param(p, FINGERING_WINDOW, "--window")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run_fingering)
+
+
+def _dry_as_none(values: np.ndarray) -> list[float | None]:
+    """φ̄ per snapshot, ``None`` where the cell is dry (φ̄ undefined, not an error)."""
+    return [None if np.isnan(v) else float(v) for v in values]
+
+
+def _fmt(v: float | None) -> str:
+    return "  dry" if v is None else f"{v:.3f}"
 
 
 def run_bidisperse(args: argparse.Namespace) -> int:
@@ -274,8 +282,9 @@ def run_bidisperse(args: argparse.Namespace) -> int:
         **dict(v),
         "t_s": res.t.tolist(),
         "front_r_mm": (res.r_front * 1e3).tolist(),
-        "phi_front": res.phi_front.tolist(),
-        "phi_gate": res.phi_source.tolist(),
+        # null where no cell is wet yet (t = 0: nothing has passed the gate)
+        "phi_front": _dry_as_none(res.phi_front),
+        "phi_gate": _dry_as_none(res.phi_source),
         "phi_steady": steady_concentration(v["phi0"], v["alpha"]),
         "mass_error_small": res.mass_error_small,
         "mass_error_large": res.mass_error_large,
@@ -284,7 +293,7 @@ def run_bidisperse(args: argparse.Namespace) -> int:
         "steps": res.steps,
     }
     lines = [
-        f"t = {t:5.2f} s: front {r:6.1f} mm, φ̄ front {a:.3f}, φ̄ gate {b:.3f}"
+        f"t = {t:5.2f} s: front {r:6.1f} mm, φ̄ front {_fmt(a)}, φ̄ gate {_fmt(b)}"
         for t, r, a, b in zip(d["t_s"], d["front_r_mm"], d["phi_front"], d["phi_gate"],
                               strict=True)
     ]  # fmt: skip
@@ -300,11 +309,6 @@ def run_fingering(args: argparse.Namespace) -> int:
     from ..cone.fingering import FingeringJob, fingers_fit
 
     v = _declared_values(args, "cone-fingering")
-    for t in args.t_seed:
-        if not (np.isfinite(t) and t > 0):
-            raise ValueError(f"--t-seed must be positive times in (0, inf) s, got {t}")
-    if not (np.isfinite(args.window) and 0 < args.window <= 20):
-        raise ValueError(f"--window must be a time in (0, 20] s, got {args.window}")
     base = ConeSimConfig(Q=v["Q"] * 1e-6, t_end=1.0, n=v["n"], R=0.45)
     job = FingeringJob(base, tuple(args.t_seed), v["mode"], v["amp"], v["n_theta"], args.window)
     scan = job.run_job()

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..params import PROBLEMS
 from .material import Material
-from .simulation import ConeSimConfig, ConeSimulation
+from .simulation import ConeSimConfig, ConeSimulation, output_times
 
 __all__ = [
     "MAX_WORK",
@@ -306,7 +306,7 @@ class BidisperseSimulation(ConeSimulation):
         start = time.perf_counter()
         m0, s0 = self.mass(), self.small_mass()
         limit = 2 * self.work[1]
-        t_out = np.append(np.arange(0.0, c.t_end - 1e-9, c.dt_out), c.t_end)
+        t_out = output_times(0.0, c.t_end, c.dt_out)
         snaps: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]] = []
         cancelled = False
         for k, tk in enumerate(t_out):

@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..params import PROBLEMS
+from ..params import FINGERING_T_SEED, FINGERING_WINDOW, PROBLEMS
 from .sim2d import Cone2DResult, ConeSimulation2D
 from .simulation import ConeSimConfig, ConeSimulation
 
@@ -163,10 +163,8 @@ def seeded_growth(
     mode = prob["mode"].check(mode)
     amp = prob["amp"].check(amp)
     n_theta = prob["n_theta"].check(n_theta)
-    if not (np.isfinite(t_seed) and t_seed > 0):
-        raise ValueError(f"t_seed must be a positive time in (0, inf) s, got {t_seed}")
-    if not (np.isfinite(window) and 0 < window <= 20):
-        raise ValueError(f"window must be a time in (0, 20] s, got {window}")
+    t_seed = FINGERING_T_SEED.check(t_seed)
+    window = FINGERING_WINDOW.check(window)
     cfg = replace(config, t_end=t_seed, dt_out=t_seed)
     one = ConeSimulation(cfg)
     if one.run(cancel=cancel).cancelled:

@@ -318,10 +318,7 @@ class ConeSimulation:
         T = c.t_end if t_end is None else float(t_end)
         m0 = self.mass()
         start = time.perf_counter()
-        n_out = int(np.floor((T - self.t) / c.dt_out + 1e-9))
-        t_out = self.t + c.dt_out * np.arange(n_out + 1)
-        if t_out[-1] < T - 1e-12:
-            t_out = np.append(t_out, T)
+        t_out = output_times(self.t, T, c.dt_out)
         H = np.empty((t_out.size, c.n))
         U = np.empty((t_out.size, c.n))
         rf = np.empty(t_out.size)
@@ -384,3 +381,13 @@ def simulate(
         **kw,  # type: ignore[arg-type]
     )
     return ConeSimulation(cfg).run(progress=progress, cancel=cancel)
+
+
+def output_times(t0: float, t_end: float, dt_out: float) -> np.ndarray:
+    """Snapshot times t0, t0 + dt_out, … and t_end (the count is bounded by the run's work
+    estimate, which counts the snapshots; no float overflow for subnormal intervals)."""
+    n_out = int(np.floor((t_end - t0) / dt_out + 1e-9))
+    t_out = t0 + dt_out * np.arange(n_out + 1)
+    if t_out[-1] < t_end - 1e-12:
+        t_out = np.append(t_out, t_end)
+    return t_out

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..roots import anderson_bjorck
 from ..solution import Feature
 from .graded_geometry import GradedGeometry
 
@@ -42,6 +43,28 @@ def default_xi_end(geo: GradedGeometry) -> float:
         ends = [geo.xi_C, geo.xi_C_formula, geo.pts.get("E", (0.0, 0.0))[0], geo.xi_B]
         base = 2.5 * max(v for v in ends if math.isfinite(v))
     return 1.25 * base
+
+
+def _enter(xi: Callable[[Any], Any], lo: float, hi: float, xi_end: float) -> float:
+    """The s in [lo, hi] where a shock ξ(s), decreasing towards ``hi``, crosses ξ_end.
+
+    Sampled to bracket the first sample inside, then solved exactly, so that the curve
+    reaches the domain end (the semi-shock structure's EF when F is at infinity).
+    """
+    ss = np.linspace(lo, hi, 2001)
+    inside = np.nonzero(xi(ss) <= xi_end)[0]
+    if inside.size == 0:
+        return hi
+    i = int(inside[0])
+    if i == 0:
+        return lo
+    g = lambda s, _idx: np.asarray(xi(s), dtype=float) - xi_end  # noqa: E731
+    r = float(anderson_bjorck(g, np.array([ss[i - 1]]), np.array([ss[i]]))[0])
+    for _ in range(64):  # the curve must start at ξ ≥ ξ_end to cross the domain's last line
+        if float(xi(np.array([r]))[0]) >= xi_end or r <= lo:
+            break
+        r = float(np.nextafter(r, lo))
+    return r
 
 
 def build_features(
@@ -94,9 +117,7 @@ def build_features(
         for name, (lo, hi, sh) in zip(names, geo.shocks, strict=True):
             smin = lo
             if not finite_F:  # F at infinity: stop the curve at the domain end
-                ss = np.linspace(lo, hi, 2001)
-                inside = sh.xi(ss) <= xi_end
-                smin = float(ss[inside][0]) if inside.any() else hi
+                smin = _enter(sh.xi, lo, hi, xi_end)
             pfn[name] = ((lambda s, sh=sh: (sh.xi(s), sh.psi(s))), smin, hi)
             kinds[name] = "shock"
         D = geo.pts["D"]
