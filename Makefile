@@ -43,6 +43,8 @@ serve: $(VENV)/.app
 test: $(VENV)/.test chromium nginx docs
 	$(VENV)/bin/ruff check segcore app tests benchmarks examples
 	$(VENV)/bin/ruff format --check segcore app tests benchmarks examples
+	@# compile the numba kernels once into the tests' cache (tests/conftest.py), not once per worker
+	NUMBA_CACHE_DIR=$${TMPDIR:-/tmp}/segcore-numba $(VENV)/bin/python -m segcore.numerics.warm
 	$(VENV)/bin/python -m pytest -n 2 --dist loadgroup -q -rfEs $(PYTEST_ARGS)
 
 # the type checker on segcore (config in pyproject.toml [tool.mypy]); to join `test` once clean
