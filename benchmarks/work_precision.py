@@ -147,6 +147,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--static", default="static")
     ap.add_argument("--no-pyclaw", action="store_true")
     ap.add_argument("--keep-log", action="store_true", help="keep clawpack's pyclaw.log")
+    ap.add_argument("--only", choices=[c[1] for c in CASES],
+                    help="measure one inflow structure only (no shear box), into "
+                         "work_precision_<structure>.csv/.json")  # fmt: skip
     ap.add_argument("--replot", action="store_true",
                     help="redraw the diagrams and the summary from the stored CSV only")  # fmt: skip
     args = ap.parse_args(argv)
@@ -154,31 +157,10 @@ def main(argv: list[str] | None = None) -> int:
         return replot(args)
     warm()  # compile (or load) the numba kernels before any timing
     rows: list[dict] = []
+    if args.only:
+        return only(args)
     for problem, structure, p in CASES:
-        flux = CubicFlux(p["gamma"])
-        n = 50
-        while n <= args.nmax:
-            rep = args.repeat if n <= 800 else 1
-            phi0 = inflow_cells(problem, p["value"], n)
-            sol = exact_inflow(problem, p["value"], p["Sr"], flux)
-            Sr, xi = p["Sr"], p["xi"]
-            ref = cell_mean(lambda s, sol=sol, xi=xi: sol.phi(xi, s), n, 0.0, 1.0)
-            t_ex = exact_profile_time(problem, p["value"], Sr, flux, xi, n, rep)
-            args_ = (flux, Sr, phi0, xi)
-            methods = [(s, lambda s=s, a=args_: ours_march(*a, s)) for s in OURS]
-            if not args.no_pyclaw:
-                methods.append(("pyclaw-fwave-mc", lambda a=args_: pyclaw_march(*a)))
-            for name, fn in methods:
-                phi, cpu, steps = timed(fn, rep)
-                row = {"problem": problem, "structure": structure, "method": name, "n": n,
-                       "cpu_s": cpu, "l1_error": l1_error(phi, ref), "steps": steps,
-                       "mass_drift": float(abs(phi.mean() - phi0.mean())),
-                       "min_phi": float(phi.min()), "max_phi": float(phi.max()),
-                       "exact_cpu_s": t_ex, "repeats": rep}  # fmt: skip
-                rows.append(row)
-                print(f"{structure:22s} {name:16s} n={n:5d} L1={row['l1_error']:.3e} "
-                      f"cpu={cpu:.3f}s", file=sys.stderr, flush=True)  # fmt: skip
-            n *= 2
+        rows += measure_case(problem, structure, p, args)
         _write(rows, args.out)  # keep what is measured so far
     # the shear box: segcore only (PyClaw's classic solver has no implicit diffusion)
     H = box_height()
@@ -203,6 +185,55 @@ def main(argv: list[str] | None = None) -> int:
     print(json.dumps(summary, indent=1))
     if os.path.exists("pyclaw.log") and not args.keep_log:
         os.remove("pyclaw.log")  # written by clawpack's logger on import
+    return 0
+
+
+def measure_case(problem: str, structure: str, p: dict, args: argparse.Namespace) -> list[dict]:
+    """Rows (method, N, CPU time, L1 error) of one inflow structure, N = 50, 100, … ≤ nmax."""
+    rows: list[dict] = []
+    flux = CubicFlux(p["gamma"])
+    n = 50
+    while n <= args.nmax:
+        rep = args.repeat if n <= 800 else 1
+        phi0 = inflow_cells(problem, p["value"], n)
+        sol = exact_inflow(problem, p["value"], p["Sr"], flux)
+        Sr, xi = p["Sr"], p["xi"]
+        ref = cell_mean(lambda s, sol=sol, xi=xi: sol.phi(xi, s), n, 0.0, 1.0)
+        t_ex = exact_profile_time(problem, p["value"], Sr, flux, xi, n, rep)
+        args_ = (flux, Sr, phi0, xi)
+        methods = [(s, lambda s=s, a=args_: ours_march(*a, s)) for s in OURS]
+        if not args.no_pyclaw:
+            methods.append(("pyclaw-fwave-mc", lambda a=args_: pyclaw_march(*a)))
+        for name, fn in methods:
+            phi, cpu, steps = timed(fn, rep)
+            row = {"problem": problem, "structure": structure, "method": name, "n": n,
+                   "cpu_s": cpu, "l1_error": l1_error(phi, ref), "steps": steps,
+                   "mass_drift": float(abs(phi.mean() - phi0.mean())),
+                   "min_phi": float(phi.min()), "max_phi": float(phi.max()),
+                   "exact_cpu_s": t_ex, "repeats": rep}  # fmt: skip
+            rows.append(row)
+            print(f"{structure:22s} {name:16s} n={n:5d} L1={row['l1_error']:.3e} "
+                  f"cpu={cpu:.3f}s", file=sys.stderr, flush=True)  # fmt: skip
+        n *= 2
+    return rows
+
+
+def only(args: argparse.Namespace) -> int:
+    """``--only STRUCTURE``: one inflow structure, its own CSV and summary."""
+    problem, structure, p = next(c for c in CASES if c[1] == args.only)
+    rows = measure_case(problem, structure, p, args)
+    os.makedirs(args.out, exist_ok=True)
+    stem = os.path.join(args.out, f"work_precision_{structure}")
+    with open(stem + ".csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    summary = {k: v for k, v in summarise(rows).items() if k == structure}
+    with open(stem + ".json", "w") as fh:
+        json.dump(summary, fh, indent=1)
+    print(json.dumps(summary, indent=1))
+    if os.path.exists("pyclaw.log") and not args.keep_log:
+        os.remove("pyclaw.log")
     return 0
 
 
@@ -234,6 +265,8 @@ def summarise(rows: list[dict]) -> dict:
     out: dict = {}
     for _, structure, _ in CASES:
         rs = [r for r in rows if r["structure"] == structure]
+        if not rs:
+            continue
         d: dict = {}
         for target in (1e-3, 3e-4, 1e-4):
             key = f"{target:g}"
