@@ -33,7 +33,7 @@ __all__ = [
 #: The declaration of every control (its widget, URL parsing and rounding derive from it).
 DECLARATIONS: dict[str, Param] = {
     **{n: PARAMETERS[n] for n in
-       ("gamma", "phi0", "psiA", "Sr", "profile", "alpha", "beta", "family")},
+       ("gamma", "phi0", "psiA", "Sr", "Dr", "profile", "alpha", "beta", "family")},
     **{n: APP_PARAMETERS[n] for n in ("projector", "svg")},
 }  # fmt: skip
 
@@ -43,6 +43,7 @@ URL_PARAMETERS = (
     "phi0",
     "psiA",
     "Sr",
+    "Dr",
     "profile",
     "alpha",
     "beta",
@@ -63,6 +64,7 @@ class Controls(param.Parameterized):
     phi0 = widget_param(PARAMETERS["phi0"])
     psiA = widget_param(PARAMETERS["psiA"])
     Sr = widget_param(PARAMETERS["Sr"])
+    Dr = widget_param(PARAMETERS["Dr"])
     profile = widget_param(PARAMETERS["profile"])
     alpha = widget_param(PARAMETERS["alpha"])
     beta = widget_param(PARAMETERS["beta"])

@@ -632,10 +632,27 @@ register_problem("explorer/flux", "Flux functions (scene)", [
           equation="figs 3a, 4, part 2", doc="Draw the thesis's reference curves too."),
 ])  # fmt: skip
 
+#: The station of the inflow scenes' profile plot: the diffusive (D_r > 0) and the exact
+#: D_r = 0 profiles are compared there (shared by both inflow scenes, one declaration).
+_STATION = Param(
+    "station",
+    default=2.0,
+    bounds=(0.0, 1e3),
+    soft=(0.0, 12.0),
+    step=0.05,
+    label="profile station x (D_r > 0)",
+    symbol="x",
+    equation="(4.2), part 2",
+    doc="Downstream position of the profile plot of the diffusive overlay.",
+)
+
+register_problem("explorer/homogeneous", "Homogeneous inflow (scene)", [_STATION])
+
 register_problem("explorer/graded", "Normally graded inflow (scene)", [
     Param("ratio", default=1.86, bounds=(0.0, 1e6), open_lo=True, soft=(1.0, 4.0), step=0.01,
           label="measured ratio ξ_C/ξ_B", symbol="ξ_C/ξ_B", equation="(6.31), part 2",
           doc="Measured ratio inverted for γ by the §6.3 estimator."),
+    _STATION,
 ])  # fmt: skip
 
 register_problem("explorer/cone", "Cone spreading (scene)", [
@@ -720,4 +737,4 @@ register_problem("explorer/breaking", "Breaking waves (scene)", [
           label="particle to launch", equation="(3.3), part 4"),
 ])  # fmt: skip
 
-del _P
+del _P, _STATION

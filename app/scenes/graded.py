@@ -118,12 +118,13 @@ class GradedScene(InflowScene):
 
     ratio = widget_param(scene_problem("graded")["ratio"])
     normalised = widget_param(APP_PARAMETERS["normalised"])
+    station = widget_param(scene_problem("graded")["station"])
 
     problem = "graded"
     inflow_param = "psiA"
-    watch = ("gamma", "psiA", "Sr", "profile", "alpha", "beta", "family")
-    local_watch = ("n_characteristics", "ratio", "normalised")
-    url_parameters = ("ratio", "normalised")
+    watch = ("gamma", "psiA", "Sr", "Dr", "profile", "alpha", "beta", "family")
+    local_watch = ("n_characteristics", "ratio", "normalised", "station")
+    url_parameters = ("ratio", "normalised", "station")
     own_params = scene_problem("graded")
     explanation = _EXPLANATION
     structure_names = {

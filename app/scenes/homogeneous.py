@@ -19,6 +19,7 @@ from segcore.solution import Solution
 
 from .. import plots
 from ..figures import FittedRange, PinLayer, csv_download, live, make_figure, set_data
+from ..params import scene_problem, widget_param
 from .cache import cached_flux, rounded
 from .inflow_common import InflowScene
 
@@ -96,7 +97,9 @@ class HomogeneousScene(InflowScene):
 
     problem = "homogeneous"
     inflow_param = "phi0"
-    watch = ("gamma", "phi0", "Sr", "profile", "alpha", "beta", "family")
+    watch = ("gamma", "phi0", "Sr", "Dr", "profile", "alpha", "beta", "family")
+    station = widget_param(scene_problem("homogeneous")["station"])
+    own_params = scene_problem("homogeneous")
     explanation = _EXPLANATION
     structure_names = {
         "three-shock": "three shocks (fig. 7a)",

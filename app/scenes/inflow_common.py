@@ -19,6 +19,7 @@ import panel as pn
 import param
 from bokeh.models import ColumnDataSource
 
+from segcore.params import PARAMETERS
 from segcore.solution import Solution
 
 from .. import plots
@@ -39,6 +40,7 @@ from ..figures import (
 from ..theme import fmt
 from .base import Scene, link_profile_widgets, pin_buttons, selector, slider
 from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, rounded
+from .inflow_diffusion import DiffusionLayer
 
 __all__ = ["InflowScene", "cached_solution", "cached_xi_plot", "cached_xz_plot", "SOLVERS"]
 
@@ -190,8 +192,8 @@ class InflowScene(Scene):
     raster_nx = param.Integer(400, bounds=(20, 2000), precedence=-1)
     raster_nz = param.Integer(200, bounds=(10, 1000), precedence=-1)
 
-    local_watch = ("n_characteristics",)
-    url_parameters = ()
+    local_watch = ("n_characteristics", "station")
+    url_parameters = ("station",)
 
     # -- problem hooks -------------------------------------------------------------------
     def _build_extra(self) -> None:
@@ -307,7 +309,9 @@ class InflowScene(Scene):
         self._prefetch_token: object = None
         self._prefetch_prev: dict[str, float] = {}
         self.fig_xi, self.fig_xz = fxi, fxz
-        self.figures.extend([fxi, fxz])
+        # D_r > 0: diffusive contours over (x, z) and a station's profile (hidden at D_r = 0)
+        self.diffusion = DiffusionLayer(fxz)
+        self.figures.extend([fxi, fxz, self.diffusion.figure])
         self.line_layers = [self.feat_xi, self.feat_xz]
         self.structure_md = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
         self._last: dict[str, Any] = {}
@@ -403,11 +407,20 @@ class InflowScene(Scene):
                 )
                 self._last["xz_spec"] = spec
             self._last["xz"] = xz_key
+        self._update_diffusion(key, spec, (nx, nz) == (int(self.raster_nx), int(self.raster_nz)))
         self._update_current_point()
         self._update_extra(sol, changed)
         self.set_text(self.structure_md, self._summary(sol))
         self._sol = sol
         self._schedule_prefetch(changed, (nx, nz) == (int(self.raster_nx), int(self.raster_nz)))
+
+    def _update_diffusion(self, key: tuple[Any, ...], spec: str, full: bool) -> None:
+        """The D_r > 0 overlay (nothing computed or drawn at D_r = 0); coarser while dragging."""
+        Dr = rounded(PARAMETERS["Dr"].check(self.controls.Dr))  # ValueError names D_r
+        if Dr == 0.0:
+            self.diffusion.clear()
+            return
+        self.diffusion_result = self.diffusion.update(key, Dr, spec, rounded(self.station), full)
 
     # -- prefetch ------------------------------------------------------------------------
     #: key position of each slider that the prefetch follows
@@ -567,6 +580,8 @@ class InflowScene(Scene):
             slider(c, "gamma"),
             slider(c, self.inflow_param),
             slider(c, "Sr"),
+            slider(c, "Dr", format="0[.]0000"),
+            slider(self, "station"),
             selector(c, "profile"),
             self.profile_widgets["alpha"],
             self.profile_widgets["beta"],
@@ -590,6 +605,8 @@ class InflowScene(Scene):
                 ],
                 min_px=420,
             ),
-            figure_grid(self.figures),
+            figure_grid(
+                [self.diffusion.pane if f is self.diffusion.figure else f for f in self.figures]
+            ),
             sizing_mode="stretch_width",
         )
