@@ -75,12 +75,15 @@ def overlay_cells(family: str, gamma: float, full: bool) -> int:
     return release if full else drag
 
 
-def check_overlay_work(n: int, xi: float, Sr: float, flux: Any, snapshots: int = 0) -> float:
-    """The estimated work of an overlay march, or ``ValueError`` over :data:`MAX_WORK`."""
+def check_overlay_work(
+    n: int, xi: float, Sr: float, flux: Any, snapshots: int = 0, name: str = "Dr"
+) -> float:
+    """The estimated work of an overlay march, or ``ValueError`` (naming ``name``) over
+    :data:`MAX_WORK` (:func:`segcore.budget.estimate_march` and the kept profiles)."""
     work = estimate_march(n, xi, Sr, flux, SCHEME) + float(n) * snapshots
     if not work <= MAX_WORK:
         raise ValueError(
-            f"Dr: the diffusive overlay to x = {xi:.4g} on {n} cells would take {work:.3g} "
+            f"{name}: the diffusive overlay to x = {xi:.4g} on {n} cells would take {work:.3g} "
             f"work units, over the explorer's limit {MAX_WORK:.3g} (set Dr = 0, or raise S_r "
             f"to shorten the domain)"
         )
@@ -163,7 +166,7 @@ def cached_station(
     rest = station - float(d["xi"][k])
     phi = np.array(d["phi"][k])
     if rest > 0.0:
-        check_overlay_work(n, rest, Sr, flux)
+        check_overlay_work(n, rest, Sr, flux, name="station")
         phi = march_xi(flux, Sr, phi, rest, SCHEME, Dr=Dr).phi
     sol = cached_solution(problem, x, Sr, family, gamma, xi_end)
     ref = cell_mean(lambda p: sol.phi(np.full_like(p, station), p), n, 0.0, 1.0, REFERENCE_SUB)
