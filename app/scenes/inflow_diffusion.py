@@ -58,8 +58,9 @@ CELLS_COMPILED = (64, 160)
 CELLS_NUMPY = (24, 48)
 #: Limit of one overlay march in work units (:mod:`segcore.budget`: ~0.2 s nominal).
 MAX_WORK = 2e7
-#: Sub-cells of the exact cell averages of the L1 reference (4 Gauss points each).
-REFERENCE_SUB = 4
+#: Sub-cells of the exact cell averages of the L1 reference (4 Gauss points each): a jump
+#: inside a cell costs at most ~0.35/(16 N) of L1 (2e-4 at N = 160).
+REFERENCE_SUB = 16
 #: Levels of the diffusive contour lines (those of the exact iso-lines).
 LEVELS = (0.1, 0.3, 0.5, 0.7, 0.9)
 #: Points of the exact profile drawn at the station.

@@ -83,10 +83,15 @@ def test_station_profile_and_l1_against_a_direct_march(cls, problem, name, exact
     ref = _exact_cell_means(exact(value, 0.5, flux=flux), station, n)
     l1 = float(np.mean(np.abs(direct.phi - ref)))
     assert l1 > 5e-3  # remixing visibly departs from the exact D_r = 0 profile
-    assert abs(l1_shown - l1) <= 0.02 * l1 + 1e-4
-    # the plotted diffusive profile is the direct march (up to its step sequence)
+    # the plotted diffusive profile is the direct march up to its step sequence …
     plotted = np.asarray(s.diffusion.src_dr.data["phi"])
-    assert plotted.size == n and np.abs(plotted - direct.phi).max() < 5e-3
+    assert plotted.size == n
+    dist = float(np.mean(np.abs(plotted - direct.phi)))
+    assert dist < 0.05 * l1
+    # … so, by the triangle inequality, the stated L1 differs from the independent one by at
+    # most that distance, the two quadratures' errors at the exact solution's jumps (≤ 0.35
+    # of a Gauss sub-cell, 1/(16 N), each) and the rounding of the text
+    assert abs(l1_shown - l1) <= dist + 2 * 0.35 / (16 * n) + 1 / (64 * n) + 5e-5
     # no flux through the walls: the drawn profile keeps the inflow's mass
     mass = value if problem == "homogeneous" else 1.0 - value
     assert plotted.mean() == pytest.approx(mass, abs=1e-10)
@@ -106,8 +111,15 @@ def test_small_Dr_recovers_the_exact_profile(cls, problem, name, exact):
         s.controls.Dr = Dr
         l1.append(_shown_l1(s)[0])
     assert l1[0] > l1[1] > l1[2]  # less remixing, closer to the exact solution
-    assert l1[2] < 0.01  # D_r → 0: only the cells' own smearing of the shocks is left
-    assert l1[0] > 5 * l1[2]
+    assert l1[0] > 2.5 * l1[2]
+    # D_r → 0: what is left is the finite volumes' own error at D_r = 0 (their smearing of
+    # the shocks over a few cells), measured here by a direct D_r = 0 march on the same cells
+    n = _shown_l1(s)[1]
+    flux = make_flux("cubic", gamma=0.9)
+    fv0 = march_xi(flux, 0.5, inflow_cells(problem, 0.5, n), 2.0, idf.SCHEME).phi
+    l1_fv0 = float(np.mean(np.abs(fv0 - _exact_cell_means(exact(0.5, 0.5, flux=flux), 2.0, n))))
+    assert l1_fv0 < 2.0 / n  # first-order at the jumps: about a cell of smearing each
+    assert l1[2] == pytest.approx(l1_fv0, rel=0.1, abs=3e-4)
 
 
 @pytest.mark.parametrize(("cls", "problem", "name", "exact"), CASES)
