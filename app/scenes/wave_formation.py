@@ -10,6 +10,8 @@ frames are animated with the player.
 
 from __future__ import annotations
 
+import time
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -63,6 +65,9 @@ def check_work(n: float, t_end: float) -> None:
         )
 
 
+#: Seconds between two frames pushed to the plot while a run computes (the last one always).
+LIVE_INTERVAL_S = 0.1
+
 #: The times of panels (a)–(d) of fig. 9, part 4; panel (e) is the steady wave.
 FIG9_TIMES = (0.0, 0.5, 1.0, 1.5)
 
@@ -96,6 +101,7 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
     }
     #: snapshots of a run (every t_end/80: 0.25 for t_end = 20, so fig. 9's times are frames)
     n_frames = 80
+    _live_token: object = None
 
     def _build(self) -> None:
         self._build_runner()
@@ -169,10 +175,16 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
         check_work(self.n, self.t_end)
         kw = dict(n=int(self.n), gamma=self.gamma, alpha=self.alpha, Sr=self.Sr, t=self.t_end,
                   snapshots=self.n_frames)  # fmt: skip
+        self._live_token = token = object()  # frames of an older run are not drawn
 
         def run(progress):
-            r = run_problem("breaking-wave", progress=progress, **kw)
             sol = breaking_wave(gamma=kw["gamma"], alpha=kw["alpha"], Sr=kw["Sr"])
+            # the solver's own domain (the steady wave's extent and a margin of 0.6 of its
+            # length), given explicitly so that the frames can be drawn while it runs
+            x0, x1 = sol.x_range(margin=0.6)
+            live = self._live_frames(token, float(x0), float(x1), float(kw["t"]))
+            r = run_problem("breaking-wave", progress=progress, on_snapshot=live,
+                            x0=float(x0), x1=float(x1), **kw)  # fmt: skip
             feats = [f for f in sol.to_physical().features if f.kind != "boundary"]
             r["features"] = {"xs": [list(f.xi + (r["shift"] or 0.0)) for f in feats],
                              "ys": [list(f.psi) for f in feats],
@@ -180,6 +192,27 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
             return r
 
         return run
+
+    def _live_frames(self, token: object, x0: float, x1: float, t_end: float) -> Any:
+        """``on_snapshot(t, phi)`` of a run: pushes a frame to the plot at most every
+        :data:`LIVE_INTERVAL_S` (and the last one), on the document's tick."""
+        last = [-1.0]
+
+        def on_snapshot(t: float, phi: np.ndarray) -> None:
+            now = time.monotonic()
+            if now - last[0] < LIVE_INTERVAL_S and t < t_end:
+                return
+            last[0] = now
+            self._schedule(partial(self._show_live, token, float(t), phi, x0, x1))
+
+        return on_snapshot
+
+    def _show_live(self, token: object, t: float, phi: np.ndarray, x0: float, x1: float) -> None:
+        """Draw a snapshot of the running solve (part 4 (1.1)) unless a newer run started."""
+        if token is not self._live_token:
+            return
+        self.fig.title.text = f"φ(x, z, t) at t = {t:.2f}  (computing …)"
+        self.src_img.data = {"image": [phi], "x": [x0], "y": [0.0], "dw": [x1 - x0], "dh": [1.0]}
 
     def update(self, changed: set[str]) -> None:
         if changed <= {"frame", "fig9"}:
