@@ -265,20 +265,23 @@ def wave_l1(sol, phi: np.ndarray, x0: float, x1: float, sub: int = 4):
     """
     nz, nx = phi.shape
     dx, dz = (x1 - x0) / nx, 1.0 / nz
-    g = (np.arange(sub) + 0.5) / sub
-    xs = x0 + dx * (np.arange(nx)[:, None] + g[None, :]).ravel()
-    zs = dz * (np.arange(nz)[:, None] + g[None, :]).ravel()
 
-    def avg(shift: float) -> np.ndarray:
+    def avg(shift: float, k: int = sub) -> np.ndarray:
+        g = (np.arange(k) + 0.5) / k
+        xs = x0 + dx * (np.arange(nx)[:, None] + g[None, :]).ravel()
+        zs = dz * (np.arange(nz)[:, None] + g[None, :]).ravel()
         f = sol.phi_xz(xs[None, :] - shift, zs[:, None])
-        return f.reshape(nz, sub, nx, sub).mean(axis=(1, 3))
+        return f.reshape(nz, k, nx, k).mean(axis=(1, 3))
 
-    def err(shift: float) -> float:
-        return float(np.sum(np.abs(avg(shift) - phi)) * dx * dz)
+    def err(shift: float, k: int = sub) -> float:
+        return float(np.sum(np.abs(avg(shift, k) - phi)) * dx * dz)
 
+    # the scan brackets the best shift at half the sub-sampling (4× cheaper); its three
+    # best shifts are compared on the full sub-sampling, and the bounded search refines it
     span = 0.25 * (x1 - x0)
     grid = np.linspace(-span, span, 41)
-    best = grid[int(np.argmin([err(s) for s in grid]))]
+    coarse = np.argsort([err(s, max(1, sub // 2)) for s in grid])[:3]
+    best = min((grid[i] for i in coarse), key=err)
     h = grid[1] - grid[0]
     r = optimize.minimize_scalar(err, bounds=(best - h, best + h), method="bounded",
                                  options={"xatol": 1e-4 * dx})  # fmt: skip
