@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import pytest
 
-from .conftest import FIND_SOURCES_JS
-from .test_explorer_browser import open_scene, sources
+from .conftest import FIND_SOURCES_JS, wait_for_bokeh
+from .test_explorer_browser import Console, sources
 
 pytestmark = pytest.mark.browser
 
@@ -18,14 +18,21 @@ _PROFILE_JS = """([js, n]) => {
 }"""
 
 
+def _open(page, url: str, query: str) -> Console:
+    """As ``open_scene``, with room for a slow first page on a loaded machine."""
+    con = Console(page)
+    page.set_viewport_size({"width": 1400, "height": 1000})
+    page.goto(f"{url}?{query}", wait_until="networkidle", timeout=180000)
+    wait_for_bokeh(page, 120000)
+    return con
+
+
 def _profiles(page, n: int) -> list[list[float]]:
     return [d["phi"] for d in sources(page, "phi", "z") if len(d["phi"]) == n]
 
 
 def test_Dr_link_draws_the_diffusive_profile_and_the_slider_moves_it(page, explorer_url):
-    con = open_scene(
-        page, explorer_url, "scene=homogeneous&phi0=0.5&Dr=0.004&homogeneous.station=3"
-    )
+    con = _open(page, explorer_url, "scene=homogeneous&phi0=0.5&Dr=0.004&homogeneous.station=3")
     page.wait_for_function(_PROFILE_JS, arg=[FIND_SOURCES_JS, 160], timeout=30000)
     (before,) = _profiles(page, 160)
     assert sum(before) / 160 == pytest.approx(0.5, abs=1e-9)  # mass of the inflow, φ₀ = 0.5
