@@ -248,7 +248,7 @@ class Flux:
             grid = np.linspace(0.0, 1.0, 4001)
             d = self.dF(grid)
             roots = []
-            for j in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0]:
+            for j in map(int, np.flatnonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)):
                 roots.append(float(optimize.brentq(self.dF, grid[j], grid[j + 1], xtol=1e-15)))
             self._cache["crit"] = tuple(r for r in roots if 0.0 < r < 1.0)
         return self._cache["crit"]
@@ -394,7 +394,7 @@ class CubicFlux(Flux):
         if lo != 0.0 or hi != top:
             return super().dF_inverse(s, lo, hi)
         ends = self.dF(np.array([0.0, top]))
-        c = 1.0 - np.clip(s, ends.min(), ends.max()) / self.A
+        c = 1.0 - np.clip(s, np.min(ends), np.max(ends)) / self.A
         disc = np.maximum((1.0 + g) ** 2 - 3.0 * g * c, 0.0)
         return c / ((1.0 + g) + np.sqrt(disc))  # lower root of F′ = s, rationalised
 

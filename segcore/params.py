@@ -477,7 +477,7 @@ register_problem(
     "Segregation time (3.7)–(3.10) and the steady segregation–remixing profile (3.12).",
 )
 
-_WAVE = [
+_WAVE: list[Param | str] = [
     "gamma",
     "family",
     PARAMETERS["r"].replace(default=None),
@@ -502,7 +502,7 @@ register_problem(
     "part 4 §3",
 )  # fmt: skip
 
-_FV = [
+_FV: list[Param | str] = [
     PARAMETERS["n"].replace(default=200),
     "scheme",
     "cfl",

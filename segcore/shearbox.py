@@ -16,6 +16,7 @@ within particle size segregation*, PRL 114, 238001 (part 3 of the reference), an
 from __future__ import annotations
 
 import math
+from typing import TypeGuard
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -108,7 +109,8 @@ def _log_sigmoid(x: FloatArray) -> tuple[FloatArray, FloatArray]:
         return -np.logaddexp(0.0, -x), -np.logaddexp(0.0, x)
 
 
-def _closed_form(f: Flux) -> bool:
+def _closed_form(f: Flux) -> TypeGuard[CubicFlux]:
+    """True for the cubic where (3.14)–(3.15) hold to full precision."""
     return isinstance(f, CubicFlux) and (f.gamma < 1.0 - 1e-3 or f.gamma == 1.0)
 
 

@@ -60,6 +60,7 @@ class FrozenMap(Mapping[str, Any]):
     """
 
     __slots__ = ("_d",)
+    _d: dict[str, Any]
 
     def __init__(self, data: Mapping[str, Any] | None = None) -> None:
         object.__setattr__(self, "_d", dict(data or {}))
@@ -208,6 +209,8 @@ class Solution:
         """
         self.check_coordinates(xi, psi)
         x, p = np.broadcast_arrays(np.asarray(xi, dtype=float), np.asarray(psi, dtype=float))
+        if self.phi_fn is None:
+            raise TypeError(f"{type(self).__name__} has no phi_fn (and does not override phi)")
         out = np.asarray(self.phi_fn(x, p), dtype=float)
         return np.clip(out, 0.0, 1.0)
 

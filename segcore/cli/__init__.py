@@ -24,7 +24,7 @@ import os
 import re
 import sys
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, NoReturn
 
 from ..budget import DEFAULT_MAX_WORK
 from ..params import PARAMETERS, Param
@@ -72,7 +72,7 @@ _NEGATIVE = re.compile(r"^-(\d|\.\d|inf|nan|infinity)", re.IGNORECASE)
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse exits 2 already; keep one clear line
+    def error(self, message: str) -> NoReturn:  # argparse exits 2 already; keep one clear line
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..params import PROBLEMS
 from .material import Material
-from .simulation import ConeSimConfig, ConeSimulation, output_times
+from .simulation import ConeSimConfig, ConeSimulation, FrictionLaw, output_times
 
 __all__ = [
     "MAX_WORK",
@@ -242,14 +242,17 @@ class BidisperseSimulation(ConeSimulation):
         rFe = e * Fe
         return -(rFe[1:] - rFe[:-1]) / self.area, float(Fe[0]), float(Fe[-1])
 
-    def _source(self, h: np.ndarray, q: np.ndarray, was_static: np.ndarray, dt: float):
+    def _source(
+        self,
+        h: np.ndarray,
+        q: np.ndarray,
+        was_static: np.ndarray,
+        dt: float,
+        friction: FrictionLaw | None = None,
+    ) -> np.ndarray:
         """The implicit friction step of the monodisperse solver with the mixture law (5.85)."""
-        mono = self.m
-        self.m = MixedFriction(self.small_m, self.large_m, self.phi(h, self._eta_new))
-        try:
-            return super()._source(h, q, was_static, dt)
-        finally:
-            self.m = mono
+        mixed = MixedFriction(self.small_m, self.large_m, self.phi(h, self._eta_new))
+        return super()._source(h, q, was_static, dt, mixed if friction is None else friction)
 
     def step(self, dt_max: float) -> float:
         """One Heun step of (h, q) (as the monodisperse solver) and of η, then friction."""
@@ -260,7 +263,7 @@ class BidisperseSimulation(ConeSimulation):
         dh1, dq1, s, fin1, fout1 = self._rhs(h0, q0, frozen, inflow)
         dt = self.cfg.cfl * self.dr / max(s, 1e-12)
         if self.visc > 0:
-            hm = float(h0.max())
+            hm = float(np.max(h0))
             if hm > 0:
                 dt = min(dt, 0.4 * self.dr**2 / (self.visc * np.sqrt(hm)))
         dt = min(dt, dt_max)

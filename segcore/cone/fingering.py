@@ -187,7 +187,7 @@ def seeded_growth(
     tt = res.t - res.t[0]
     a_f, a_v = mode_amplitude(rf), mode_amplitude(vol)
     return SeedRun(
-        cfg.Q, mode, t_seed, r_f0, float(hz.max()) if hz.size else 0.0, m.h_start, tt,
+        cfg.Q, mode, t_seed, r_f0, float(np.max(hz)) if hz.size else 0.0, m.h_start, tt,
         a_f, a_v, _growth(tt[1:], a_f[1:]), _growth(tt[1:], a_v[1:]), res.mass_error,
         res.steps,
     )  # fmt: skip

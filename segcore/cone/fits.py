@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from scipy import stats
@@ -152,7 +153,7 @@ class ConeFit:
     runs: FingeringRuns
     metric: str = "thesis"
 
-    def to_dict(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, Any]:
         """The JSON summary used by ``segcore cone-fit``."""
         k = self.r_crit
         f = self.fingers

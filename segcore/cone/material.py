@@ -223,13 +223,13 @@ class Material:
     # -- depth-averaged basal friction (Pouliquen & Forterre 2002) --------------------------
     def mu_stop(self, h: np.ndarray | float) -> np.ndarray:
         """μ_stop(h) = μ₁ + (μ₂ − μ₁)/(1 + h/𝓛), the inverse of h_stop(ζ)."""
-        h = np.maximum(np.asarray(h, dtype=float), 0.0)
-        return self.mu1 + (self.mu2 - self.mu1) / (1.0 + h / self.L)
+        hp = np.maximum(np.asarray(h, dtype=float), 0.0)
+        return self.mu1 + (self.mu2 - self.mu1) / (1.0 + hp / self.L)
 
     def mu_start(self, h: np.ndarray | float) -> np.ndarray:
         """μ_start(h) = μ₃ + (μ₂ − μ₁)/(1 + h/𝓛), the inverse of h_start(ζ)."""
-        h = np.maximum(np.asarray(h, dtype=float), 0.0)
-        return self.mu3 + (self.mu2 - self.mu1) / (1.0 + h / self.L)
+        hp = np.maximum(np.asarray(h, dtype=float), 0.0)
+        return self.mu3 + (self.mu2 - self.mu1) / (1.0 + hp / self.L)
 
     def mu_dynamic(self, h: np.ndarray | float, Fr: np.ndarray | float) -> np.ndarray:
         """μ₁ + (μ₂ − μ₁)/(1 + βh/(𝓛Fr)), valid for Fr ≥ β (→ μ₂ as h → 0)."""

@@ -260,9 +260,9 @@ class ConeSimulation2D:
         inflow = self.t < self.t_off
         k1 = self._rhs(h0, r0_, t0_, fr_r, fr_t, inflow)
         dt = self.cfg.cfl / max(k1[3], 1e-12)
-        if self.visc > 0 and h0.max() > 0:
+        if self.visc > 0 and np.max(h0) > 0:
             dx = min(self.dr, self.rc[0] * self.cz * self.dth)
-            dt = min(dt, 0.2 * dx * dx / (self.visc * np.sqrt(h0.max())))
+            dt = min(dt, 0.2 * dx * dx / (self.visc * np.sqrt(np.max(h0))))
         dt = min(dt, dt_max, max(self.t_off - self.t, 1e-12) if inflow else dt_max)
         hs = np.maximum(h0 + dt * k1[0], 0.0)
         qrs, qts = r0_ + dt * k1[1], t0_ + dt * k1[2]

@@ -26,6 +26,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -41,6 +42,21 @@ GATE_RADIUS = 0.0395
 RIM_RADIUS = 0.5084
 #: Hopper fill volume (m³), Table A.
 FILL_VOLUME = 500e-6
+
+
+class FrictionLaw(Protocol):
+    """What the friction step reads: :class:`Material`, or per-cell coefficients (5.85)."""
+
+    @property
+    def beta(self) -> float: ...
+    @property
+    def L(self) -> float: ...
+    @property
+    def mu1(self) -> float | np.ndarray: ...
+    @property
+    def mu2(self) -> float | np.ndarray: ...
+    def mu_start(self, h: np.ndarray) -> np.ndarray: ...
+    def mu_basal(self, h: np.ndarray, Fr: np.ndarray) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -214,7 +230,14 @@ class ConeSimulation:
         speed = max(speed, abs(float(u[0])) + np.sqrt(gn * max(self.h_in, float(h[0]))))
         return dh, dq, speed, float(Fh[0]), float(Fh[-1])
 
-    def _source(self, h: np.ndarray, q: np.ndarray, was_static: np.ndarray, dt: float):
+    def _source(
+        self,
+        h: np.ndarray,
+        q: np.ndarray,
+        was_static: np.ndarray,
+        dt: float,
+        friction: FrictionLaw | None = None,
+    ) -> np.ndarray:
         """Gravity and basal friction over dt, backward Euler, solved exactly per cell.
 
         With a = ū* + Δt g' tan ζ, the dynamic law μ₁ + (μ₂ − μ₁) ū/(ū + u_s), u_s = βh√(g'h)/𝓛,
@@ -223,7 +246,8 @@ class ConeSimulation:
         A cell at rest moves only if |a| exceeds Δt g' μ_start(h) (the static threshold), and a
         moving cell whose friction impulse exceeds |a| stops.
         """
-        gn, m = self.gn, self.m
+        gn = self.gn
+        m: FrictionLaw = self.m if friction is None else friction  # Material or (5.85)
         wet = h > self.h_dry
         hs = np.where(wet, h, 1.0)
         a = np.where(wet, q / hs, 0.0) + dt * gn * self.tan  # (5.74): tan ζ drives down-slope
@@ -254,7 +278,7 @@ class ConeSimulation:
         dh1, dq1, s, fin1, fout1 = self._rhs(h0, q0, frozen, inflow)
         dt = self.cfg.cfl * self.dr / max(s, 1e-12)
         if self.visc > 0:
-            hm = float(h0.max())
+            hm = float(np.max(h0))
             if hm > 0:
                 dt = min(dt, 0.4 * self.dr**2 / (self.visc * np.sqrt(hm)))
         dt = min(dt, dt_max)
@@ -359,7 +383,7 @@ class ConeSimulation:
             self.steps,
             time.perf_counter() - start,
             cancelled,
-            float(H.min()),
+            float(np.min(H)),
         )
 
 

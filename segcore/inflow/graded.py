@@ -140,6 +140,8 @@ class GradedSolution(Solution):
         """
         self.check_coordinates(xi, psi)
         x, p = np.asarray(xi, dtype=float), np.asarray(psi, dtype=float)
+        if self.phi_fn is None:
+            raise TypeError("GradedSolution has no phi_fn")
         out = np.asarray(self.phi_fn(x, p), dtype=float)
         if out.ndim == 0:  # a scalar, as from Solution.phi
             return np.clip(out, 0.0, 1.0)
@@ -153,7 +155,7 @@ class GradedSolution(Solution):
             x, p = fn(t)
             d = x - xi
             out.extend(float(v) for v in p[d == 0.0])
-            for j in np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)[0]:
+            for j in map(int, np.flatnonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)):
                 r = optimize.brentq(
                     lambda u, fn=fn: float(fn(np.array([u]))[0][0] - xi),
                     t[j],
@@ -227,7 +229,7 @@ def graded(
         structure=geo.structure,
         params=params,
         points=dict(sorted(geo.pts.items())),
-        features=feats,
+        features=tuple(feats),
         phi_fn=geo.phi,
         values=values,
         characteristics_fn=characteristics_factory(geo, _clipped(geo.phi), xi_end),

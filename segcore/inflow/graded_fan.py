@@ -88,12 +88,14 @@ class NonCentredFan:
     ) -> None:
         self.flux, self.psiA, self.Sr = flux, float(psiA), float(Sr)
         self.cubic = isinstance(flux, CubicFlux)
+        # γ and A of the cubic (3.4) for the closed forms; NaN for any other flux
+        self.g, self.A = (flux.gamma, flux.A) if isinstance(flux, CubicFlux) else (np.nan, np.nan)
         self.s_D = float(flux.phi_D)  # type: ignore[arg-type]
         self.s_max = float(s_max)
         fD = float(flux.F(self.s_D) + (1.0 - self.s_D) * flux.dF(self.s_D))
         self.xi_D = self.psiA / (self.Sr * fD)  # (6.14)
         if self.cubic:
-            g, A = flux.gamma, flux.A
+            g, A = self.g, self.A
             # (6.18): ξ_DE = K |3γs − (1+γ)|^{-8/3}, K = ψ_Aγ²/(S_r A) (256/(2γ−1))^{1/3}
             self.K = self.psiA * g * g / (self.Sr * A) * (256.0 / (2.0 * g - 1.0)) ** (1.0 / 3.0)
             return
@@ -149,7 +151,7 @@ class NonCentredFan:
         """ξ on the semi-shock DE where it meets the centred characteristic s (6.18)."""
         s = np.asarray(s, dtype=float)
         if self.cubic:
-            g = self.flux.gamma
+            g = self.g
             w = np.abs(3.0 * g * s - (1.0 + g))
             return self.K * w ** (-8.0 / 3.0)  # (6.18a), part 2
         if self.xi_D == 0.0:
@@ -165,7 +167,7 @@ class NonCentredFan:
         """The parameter s ∈ [φ_D, s_max] with ξ_DE(s) = ξ (clipped to the range)."""
         xi = np.asarray(xi, dtype=float)
         if self.cubic:
-            g = self.flux.gamma
+            g = self.g
             safe = np.where(xi > 0, xi, 1.0)
             w = np.where(xi > 0, (self.K / safe) ** (3.0 / 8.0), np.inf)
             s = ((1.0 + g) - w) / (3.0 * g)
@@ -213,7 +215,7 @@ class NonCentredFan:
         return np.where(ok, s, np.nan)
 
     def _invert_cubic(self, xi: FloatArray, psi: FloatArray, s_hi: float) -> FloatArray:
-        g, A, Sr = self.flux.gamma, self.flux.A, self.Sr
+        g, A, Sr = self.g, self.A, self.Sr
         q = 1.0 - g + g * g
         K3 = 3.0 * self.K
         # with u = |w|^{2/3}, w = 3γs − (1+γ): ξu⁴ − 4Bu + 3K = 0,
@@ -292,11 +294,11 @@ class ClosedFormEF:
         self.c0 = float(self._g1(np.array(s_E))) * xi_E - float(self._g2(np.array(s_E)))
 
     def _g1(self, u: FloatArray) -> FloatArray:
-        g, A = self.fan.flux.gamma, self.fan.flux.A
+        g, A = self.fan.g, self.fan.A
         return A / (4.0 * g) * u * (1.0 + g - g * u) ** 2  # (6.25a), part 2
 
     def _g2(self, u: FloatArray) -> FloatArray:
-        g, pa, Sr = self.fan.flux.gamma, self.fan.psiA, self.fan.Sr
+        g, pa, Sr = self.fan.g, self.fan.psiA, self.fan.Sr
         w = np.abs(3.0 * g * u - (1.0 + g))
         return (
             pa * g / Sr * (4.0 / (2.0 * g - 1.0)) ** (1.0 / 3.0) * u * w ** (-2.0 / 3.0)
@@ -326,7 +328,7 @@ def _shock_den(fan: NonCentredFan, c: float, s: FloatArray, p: FloatArray) -> Fl
     """
     f = fan.flux
     if fan.cubic and c in (0.0, 1.0):
-        g, A = f.gamma, f.A
+        g, A = fan.g, fan.A
         if c == 1.0:
             return A * (g * s - (1.0 - g)) * (1.0 - s) / 2.0
         return A * g * s * p

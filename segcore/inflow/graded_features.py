@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,6 +19,9 @@ from numpy.typing import NDArray
 from ..roots import anderson_bjorck
 from ..solution import Feature
 from .graded_geometry import GradedGeometry
+
+if TYPE_CHECKING:
+    from .graded_fan import ClosedFormEF, FanShock
 
 __all__ = ["build_features", "characteristics_factory"]
 
@@ -67,6 +70,15 @@ def _enter(xi: Callable[[Any], Any], lo: float, hi: float, xi_end: float) -> flo
     return r
 
 
+def _on_shock(sh: FanShock | ClosedFormEF) -> Param:
+    """The parametrisation s → (ξ, ψ) of one shock of DEFD."""
+
+    def fn(s: FloatArray) -> tuple[FloatArray, FloatArray]:
+        return sh.xi(s), sh.psi(s)
+
+    return fn
+
+
 def build_features(
     geo: GradedGeometry, n: int = 241, xi_min: float | None = None
 ) -> tuple[list[Feature], dict[str, tuple[Param, float, float]], float]:
@@ -104,21 +116,21 @@ def build_features(
         kinds.update(BF="shock", CF="shock")
     else:
         fan = geo.fan
-        assert fan is not None
-        pD = float(geo.phi_D)  # type: ignore[arg-type]
+        pD, pE = geo.phi_D, geo.phi_E
+        assert fan is not None and pD is not None and pE is not None  # set by _semi_shock
         pfn["BD"] = (centred("b"), 0.0, pD)
         kinds["BD"] = "shock"
-        pfn["DE"] = (lambda s: (fan.xi_DE(s), fan.psi_DE(s)), pD, float(geo.phi_E))
+        pfn["DE"] = (lambda s: (fan.xi_DE(s), fan.psi_DE(s)), pD, pE)
         kinds["DE"] = "semi-shock"
         if geo.variant is None:
-            pfn["CE"] = (centred("c"), float(geo.phi_E), geo.s_top)
+            pfn["CE"] = (centred("c"), pE, geo.s_top)
             kinds["CE"] = "shock"
         names = ["EF"] if geo.variant is None else ["CF", "EC"][-len(geo.shocks) :]
         for name, (lo, hi, sh) in zip(names, geo.shocks, strict=True):
             smin = lo
             if not finite_F:  # F at infinity: stop the curve at the domain end
                 smin = _enter(sh.xi, lo, hi, xi_end)
-            pfn[name] = ((lambda s, sh=sh: (sh.xi(s), sh.psi(s))), smin, hi)
+            pfn[name] = (_on_shock(sh), smin, hi)
             kinds[name] = "shock"
         D = geo.pts["D"]
         Fe = F if finite_F else (xi_end, D[1])
@@ -159,9 +171,9 @@ def characteristics_factory(
             starts.append((float(x0), 1.0, -Sr * float(f.dF(0.0)), 0.0))
         for x0 in np.linspace(geo.xi_B, xi_end, max(k // 3, 2))[1:]:  # final small layer
             starts.append((float(x0), 0.0, -Sr * float(f.dF(1.0)), 1.0))
-        if geo.fan is not None:  # non-centred fan DEFD (6.19)
+        if geo.fan is not None and geo.phi_D is not None:  # non-centred fan DEFD (6.19)
             fan = geo.fan
-            for s in np.linspace(float(geo.phi_D), geo.s_cfan_split, max(k // 2, 2)):
+            for s in np.linspace(geo.phi_D, geo.s_cfan_split, max(k // 2, 2)):
                 x0 = float(fan.xi_DE(s))
                 starts.append(
                     (x0, float(fan.psi_DE(s)), -Sr * float(f.dF(fan.p(s))), float(fan.p(s)))

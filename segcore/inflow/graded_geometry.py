@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
 from ..flux import CubicFlux, Flux, vbisect
@@ -42,7 +42,7 @@ def _div(num: float, den: FloatArray) -> FloatArray:
         return np.where(den > 0, num / np.where(den > 0, den, 1.0), np.inf)
 
 
-def f_top(flux: Flux, s: FloatArray) -> FloatArray:
+def f_top(flux: Flux, s: ArrayLike) -> FloatArray:
     """F − sF′ (denominator of (6.6)); A s²(1+γ−2γs) for the cubic."""
     s = np.asarray(s, dtype=float)
     if isinstance(flux, CubicFlux):
@@ -51,7 +51,7 @@ def f_top(flux: Flux, s: FloatArray) -> FloatArray:
     return flux.F(s) - s * flux.dF(s)
 
 
-def f_bot(flux: Flux, s: FloatArray) -> FloatArray:
+def f_bot(flux: Flux, s: ArrayLike) -> FloatArray:
     """F + (1−s)F′ (denominator of (6.8)); A (1−s)²(1−2γs) for the cubic."""
     s = np.asarray(s, dtype=float)
     if isinstance(flux, CubicFlux):
@@ -153,8 +153,13 @@ class GradedGeometry:
         self.phi_F = float(phi_F_of(f, np.array(pa)))
         self.pts["B"] = (self.xi_B, 0.0)
         if self.structure != "nonconvex-semi-shock":
-            if self.structure == "nonconvex-shock" and abs(self.phi_F - self.phi_D) < 1e-12:
-                self.phi_F = self.phi_D  # exactly on the (6.26) curve: D = E = F
+            pD = self.phi_D  # not None: a shock structure that is not convex
+            if (
+                self.structure == "nonconvex-shock"
+                and pD is not None
+                and abs(self.phi_F - pD) < 1e-12
+            ):
+                self.phi_F = pD  # exactly on the (6.26) curve: D = E = F
             self.s_split = self.phi_F
             self.xi_F = float(self.xi_cf(np.array(self.phi_F)))  # (6.10a)
             self.pts["C"] = (self.xi_C, 1.0)
@@ -216,6 +221,7 @@ class GradedGeometry:
             xiE = float(fan.xi_DE(np.array(self.phi_E)))
             self.pts["C"] = (self.xi_C, 1.0)
             self.pts["E"] = (xiE, float(fan.psi_DE(np.array(self.phi_E))))
+            ef: FanShock | ClosedFormEF
             if self.fan.cubic:
                 ef = ClosedFormEF(fan, self.phi_E, xiE)
             else:

@@ -149,7 +149,7 @@ class EFShock:
             return np.where(ph > self.phi_end, self._closed(ph), inside)
         return inside
 
-    def inside(self, xi: FloatArray, phi: FloatArray, q: FloatArray) -> FloatArray:
+    def inside(self, xi: FloatArray, phi: FloatArray, q: FloatArray) -> NDArray[np.bool_]:
         """True where the fan point (ξ, φ) lies before EF, ξ < ξ_EF(φ) (5.12); q = 1 − φ."""
         if self.method == "closed" and isinstance(self.flux, CubicFlux):
             g = self.flux.gamma

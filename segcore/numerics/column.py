@@ -11,6 +11,8 @@ or by the numpy operators, inside the shared loop :func:`segcore.numerics.loop.e
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -57,9 +59,7 @@ def _numpy_advance(flux: Flux, Sr: float, Dr: float, phi: FloatArray, dz: float,
                 if sch.rk == "hancock":
                     kahan_add(phi, comp, hancock(phi, dt))
                 else:
-                    kahan_add(
-                        phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk)
-                    )
+                    kahan_add(phi, comp, ssp_increment(partial(increment, dt=dt), phi, sch.rk))
                 t += dt
                 steps += 1
         return t, steps
@@ -108,8 +108,9 @@ def solve_column(
     phi = np.array(phi0, dtype=float, copy=True)
     mass0 = float(np.sum(phi) * dz)
     name = K.backend(flux)
-    if name == "numba":
-        advance = _numba_advance(K.cubic_params(flux, Sr), Dr, phi, dz, sch, nu)
+    params = K.cubic_params(flux, Sr)  # not None whenever the backend is numba
+    if name == "numba" and params is not None:
+        advance = _numba_advance(params, Dr, phi, dz, sch, nu)
     else:
         advance = _numpy_advance(flux, Sr, Dr, phi, dz, sch, nu)
     run = evolve(advance, phi, t_end, snapshots=snapshots, progress=progress,

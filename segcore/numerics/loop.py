@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -110,7 +111,7 @@ def evolve(
     progress: Callable[[float], bool | None] | None = None,
     max_steps: int | None = None,
     on_snapshot: Callable[[float, FloatArray], None] | None = None,
-) -> dict:
+) -> dict[str, Any]:
     """Advance ``state`` (updated in place by ``advance``) from 0 to ``t_end``.
 
     Parameters
@@ -159,7 +160,7 @@ def evolve(
             hist_phi.append(state.copy())
             if on_snapshot is not None:
                 on_snapshot(t, hist_phi[-1])
-    out = {"t": t, "steps": steps, "cancelled": cancelled,
+    out: dict[str, Any] = {"t": t, "steps": steps, "cancelled": cancelled,
            "runtime_s": time.perf_counter() - t0}  # fmt: skip
     if snapshots > 0:
         out["hist_t"] = np.array(hist_t)

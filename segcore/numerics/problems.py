@@ -105,7 +105,7 @@ class FVProblem:
 
 #: name → :class:`FVProblem` (filled by :func:`register_fv_problem`)
 RUNNERS: dict[str, FVProblem] = {}
-_COMMON = {"n": 200, "scheme": DEFAULT_SCHEME, "cfl": None, "gamma": None, "family": None,
+_COMMON: dict[str, Any] = {"n": 200, "scheme": DEFAULT_SCHEME, "cfl": None, "gamma": None, "family": None,
            "r": None, "Sr": 1.0, "Dr": 0.0, "snapshots": 0}  # fmt: skip
 
 

@@ -117,7 +117,7 @@ def solve_shearbox(
         phi = shearbox_initial(Phi, n, initial)
     else:
         phi = np.array(phi0, dtype=float, copy=True)
-        if phi.shape != (n,) or not (phi.min() >= 0.0 and phi.max() <= 1.0):
+        if phi.shape != (n,) or not (np.min(phi) >= 0.0 and np.max(phi) <= 1.0):
             raise ValueError(f"phi0 must hold n={n} values in [0, 1]")
     return solve_column(flux, Sr, Dr, phi, t_end, H / n, sch, nu, snapshots=snapshots,
                         max_steps=max_steps, progress=progress, on_snapshot=on_snapshot,

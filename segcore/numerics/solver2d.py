@@ -23,6 +23,8 @@ The mass balance ∫φ − (initial + net inflow) is tracked to round-off.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -180,7 +182,7 @@ def _numpy_advance_2d(phi: FloatArray, grid: tuple, flux: Flux, Sr: float, sch, 
                 rate = umax / dx + seg.max_speed(phi) / dz
                 dt = target - t if rate == 0.0 else min(nu / rate, target - t)
                 stage_flux.clear()
-                kahan_add(phi, comp, ssp_increment(lambda v, h=dt: increment(v, h), phi, sch.rk))
+                kahan_add(phi, comp, ssp_increment(partial(increment, dt=dt), phi, sch.rk))
                 acc[1] += _flush_roundoff(phi, comp) * dx * dz
                 acc[0] += sum(b * f for b, f in zip(_B[sch.rk], stage_flux, strict=True))
                 t += dt
@@ -292,15 +294,16 @@ def solve_2d(
         phi = monotone_interface(nx, nz, x0, x1, Hup, Hdown)
     else:
         phi = np.array(phi0, dtype=float, copy=True)
-        if phi.shape != (nz, nx) or not (phi.min() >= 0.0 and phi.max() <= 1.0):
+        if phi.shape != (nz, nx) or not (np.min(phi) >= 0.0 and np.max(phi) <= 1.0):
             raise ValueError(f"phi0 must have shape (nz, nx) = ({nz}, {nx}) with values in [0, 1]")
     cell = dx * dz
     mass0 = float(np.sum(phi) * cell)
     acc = np.zeros(2)  # net inflow, flushed round-off (mass units)
     grid = (ubar, left, right, dx, dz, Dr)
     name = K.backend(flux)
-    if name == "numba":
-        advance = _numba_advance_2d(phi, grid, K.cubic_params(flux, Sr), sch, nu, acc)
+    params = K.cubic_params(flux, Sr)  # not None whenever the backend is numba
+    if name == "numba" and params is not None:
+        advance = _numba_advance_2d(phi, grid, params, sch, nu, acc)
     else:
         advance = _numpy_advance_2d(phi, grid, flux, Sr, sch, nu, bc, acc)
     run = evolve(advance, phi, t_end, snapshots=snapshots, progress=progress,

@@ -57,8 +57,8 @@ class BreakingWaveSolution(Solution):
     ``phi_fn`` is :meth:`phi_unfolded` (set at construction).
     """
 
-    frame: WaveFrame | None = None
-    struct: LensStructure | None = None
+    frame: WaveFrame = field(kw_only=True)
+    struct: LensStructure = field(kw_only=True)
     branch: Mapping[str, bool] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -110,8 +110,16 @@ class BreakingWaveSolution(Solution):
         nz: int = 200,
         profile: Any = None,
         xlim: tuple[float, float] | None = None,
+        *,
+        max_work: float | None = None,
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """φ on a regular physical (x, z) raster over z ∈ [0, 1]: (x, z, φ[nz, nx])."""
+        """φ on a regular physical (x, z) raster over z ∈ [0, 1]: (x, z, φ[nz, nx]).
+
+        ``nx`` × ``nz`` is checked against the work budget (:mod:`segcore.budget`).
+        """
+        from ..budget import check_work, estimate_raster
+
+        check_work(estimate_raster(int(nx), int(nz)), "nx and nz", max_work)
         x0, x1 = xlim if xlim is not None else self.x_range()
         x = np.linspace(x0, x1, int(nx))
         z = np.linspace(0.0, 1.0, int(nz))
@@ -262,7 +270,7 @@ def breaking_wave(
         structure=st.name,
         params=params,
         points=pts,
-        features=feats,
+        features=tuple(feats),
         phi_fn=None,  # phi_unfolded, set by __post_init__ (it needs the instance)
         values=values,
         characteristics_fn=st.characteristics,

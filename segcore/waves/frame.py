@@ -156,7 +156,7 @@ class WaveFrame:
         """Non-dimensional time t from the wave-frame time t̂ = S_r t/ΔH (2.1a)."""
         return np.asarray(that, dtype=float) * self.x_scale
 
-    def summary(self) -> dict[str, float]:
+    def summary(self) -> dict[str, float | None]:
         """u_wave, z_R and ψ_R as a dict."""
         return {
             "u_wave": self.u_wave,

@@ -108,7 +108,7 @@ class PathMachinery:
             Hc = integrate.cumulative_simpson(integrand, x=c, initial=0.0)
             self._H_spline[sp] = interpolate.CubicSpline(c, Hc)
 
-    def tail_xi(self, species: str, K: float, c: FloatArray) -> FloatArray:
+    def tail_xi(self, species: str, K: float, c: FloatLike) -> FloatArray:
         """ξ(c) = ξ_C + (K + H(c))/G(c) on a tail path with constant K."""
         return self.st.xi_C + (K + self.H(species, c)) / self.Gt(species, c)
 

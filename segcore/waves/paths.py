@@ -300,31 +300,32 @@ def critical_heights(sol: BreakingWaveSolution) -> dict[str, float | None]:
     out["Z_A_large"] = float(fr.z_of_psi(psi_al, False))
     if not m.tail:
         return out
+    lt = m.lt  # the tail curves exist only on the lens-tail
     if float(sol.flux.dF(1.0)) == 0.0:
         # γ = 1 (F′(1) = 0, ξ_F = −∞): the γ → 1⁻ limits.  G → B and E → D, so the path
         # through E enters at the top, Ψ*_E^s → 0; the path through A is traced back along
         # the tail to c → φ_E, where ψ tends to its limit linearly in c − φ_E (Richardson).
         out["Psi_E_small"] = 0.0
         out["Z_E_small"] = float(fr.Hup)
-        K = float(m.Gt("small", st.phi_R) * (st.xi_A - st.xi_C) - m.H("small", st.phi_R))
-        c = st.phi_E + np.array([1e-6, 2e-6])
+        K = float(m.Gt("small", lt.phi_R) * (lt.xi_A - lt.xi_C) - m.H("small", lt.phi_R))
+        c = lt.phi_E + np.array([1e-6, 2e-6])
         ps = m.tail_psi(c, m.tail_xi("small", K, c))
         psi_as = float(2.0 * ps[0] - ps[1])
         out["Psi_A_small"] = psi_as
         out["Z_A_small"] = float(fr.z_of_psi(psi_as, True))
         return out
     # small path through E: back through the C-fan and the A-fan to GB
-    Kc = (st.xi_E - st.xi_C) * float(m.G("small", st.phi_E))
-    xi_ac = st.xi_C + Kc / st.F_R
-    Ka = (xi_ac - st.xi_A) * st.F_R
-    pg = m.first_root(lambda p: st.xi_A + Ka / m.G("small", p) - st.xi_GB(p), st.phi_B, st.phi_G)
+    Kc = (lt.xi_E - lt.xi_C) * float(m.G("small", lt.phi_E))
+    xi_ac = lt.xi_C + Kc / lt.F_R
+    Ka = (xi_ac - lt.xi_A) * lt.F_R
+    pg = m.first_root(lambda p: lt.xi_A + Ka / m.G("small", p) - lt.xi_GB(p), lt.phi_B, lt.phi_G)
     if pg is not None:
         out["Psi_E_small"] = float(m._psi_GB(np.asarray(pg)))
         out["Z_E_small"] = float(fr.z_of_psi(out["Psi_E_small"], True))
     # small path through A: the tail path with ξ(φ_R) = ξ_A, traced back to FG
-    K = float(m.Gt("small", st.phi_R) * (st.xi_A - st.xi_C) - m.H("small", st.phi_R))
-    xi_fg = float(m.tail_xi("small", K, st.phi_E))
-    psi_as = st.psi_R - float(sol.flux.dF(1.0)) * (xi_fg - st.xi_F)
+    K = float(m.Gt("small", lt.phi_R) * (lt.xi_A - lt.xi_C) - m.H("small", lt.phi_R))
+    xi_fg = float(m.tail_xi("small", K, lt.phi_E))
+    psi_as = lt.psi_R - float(sol.flux.dF(1.0)) * (xi_fg - lt.xi_F)
     out["Psi_A_small"] = psi_as
     out["Z_A_small"] = float(fr.z_of_psi(psi_as, True))
     return out

@@ -10,19 +10,41 @@ is centred at ξ_A.  A mixin of :class:`~segcore.waves.lens_tail.LensTailStructu
 from __future__ import annotations
 
 import math
-from typing import Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy import integrate, interpolate
 
+from ..flux import CubicFlux
+
+if TYPE_CHECKING:
+    from ..flux import Flux
+
 __all__ = ["ShockAG"]
 
 FloatArray = NDArray[np.float64]
+_Curve = Callable[[FloatArray], FloatArray]
 
 
 class ShockAG:
     """Integration and interpolation of the shock AG (needs the tail geometry of its host)."""
+
+    # set by LensTailStructure / LensStructure (the classes this one is mixed into)
+    flux: Flux
+    psi_R: float
+    xi_A: float
+    xi_C: float
+    phi_Ro: float
+    phi_Roo: float
+    cubic: bool
+    finite_tail: bool
+    degenerate: bool
+    _img_spline: Any  # scipy CubicSpline of φ → φ° (general flux only)
+    xi_FA: _Curve
+    dxi_FA: _Curve
+    phi_of_image: _Curve
 
     # -- shock AG (2.31)–(2.32) / (B 11) --------------------------------------------------
     def _integrate_AG(self, n: int) -> None:
@@ -81,7 +103,8 @@ class ShockAG:
         ψ_R γ ∛(4/(2γ−1)) / (F′(q) ∛((2(1+γ−3γq))²)) and dξ̃_FA/dq follows from (B 13)
         with dφ/dq = −2.  Plain floats: ~10× cheaper per call than the array functions.
         """
-        A, g = float(self.flux.A), float(self.flux.gamma)
+        fl = cast(CubicFlux, self.flux)  # only called when self.cubic
+        A, g = float(fl.A), float(fl.gamma)
         X, xC, pR = float(self.xi_A), float(self.xi_C), float(self.psi_R)
         kc = math.cbrt(4.0 / (2.0 * g - 1.0))
         g1, g2 = 1.0 + g, 2.0 * g - 1.0
