@@ -43,9 +43,10 @@ serve: $(VENV)/.app
 test: $(VENV)/.test chromium nginx docs
 	$(VENV)/bin/ruff check segcore app tests benchmarks examples
 	$(VENV)/bin/ruff format --check segcore app tests benchmarks examples
+	$(VENV)/bin/mypy segcore
 	$(VENV)/bin/python -m pytest -n 2 --dist loadgroup -q -rfEs $(PYTEST_ARGS)
 
-# the type checker on segcore (config in pyproject.toml [tool.mypy]); to join `test` once clean
+# the type checker on segcore alone (config in pyproject.toml [tool.mypy]; also run by `test`)
 typecheck: $(VENV)/.test
 	$(VENV)/bin/mypy segcore
 

@@ -1,4 +1,4 @@
-"""Every function of segcore (outside the numerics kernels) is shorter than 100 lines."""
+"""Every function of segcore (the numerics kernels included) is shorter than 100 lines."""
 
 from __future__ import annotations
 
@@ -13,8 +13,6 @@ ROOT = Path(segcore.__file__).parent
 def test_no_function_over_100_lines():
     long = []
     for f in sorted(ROOT.rglob("*.py")):
-        if "numerics" in f.relative_to(ROOT).parts:
-            continue
         for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
                 n = node.end_lineno - node.lineno + 1

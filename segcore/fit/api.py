@@ -155,7 +155,7 @@ def fit(
     seed = check_integer("seed", seed, 0, 2**32 - 1)
     prof = parse_profile(profile)
     families = list(FLUXES) if family == "auto" else [family]
-    x_max = float(data.x.max())
+    x_max = float(np.max(data.x))
     models = [Model(problem, f, prof, x_max=x_max) for f in families]  # validates the family
     check_identifiable(data, max(m.k for m in models))
     psi = prof.psi(data.z)

@@ -140,10 +140,11 @@ class Lattice:
         idx = np.unravel_index(int(np.argmin(rss)), rss.shape)
         u = np.empty(len(self.axes))
         for d, ax in enumerate(self.axes):
-            i = idx[d]
+            i = int(idx[d])
             u[d] = ax[i]
             if 0 < i < ax.size - 1:
-                lo, hi = list(idx), list(idx)
+                lo: list[int | np.intp] = list(idx)
+                hi: list[int | np.intp] = list(idx)
                 lo[d], hi[d] = i - 1, i + 1
                 fm, f0, fp = rss[tuple(lo)], rss[idx], rss[tuple(hi)]
                 den = fm - 2.0 * f0 + fp
@@ -219,9 +220,9 @@ def zoom(
     assert lat is not None
     ref = lat.best(r)
     res = model.predict_u(ref, x, psi) - y
-    if float(res @ res) <= float(r.min()):
+    if float(res @ res) <= float(np.min(r)):
         return float(res @ res), ref
-    return float(r.min()), u
+    return float(np.min(r)), u
 
 
 def standard_errors(

@@ -220,6 +220,17 @@ def _numba_advance_2d(phi: FloatArray, grid: tuple, p: FloatArray, sch, nu: floa
     return advance
 
 
+def _initial_state(phi0: FloatArray | None, nx: int, nz: int, x0: float, x1: float, Hup: float,
+                   Hdown: float) -> FloatArray:  # fmt: skip
+    """A copy of ``phi0`` (checked: shape (nz, nx), values in [0, 1]), or the monotone interface."""
+    if phi0 is None:
+        return monotone_interface(nx, nz, x0, x1, Hup, Hdown)
+    phi = np.array(phi0, dtype=float, copy=True)
+    if phi.shape != (nz, nx) or not (np.min(phi) >= 0.0 and np.max(phi) <= 1.0):
+        raise ValueError(f"phi0 must have shape (nz, nx) = ({nz}, {nx}) with values in [0, 1]")
+    return phi
+
+
 def solve_2d(
     flux: Flux,
     profile: VelocityProfile,
@@ -290,12 +301,7 @@ def solve_2d(
         u_frame = wave_speed(profile, Hup, Hdown) if bc == "belt" else 0.0
     dx, dz = (x1 - x0) / nx, 1.0 / nz
     ubar, zc, left, right = _columns(profile, nz, u_frame, bc, Hup, Hdown)
-    if phi0 is None:
-        phi = monotone_interface(nx, nz, x0, x1, Hup, Hdown)
-    else:
-        phi = np.array(phi0, dtype=float, copy=True)
-        if phi.shape != (nz, nx) or not (np.min(phi) >= 0.0 and np.max(phi) <= 1.0):
-            raise ValueError(f"phi0 must have shape (nz, nx) = ({nz}, {nx}) with values in [0, 1]")
+    phi = _initial_state(phi0, nx, nz, x0, x1, Hup, Hdown)
     cell = dx * dz
     mass0 = float(np.sum(phi) * cell)
     acc = np.zeros(2)  # net inflow, flushed round-off (mass units)
