@@ -40,10 +40,23 @@ __all__ = [
     "takes_gamma",
     "resolve_flux",
     "vbisect",
+    "defined",
 ]
 
 FloatArray = NDArray[np.float64]
 _EPS = 1e-13
+
+
+def defined(value: float | None, name: str) -> float:
+    """``value`` as a float where the caller's case guarantees it (e.g. φ_D of a non-convex flux).
+
+    The special points :attr:`Flux.phi_inf`, :attr:`Flux.phi_crit` and :attr:`Flux.phi_D` are
+    ``None`` for a convex flux; a structure that exists only for non-convex fluxes reads them
+    through this, and a ``ValueError`` names the point if the guarantee is broken.
+    """
+    if value is None:
+        raise ValueError(f"{name} is undefined here (None: the flux is convex)")
+    return float(value)
 
 
 def check_unit(name: str, value: float, lo: float = 0.0, hi: float = 1.0) -> float:
@@ -203,7 +216,7 @@ class Flux:
         if self.convex:
             raise ValueError(f"flux {self.name!r} is convex: image points are undefined")
         p = np.asarray(phi, dtype=float)
-        pi = float(self.phi_inf)  # type: ignore[arg-type]
+        pi = defined(self.phi_inf, "phi_inf")
 
         def g(s: FloatArray) -> FloatArray:
             d = p - s
@@ -233,7 +246,7 @@ class Flux:
             def g(p: float) -> float:
                 return float(self.F(p) - s * (p - 1.0))
 
-            pc = float(self.phi_crit)  # type: ignore[arg-type]
+            pc = defined(self.phi_crit, "phi_crit")
             # g(0) = F′(1) ≤ 0 and g(φ_C) > 0; F′(1) = 0 gives φ_D = 0 (the cubic at γ = 1)
             g0 = g(0.0)
             self._cache["phi_D"] = (

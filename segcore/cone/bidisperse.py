@@ -30,6 +30,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -374,9 +375,9 @@ def simulate_bidisperse(
     dzeta_deg: float = 2.0,
     progress: Callable[[float], None] | None = None,
     cancel: Callable[[], bool] | None = None,
-    **kw: object,
+    **kw: Any,
 ) -> BidisperseResult:
     """Run the gate-release experiment with a mixture (Q in m³/s, t_end in s)."""
-    base = ConeSimConfig(Q=Q, t_end=t_end, n=n, **kw)  # type: ignore[arg-type]
+    base = ConeSimConfig(Q=Q, t_end=t_end, n=n, **kw)
     cfg = BidisperseConfig(base, phi0, alpha, float(np.radians(dzeta_deg)))
     return BidisperseSimulation(cfg).run_bidisperse(progress, cancel)

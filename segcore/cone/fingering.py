@@ -25,6 +25,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -194,10 +195,10 @@ def seeded_growth(
 
 
 def onset_scan(
-    config: ConeSimConfig, t_seeds: tuple[float, ...] | np.ndarray, **kw: object
+    config: ConeSimConfig, t_seeds: tuple[float, ...] | np.ndarray, **kw: Any
 ) -> list[SeedRun]:
     """:func:`seeded_growth` at several seeding times (the front at several radii)."""
-    return [seeded_growth(config, float(ts), **kw) for ts in t_seeds]  # type: ignore[arg-type]
+    return [seeded_growth(config, float(ts), **kw) for ts in t_seeds]
 
 
 def onset_radius(runs: list[SeedRun], which: str = "volume") -> float | None:

@@ -26,7 +26,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -394,7 +394,7 @@ def simulate(
     material: Material | None = None,
     progress: Callable[[float], None] | None = None,
     cancel: Callable[[], bool] | None = None,
-    **kw: object,
+    **kw: Any,
 ) -> ConeSimResult:
     """Run the gate-release experiment: flux Q (m³/s) for V/Q seconds, simulated to t_end (s)."""
     cfg = ConeSimConfig(
@@ -402,7 +402,7 @@ def simulate(
         t_end=t_end,
         n=n,
         material=table_a_material() if material is None else material,
-        **kw,  # type: ignore[arg-type]
+        **kw,
     )
     return ConeSimulation(cfg).run(progress=progress, cancel=cancel)
 

@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
-from ..flux import Flux, check_unit, resolve_flux
+from ..flux import Flux, check_unit, defined, resolve_flux
 from ..params import PARAMETERS
 from ..solution import FrozenMap, Solution
 from .graded_geometry import GradedGeometry, f_bot, f_top, structure_of
@@ -70,7 +70,7 @@ def transition_psiA(gamma: float | None = None, flux: Flux | None = None) -> flo
     f = _flux(gamma, flux)
     if f.convex:
         return None
-    pD = float(f.phi_D)  # type: ignore[arg-type]
+    pD = defined(f.phi_D, "phi_D")
     fb, ft = float(f_bot(f, pD)), float(f_top(f, pD))
     return fb / (fb + ft)
 
@@ -95,7 +95,7 @@ def ratio_xiC_xiB(psiA: float, gamma: float | None = None, flux: Flux | None = N
     pa = check_unit("psiA", psiA)
     if not 0.0 < pa < 1.0:
         raise ValueError(f"psiA must lie in (0, 1) for the ratio xi_C/xi_B, got {psiA!r}")
-    top = 1.0 if f.convex else float(f.phi_crit)  # type: ignore[arg-type]
+    top = 1.0 if f.convex else defined(f.phi_crit, "phi_crit")
     return -float(f.dF(0.0)) / float(f.dF(top)) * (1.0 - pa) / pa  # (6.28), (6.29)
 
 
@@ -214,7 +214,7 @@ def graded(
         "phi_F": geo.phi_F
         if geo.structure != "nonconvex-semi-shock"
         else (None if geo.phi_F is None else 1.0),
-        "phi_C": None if f.convex else float(f.phi_crit),  # type: ignore[arg-type]
+        "phi_C": None if f.convex else defined(f.phi_crit, "phi_crit"),
         "phi_D": geo.phi_D,
         "phi_E": geo.phi_E,
         "xi_C_formula": None if geo.uniform else geo.xi_C_formula,

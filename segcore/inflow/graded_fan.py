@@ -28,7 +28,7 @@ from scipy import optimize
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline
 
-from ..flux import CubicFlux, Flux, vbisect
+from ..flux import CubicFlux, Flux, defined, vbisect
 
 __all__ = ["NonCentredFan", "FanShock", "ClosedFormEF", "fan_shock", "upper_image"]
 
@@ -50,7 +50,7 @@ def upper_image(flux: Flux, s: ArrayLike) -> FloatArray:
     if isinstance(flux, CubicFlux):
         g = flux.gamma
         return 0.5 * ((1.0 + g) / g - s)  # (3.7), part 2
-    pinf = float(flux.phi_inf)  # type: ignore[arg-type]
+    pinf = defined(flux.phi_inf, "phi_inf")
 
     def T(t: FloatArray) -> FloatArray:
         return flux.F(t) + flux.dF(t) * (s - t) - flux.F(s)
@@ -90,7 +90,7 @@ class NonCentredFan:
         self.cubic = isinstance(flux, CubicFlux)
         # γ and A of the cubic (3.4) for the closed forms; NaN for any other flux
         self.g, self.A = (flux.gamma, flux.A) if isinstance(flux, CubicFlux) else (np.nan, np.nan)
-        self.s_D = float(flux.phi_D)  # type: ignore[arg-type]
+        self.s_D = defined(flux.phi_D, "phi_D")
         self.s_max = float(s_max)
         fD = float(flux.F(self.s_D) + (1.0 - self.s_D) * flux.dF(self.s_D))
         self.xi_D = self.psiA / (self.Sr * fD)  # (6.14)
@@ -385,14 +385,14 @@ def fan_shock(
                 v = float(fan.line_psi(np.array([s]), y[0])[0] - psi_stop)
             return v if math.isfinite(v) else math.copysign(1e300, v) if v == v else 1e300
 
-        hit.terminal = True  # type: ignore[attr-defined]
+        hit.terminal = True  # type: ignore[attr-defined]  # solve_ivp reads event attributes
         events.append(hit)
     if xi_cap is not None:
 
         def cap(s: float, y: FloatArray) -> float:
             return float(y[0] - xi_cap)
 
-        cap.terminal = True  # type: ignore[attr-defined]
+        cap.terminal = True  # type: ignore[attr-defined]  # solve_ivp reads event attributes
         events.append(cap)
     sol = solve_ivp(
         rhs,

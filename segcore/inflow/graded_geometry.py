@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
-from ..flux import CubicFlux, Flux, vbisect
+from ..flux import CubicFlux, Flux, defined, vbisect
 from .graded_fan import ClosedFormEF, FanShock, NonCentredFan, fan_shock
 
 _TINY = 1e-12
@@ -61,7 +61,7 @@ def f_bot(flux: Flux, s: ArrayLike) -> FloatArray:
 
 
 def _s_top(flux: Flux) -> float:
-    return 1.0 if flux.convex else float(flux.phi_crit)  # type: ignore[arg-type]
+    return 1.0 if flux.convex else defined(flux.phi_crit, "phi_crit")
 
 
 def phi_F_of(flux: Flux, psiA: FloatArray) -> FloatArray:
@@ -83,7 +83,7 @@ def structure_of(flux: Flux, psiA: float) -> str:
         return "nonconvex-shock"
     if psiA <= 0.0:
         return "nonconvex-semi-shock"
-    pD = float(flux.phi_D)  # type: ignore[arg-type]
+    pD = defined(flux.phi_D, "phi_D")
     # compare through the sign of the (6.9) residual at φ_D (exact on the (6.26) curve)
     res = (1.0 - psiA) * float(f_bot(flux, pD)) - psiA * float(f_top(flux, pD))
     scale = float(f_bot(flux, pD)) + float(f_top(flux, pD))
@@ -111,7 +111,7 @@ def xi_F_of(flux: Flux, psiA: FloatArray, Sr: float) -> FloatArray:
     with np.errstate(divide="ignore", invalid="ignore"):
         xs = (1.0 - pa) / (Sr * f_top(flux, pf))  # (6.10a)
         if not flux.convex:
-            pD = float(flux.phi_D)  # type: ignore[arg-type]
+            pD = defined(flux.phi_D, "phi_D")
             semi = np.array([structure_of(flux, float(v)) == "nonconvex-semi-shock" for v in pa])
             fb = float(f_bot(flux, pD))
             xiD = pa / (Sr * fb)  # (6.14)
@@ -143,7 +143,7 @@ class GradedGeometry:
         self.xi_C_formula = (1.0 - pa) / (-Sr * self.dFtop)  # (6.4), (6.13)
         self.xi_C = self.xi_C_formula
         self.pts: dict[str, tuple[float, float]] = {"A": (0.0, pa)}
-        self.phi_D = None if f.convex else float(f.phi_D)  # type: ignore[arg-type]
+        self.phi_D = None if f.convex else defined(f.phi_D, "phi_D")
         self.phi_E: float | None = None
         #: ψ_A within 1e-12 of 0 or 1 is treated as the uniform limit (mass error < 1e-12)
         self.uniform = pa < _TINY or pa > 1.0 - _TINY
@@ -176,14 +176,14 @@ class GradedGeometry:
             # (when F′(1) = 0 the approach ψ_A → 1 is through the semi-shock side: ∞)
             self.xi_F = 1.0 / (Sr * self.dF0) if (f.convex or d1 > 0) else math.inf
             self.phi_F = 0.0
-            self.xi_B = None if self.psiA >= 1.0 else self.xi_F  # type: ignore[assignment]
+            self.xi_B = None if self.psiA >= 1.0 else self.xi_F  # type: ignore[assignment]  # no B
             self.xi_C = (1.0 - self.psiA) / (-Sr * self.dFtop)
             self.pts["C"] = (self.xi_C, 1.0)
         else:  # no large particles: lim ξ_F = 1/(−S_r F′(1)), φ_F → 1
             self.xi_F = 1.0 / (Sr * d1) if d1 > 0 else math.inf
             self.phi_F = 1.0
             self.xi_B = self.psiA / (Sr * self.dF0)
-            self.xi_C = None if self.psiA <= 0.0 else self.xi_F  # type: ignore[assignment]
+            self.xi_C = None if self.psiA <= 0.0 else self.xi_F  # type: ignore[assignment]  # no C
             self.pts["B"] = (self.xi_B, 0.0)
         self.pts["F"] = (self.xi_F, self.psi_F)
 
@@ -203,7 +203,7 @@ class GradedGeometry:
     # -- the semi-shock structure ------------------------------------------------------
     def _semi_shock(self) -> None:
         f, pa, Sr = self.flux, self.psiA, self.Sr
-        pD, pC = float(self.phi_D), self.s_top  # type: ignore[arg-type]
+        pD, pC = defined(self.phi_D, "phi_D"), self.s_top
         fan = self.fan = NonCentredFan(f, pa, Sr, pC)
         self.xi_D = float(fan.xi_D)
         self.psi_D = float(fan.psi_DE(pD))

@@ -42,9 +42,9 @@ def homogeneous_structure(gamma: float | Flux, phi0: float) -> str:
     fl = resolve_flux(gamma, None)
     p0 = check_unit("phi0", phi0)
     pD, pinf = nonconvex_points(fl)
-    if pD is None or p0 <= pD:
+    if pD is None or pinf is None or p0 <= pD:  # both None together (a convex flux)
         return STRUCTURES[0]
-    return STRUCTURES[1] if p0 < pinf else STRUCTURES[2]  # type: ignore[operator]
+    return STRUCTURES[1] if p0 < pinf else STRUCTURES[2]
 
 
 def phase_diagram_curves(gammas: ArrayLike, family: str = "cubic") -> dict[str, FloatArray]:

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..flux import CubicFlux, Flux, vbisect
+from ..flux import CubicFlux, Flux, defined, vbisect
 
 __all__ = [
     "STRUCTURES",
@@ -61,12 +61,12 @@ def nonconvex_points(flux: Flux) -> tuple[float | None, float | None]:
     """
     if flux.convex:
         return None, None
-    pinf = float(flux.phi_inf)  # type: ignore[arg-type]
+    pinf = defined(flux.phi_inf, "phi_inf")
     if isinstance(flux, CubicFlux):
-        return float(flux.phi_D), pinf  # type: ignore[arg-type]  # (3.9), (3.5)
+        return defined(flux.phi_D, "phi_D"), pinf  # (3.9), (3.5)
     if minus_dF1(flux) == 0.0:
         return 0.0, pinf
-    return float(flux.phi_D), pinf  # type: ignore[arg-type]
+    return defined(flux.phi_D, "phi_D"), pinf
 
 
 def structure_codes(flux: Flux, phi0: ArrayLike) -> NDArray[np.int_]:
@@ -93,7 +93,7 @@ def upper_image(flux: Flux, phi: ArrayLike) -> FloatArray:
     if isinstance(flux, CubicFlux):
         g = flux.gamma
         return np.clip(0.5 * ((1.0 + g) / g - p), 0.0, 1.0)  # (3.7)
-    pinf = float(flux.phi_inf)  # type: ignore[arg-type]
+    pinf = defined(flux.phi_inf, "phi_inf")
 
     def h(s: FloatArray) -> FloatArray:
         return flux.F(p) - flux.F(s) - flux.dF(s) * (p - s)

@@ -112,10 +112,11 @@ class GodunovKernel:
     def speed(self, ext: FloatArray) -> float:
         """S_r max |F′| over the hulls of the neighbour pairs (ext[i], ext[i+1]) along axis 0."""
         s = float(np.max(np.abs(self.dF(ext))))
-        if self.phi_inf is not None and s < self.dF_inf:  # type: ignore[operator]
-            below = ext <= self.phi_inf
+        pinf, dF_inf = self.phi_inf, self.dF_inf  # both None together (a convex flux)
+        if pinf is not None and dF_inf is not None and s < dF_inf:
+            below = ext <= pinf
             if np.any(below[:-1] != below[1:]):  # some pair straddles φ_inf
-                s = self.dF_inf  # type: ignore[assignment]
+                s = dF_inf
         return self.Sr * s
 
 

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..flux import CubicFlux, Flux, check_unit, resolve_flux
+from ..flux import CubicFlux, Flux, check_unit, defined, resolve_flux
 from ..params import PARAMETERS
 from ..profiles import LinearProfile, VelocityProfile, parse_profile
 from ..solution import Feature, FrozenMap, PhysicalSolution, Solution, jsonable
@@ -45,7 +45,7 @@ def structure_for(flux: Flux) -> str:
         return "convex-lens" if g <= 0.5 else ("nonconvex-lens" if g <= GAMMA_TAIL else "lens-tail")
     if flux.convex:
         return "convex-lens"
-    return "nonconvex-lens" if float(flux.phi_D) >= flux.phi_max else "lens-tail"  # type: ignore[arg-type]
+    return "nonconvex-lens" if defined(flux.phi_D, "phi_D") >= flux.phi_max else "lens-tail"
 
 
 @dataclass(frozen=True, eq=False)

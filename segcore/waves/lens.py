@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..flux import Flux
+from ..flux import Flux, defined
 from ..solution import Feature
 
 __all__ = ["LensStructure", "fan_phi"]
@@ -56,7 +56,7 @@ class LensStructure:
         self.phi_R = float(flux.phi_max)
         self.convex = bool(flux.convex)
         # the top of the upper fan: φ = 1 (convex) or the semi-shock φ_M = 1° (1.10a)
-        self.phi_top = 1.0 if self.convex else float(flux.phi_crit)  # type: ignore[arg-type]
+        self.phi_top = 1.0 if self.convex else defined(flux.phi_crit, "phi_crit")
         self.name = "convex-lens" if self.convex else "nonconvex-lens"
         pR = self.psi_R
         self.xi_C = float(xi_C)

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import integrate, interpolate, optimize
 
-from ..flux import CubicFlux, Flux, vbisect
+from ..flux import CubicFlux, Flux, defined, vbisect
 from ._roots import illinois
 from .lens import LensStructure
 from .lens_tail_features import LensTailDescription
@@ -38,7 +38,7 @@ def upper_image(flux: Flux, phi: float | FloatArray) -> FloatArray:
     p = np.asarray(phi, dtype=float)
     if isinstance(flux, CubicFlux):
         return 0.5 * ((1.0 + flux.gamma) / flux.gamma - p)  # (1.9)
-    pi = float(flux.phi_inf)  # type: ignore[arg-type]
+    pi = defined(flux.phi_inf, "phi_inf")
 
     def g(s: FloatArray) -> FloatArray:
         return flux.dF(s) * (p - s) - (flux.F(p) - flux.F(s))
@@ -57,8 +57,8 @@ class LensTailStructure(LensTailDescription, ShockAG, LensStructure):
         self.name = "lens-tail"
         F, dF = flux.F, flux.dF
         self.phi_R = float(flux.phi_max)
-        self.phi_E = float(flux.phi_D)  # type: ignore[arg-type]  # (1.10b)
-        self.phi_M = float(flux.phi_crit)  # type: ignore[arg-type]  # (1.10a)
+        self.phi_E = defined(flux.phi_D, "phi_D")  # (1.10b)
+        self.phi_M = defined(flux.phi_crit, "phi_crit")  # (1.10a)
         self.F_R = float(F(self.phi_R))
         self.cubic = isinstance(flux, CubicFlux)
         pR, xC = self.psi_R, self.xi_C

@@ -68,7 +68,7 @@ def integrate_path(
     def back(_t: float, y: FloatArray) -> float:
         return float(y[0] - xi0)
 
-    back.terminal = True  # type: ignore[attr-defined]
+    back.terminal = True  # type: ignore[attr-defined]  # solve_ivp reads event attributes
     back.direction = -1.0 if species == "small" else 1.0  # type: ignore[attr-defined]
     zh0 = (float(z_enter) - fr.Hdown) / fr.dH
     sol_ivp = integrate.solve_ivp(
