@@ -25,6 +25,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -187,17 +188,17 @@ def seeded_growth(
     tt = res.t - res.t[0]
     a_f, a_v = mode_amplitude(rf), mode_amplitude(vol)
     return SeedRun(
-        cfg.Q, mode, t_seed, r_f0, float(hz.max()) if hz.size else 0.0, m.h_start, tt,
+        cfg.Q, mode, t_seed, r_f0, float(np.max(hz)) if hz.size else 0.0, m.h_start, tt,
         a_f, a_v, _growth(tt[1:], a_f[1:]), _growth(tt[1:], a_v[1:]), res.mass_error,
         res.steps,
     )  # fmt: skip
 
 
 def onset_scan(
-    config: ConeSimConfig, t_seeds: tuple[float, ...] | np.ndarray, **kw: object
+    config: ConeSimConfig, t_seeds: tuple[float, ...] | np.ndarray, **kw: Any
 ) -> list[SeedRun]:
     """:func:`seeded_growth` at several seeding times (the front at several radii)."""
-    return [seeded_growth(config, float(ts), **kw) for ts in t_seeds]  # type: ignore[arg-type]
+    return [seeded_growth(config, float(ts), **kw) for ts in t_seeds]
 
 
 def onset_radius(runs: list[SeedRun], which: str = "volume") -> float | None:

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..flux import CubicFlux, Flux, check_unit, resolve_flux
+from ..flux import CubicFlux, Flux, check_unit, defined, resolve_flux
 from ..params import PARAMETERS
 from ..profiles import LinearProfile, VelocityProfile, parse_profile
 from ..solution import Feature, FrozenMap, PhysicalSolution, Solution, jsonable
@@ -45,7 +45,7 @@ def structure_for(flux: Flux) -> str:
         return "convex-lens" if g <= 0.5 else ("nonconvex-lens" if g <= GAMMA_TAIL else "lens-tail")
     if flux.convex:
         return "convex-lens"
-    return "nonconvex-lens" if float(flux.phi_D) >= flux.phi_max else "lens-tail"  # type: ignore[arg-type]
+    return "nonconvex-lens" if defined(flux.phi_D, "phi_D") >= flux.phi_max else "lens-tail"
 
 
 @dataclass(frozen=True, eq=False)
@@ -57,8 +57,8 @@ class BreakingWaveSolution(Solution):
     ``phi_fn`` is :meth:`phi_unfolded` (set at construction).
     """
 
-    frame: WaveFrame | None = None
-    struct: LensStructure | None = None
+    frame: WaveFrame = field(kw_only=True)
+    struct: LensStructure = field(kw_only=True)
     branch: Mapping[str, bool] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -110,8 +110,16 @@ class BreakingWaveSolution(Solution):
         nz: int = 200,
         profile: Any = None,
         xlim: tuple[float, float] | None = None,
+        *,
+        max_work: float | None = None,
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """φ on a regular physical (x, z) raster over z ∈ [0, 1]: (x, z, φ[nz, nx])."""
+        """φ on a regular physical (x, z) raster over z ∈ [0, 1]: (x, z, φ[nz, nx]).
+
+        ``nx`` × ``nz`` is checked against the work budget (:mod:`segcore.budget`).
+        """
+        from ..budget import check_work, estimate_raster
+
+        check_work(estimate_raster(int(nx), int(nz)), "nx and nz", max_work)
         x0, x1 = xlim if xlim is not None else self.x_range()
         x = np.linspace(x0, x1, int(nx))
         z = np.linspace(0.0, 1.0, int(nz))
@@ -262,7 +270,7 @@ def breaking_wave(
         structure=st.name,
         params=params,
         points=pts,
-        features=feats,
+        features=tuple(feats),
         phi_fn=None,  # phi_unfolded, set by __post_init__ (it needs the instance)
         values=values,
         characteristics_fn=st.characteristics,
