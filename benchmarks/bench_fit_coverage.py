@@ -71,11 +71,16 @@ def summarise(rows: list[dict], problems: list[str]) -> dict:
             cov = [r[k]["covered"] for r in rs]
             vals = np.array([r[k]["value"] for r in rs])
             widths = np.array([r[k]["ci95"][1] - r[k]["ci95"][0] for r in rs])
+            # interval sd in the fit's internal coordinate (log10 S_r) against the spread of
+            # the estimates: the ratio is 1 for intervals of the right width
+            f = np.log10 if k == "Sr" else (lambda a: a)
+            ci_sd = np.array([f(r[k]["ci95"][1]) - f(r[k]["ci95"][0]) for r in rs]) / 3.92
             p = float(np.mean(cov))
             per[k] = {
                 "truth": v, "coverage": p, "mc_se": math.sqrt(p * (1 - p) / len(cov)),
                 "mean": float(vals.mean()), "sd": float(vals.std(ddof=1)),
                 "median_width": float(np.median(widths)),
+                "sd_ratio": float(np.mean(ci_sd) / f(vals).std(ddof=1)),
             }  # fmt: skip
         summary[problem] = {"n": len(rs), "params": per}
     return summary
@@ -93,15 +98,16 @@ def write(summary: dict, meta: dict, rows: list[dict], out: Path) -> None:
         f"σ = {SIGMA}, {meta['n_boot']} bootstrap refits, {meta['workers']} workers, "
         f"wall time {meta['wall_s']:.0f} s.",
         "",
-        "| problem | parameter | truth | coverage | MC s.e. | mean estimate | sd | median CI width |",
-        "|---|---|---|---|---|---|---|---|",
+        "| problem | parameter | truth | coverage | MC s.e. | mean estimate | sd | median CI width "
+        "| interval sd / sd of estimates |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for problem, s in summary.items():
         for k, d in s["params"].items():
             lines.append(
                 f"| {problem} | {k} | {d['truth']:g} | {100 * d['coverage']:.0f} % | "
                 f"{100 * d['mc_se']:.1f} % | {d['mean']:.4f} | {d['sd']:.4f} | "
-                f"{d['median_width']:.4f} |"
+                f"{d['median_width']:.4f} | {d.get('sd_ratio', float('nan')):.2f} |"
             )
     (out / "fit_coverage.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -90,11 +90,17 @@ class FitResult:
 
 
 def _interval(model: Model, u_hat: np.ndarray, boot: np.ndarray) -> dict[str, Any]:
-    """Normal bootstrap intervals û ± z·sd(u*) in internal coordinates, within the bounds."""
+    """Bias-corrected normal bootstrap intervals in internal coordinates, within the bounds.
+
+    (û − b) ± z·sd(u*) with the bootstrap bias b = mean(u*) − û: the least-squares estimate
+    on data clipped to [0, 1] is biased (by up to a third of its spread), and the refits of
+    the replicates, clipped alike, carry the same bias (``docs/fit.md``).
+    """
     lo_b, hi_b = model.bounds()
     sd = boot.std(axis=0, ddof=1)
-    lo = model.to_params(np.clip(u_hat - Z95 * sd, lo_b, hi_b))
-    hi = model.to_params(np.clip(u_hat + Z95 * sd, lo_b, hi_b))
+    centre = 2.0 * u_hat - boot.mean(axis=0)
+    lo = model.to_params(np.clip(centre - Z95 * sd, lo_b, hi_b))
+    hi = model.to_params(np.clip(centre + Z95 * sd, lo_b, hi_b))
     return {k: (lo[k], hi[k]) for k in lo}
 
 
@@ -160,7 +166,7 @@ def fit(
     check_identifiable(data, max(m.k for m in models))
     psi = prof.psi(data.z)
     total = sum(budget(m.k, n_grid, fine=False) for m in models)
-    fine = max(budget(m.k, n_grid) - budget(m.k, n_grid, fine=False) for m in models)
+    fine = max(budget(m.k, n_grid, n_boot=n_boot) - budget(m.k, n_grid, fine=False) for m in models)
     counter = Counter(total + fine, progress)
     fits = [(m, *fit_point(m, data.x, psi, data.phi, n_grid, counter)) for m in models]
     cands = [_candidate(m, u, rss, data.n) for m, u, rss in fits]

@@ -52,6 +52,9 @@ __all__ = [
     "BOOT_SR",
     "BOOT_HALF",
     "MAX_WIDEN",
+    "N_WHITEN",
+    "WHITE_HALF",
+    "whitened_lattice",
     "bootstrap",
     "noise_level",
 ]
@@ -85,6 +88,14 @@ MAX_WIDEN = 3
 WIDEN = 2.5
 #: Largest fraction of refits allowed on the fine lattice's edge before it is widened.
 EDGE_FRACTION = 0.02
+#: Lattices along the principal axes of the bootstrap covariance after the pilot.
+N_WHITEN = 2
+#: Half-width of those lattices, in standard deviations of the previous refits.
+WHITE_HALF = 4.5
+#: Their S_r axis spans this many times more (conditional standard deviations: narrow).
+WHITE_SR_SPAN = 3.0
+#: S_r values of those lattices.
+WHITE_SR = 121
 
 
 class FitCancelled(Exception):
@@ -105,16 +116,19 @@ class Counter:
             raise FitCancelled()
 
 
-def budget(k: int, n_grid: int, fine: bool = True) -> int:
-    """Most exact solves of one fit with ``k`` parameters (``fine``: with the fine lattice).
+def budget(k: int, n_grid: int, fine: bool = True, n_boot: int = 1000) -> int:
+    """Most exact solves of one fit with ``k`` parameters (``fine``: with the fine lattices and
+    ``n_boot`` bootstrap refits).
 
     Coarse ``n_grid**(k-1)``; pattern search :data:`N_CHAINS` × :data:`ZOOM_ITER` × 3**(k-1);
     Jacobian k − 1; fine lattice :data:`BOOT_NODES`**(k-1), built at most
-    1 + :data:`MAX_WIDEN` times.
+    1 + :data:`MAX_WIDEN` + :data:`N_WHITEN` times;
+    one check per refit on the last whitened lattice.
     """
     s = k - 1
     n = n_grid**s + N_CHAINS * ZOOM_ITER * 3**s
-    return n + (s + (1 + MAX_WIDEN) * BOOT_NODES**s if fine else 0)
+    fine_n = s + (1 + MAX_WIDEN + N_WHITEN) * BOOT_NODES**s + n_boot
+    return n + (fine_n if fine else 0)
 
 
 @dataclass
@@ -123,6 +137,9 @@ class Lattice:
 
     axes: list[FloatArray]
     pred: FloatArray  # (nodes, n_sr, n_data)
+    #: Affine map u = origin + basis @ w from lattice coordinates w (``None``: w is u).
+    origin: FloatArray | None = None
+    basis: FloatArray | None = None
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -150,6 +167,12 @@ class Lattice:
                 if den > 0:
                     u[d] += 0.5 * (ax[i + 1] - ax[i]) * float(np.clip((fm - fp) / den, -1, 1))
         return u
+
+    def to_u(self, w: FloatArray) -> FloatArray:
+        """Internal coordinates of lattice coordinates ``w`` (k,) or (m, k)."""
+        if self.basis is None or self.origin is None:
+            return w
+        return self.origin + w @ self.basis.T
 
 
 def _build(
@@ -256,10 +279,43 @@ def fine_lattice(
     return _build(model, x, psi, axes, counter)
 
 
+def whitened_lattice(
+    model: Model,
+    x: FloatArray,
+    psi: FloatArray,
+    u: FloatArray,
+    cov: FloatArray,
+    half: float,
+    counter: Counter,
+) -> Lattice:
+    """A lattice on the principal axes of ``cov``: u = ``u`` + L w, w ∈ [−half, half]^k.
+
+    L is the Cholesky factor of ``cov`` (LLᵀ = cov) with log10 S_r last, so the solved
+    coordinates depend only on the first k − 1 entries of w: each solved node carries its
+    own line of S_r values (free, by the S_r scaling).  On these axes the RSS of a
+    replicate is near-isotropic, so the lattice minimum refined along each axis by a
+    parabola resolves a narrow, oblique valley that an axis-aligned lattice quantizes.
+    """
+    lo, hi = model.bounds()
+    s = model.k - 1
+    floor = (1e-4 * (hi - lo)) ** 2
+    L = np.linalg.cholesky(0.5 * (cov + cov.T) + np.diag(floor))
+    w_s = [half * np.linspace(-1, 1, BOOT_NODES) for _ in range(s)]
+    w_sr = WHITE_SR_SPAN * half * np.linspace(-1, 1, WHITE_SR)
+    nodes = np.stack(np.meshgrid(*w_s, indexing="ij"), axis=-1).reshape(-1, s)
+    pred = np.empty((nodes.shape[0], w_sr.size, x.size))
+    for j, wn in enumerate(nodes):
+        us = np.clip(u[:s] + L[:s, :s] @ wn, lo[:s], hi[:s])
+        log_sr = u[-1] + L[-1, :s] @ wn + L[-1, -1] * w_sr
+        pred[j] = model.predict_node(us, np.clip(log_sr, lo[-1], hi[-1]), x, psi)
+        counter.tick()
+    return Lattice([*w_s, w_sr], pred, origin=u.copy(), basis=L)
+
+
 def lattice_fit(lat: Lattice, y: FloatArray) -> FloatArray:
     """Refits of data or replicates (m, n) on a lattice: (m, k) internal coordinates."""
     r = lat.rss(y)
-    return np.array([lat.best(ri) for ri in r])
+    return lat.to_u(np.array([lat.best(ri) for ri in r]))
 
 
 def fit_point(
@@ -305,6 +361,84 @@ def noise_level(y_hat: FloatArray, y: FloatArray, k: int) -> float:
     return math.exp(float(res.x)) * math.sqrt(y.size / max(y.size - k, 1))
 
 
+def _pilot(
+    model: Model,
+    x: FloatArray,
+    psi: FloatArray,
+    y: FloatArray,
+    u0: FloatArray,
+    rss0: float,
+    ys: FloatArray | None,
+    counter: Counter,
+) -> tuple[FloatArray, float, FloatArray, Lattice]:
+    """The pilot: axis-aligned lattices ± :data:`BOOT_HALF` standard errors, widened where
+    the refits of the replicates ``ys`` pile up on an edge.  Returns (û, RSS, refits, lattice).
+    """
+    se, _ = standard_errors(model, x, psi, y, u0, counter)
+    half = BOOT_HALF * se
+    half[-1] = max(half[-1], SR_MIN_HALF)
+    u_hat, rss, boot = u0, rss0, np.empty((0, model.k))
+    for _ in range(1 + MAX_WIDEN):
+        lat = fine_lattice(model, x, psi, u0, half, counter)
+        u_hat, rss = _better(model, x, psi, y, lat, u_hat, rss)
+        if ys is None:
+            break
+        boot = lattice_fit(lat, ys)
+        edge = _on_edge(model, lat, boot) > EDGE_FRACTION
+        if not edge.any():
+            break
+        half = np.where(edge, WIDEN * half, half)
+    return u_hat, rss, boot, lat
+
+
+def _better(
+    model: Model,
+    x: FloatArray,
+    psi: FloatArray,
+    y: FloatArray,
+    lat: Lattice,
+    u: FloatArray,
+    rss: float,
+) -> tuple[FloatArray, float]:
+    """The refit of the data on ``lat`` if its RSS is no larger than ``rss``, else (u, rss)."""
+    lo, hi = model.bounds()
+    u1 = np.clip(lattice_fit(lat, y)[0], lo, hi)
+    r1 = model.predict_u(u1, x, psi) - y
+    return (u1, float(r1 @ r1)) if float(r1 @ r1) <= rss else (u, rss)
+
+
+def _checked_refits(
+    model: Model,
+    x: FloatArray,
+    psi: FloatArray,
+    lat: Lattice,
+    ys: FloatArray,
+    counter: Counter,
+    check: bool = True,
+) -> tuple[FloatArray, FloatArray]:
+    """Refits of ``ys`` on ``lat``: the parabola-refined minimum where its exact RSS is no
+    larger than the best node's, else the best node (a refinement across a shock can land
+    where a measurement changes side).  Returns (u (m, k), w (m, k)); one solve per replicate
+    (``check=False``: the refined minimum unchecked, no solves).
+    """
+    lo, hi = model.bounds()
+    r = lat.rss(ys)
+    out, ws = np.empty((ys.shape[0], model.k)), np.empty((ys.shape[0], model.k))
+    for b, rb in enumerate(r):
+        idx = np.unravel_index(int(np.argmin(rb)), rb.shape)
+        w_node = np.array([ax[i] for ax, i in zip(lat.axes, idx, strict=True)])
+        w_ref = lat.best(rb)
+        u_ref = np.clip(lat.to_u(w_ref), lo, hi)
+        better = True
+        if check:
+            res = model.predict_u(u_ref, x, psi) - ys[b]
+            counter.tick()
+            better = float(res @ res) <= float(rb[idx])
+        ws[b] = w_ref if better else w_node
+        out[b] = u_ref if better else np.clip(lat.to_u(w_node), lo, hi)
+    return out, ws
+
+
 def bootstrap(
     model: Model,
     x: FloatArray,
@@ -316,30 +450,30 @@ def bootstrap(
     rng: np.random.Generator,
     counter: Counter,
 ) -> tuple[FloatArray, float, FloatArray]:
-    """Estimate on the fine lattice and ``n_boot`` parametric-bootstrap refits on it.
+    """Estimate on the fine lattices and ``n_boot`` parametric-bootstrap refits on them.
 
     Each replicate is the fitted field plus Gaussian noise of the fitted level σ
-    (:func:`noise_level`), clipped to [0, 1] like a measured concentration.  Returns
-    (û, RSS(û), refits (n_boot, k)).
+    (:func:`noise_level`), clipped to [0, 1] like a measured concentration.  The replicates
+    are refitted on the pilot lattice (:func:`_pilot`), then :data:`N_WHITEN` times on a
+    lattice along the principal axes of the previous refits' covariance
+    (:func:`whitened_lattice`), half-width :data:`WHITE_HALF` sd, widened by :data:`WIDEN`
+    when refits pile up on its edge.  Returns (û, RSS(û), refits (n_boot, k)).
     """
-    se, _ = standard_errors(model, x, psi, y, u0, counter)
-    half = BOOT_HALF * se
-    half[-1] = max(half[-1], SR_MIN_HALF)
-    u_hat, rss, boot = u0, rss0, np.empty((0, model.k))
-    for _ in range(1 + MAX_WIDEN):
-        lat = fine_lattice(model, x, psi, u0, half, counter)
-        u1 = lattice_fit(lat, y)[0]
-        r1 = model.predict_u(u1, x, psi) - y
-        if float(r1 @ r1) <= rss0:
-            u_hat, rss = u1, float(r1 @ r1)
-        if n_boot < 2:
-            break
-        y_hat = model.predict_u(u_hat, x, psi)
+    lo, hi = model.bounds()
+    ys = None
+    if n_boot >= 2:
+        y_hat = model.predict_u(u0, x, psi)
         sigma = noise_level(y_hat, y, model.k)
         ys = np.clip(y_hat + sigma * rng.standard_normal((n_boot, x.size)), 0.0, 1.0)
-        boot = lattice_fit(lat, ys)
-        edge = _on_edge(model, lat, boot) > EDGE_FRACTION
-        if not edge.any():
-            break
-        half = np.where(edge, WIDEN * half, half)
+    u_hat, rss, boot, _ = _pilot(model, x, psi, y, u0, rss0, ys, counter)
+    if ys is None:
+        return u_hat, rss, boot
+    half = WHITE_HALF
+    for i in range(N_WHITEN):
+        lat = whitened_lattice(model, x, psi, u0, np.cov(boot.T), half, counter)
+        boot, w = _checked_refits(model, x, psi, lat, ys, counter, check=i == N_WHITEN - 1)
+        u_hat, rss = _better(model, x, psi, y, lat, u_hat, rss)
+        edge = np.abs(w) >= np.array([ax[-1] for ax in lat.axes])
+        if np.mean(edge.any(axis=1)) > EDGE_FRACTION:
+            half *= WIDEN
     return u_hat, rss, boot
