@@ -136,3 +136,37 @@ def test_text_output_and_cancel(clean, tmp_path, capsys):
     with pytest.raises(FitCancelled):
         fit("homogeneous", clean["homogeneous"], "bagnold", n_boot=4, progress=progress)
     assert len(seen) == 5 and all(0 < f <= 1 for f in seen)
+
+
+def test_principal_axes_lattice_nodes_are_exact_solves():
+    """Every node of the principal-axes lattice is φ at u = û + L w (the map of its refits),
+    and a checked refit is never worse, by its exact RSS, than the lattice's best node."""
+    from segcore.fit import estimate as E
+
+    prof = parse_profile("bagnold")
+    model = Model("graded", "cubic", prof, x_max=2.4)
+    x = np.repeat([0.4, 1.6], 12)
+    z = np.tile(np.linspace(0.05, 0.95, 12), 2)
+    psi = prof.psi(z)
+    u0 = model.to_internal({"gamma": 0.8, "psiA": 0.4, "Sr": 1.0})
+    cov = np.array([[4e-4, -1e-4, 1e-4], [-1e-4, 6e-5, -2e-5], [1e-4, -2e-5, 8e-5]])
+    counter = E.Counter(10**6)
+    lat = E.whitened_lattice(model, x, psi, u0, cov, 2.0, counter)
+    assert counter.done == E.BOOT_NODES**2 and lat.pred.shape == (81, E.WHITE_SR, x.size)
+    np.testing.assert_allclose(lat.basis @ lat.basis.T, cov, rtol=0, atol=1e-6)
+    assert np.allclose(np.triu(lat.basis, 1), 0.0)  # solved coordinates ignore w_Sr
+    for a, b in [(0, 0), (8, 3), (4, 8)]:
+        for m in (0, 60, 120):
+            w = np.array([lat.axes[0][a], lat.axes[1][b], lat.axes[2][m]])
+            u = lat.to_u(w)
+            np.testing.assert_allclose(
+                lat.pred[a * 9 + b, m], model.predict_u(u, x, psi), atol=1e-12
+            )
+    rng = np.random.default_rng(3)
+    ys = np.clip(model.predict_u(u0, x, psi) + 0.03 * rng.standard_normal((20, x.size)), 0, 1)
+    refits, _ = E._checked_refits(model, x, psi, lat, ys, counter)
+    node_best = lat.rss(ys).reshape(20, -1).min(axis=1)
+    got = np.array(
+        [((model.predict_u(u, x, psi) - y) ** 2).sum() for u, y in zip(refits, ys, strict=True)]
+    )
+    assert np.all(got <= node_best + 1e-12)
