@@ -54,7 +54,7 @@ def _one(task: tuple[str, int, int]) -> dict:
     truth, _ = TRUTH[problem]
     data = add_noise(_CLEAN[problem], SIGMA, np.random.default_rng(1000 + i))
     res = fit(problem, data, PROFILE, "cubic", n_boot=n_boot, seed=i)
-    out = {"problem": problem, "i": i, "residual_rms": res.residual_rms}
+    out = {"problem": problem, "i": i, "residual_rms": res.residual_rms, "interval": "normal"}
     for k, v in truth.items():
         lo, hi = res.ci95[k]  # type: ignore[misc]
         out[k] = {"value": res.params[k], "ci95": [lo, hi], "covered": bool(lo <= v <= hi)}
@@ -75,12 +75,21 @@ def summarise(rows: list[dict], problems: list[str]) -> dict:
             # the estimates: the ratio is 1 for intervals of the right width
             f = np.log10 if k == "Sr" else (lambda a: a)
             ci_sd = np.array([f(r[k]["ci95"][1]) - f(r[k]["ci95"][0]) for r in rs]) / 3.92
+            # Runs recorded without an "interval" field had bias-corrected intervals
+            # (û − b) ± 1.96 sd; the normal interval û ± 1.96 sd of the same sd (what the fit
+            # returns now) is rebuilt from them exactly (no bound was reached).
+            mid = np.array([f(r[k]["value"]) for r in rs])
+            normal = np.abs(mid - f(np.array(v))) <= 1.96 * ci_sd
+            rec = np.array([r.get("interval") != "normal" for r in rs])
+            bc = np.array(cov, dtype=bool)[rec]
+            cov = np.where(rec, normal, np.array(cov, dtype=bool))
             p = float(np.mean(cov))
             per[k] = {
                 "truth": v, "coverage": p, "mc_se": math.sqrt(p * (1 - p) / len(cov)),
                 "mean": float(vals.mean()), "sd": float(vals.std(ddof=1)),
                 "median_width": float(np.median(widths)),
                 "sd_ratio": float(np.mean(ci_sd) / f(vals).std(ddof=1)),
+                "coverage_bias_corrected": float(np.mean(bc)) if bc.size else float("nan"),
             }  # fmt: skip
         summary[problem] = {"n": len(rs), "params": per}
     return summary
@@ -99,15 +108,16 @@ def write(summary: dict, meta: dict, rows: list[dict], out: Path) -> None:
         f"wall time {meta['wall_s']:.0f} s.",
         "",
         "| problem | parameter | truth | coverage | MC s.e. | mean estimate | sd | median CI width "
-        "| interval sd / sd of estimates |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| interval sd / sd of estimates | coverage with bias correction (rejected) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for problem, s in summary.items():
         for k, d in s["params"].items():
             lines.append(
                 f"| {problem} | {k} | {d['truth']:g} | {100 * d['coverage']:.0f} % | "
                 f"{100 * d['mc_se']:.1f} % | {d['mean']:.4f} | {d['sd']:.4f} | "
-                f"{d['median_width']:.4f} | {d.get('sd_ratio', float('nan')):.2f} |"
+                f"{d['median_width']:.4f} | {d.get('sd_ratio', float('nan')):.2f} | "
+                f"{100 * d.get('coverage_bias_corrected', float('nan')):.0f} % |"
             )
     (out / "fit_coverage.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -90,17 +90,16 @@ class FitResult:
 
 
 def _interval(model: Model, u_hat: np.ndarray, boot: np.ndarray) -> dict[str, Any]:
-    """Bias-corrected normal bootstrap intervals in internal coordinates, within the bounds.
+    """Normal bootstrap intervals û ± z·sd(u*) in internal coordinates, within the bounds.
 
-    (û − b) ± z·sd(u*) with the bootstrap bias b = mean(u*) − û: the least-squares estimate
-    on data clipped to [0, 1] is biased (by up to a third of its spread), and the refits of
-    the replicates, clipped alike, carry the same bias (``docs/fit.md``).
+    No bias correction: the bootstrap's estimate of the bias, mean(u*) − û, varies too much
+    from one data set to the next (the coverage study measured lower coverage with it,
+    ``docs/fit.md``).
     """
     lo_b, hi_b = model.bounds()
     sd = boot.std(axis=0, ddof=1)
-    centre = 2.0 * u_hat - boot.mean(axis=0)
-    lo = model.to_params(np.clip(centre - Z95 * sd, lo_b, hi_b))
-    hi = model.to_params(np.clip(centre + Z95 * sd, lo_b, hi_b))
+    lo = model.to_params(np.clip(u_hat - Z95 * sd, lo_b, hi_b))
+    hi = model.to_params(np.clip(u_hat + Z95 * sd, lo_b, hi_b))
     return {k: (lo[k], hi[k]) for k in lo}
 
 
