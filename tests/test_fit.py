@@ -62,10 +62,11 @@ def test_recovers_truth_from_noise_free_fv(clean, problem):
     assert all(ci is None for ci in res.ci95.values())
 
 
-#: Known gap (issue 13, open): the graded bootstrap intervals are too narrow; the coverage
-#: study (benchmarks/results/fit_coverage.md) measures 88 % (γ, ψ_A) and 70 % (S_r) for
-#: nominal 95 %, and this data set's ψ_A interval misses the truth.  Strict: the marker must
-#: go once the intervals are fixed.
+#: Known gap (issue 13, open): on this data set (noise seed 7) the graded ψ_A interval
+#: [0.408, 0.423] misses the truth 0.4 — its bootstrap sd (0.0038) is half the spread of the
+#: estimates over data sets (0.0072), and the coverage study (benchmarks/results/
+#: fit_coverage.md) has not yet shown 90–98 % for every graded parameter.  Strict: the marker
+#: must go once the intervals are fixed.
 _GRADED_CI_GAP = pytest.mark.xfail(
     strict=True, reason="graded 95 % intervals under-cover (fit_coverage.md); issue 13 open"
 )
