@@ -64,7 +64,7 @@ def test_recovers_truth_from_noise_free_fv(clean, problem):
 
 #: Known gap (issue 13, open): on this data set (noise seed 7) the graded ψ_A interval
 #: [0.408, 0.423] misses the truth 0.4 — its bootstrap sd (0.0038) is half the spread of the
-#: estimates over data sets (0.0072), and the coverage study (benchmarks/results/
+#: estimates over data sets (0.0082), and the coverage study (benchmarks/results/
 #: fit_coverage.md) has not yet shown 90–98 % for every graded parameter.  Strict: the marker
 #: must go once the intervals are fixed.
 _GRADED_CI_GAP = pytest.mark.xfail(
