@@ -90,7 +90,12 @@ class FitResult:
 
 
 def _interval(model: Model, u_hat: np.ndarray, boot: np.ndarray) -> dict[str, Any]:
-    """Normal bootstrap intervals û ± z·sd(u*) in internal coordinates, within the bounds."""
+    """Normal bootstrap intervals û ± z·sd(u*) in internal coordinates, within the bounds.
+
+    No bias correction: the bootstrap's estimate of the bias, mean(u*) − û, varies too much
+    from one data set to the next (the coverage study measured lower coverage with it,
+    ``docs/fit.md``).
+    """
     lo_b, hi_b = model.bounds()
     sd = boot.std(axis=0, ddof=1)
     lo = model.to_params(np.clip(u_hat - Z95 * sd, lo_b, hi_b))
@@ -160,7 +165,7 @@ def fit(
     check_identifiable(data, max(m.k for m in models))
     psi = prof.psi(data.z)
     total = sum(budget(m.k, n_grid, fine=False) for m in models)
-    fine = max(budget(m.k, n_grid) - budget(m.k, n_grid, fine=False) for m in models)
+    fine = max(budget(m.k, n_grid, n_boot=n_boot) - budget(m.k, n_grid, fine=False) for m in models)
     counter = Counter(total + fine, progress)
     fits = [(m, *fit_point(m, data.x, psi, data.phi, n_grid, counter)) for m in models]
     cands = [_candidate(m, u, rss, data.n) for m, u, rss in fits]
