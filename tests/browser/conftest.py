@@ -64,6 +64,7 @@ def serve_app(
         "--liveness",
         "--setup",
         "app/security.py",
+        "--warm",  # as deployed: the imports and a first build happen before /liveness
         "--allow-websocket-origin",
         f"127.0.0.1:{port}",
         *extra,

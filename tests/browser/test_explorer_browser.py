@@ -41,8 +41,10 @@ def marker(page: Any, x: str, y: str) -> tuple[float, float]:
 def open_scene(page: Any, url: str, query: str) -> Console:
     con = Console(page)
     page.set_viewport_size({"width": 1400, "height": 1000})
-    page.goto(f"{url}?{query}", wait_until="networkidle")
-    wait_for_bokeh(page)
+    # "load": the page and its scripts are in (the session's document is built before the
+    # page is sent, which takes long on a busy machine); then wait for the Bokeh documents
+    page.goto(f"{url}?{query}", wait_until="load", timeout=90_000)
+    wait_for_bokeh(page, 60_000)
     page.wait_for_timeout(500)
     return con
 
