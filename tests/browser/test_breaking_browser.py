@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 from .conftest import FIND_SOURCES_JS
 from .test_explorer_browser import open_scene, sources
@@ -10,10 +11,22 @@ from .test_explorer_browser import open_scene, sources
 pytestmark = pytest.mark.browser
 
 
+#: JavaScript predicate: ``d`` is the current-γ marker of the structure strip (one row: the
+#: marker at x = γ and its label "current γ = …", drawn by the scatter and the LabelSet).
+IS_MARKER_JS = "(d) => d.x.length === 1 && String(d.label[0]).startsWith('current γ = ')"
+
+
 def strip_gamma(page) -> float:
-    rows = [d for d in sources(page, "x", "y") if len(d["x"]) == 1 and set(d) == {"x", "y", "__id"}]
-    assert rows
-    return float(rows[0]["x"][0])
+    """γ of the current-γ marker on "structure against γ" (its label names the same γ)."""
+    rows = [
+        d
+        for d in sources(page, "x", "y", "label")
+        if len(d["x"]) == 1 and str(d["label"][0]).startswith("current γ = ")
+    ]
+    assert len(rows) == 1, rows
+    g = float(rows[0]["x"][0])
+    assert float(rows[0]["label"][0].removeprefix("current γ = ")) == pytest.approx(g, abs=5e-4)
+    return g
 
 
 def curve_times(page) -> list[float]:
@@ -31,17 +44,25 @@ def test_drag_gamma_across_Gamma_changes_structure(page, explorer_url):
     for i in range(handles.count()):  # the γ slider is the one that moves the strip marker
         handles.nth(i).focus()
         page.keyboard.press("ArrowRight")
-        page.wait_for_timeout(400)
-        if abs(strip_gamma(page) - 0.715) > 1e-9:
+        try:  # the marker follows within a round trip to the server, or this is not γ
+            page.wait_for_function(
+                "([js, is]) => eval(js)(['x', 'y', 'label']).some("
+                "d => eval(is)(d) && Math.abs(d.x[0] - 0.715) > 1e-9)",
+                arg=[FIND_SOURCES_JS, IS_MARKER_JS],
+                timeout=10000,
+            )
             break
-        page.keyboard.press("ArrowLeft")
+        except PlaywrightTimeout:
+            page.keyboard.press("ArrowLeft")
+    assert strip_gamma(page) == pytest.approx(0.72)
     for _ in range(3):  # 0.72 → 0.735, across Γ = 0.7236
         page.keyboard.press("ArrowRight")
     page.wait_for_function(
-        "(js) => eval(js)(['x', 'y']).some(d => d.x.length === 1 && d.x[0] > 0.73)",
-        arg=FIND_SOURCES_JS,
+        "([js, is]) => eval(js)(['x', 'y', 'label']).some(d => eval(is)(d) && d.x[0] > 0.73)",
+        arg=[FIND_SOURCES_JS, IS_MARKER_JS],
         timeout=20000,
     )
+    assert strip_gamma(page) == pytest.approx(0.735)
     page.get_by_text("lens-tail (Γ < γ ≤ 1").first.wait_for(timeout=20000)
     # after the release the fig. 16 curve is redrawn for the new wave (the drag skips it)
     page.wait_for_function(
