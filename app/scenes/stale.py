@@ -102,7 +102,11 @@ class StaleMarks:
 
     def _on_progress(self, gen: int, frac: float) -> None:
         super()._on_progress(gen, frac)  # type: ignore[misc]
-        if self._badge().state != "computing" or not self._badge().visible:
+        # the worker thread: only read an existing badge; building it adds models to the
+        # figures, which only the document's own tick may do (a served session refuses
+        # changes from another thread, and the run would end as "cancelled")
+        badge = getattr(self, "_stale_badge", None)
+        if badge is None or badge.state != "computing" or not badge.visible:
             self._schedule(partial(self._mark, gen, "computing"))  # type: ignore[attr-defined]
 
     def _on_cancel(self, gen: int) -> None:

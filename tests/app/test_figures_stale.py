@@ -75,3 +75,44 @@ def test_cone_run_says_its_Q_and_buttons_wrap():
 
     row = parent_of(s.cancel_button, s.main())
     assert isinstance(row, pn.FlexBox) and s.run_button in row.objects
+
+
+def _doc_changes_by_thread(scene):
+    """Put the scene's figures in a Document; return the list of threads that change it."""
+    import threading
+
+    from bokeh.document import Document
+
+    doc = Document()
+    for fig in scene.figures:
+        doc.add_root(fig)
+    threads: list[threading.Thread] = []
+    doc.on_change(lambda event: threads.append(threading.current_thread()))
+    return threads
+
+
+def test_worker_callbacks_never_change_the_figures_themselves():
+    """Run callbacks come from a worker thread: they schedule, the document's tick draws.
+
+    A served session refuses a model change from another thread (Bokeh raises), which
+    ended every browser run as "Simulation cancelled." when the first progress report
+    built the stale badge (new labels on the figures) in the worker.  Here the scene's
+    ``_schedule`` queues the work for this (the document's) thread, as the server's
+    next-tick callbacks do.
+    """
+    import threading
+
+    s = ConeScene(Controls())
+    s.activate()
+    s.param.update(Q=17.5, sim_T=1.0, sim_n=60)
+    threads = _doc_changes_by_thread(s)
+    queued: list = []
+    s._schedule = queued.append  # the document's next ticks
+    s.run_simulation()
+    assert s.wait(60)
+    assert not [t for t in threads if t is not threading.main_thread()]
+    assert queued  # progress, badge and result were handed to the document's thread
+    for fn in queued:
+        fn()
+    assert "mass error" in s.status.object and "Q = 17.5 cm³/s" in s.status.object
+    assert len(s._badge().labels) == len(s.stale_figures()) and not s._badge().visible
