@@ -1,7 +1,8 @@
 """Real-browser tests of the cone scene: a short simulation runs, finishes and is plotted.
 
 The page is the real ``panel serve app`` (fixture ``explorer_url``) opened on the cone tab with
-``?scene=cone&sim_T=2&sim_n=80&Q=25`` (the scene's URL parameters).  The plotted data are read
+``?scene=cone&cone.sim_T=2&cone.sim_n=80&cone.Q=25`` (the scene's own URL keys are
+``cone.<name>``, docs/url.md).  The plotted data are read
 back from BokehJS and compared with ``segcore``.
 """
 
@@ -24,9 +25,11 @@ def _open(page: Any, url: str, query: str) -> list[str]:
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     page.on("pageerror", lambda e: errors.append(f"pageerror: {e}"))
     page.set_viewport_size({"width": 1400, "height": 1000})
-    page.goto(f"{url}?{query}", wait_until="networkidle")
-    wait_for_bokeh(page)
+    page.goto(f"{url}?{query}", wait_until="load", timeout=90_000)
+    wait_for_bokeh(page, 60_000)
     page.get_by_text("No simulation yet.").wait_for(timeout=60_000)
+    # every key of the query was taken (an ignored key would leave its default on screen)
+    assert page.get_by_text("Ignored URL parameters").count() == 0
     return errors
 
 
@@ -35,7 +38,7 @@ def _sources(page: Any, *cols: str) -> list[dict[str, Any]]:
 
 
 def test_cone_short_simulation_runs_in_browser(page, explorer_url):
-    errors = _open(page, explorer_url, "scene=cone&sim_T=2&sim_n=80&Q=25")
+    errors = _open(page, explorer_url, "scene=cone&cone.sim_T=2&cone.sim_n=80&cone.Q=25")
     # the steady profile (5.59a) for the URL's Q is on screen
     steady = [d for d in _sources(page, "r", "h", "u", "Fr") if len(d["r"]) > 100]
     assert steady
@@ -56,7 +59,7 @@ def test_cone_short_simulation_runs_in_browser(page, explorer_url):
 
 
 def test_cone_cancel_in_browser(page, explorer_url):
-    errors = _open(page, explorer_url, "scene=cone&sim_T=40&sim_n=600&Q=30")
+    errors = _open(page, explorer_url, "scene=cone&cone.sim_T=40&cone.sim_n=600&cone.Q=30")
     page.get_by_role("button", name="Run simulation").click()
     page.get_by_text("Running Q = 30").wait_for(timeout=30_000)
     page.get_by_role("button", name="Cancel").click()

@@ -22,10 +22,15 @@ def test_solver_lab_run_in_browser(page, explorer_url):
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     page.on("pageerror", lambda e: errors.append(f"pageerror: {e}"))
     page.set_viewport_size({"width": 1400, "height": 1000})
-    q = "scene=solver-lab&problem=homogeneous&gamma=0.9&value=0.8&Sr=0.5&xi=4&n=300"
-    page.goto(f"{explorer_url}?{q}", wait_until="networkidle")
-    wait_for_bokeh(page)
+    # the scene's own URL keys are solver-lab.<name> (docs/url.md)
+    q = (
+        "scene=solver-lab&solver-lab.problem=homogeneous&solver-lab.gamma=0.9"
+        "&solver-lab.value=0.8&solver-lab.Sr=0.5&solver-lab.xi=4&solver-lab.n=300"
+    )
+    page.goto(f"{explorer_url}?{q}", wait_until="load", timeout=90_000)
+    wait_for_bokeh(page, 60_000)
     page.get_by_text("Done").first.wait_for(timeout=90_000)
+    assert page.get_by_text("Ignored URL parameters").count() == 0  # every key was taken
     srcs = page.evaluate(FIND_SOURCES_JS, ["psi", "phi", "exact", "err"])
     srcs = [d for d in srcs if len(d["psi"]) == 300]
     assert srcs, "the profile did not reach the browser"
