@@ -31,6 +31,10 @@ CHROMIUM_ARGS = [
     "--no-first-run",
 ]
 
+#: Seconds ``panel serve --warm`` may take to answer /liveness: the imports and one full
+#: build of the page happen first (a minute or more on a busy 2-core machine).
+STARTUP_S = 240
+
 
 @pytest.fixture(scope="session")
 def browser_type_launch_args(browser_type_launch_args: dict[str, Any]) -> dict[str, Any]:
@@ -72,7 +76,7 @@ def serve_app(
     proc = subprocess.Popen(
         argv, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
     )
-    deadline = time.monotonic() + 90
+    deadline = time.monotonic() + STARTUP_S
     while time.monotonic() < deadline:
         if proc.poll() is not None:
             raise RuntimeError(f"panel serve exited with {proc.returncode}")
@@ -83,7 +87,7 @@ def serve_app(
         except OSError:
             time.sleep(0.3)
     proc.terminate()
-    raise RuntimeError("panel serve did not answer /liveness within 90 s")
+    raise RuntimeError(f"panel serve did not answer /liveness within {STARTUP_S} s")
 
 
 def stop(proc: subprocess.Popen[bytes]) -> None:
