@@ -16,6 +16,10 @@ Gajjar *et al.* (2016), *J. Fluid Mech.* 794.  This module only holds static sty
   displayed equation wider than a phone scrolls inside its own box.
 - :data:`TABS_CSS` goes into the scene tabs' own shadow root: the tab headers wrap onto a
   second line instead of scrolling out of sight.
+- :data:`PLOT_CSS` goes into every Bokeh pane: nothing of a figure reaches beyond its box
+  sideways.  A typeset title longer than the figure (projector mode, two plots per row) is
+  painted clipped by the canvas, but the title's layout box and the toolbar after it stick
+  out and would make the page scroll sideways.
 
 Projector mode is switched by the class :data:`PROJECTOR_CLASS` on ``<html>``
 (see :class:`app.page.PageBridge`).
@@ -34,6 +38,7 @@ __all__ = [
     "ROW_CSS",
     "LAYOUT_CSS",
     "TABS_CSS",
+    "PLOT_CSS",
     "ExplorerDesign",
     "PROJECTOR_CLASS",
     "PROJECTOR_SCALE",
@@ -131,6 +136,13 @@ ROW_CSS = f"""
 """
 
 
+#: Inside every Bokeh pane: a figure's parts (a title's box wider than the figure, the
+#: toolbar after it) never widen the page; vertically nothing is clipped (tooltips, menus).
+PLOT_CSS = """
+:host { overflow-x: clip !important; overflow-y: visible !important; }
+"""
+
+
 class ExplorerDesign(pn.theme.Bootstrap):
     """Panel's Bootstrap design plus :data:`SHADOW_CSS` in every component."""
 
@@ -139,4 +151,5 @@ class ExplorerDesign(pn.theme.Bootstrap):
         ListPanel: {"stylesheets": [Inherit, LAYOUT_CSS]},
         pn.Tabs: {"stylesheets": [Inherit, LAYOUT_CSS]},
         pn.Row: {"stylesheets": [Inherit, ROW_CSS]},
+        pn.pane.Bokeh: {"stylesheets": [Inherit, PLOT_CSS]},
     }
