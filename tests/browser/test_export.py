@@ -2,16 +2,20 @@
 
 Headless Chromium must receive each file (``page.expect_download``).  The PNG must decode
 at the plot's size in device pixels (its IHDR width/height against the plot's CSS px ×
-``devicePixelRatio``), the SVG must parse as XML and hold the plot's paths, a CSV must
-parse with its parameter header, and "copy link" must put the page address on the
+``devicePixelRatio``), the SVG must parse as XML and hold the plot's paths and its typeset
+axis label (BokehJS embeds each MathJax label as a nested SVG ``<image>``: glyph outlines
+whose ``data-c`` attributes name the characters), a CSV must parse with its parameter header, and "copy link" must put the page address on the
 clipboard.
 """
 
 from __future__ import annotations
 
+import base64
 import csv
 import io
 import struct
+import unicodedata
+import urllib.parse
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -39,6 +43,41 @@ def png_size(data: bytes) -> tuple[int, int]:
     assert data[:8] == b"\x89PNG\r\n\x1a\n", data[:8]
     assert data[12:16] == b"IHDR"
     return struct.unpack(">II", data[16:24])
+
+
+XLINK = "{http://www.w3.org/1999/xlink}href"
+
+
+def math_texts(root: ET.Element) -> list[str]:
+    """The texts typeset in the SVG's embedded MathJax images (one string per image).
+
+    Each ``<image href="data:image/svg+xml,…">`` is decoded and parsed; every glyph
+    reference (``<use data-c="1D6FE" xlink:href="#…">``) must point at an outline in the
+    image's ``<defs>`` (non-empty unless a space), and the ``data-c`` code points spell the
+    text (NFKC: 𝛾 → γ, no-break space → space).
+    """
+    out = []
+    for el in root.iter():
+        href = el.get("href") or el.get(XLINK) or ""
+        if not (el.tag.endswith("image") and href.startswith("data:image/svg+xml")):
+            continue
+        head, body = href.split(",", 1)
+        raw = base64.b64decode(body) if head.endswith(";base64") else urllib.parse.unquote(body)
+        inner = ET.fromstring(raw)
+        outline = {e.get("id"): e.get("d", "") for e in inner.iter() if e.tag.endswith("path")}
+        chars = []
+        for e in inner.iter():
+            code = e.get("data-c")
+            if code is None:
+                continue
+            char = chr(int(code, 16))
+            ref = e.get(XLINK) or e.get("href")
+            if ref is not None:  # the glyph's outline is in the file (empty for a space)
+                assert ref.startswith("#") and ref[1:] in outline, ref
+                assert outline[ref[1:]].strip() or char.isspace(), ref
+            chars.append(char)
+        out.append(" ".join(unicodedata.normalize("NFKC", "".join(chars)).split()))
+    return out
 
 
 def download(page, locator, tmp_path: Path) -> tuple[str, bytes]:
@@ -77,8 +116,9 @@ def test_png_svg_csv_downloads_and_copy_link(browser, explorer_url, tmp_path):
         assert (round(float(root.get("width"))), round(float(root.get("height")))) in css
         paths = [e for e in root.iter() if e.tag.endswith("path")]
         assert len(paths) >= 10  # axes, grid, curves of the phase diagram
-        texts = "".join(e.text or "" for e in root.iter() if e.tag.endswith("text"))
-        assert "γ" in texts  # the axis label is in the vector file
+        # the typeset x-axis label is in the vector file (outlines + character codes)
+        labels = math_texts(root)
+        assert "γ (flux asymmetry, dimensionless)" in labels, labels
 
         name, data = download(page, page.get_by_role("button", name="(ξ, ψ) lines (CSV)"), tmp_path)
         assert name.endswith(".csv")
