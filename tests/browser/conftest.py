@@ -34,6 +34,9 @@ CHROMIUM_ARGS = [
 #: Seconds ``panel serve --warm`` may take to answer /liveness: the imports and one full
 #: build of the page happen first (a minute or more on a busy 2-core machine).
 STARTUP_S = 240
+#: Milliseconds a page may take to arrive: the server builds the whole session document
+#: before it sends the page (seconds on a quiet machine, over a minute on a busy one).
+PAGE_LOAD_MS = 180_000
 
 
 @pytest.fixture(scope="session")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .conftest import wait_for_bokeh
+from .conftest import PAGE_LOAD_MS, wait_for_bokeh
 
 #: A phone as in issue 10: 390 × 844 CSS px at 3 device pixels per px, touch, mobile UA.
 PHONE = {
@@ -67,7 +67,7 @@ def plot_boxes(page: Any) -> list[dict[str, float]]:
     return [b for b in boxes(page, ".bk-Figure") if b["width"] > 50 and b["height"] > 50]
 
 
-def goto(page: Any, url: str, timeout_ms: int = 90000) -> None:
+def goto(page: Any, url: str, timeout_ms: int = PAGE_LOAD_MS) -> None:
     """Open ``url`` and wait until the Bokeh documents exist and a plot is laid out."""
     page.goto(url, wait_until="load", timeout=timeout_ms)
     wait_for_bokeh(page, timeout_ms)

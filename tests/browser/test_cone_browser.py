@@ -15,7 +15,7 @@ import pytest
 
 from segcore.cone.steady import SteadyCone
 
-from .conftest import FIND_SOURCES_JS, wait_for_bokeh
+from .conftest import FIND_SOURCES_JS, PAGE_LOAD_MS, wait_for_bokeh
 
 pytestmark = pytest.mark.browser
 
@@ -25,7 +25,7 @@ def _open(page: Any, url: str, query: str) -> list[str]:
     page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     page.on("pageerror", lambda e: errors.append(f"pageerror: {e}"))
     page.set_viewport_size({"width": 1400, "height": 1000})
-    page.goto(f"{url}?{query}", wait_until="load", timeout=90_000)
+    page.goto(f"{url}?{query}", wait_until="load", timeout=PAGE_LOAD_MS)
     wait_for_bokeh(page, 60_000)
     page.get_by_text("No simulation yet.").wait_for(timeout=60_000)
     # every key of the query was taken (an ignored key would leave its default on screen)

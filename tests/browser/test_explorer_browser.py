@@ -13,7 +13,7 @@ from typing import Any
 
 import pytest
 
-from .conftest import FIND_SOURCES_JS, IMAGE_SUMS_JS, wait_for_bokeh
+from .conftest import FIND_SOURCES_JS, IMAGE_SUMS_JS, PAGE_LOAD_MS, wait_for_bokeh
 
 pytestmark = pytest.mark.browser
 
@@ -43,7 +43,7 @@ def open_scene(page: Any, url: str, query: str) -> Console:
     page.set_viewport_size({"width": 1400, "height": 1000})
     # "load": the page and its scripts are in (the session's document is built before the
     # page is sent, which takes long on a busy machine); then wait for the Bokeh documents
-    page.goto(f"{url}?{query}", wait_until="load", timeout=90_000)
+    page.goto(f"{url}?{query}", wait_until="load", timeout=PAGE_LOAD_MS)
     wait_for_bokeh(page, 60_000)
     page.wait_for_timeout(500)
     return con

@@ -12,7 +12,7 @@ import pytest
 
 from segcore.numerics.problems import run_problem
 
-from .conftest import FIND_SOURCES_JS, wait_for_bokeh
+from .conftest import FIND_SOURCES_JS, PAGE_LOAD_MS, wait_for_bokeh
 
 pytestmark = pytest.mark.browser
 
@@ -27,7 +27,7 @@ def test_solver_lab_run_in_browser(page, explorer_url):
         "scene=solver-lab&solver-lab.problem=homogeneous&solver-lab.gamma=0.9"
         "&solver-lab.value=0.8&solver-lab.Sr=0.5&solver-lab.xi=4&solver-lab.n=300"
     )
-    page.goto(f"{explorer_url}?{q}", wait_until="load", timeout=90_000)
+    page.goto(f"{explorer_url}?{q}", wait_until="load", timeout=PAGE_LOAD_MS)
     wait_for_bokeh(page, 60_000)
     page.get_by_text("Done").first.wait_for(timeout=90_000)
     assert page.get_by_text("Ignored URL parameters").count() == 0  # every key was taken
