@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import pytest
 
-from .conftest import wait_for_bokeh
+from .conftest import PAGE_LOAD_MS, wait_for_bokeh
 
 pytestmark = pytest.mark.browser
 
@@ -67,7 +67,7 @@ def test_slider_steps_repaint_only_overlays(page, explorer_url, query, handle, n
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
     page.set_viewport_size({"width": 1400, "height": 1000})
-    page.goto(f"{explorer_url}?{query}", wait_until="networkidle")
+    page.goto(f"{explorer_url}?{query}", wait_until="load", timeout=PAGE_LOAD_MS)
     wait_for_bokeh(page)
     # the first paints, deferred text, the URL and MathJax's typesetting of the TeX labels
     # (a late full paint of each figure) have settled
@@ -108,7 +108,11 @@ UNPACKED_JS = """() => {
 def test_packed_feature_lines_unpack_per_kind_in_the_browser(page, explorer_url):
     """Each kind's row of the packed multi-line is its own slice (styles stay per kind)."""
     page.set_viewport_size({"width": 1400, "height": 1000})
-    page.goto(f"{explorer_url}?scene=graded&gamma=0.9&psiA=0.5&Sr=0.5", wait_until="networkidle")
+    page.goto(
+        f"{explorer_url}?scene=graded&gamma=0.9&psiA=0.5&Sr=0.5",
+        wait_until="load",
+        timeout=PAGE_LOAD_MS,
+    )
     wait_for_bokeh(page)
     page.wait_for_timeout(1500)
     layers = page.evaluate(UNPACKED_JS)
@@ -165,7 +169,7 @@ def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query
     shots = []
     for url, fixed in ((explorer_url, [True, True]), (unfixed_url, [False, False])):
         page.set_viewport_size({"width": 1400, "height": 1000})
-        page.goto(f"{url}?{query}", wait_until="networkidle")
+        page.goto(f"{url}?{query}", wait_until="load", timeout=PAGE_LOAD_MS)
         wait_for_bokeh(page)
         page.wait_for_timeout(6000)  # MathJax has typeset the TeX labels
         assert page.evaluate(FIXED_JS) == fixed
