@@ -14,6 +14,9 @@ installed package.
 Admission control: a process holds at most ``SEGCORE_EXPLORER_MAX_SESSIONS`` sessions (see
 :mod:`app.pool`); the next visitor gets a short "busy, retry shortly" page instead of a
 stalled server.  A bad serving setting in the environment gives a page naming it.
+
+The session is built on a worker thread, not on the server's event loop (:mod:`app.serving`,
+installed by the setup script), with the document's model graph recomputed once.
 """
 
 from __future__ import annotations
@@ -56,5 +59,9 @@ if _refused is not None:
         title="segcore explorer · busy"
     )
 else:
-    install_paint_fix(pn.state.curdoc)
-    Explorer().template().servable(title="segcore explorer")
+    _doc = pn.state.curdoc
+    install_paint_fix(_doc)
+    # One recomputation of the document's model graph instead of one per root and per
+    # JS callback attached while the page is laid out (seconds each: docs/hosting.md)
+    with _doc.models.freeze():
+        Explorer().template().servable(title="segcore explorer")

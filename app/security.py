@@ -1,4 +1,7 @@
-"""Security headers on every HTTP response of ``panel serve app --setup app/security.py``.
+"""Server setup of ``panel serve app --setup app/security.py``: security headers, off-loop sessions.
+
+Sessions are built on a worker thread, not on the event loop (:mod:`app.serving`,
+installed at the end of this script; docs/hosting.md, "Serving a classroom").
 
 Bokeh and Panel have no option for response headers, so this setup script (Panel's
 ``--setup``, run in the server process before the server starts) adds a Tornado
@@ -52,27 +55,53 @@ class SecurityHeaders(OutputTransform):
         return status_code, headers, chunk
 
 
+def _ensure(tornado: Any) -> None:
+    transforms = getattr(tornado, "transforms", None)
+    if transforms is not None and SecurityHeaders not in transforms:
+        transforms.append(SecurityHeaders)
+
+
 def install() -> None:
-    """Add :class:`SecurityHeaders` to every Bokeh Tornado application (idempotent)."""
+    """Add :class:`SecurityHeaders` to every Bokeh Tornado application (idempotent).
+
+    The transform is added when a server takes its first request (``start_request``), so it
+    reaches servers created before this script ran too: with ``--num-procs`` > 1, Panel runs
+    the setup script in each forked process after its server exists.
+    """
     from bokeh.server.tornado import BokehTornado
 
     if not getattr(BokehTornado, "_security_headers", False):
-        original = BokehTornado.__init__
+        original = BokehTornado.start_request
 
-        def __init__(self: BokehTornado, *args: Any, **kwargs: Any) -> None:
-            original(self, *args, **kwargs)
-            if SecurityHeaders not in self.transforms:
-                self.transforms.append(SecurityHeaders)
+        def start_request(self: BokehTornado, *args: Any, **kwargs: Any) -> Any:
+            _ensure(self)
+            return original(self, *args, **kwargs)
 
-        BokehTornado.__init__ = __init__  # type: ignore[method-assign]
+        BokehTornado.start_request = start_request  # type: ignore[method-assign]
         BokehTornado._security_headers = True  # type: ignore[attr-defined]
-    # with --num-procs > 1 the setup runs after the applications exist
-    from panel.io.state import state
 
-    for app in list(getattr(state, "_server_config", {})):
-        transforms = getattr(app, "transforms", None)
-        if transforms is not None and SecurityHeaders not in transforms:
-            transforms.append(SecurityHeaders)
+
+def _install_serving() -> None:
+    """Build sessions off the event loop (:mod:`app.serving`, loaded from beside this file).
+
+    Panel runs this script as a plain module (not as part of the ``app`` package), so the
+    sibling module is loaded by its path.
+    """
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    name = "segcore_explorer_serving"
+    module = sys.modules.get(name)
+    if module is None:
+        path = Path(__file__).resolve().with_name("serving.py")
+        spec = importlib.util.spec_from_file_location(name, path)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    module.install()
 
 
 install()
+_install_serving()

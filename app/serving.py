@@ -1,0 +1,132 @@
+"""Sessions of the explorer are built off the server's event loop.
+
+The explorer (Gajjar & Gray 2014, *J. Fluid Mech.* 757; Gajjar *et al.* 2016,
+*J. Fluid Mech.* 794) is served by ``panel serve app``, a Bokeh *directory* application.
+Bokeh runs the document initialization of a directory or script application on the event
+loop thread (its code runner patches ``sys.path`` and ``sys.argv`` while it runs), and a
+new session of the explorer takes seconds of Python to build (figures, widgets, the page's
+Bokeh models).  While one builds, the loop answers nothing: not ``/liveness``, not the
+slider updates of the sessions already open.
+
+Bokeh hands the initialization of any other kind of application to a worker thread
+(``asyncio.to_thread``, the loop's bounded default executor, Panel's pool under
+``--num-threads``).  :class:`OffLoopHandler` wraps the directory handler so that the
+explorer's sessions qualify: it delegates everything to the wrapped handler and runs its
+``modify_document`` under one process-wide lock, so that at most one session is built at a
+time per process and the code runner's process-global patches never overlap.  The loop
+then only switches between threads (the GIL's switch interval, 5 ms) while a session is
+being built, and stays responsive.
+
+:func:`install` is called from the server setup script (``--setup app/security.py``).
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+from bokeh.application.handlers.code import CodeHandler
+from bokeh.application.handlers.directory import DirectoryHandler
+from bokeh.application.handlers.handler import Handler
+
+__all__ = ["OffLoopHandler", "BUILD_LOCK", "wrap_application", "install"]
+
+#: One session build at a time per server process (the code runner patches process globals).
+BUILD_LOCK = threading.RLock()
+
+
+class OffLoopHandler(Handler):
+    """A directory or script handler whose documents Bokeh may build on a worker thread.
+
+    Parameters
+    ----------
+    inner
+        The handler made by ``panel serve`` (a ``DirectoryHandler`` or ``CodeHandler``).
+    """
+
+    def __init__(self, inner: Handler) -> None:
+        super().__init__()
+        self.inner = inner
+
+    def modify_document(self, doc: Any) -> None:
+        """Build the session's document with the wrapped handler (one build at a time)."""
+        with BUILD_LOCK:
+            self.inner.modify_document(doc)
+
+    # everything else is the wrapped handler's ------------------------------------------
+    @property
+    def error(self) -> str | None:
+        return self.inner.error
+
+    @property
+    def error_detail(self) -> str | None:
+        return self.inner.error_detail
+
+    @property
+    def failed(self) -> bool:
+        return self.inner.failed
+
+    @property
+    def safe_to_fork(self) -> bool:
+        return self.inner.safe_to_fork
+
+    def on_server_loaded(self, server_context: Any) -> None:
+        return self.inner.on_server_loaded(server_context)
+
+    def on_server_unloaded(self, server_context: Any) -> None:
+        return self.inner.on_server_unloaded(server_context)
+
+    async def on_session_created(self, session_context: Any) -> None:
+        return await self.inner.on_session_created(session_context)
+
+    async def on_session_destroyed(self, session_context: Any) -> None:
+        return await self.inner.on_session_destroyed(session_context)
+
+    def process_request(self, request: Any) -> dict[str, Any]:
+        return self.inner.process_request(request)
+
+    def static_path(self) -> str | None:
+        return self.inner.static_path()
+
+    def url_path(self) -> str | None:
+        return self.inner.url_path()
+
+    def __getattr__(self, name: str) -> Any:  # e.g. _runner, _package of the wrapped one
+        if name == "inner":
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
+
+def wrap_application(application: Any) -> int:
+    """Wrap the code/directory handlers of a Bokeh ``Application``; returns how many."""
+    handlers = getattr(application, "_handlers", None)
+    if handlers is None:
+        return 0
+    n = 0
+    for i, h in enumerate(handlers):
+        if isinstance(h, (CodeHandler, DirectoryHandler)):
+            handlers[i] = OffLoopHandler(h)
+            n += 1
+    return n
+
+
+def install() -> None:
+    """Wrap the application of every session that a Bokeh server of this process creates.
+
+    Idempotent.  The wrapping happens when a session's document is about to be initialized
+    (``ApplicationContext._initialize_document_async``), so it reaches applications created
+    before this ran too: with ``--num-procs`` > 1, Panel runs the setup script in each forked
+    process after its server exists.
+    """
+    from bokeh.server.contexts import ApplicationContext
+
+    if getattr(ApplicationContext, "_off_loop_sessions", False):
+        return
+    original = ApplicationContext._initialize_document_async
+
+    async def _initialize_document_async(self: ApplicationContext, doc: Any) -> None:
+        wrap_application(self.application)
+        await original(self, doc)
+
+    ApplicationContext._initialize_document_async = _initialize_document_async  # type: ignore[method-assign]
+    ApplicationContext._off_loop_sessions = True  # type: ignore[attr-defined]
