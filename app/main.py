@@ -21,6 +21,8 @@ installed by the setup script), with the document's model graph recomputed once.
 
 from __future__ import annotations
 
+import contextlib
+
 import panel as pn
 
 from .pool import SESSIONS, env_int, get_pool, session_owner
@@ -63,5 +65,5 @@ else:
     install_paint_fix(_doc)
     # One recomputation of the document's model graph instead of one per root and per
     # JS callback attached while the page is laid out (seconds each: docs/hosting.md)
-    with _doc.models.freeze():
+    with _doc.models.freeze() if _doc is not None else contextlib.nullcontext():
         Explorer().template().servable(title="segcore explorer")

@@ -29,7 +29,7 @@ from bokeh.application.handlers.code import CodeHandler
 from bokeh.application.handlers.directory import DirectoryHandler
 from bokeh.application.handlers.handler import Handler
 
-__all__ = ["OffLoopHandler", "BUILD_LOCK", "wrap_application", "install"]
+__all__ = ["OffLoopHandler", "BUILD_LOCK", "wrap_application", "install", "uninstall"]
 
 #: One session build at a time per server process (the code runner patches process globals).
 BUILD_LOCK = threading.RLock()
@@ -129,4 +129,14 @@ def install() -> None:
         await original(self, doc)
 
     ApplicationContext._initialize_document_async = _initialize_document_async  # type: ignore[method-assign]
-    ApplicationContext._off_loop_sessions = True  # type: ignore[attr-defined]
+    ApplicationContext._off_loop_sessions = original  # type: ignore[attr-defined]
+
+
+def uninstall() -> None:
+    """Undo :func:`install` for sessions created from now on (tests)."""
+    from bokeh.server.contexts import ApplicationContext
+
+    original = getattr(ApplicationContext, "_off_loop_sessions", None)
+    if original:
+        ApplicationContext._initialize_document_async = original  # type: ignore[method-assign]
+        del ApplicationContext._off_loop_sessions

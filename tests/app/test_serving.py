@@ -1,0 +1,97 @@
+"""Sessions are built on a worker thread, one at a time per process (``app/serving.py``).
+
+A small directory application (written into ``tmp_path``) records the thread that builds
+each session's document and when; the Bokeh ``ApplicationContext`` that ``panel serve``
+uses creates the sessions.  Without :func:`app.serving.install`, Bokeh builds directory
+applications on the event loop's thread (checked too, so the test sees the difference).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+from pathlib import Path
+
+import pytest
+
+from app import serving
+
+MAIN = """
+import threading, time
+from bokeh.io import curdoc
+from bokeh.models import Div
+t0 = time.monotonic()
+time.sleep(0.2)
+curdoc().add_root(Div(text="x"))
+curdoc().title = "%d %r %r" % (threading.get_ident(), t0, time.monotonic())
+"""
+
+
+def _context(tmp_path: Path):
+    from bokeh.server.contexts import ApplicationContext
+    from panel.io.application import build_single_handler_application
+
+    (tmp_path / "main.py").write_text(MAIN)
+    application = build_single_handler_application(str(tmp_path))
+    return ApplicationContext(application, url="/t")
+
+
+async def _sessions(ctx, n: int) -> list[tuple[int, float, float]]:
+    loop = asyncio.get_running_loop()
+    ctx._loop = loop  # as the server's ApplicationContext has
+    sessions = await asyncio.gather(*(ctx.create_session_if_needed(f"s{i}") for i in range(n)))
+    out = []
+    for s in sessions:
+        ident, t0, t1 = s.document.title.split()
+        out.append((int(ident), float(t0), float(t1)))
+    return out
+
+
+def _run(ctx, n: int) -> tuple[int, list[tuple[int, float, float]]]:
+    async def main():
+        return threading.get_ident(), await _sessions(ctx, n)
+
+    return asyncio.run(main())
+
+
+@pytest.fixture
+def uninstalled():
+    """No off-loop wrapping before and after the test (the setup script may have run)."""
+    serving.uninstall()
+    yield
+    serving.uninstall()
+
+
+def test_without_install_the_loop_builds(tmp_path, uninstalled):
+    loop_thread, built = _run(_context(tmp_path), 1)
+    assert built[0][0] == loop_thread
+
+
+def test_install_builds_off_loop_one_at_a_time(tmp_path, uninstalled):
+    serving.install()
+    serving.install()  # idempotent: wrapped once
+    ctx = _context(tmp_path)
+    loop_thread, built = _run(ctx, 3)
+    assert all(ident != loop_thread for ident, _, _ in built)
+    spans = sorted((t0, t1) for _, t0, t1 in built)
+    assert all(a[1] <= b[0] for a, b in zip(spans[:-1], spans[1:], strict=True)), (
+        spans
+    )  # never overlapping
+    handlers = ctx.application.handlers
+    assert sum(isinstance(h, serving.OffLoopHandler) for h in handlers) == 1
+    assert not any(
+        isinstance(h.inner, serving.OffLoopHandler) for h in handlers if hasattr(h, "inner")
+    )
+    assert ctx._can_initialize_document_in_worker()
+
+
+def test_wrapper_delegates(tmp_path):
+    from bokeh.application.handlers.directory import DirectoryHandler
+
+    (tmp_path / "main.py").write_text(MAIN)
+    (tmp_path / "static").mkdir()
+    inner = DirectoryHandler(filename=str(tmp_path))
+    h = serving.OffLoopHandler(inner)
+    assert h.static_path() == inner.static_path() == str(tmp_path / "static")
+    assert h.url_path() == inner.url_path()
+    assert (h.failed, h.error, h.safe_to_fork) == (inner.failed, inner.error, inner.safe_to_fork)
