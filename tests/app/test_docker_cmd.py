@@ -4,9 +4,9 @@ No Docker engine runs here, so this test parses the Dockerfile, checks the image
 (python:3.12-slim, a non-root USER, pinned requirements, a HEALTHCHECK on /liveness, the
 serving flags and settings of docs/hosting.md), then starts the CMD's argv unchanged from the
 project root (the image's WORKDIR layout) with the image's ENV and checks that ``/liveness``
-and the app page answer 200 on 127.0.0.1:5006, and that a full server answers with the
-"busy" page (the session cap lowered to 1 as ``docker run -e`` would).  If port 5006 is taken the
-test fails with a clear message instead of silently serving somewhere else.
+and the app page answer 200 on 127.0.0.1 (on a free loopback port instead of 0.0.0.0:5006, the one change),
+that every server process sends the security headers, and that a full server answers with
+the "busy" page (the session cap lowered to 1 as ``docker run -e`` would).
 """
 
 from __future__ import annotations
@@ -106,19 +106,21 @@ def _page(url: str) -> tuple[int, str]:
         return r.status, r.read().decode(errors="replace")
 
 
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
 def test_cmd_serves_liveness_and_app():
     argv = cmd_argv()
-    port = int(argv[argv.index("--port") + 1])
+    assert argv[argv.index("--port") + 1] == "5006"
+    # the CMD unchanged but for the port (a free one) and the websocket origin that names it
+    port = _free_port()
+    argv[argv.index("--port") + 1] = str(port)
+    argv[argv.index("--allow-websocket-origin") + 1] = f"localhost:{port}"
+    argv[argv.index("--address") + 1] = "127.0.0.1"  # loopback only
     procs = int(argv[argv.index("--num-procs") + 1]) if "--num-procs" in argv else 1
-    with socket.socket() as s:
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        try:
-            s.bind(("127.0.0.1", port))
-        except OSError:
-            pytest.fail(
-                f"port {port} (from the Dockerfile CMD) is busy on 127.0.0.1; stop whatever "
-                f"listens there and rerun — the test runs the CMD unchanged and will not move it"
-            )
     env = dict(os.environ)
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     env.pop("BOKEH_ALLOW_WS_ORIGIN", None)
@@ -146,6 +148,12 @@ def test_cmd_serves_liveness_and_app():
             except OSError:
                 time.sleep(0.5)
         assert status == 200
+        # the setup script's headers on every process of --num-procs (requests spread)
+        from app.security import HEADERS
+
+        for _ in range(4 * procs):
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}/liveness", timeout=10) as r:
+                assert r.headers.get("X-Content-Type-Options") == HEADERS["X-Content-Type-Options"]
         # more page requests at once than the processes have places (1 each): some are
         # refused with the busy page (a session that never connects ends after 10 s, so
         # the requests go out together)
