@@ -47,7 +47,7 @@ trap 'exit 0' INT TERM
 upstreams=""
 for ((i = 0; i < EXPLORERS; i++)); do
   p=$((BASE_PORT + i))
-  (cd "$ROOT" && exec "$PANEL" serve app --address 127.0.0.1 --port "$p" --liveness \
+  (cd "$ROOT" && exec "$PANEL" serve app --address 127.0.0.1 --port "$p" --liveness --setup app/security.py \
       --allow-websocket-origin "$ORIGIN" --use-xheaders --warm \
       --check-unused-sessions 2000 --unused-session-lifetime 10000) \
       >"$PREFIX/explorer-$p.log" 2>&1 &
