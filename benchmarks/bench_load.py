@@ -61,7 +61,8 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def start_server(port: int) -> subprocess.Popen[bytes]:
+def start_server(port: int, log: Path) -> subprocess.Popen[bytes]:
+    """The Docker CMD on 127.0.0.1:``port``; its output goes to ``log``."""
     argv, image_env = docker_cmd_and_env()
     argv = list(argv)
     argv[argv.index("--port") + 1] = str(port)
@@ -70,8 +71,9 @@ def start_server(port: int) -> subprocess.Popen[bytes]:
     env = {**os.environ, **image_env}
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
     # its own process group: --num-procs forks children that outlive a terminated parent
-    proc = subprocess.Popen(argv, cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)  # fmt: skip
+    with open(log, "wb") as out:
+        proc = subprocess.Popen(argv, cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT,
+                                start_new_session=True)  # fmt: skip
     deadline = time.monotonic() + 180
     while time.monotonic() < deadline:
         try:
@@ -99,6 +101,12 @@ def stop_server(proc: subprocess.Popen[bytes]) -> None:
     proc.wait()
 
 
+def server_errors(log: Path) -> list[str]:
+    """The server's logged errors and tracebacks (one line each)."""
+    lines = log.read_text(errors="replace").splitlines()
+    return [ln.strip()[:300] for ln in lines if "Traceback" in ln or " ERROR" in ln]
+
+
 def server_rss_mb(proc: subprocess.Popen[bytes]) -> float:
     """Resident memory of the server and its child processes (MB)."""
     pids = [proc.pid]
@@ -119,24 +127,40 @@ def server_rss_mb(proc: subprocess.Popen[bytes]) -> float:
 
 
 class Liveness(threading.Thread):
-    """Polls ``/liveness`` every 0.25 s; records each answer time (30 s = no answer)."""
+    """Polls ``/liveness`` every 0.25 s, recording each answer time under the current phase.
+
+    Also samples the machine's 1-minute load average once a second (the machine is shared).
+    A request without an answer within 30 s counts as an error and as 30 s.
+    """
 
     def __init__(self, port: int) -> None:
         super().__init__(daemon=True)
         self.url = f"http://127.0.0.1:{port}/liveness"
-        self.times: list[float] = []
-        self.errors = 0
+        self.phase = "idle"
+        self.times: dict[str, list[float]] = {}
+        self.errors: dict[str, int] = {}
+        self.load: list[float] = []
         self.stop = threading.Event()
 
     def run(self) -> None:
+        last_load = 0.0
         while not self.stop.wait(0.25):
+            phase = self.phase
             t0 = time.perf_counter()
             try:
                 with urllib.request.urlopen(self.url, timeout=30) as r:
                     r.read()
             except OSError:
-                self.errors += 1
-            self.times.append(time.perf_counter() - t0)
+                self.errors[phase] = self.errors.get(phase, 0) + 1
+            self.times.setdefault(phase, []).append(time.perf_counter() - t0)
+            if t0 - last_load >= 1.0:
+                self.load.append(os.getloadavg()[0])
+                last_load = t0
+
+    def summary(self, phase: str) -> dict[str, Any]:
+        xs = self.times.get(phase, [])
+        return {"p95": _pct(xs, 95), "max": max(xs, default=None), "n": len(xs),
+                "errors": self.errors.get(phase, 0)}  # fmt: skip
 
 
 def _register_models() -> None:
@@ -153,8 +177,19 @@ def _register_models() -> None:
             importlib.import_module(m.name)
         except Exception:  # optional models with missing extras
             pass
+    from bokeh.core.has_props import _default_resolver
+
     import app.figures  # noqa: F401
     import app.shell  # noqa: F401
+
+    # The server's --warm run imports the app's modules once more, so Panel names the
+    # server's copy of a custom component ``PageBridge2`` (Panel counts per class name);
+    # the client resolves such names to its own (identical) class.
+    known = _default_resolver._known_models  # the registry itself (the property copies it)
+    for name, cls in list(known.items()):
+        if re.fullmatch(r"[A-Za-z_]\w*[^\d]1", name):  # Panel's first of that name
+            for k in range(2, 6):
+                known.setdefault(f"{name[:-1]}{k}", cls)
 
 
 class Client:
@@ -264,6 +299,85 @@ def cycles(url: str, n: int) -> list[str]:
     return errors
 
 
+def _measure(a: argparse.Namespace, log: Path) -> dict[str, Any]:
+    """Run the three phases against a fresh server; the raw measurements."""
+    port = free_port()
+    url = f"http://127.0.0.1:{port}/app"
+    proc = start_server(port, log)
+    live = Liveness(port)
+    out: dict[str, Any] = {"load_start": os.getloadavg()}
+    try:
+        time.sleep(2)
+        out["rss_idle"] = server_rss_mb(proc)
+        live.start()
+        live.phase = "quiet"
+        out["quiet"] = quiet_baseline(url, a.moves)
+        live.phase = "classroom"
+        out["room"] = classroom(url, a.sessions, a.open_window, a.moves, a.duration)
+        out["rss_open"] = server_rss_mb(proc)
+        live.phase = "closing"
+        for c in out["room"].pop("clients"):
+            c.close()
+        live.phase = "cycles"
+        errs = cycles(url, 1)
+        time.sleep(14)  # closed sessions expire (check 2 s + lifetime 10 s)
+        out["rss_first"] = server_rss_mb(proc)
+        errs += cycles(url, max(a.cycles - 1, 0))
+        time.sleep(14)
+        out["rss_cycles"] = server_rss_mb(proc)
+        out["cycle_errors"] = errs
+    finally:
+        live.stop.set()
+        stop_server(proc)
+    out["live"] = live
+    out["load_end"] = os.getloadavg()
+    return out
+
+
+def _report(a: argparse.Namespace, m: dict[str, Any], server_errs: list[str]) -> dict[str, Any]:
+    room, quiet, live = m["room"], m["quiet"], m["live"]
+    lat, fr = room["latency"], room["first_render"]
+    load = live.load or [float("nan")]
+    res = {
+        "clients": "Bokeh-protocol clients (bokeh.client.pull_session), not browsers",
+        "load_average": {
+            "start": m["load_start"],
+            "end": m["load_end"],
+            "during_1min": {"min": min(load), "median": statistics.median(load), "max": max(load)},
+        },  # fmt: skip
+        "cpus": os.cpu_count(),
+        "settings": vars(a) | {"json": str(a.json)},
+        "first_render_s": {
+            "median": statistics.median(fr) if fr else None,
+            "p95": _pct(fr, 95),
+            "n": len(fr),
+        },  # fmt: skip
+        "quiet_update_s": {"p50": _pct(quiet, 50), "p95": _pct(quiet, 95), "n": len(quiet)},
+        "update_s": {"p50": _pct(lat, 50), "p95": _pct(lat, 95), "n": len(lat)},
+        "liveness_s": live.summary("classroom"),
+        "liveness_s_by_phase": {p: live.summary(p) for p in live.times},
+        "rss_mb": {
+            "idle": m["rss_idle"],
+            "open": m["rss_open"],
+            "per_session": (m["rss_open"] - m["rss_idle"]) / max(len(fr), 1),
+            "after_first_cycle": m["rss_first"],
+            "after_cycles": m["rss_cycles"],
+            "cycles": a.cycles,
+        },  # fmt: skip
+        "errors": room["errors"] + m["cycle_errors"],
+        "server_log_errors": server_errs,
+    }
+    res["update_p95_vs_quiet_p95"] = res["update_s"]["p95"] / res["quiet_update_s"]["p95"]
+    res["rss_cycles_vs_first"] = m["rss_cycles"] / m["rss_first"]
+    res["goals"] = {
+        "no errors": not res["errors"] and not server_errs,
+        "p95 update <= 3x quiet p95": res["update_p95_vs_quiet_p95"] <= 3,
+        "liveness max <= 1 s": (res["liveness_s"]["max"] or 0) <= 1.0,
+        "RSS after cycles <= 1.2x first": res["rss_cycles_vs_first"] <= 1.2,
+    }
+    return res
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sessions", type=int, default=30)
@@ -273,64 +387,12 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--cycles", type=int, default=100)
     ap.add_argument("--json", type=Path, default=RESULTS / "bench_load.json")
     a = ap.parse_args(argv)
-    port = free_port()
-    url = f"http://127.0.0.1:{port}/app"
-    proc = start_server(port)
-    live = Liveness(port)
-    try:
-        time.sleep(2)
-        rss_idle = server_rss_mb(proc)
-        quiet = quiet_baseline(url, a.moves)
-        live.start()
-        room = classroom(url, a.sessions, a.open_window, a.moves, a.duration)
-        rss_open = server_rss_mb(proc)
-        for c in room.pop("clients"):
-            c.close()
-        live.stop.set()
-        live.join()
-        errs = cycles(url, 1)
-        time.sleep(14)  # closed sessions expire (check 2 s + lifetime 10 s)
-        rss_first = server_rss_mb(proc)
-        errs += cycles(url, max(a.cycles - 1, 0))
-        time.sleep(14)
-        rss_cycles = server_rss_mb(proc)
-    finally:
-        stop_server(proc)
-    lat, fr = room["latency"], room["first_render"]
-    res = {
-        "clients": "Bokeh-protocol clients (bokeh.client.pull_session), not browsers",
-        "load_average": os.getloadavg(),
-        "cpus": os.cpu_count(),
-        "settings": vars(a) | {"json": str(a.json)},
-        "first_render_s": {
-            "median": statistics.median(fr) if fr else None,
-            "p95": _pct(fr, 95),
-            "n": len(fr),
-        },  # fmt: skip
-        "quiet_update_s": {"p50": _pct(quiet, 50), "p95": _pct(quiet, 95)},
-        "update_s": {"p50": _pct(lat, 50), "p95": _pct(lat, 95), "n": len(lat)},
-        "liveness_s": {
-            "p95": _pct(live.times, 95),
-            "max": max(live.times, default=None),
-            "n": len(live.times),
-            "errors": live.errors,
-        },  # fmt: skip
-        "rss_mb": {
-            "idle": rss_idle,
-            "open": rss_open,
-            "per_session": (rss_open - rss_idle) / max(len(fr), 1),
-            "after_first_cycle": rss_first,
-            "after_cycles": rss_cycles,
-            "cycles": a.cycles,
-        },  # fmt: skip
-        "errors": room["errors"] + errs,
-    }
-    res["goals"] = {
-        "no errors": not res["errors"],
-        "p95 update <= 3x quiet p95": res["update_s"]["p95"] <= 3 * res["quiet_update_s"]["p95"],
-        "liveness max <= 1 s": (res["liveness_s"]["max"] or 0) <= 1.0,
-        "RSS after cycles <= 1.2x first": rss_cycles <= 1.2 * rss_first,
-    }
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / "server.log"
+        m = _measure(a, log)
+        res = _report(a, m, server_errors(log))
     a.json.parent.mkdir(parents=True, exist_ok=True)
     a.json.write_text(json.dumps(res, indent=2, default=str))
     print(json.dumps(res, indent=2, default=str))
