@@ -217,7 +217,12 @@ class Client:
             self._patched = True
 
     def move(self, value: float, timeout: float = 60.0) -> float:
-        """Send a slider value; seconds until the server's first patch (inf on timeout)."""
+        """Send a slider value; seconds until the server's first patch (inf on timeout).
+
+        Raises ``ConnectionError`` at once if the websocket was closed (no 60 s wait).
+        """
+        if not self.session.connected:
+            raise ConnectionError("the websocket was closed")
         conn = self.session._connection
         loop = conn._loop
         self._patched = False
@@ -270,6 +275,10 @@ def classroom(url: str, sessions: int, window: float, moves: int, duration: floa
             time.sleep(duration / moves)
             try:
                 dt = c.move(0.3 + 0.6 * (((i + 1) * 0.61 + k * 0.37) % 1.0))
+            except ConnectionError as exc:
+                with lock:
+                    out["errors"].append(f"move: {exc} ({moves - k} moves not made)")
+                return
             except Exception as exc:
                 dt = float("inf")
                 with lock:
