@@ -44,10 +44,12 @@ RUN python -m segcore.numerics.warm
 USER explorer
 EXPOSE 5006
 
-# Sized from benchmarks/bench_load.py (README, "Explorer benchmarks"): on the 2-core machine
-# at load ≈ 20, the --warm start took 35 s and /liveness answered with p95 0.3 s but up to
-# 13 s while a crowd of sessions was being built; three misses in a row mean a dead loop.
-HEALTHCHECK --interval=30s --timeout=20s --start-period=90s --retries=3 \
-    CMD ["python", "-c", "import sys, urllib.request; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=19).status == 200 else 1)"]
+# Sized from benchmarks/bench_load.py (README, "Classroom load"): sessions are built off the
+# event loop (app/serving.py, installed by the --setup script), and /liveness answered within
+# 1.05 s at most (p95 0.41 s) while 8 sessions opened at once at load ≈ 14 on 2 cores (27 s
+# before); the timeout leaves a 9x margin, the --warm start took 35 s at load ≈ 20, and three
+# misses in a row mean a dead loop.
+HEALTHCHECK --interval=30s --timeout=10s --start-period=90s --retries=3 \
+    CMD ["python", "-c", "import sys, urllib.request; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=9).status == 200 else 1)"]
 
 CMD ["panel", "serve", "app", "--address", "0.0.0.0", "--port", "5006", "--liveness", "--setup", "app/security.py", "--allow-websocket-origin", "localhost:5006", "--num-procs", "2", "--warm", "--check-unused-sessions", "2000", "--unused-session-lifetime", "10000"]
