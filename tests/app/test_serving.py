@@ -51,7 +51,13 @@ def _run(ctx, n: int) -> tuple[int, list[tuple[int, float, float]]]:
     async def main():
         return threading.get_ident(), await _sessions(ctx, n)
 
-    return asyncio.run(main())
+    # on a thread of its own: a playwright test in the same worker leaves a loop running here
+    out: list = []
+    t = threading.Thread(target=lambda: out.append(asyncio.run(main())))
+    t.start()
+    t.join()
+    assert out, "the session builds raised (see the thread's traceback above)"
+    return out[0]
 
 
 @pytest.fixture
