@@ -41,14 +41,17 @@ def test_Dr_link_draws_the_diffusive_profile_and_the_slider_moves_it(page, explo
     handle.focus()
     for _ in range(4):
         page.keyboard.press("ArrowRight")  # D_r 0.004 → 0.006
-    page.wait_for_function(
-        "([js, b]) => { const f = eval(js); const d = f(['phi', 'z']).filter((d) => "
-        "d.phi.length === 160); return d.length && Math.abs(d[0].phi[0] - b) > 1e-4; }",
-        arg=[FIND_SOURCES_JS, before[0]],
+    # the keys move D_r in four steps; each redraws the overlay on the coarse (dragging) grid
+    # first and then on the fine one, so wait for the last value, then read the fine profile
+    # in the same script that finds it (the source may be swapped between two reads)
+    page.wait_for_function("() => location.search.includes('Dr=0.006')", timeout=30000)
+    found = page.wait_for_function(
+        "([js, b, n]) => { const d = eval(js)(['phi', 'z']).filter((d) => "
+        "d.phi.length === n); return d.length && d[0].phi[0] < b - 1e-4 ? d[0].phi : null; }",
+        arg=[FIND_SOURCES_JS, before[0], 160],
         timeout=30000,
     )
-    (after,) = _profiles(page, 160)
+    after = found.json_value()
     assert sum(after) / 160 == pytest.approx(0.5, abs=1e-9)
     assert after[0] < before[0]  # more remixing: fewer small grains in the basal cell
-    page.wait_for_function("() => location.search.includes('Dr=0.006')", timeout=15000)
     assert not con.errors, con.errors
