@@ -61,15 +61,24 @@ __all__ = [
 
 
 def _same(a: Any, b: Any) -> bool:
-    """True if two column values are equal (arrays, lists of arrays, scalars)."""
+    """True if two column values are equal (arrays, lists of arrays, scalars).
+
+    NaN equals NaN here: a curve with gaps (NaN where it is undefined, e.g. ξ_E of a flux
+    without a point E) is the same curve when recomputed, and must not be re-sent, since
+    re-sending it repaints what draws it, and a legend entry of it repaints the primary canvas.
+    """
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         try:
             a, b = np.asarray(a), np.asarray(b)
         except ValueError:  # ragged lists of arrays
             return False
-        return a.shape == b.shape and a.dtype.kind == b.dtype.kind and bool(np.array_equal(a, b))
+        if a.shape != b.shape or a.dtype.kind != b.dtype.kind:
+            return False
+        return bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"))
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
         return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
+        return True  # both NaN
     try:
         return bool(a == b)
     except (TypeError, ValueError):

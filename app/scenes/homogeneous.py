@@ -243,23 +243,14 @@ class HomogeneousScene(InflowScene):
         )
         self.fig_xiE = h
         self.src_cur = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
-        r_cur = g.line(
-            "phi0",
-            "xi_F",
-            source=self.src_cur,
-            line_color="#c0560f",
-            line_width=3.5,
-            legend_label="current γ: ξ_F",
-        )
-        r_curE = g.line(
-            "phi0",
-            "xi_E",
-            source=self.src_cur,
-            line_color="#c0560f",
-            line_width=2,
-            line_dash="dotted",
-            legend_label="current γ: ξ_E (5.8)",
-        )
+        cur_F = {"line_color": "#c0560f", "line_width": 3.5}
+        cur_E = {"line_color": "#c0560f", "line_width": 2, "line_dash": "dotted"}
+        r_cur = g.line("phi0", "xi_F", source=self.src_cur, **cur_F)
+        r_curE = g.line("phi0", "xi_E", source=self.src_cur, **cur_E)
+        # the legend (moved above the frame, on the primary canvas) shows static twins of
+        # the live curves: an entry of a live curve repaints the whole figure on each step
+        g.line([np.nan], [np.nan], legend_label="current γ: ξ_F", **cur_F)
+        g.line([np.nan], [np.nan], legend_label="current γ: ξ_E (5.8)", **cur_E)
         self.src_circles = ColumnDataSource({"phi0": [], "xi_F": []})
         r_circ = g.scatter(
             "phi0",

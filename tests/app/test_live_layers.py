@@ -147,3 +147,94 @@ def test_set_data_sends_only_the_changed_columns():
     # a length change replaces everything (columns must stay equally long)
     assert set_data(src, {"phi": phi[:3], "F": phi[:3]})
     assert src.data["phi"] == phi[:3].tolist()  # short arrays travel inline as lists
+
+
+def test_set_data_keeps_a_recomputed_curve_with_gaps():
+    """NaN equals NaN: a recomputed curve with gaps (ξ_E where a flux has no point E) is the
+    same curve, not re-sent (re-sending it repaints its figure, and its legend if any)."""
+    from bokeh.document import Document
+    from bokeh.document.events import ColumnDataChangedEvent, ColumnsPatchedEvent
+
+    from app.figures import set_data
+
+    x = np.linspace(0.0, 1.0, 201)  # short: travels inline as a JSON list
+    z = np.linspace(0.0, 1.0, 1001)  # long: stays a binary array
+    for t in (x, z):
+        y = np.where(t < 0.3, np.nan, t**2)
+        src = ColumnDataSource({"t": [], "y": []})
+        doc = Document()
+        doc.add_root(src)
+        assert set_data(src, {"t": t, "y": y})
+        seen: list[Any] = []
+        doc.on_change(lambda e, seen=seen: seen.append(e))
+        assert not set_data(src, {"t": t.copy(), "y": y.copy()})
+        kinds = (ColumnDataChangedEvent, ColumnsPatchedEvent)
+        assert not [e for e in seen if isinstance(e, kinds)]
+        # a real change is still sent: a gap filled, a gap opened
+        y2 = y.copy()
+        y2[10] = 0.5  # t[10] < 0.3 was a gap
+        assert set_data(src, {"t": t, "y": y2})
+        y3 = y2.copy()  # (a long column is kept as given: not y2 itself)
+        y3[-1] = np.nan
+        assert set_data(src, {"t": t, "y": y3})
+        assert not set_data(src, {"t": t, "y": y3.copy()})
+
+
+def _primary_painters_of_live_data(fig: Any) -> list[str]:
+    """Primary-level legends/colour bars that watch a live (overlay-level) renderer.
+
+    BokehJS repaints a legend whenever a renderer of one of its entries changes (its data
+    included), and a colour bar whenever its colour mapper does; on the primary level either
+    repaints the whole figure on each slider step.
+    """
+    from bokeh.models import ColorBar, Legend
+
+    live_mappers = {
+        id(r.glyph.color_mapper)
+        for r in fig.renderers
+        if r.level == "overlay" and getattr(r.glyph, "color_mapper", None) is not None
+    }
+    bad = []
+    for leg in fig.select(type=Legend):
+        if leg.level == "overlay":
+            continue  # repainted with the live content, on the overlay canvas
+        for item in leg.items:
+            live_ones = [r for r in item.renderers if r.level == "overlay"]
+            if live_ones:
+                bad.append(f"legend entry {item.label!r} of a live renderer")
+    for bar in fig.select(type=ColorBar):
+        if bar.level != "overlay" and id(bar.color_mapper) in live_mappers:
+            bad.append(f"colour bar {bar.title!r} sharing a live image's mapper")
+    return bad
+
+
+def test_no_primary_legend_or_colour_bar_watches_live_data():
+    """In every scene, what sits on a figure's primary canvas does not follow a live layer."""
+    from app.scenes import SCENES
+
+    n = 0
+    for spec in SCENES:
+        scene = spec.load()(Controls())
+        for fig in scene.figures:
+            assert not _primary_painters_of_live_data(fig), (spec.slug, fig.title.text)
+            n += 1
+    assert n >= 20
+
+
+def test_the_rule_sees_a_live_legend_entry_and_a_shared_mapper():
+    """The check of the rule above finds both faults, and accepts a live legend."""
+    from bokeh.plotting import figure
+
+    from app.figures import FieldLayer, live
+
+    fig = figure()
+    live(fig.line([0, 1], [0, 1], legend_label="current"))
+    layer = FieldLayer(fig)  # the colour bar has a mapper of its own
+    layer.make_live()
+    bad = _primary_painters_of_live_data(fig)
+    assert len(bad) == 1 and bad[0].startswith("legend entry")
+    layer.colorbar.color_mapper = layer.mapper  # shared with the live image
+    bad = _primary_painters_of_live_data(fig)
+    assert len(bad) == 2 and bad[1].startswith("colour bar")
+    live(*fig.legend)  # a legend on the overlay level is repainted with the live curves
+    assert len(_primary_painters_of_live_data(fig)) == 1

@@ -21,10 +21,12 @@ pytestmark = pytest.mark.browser
 INSTRUMENT_JS = """() => {
   const PV = Bokeh.require("models/plots/plot").PlotView;
   window.__paints = {};
+  window.__last_primary = performance.now();
   const count = (kind) => function (...a) {
     const key = (this.model.title && this.model.title.text) || this.model.id;
     const c = (window.__paints[key] = window.__paints[key] || {primary: 0, overlays: 0});
     c[kind] += 1;
+    if (kind === "primary") window.__last_primary = performance.now();
     return this["__orig_" + kind].apply(this, a);
   };
   if (!PV.prototype.__orig_primary) {
@@ -34,6 +36,16 @@ INSTRUMENT_JS = """() => {
     PV.prototype._paint_overlays = count("overlays");
   }
   return true;
+}"""
+
+#: True once every figure has finished its first paints (its TeX labels typeset and loaded:
+#: each one a late full paint) and no primary canvas was painted for ``quiet`` ms.
+SETTLED_JS = """(quiet) => {
+  const PV = Bokeh.require("models/plots/plot").PlotView;
+  for (const v of Bokeh.index.all_views()) {
+    if (v instanceof PV && !v.has_finished()) return false;
+  }
+  return performance.now() - window.__last_primary > quiet;
 }"""
 
 STEP_JS = """async ([index, key]) => {
@@ -51,15 +63,7 @@ STEP_JS = """async ([index, key]) => {
     ("query", "handle", "n_figures"),
     [
         ("scene=flux&gamma=0.9", 0, 3),  # γ
-        pytest.param(
-            "scene=homogeneous&gamma=0.9&phi0=0.5&Sr=0.5",
-            1,
-            4,  # φ₀
-            # known regression, reported open (issues 10 and 11): since the typeset labels
-            # and the theme, the physical (x, z) plot repaints its primary canvas on each
-            # step (4 in 4 steps); the other figures stay overlay-only
-            marks=pytest.mark.xfail(strict=True, reason="(x, z) plot repaints fully per step"),
-        ),
+        ("scene=homogeneous&gamma=0.9&phi0=0.5&Sr=0.5", 1, 4),  # φ₀
         ("scene=graded&gamma=0.9&psiA=0.5&Sr=0.5", 1, 4),  # ψ_A
     ],
 )
@@ -69,17 +73,20 @@ def test_slider_steps_repaint_only_overlays(page, explorer_url, query, handle, n
     page.set_viewport_size({"width": 1400, "height": 1000})
     page.goto(f"{explorer_url}?{query}", wait_until="load", timeout=PAGE_LOAD_MS)
     wait_for_bokeh(page)
-    # the first paints, deferred text, the URL and MathJax's typesetting of the TeX labels
-    # (a late full paint of each figure) have settled
-    page.wait_for_timeout(6000)
     page.evaluate(INSTRUMENT_JS)
+    # the first paints, deferred text, the URL and MathJax's typesetting of the TeX labels
+    # (a late full paint of each figure: seconds later on a busy machine) have settled
+    page.wait_for_timeout(3000)
+    page.wait_for_function(SETTLED_JS, arg=1500, timeout=PAGE_LOAD_MS, polling=250)
+    page.evaluate("() => { window.__paints = {}; }")
     for _ in range(4):  # steps 500 ms apart: each one takes the full-resolution path
         page.evaluate(STEP_JS, [handle, "ArrowRight"])
         page.wait_for_timeout(500)
     paints = page.evaluate("() => window.__paints")
     live = {k: v for k, v in paints.items() if v["overlays"] > 0}
     assert len(live) >= n_figures, paints  # every figure of the scene followed the steps
-    assert all(v["primary"] == 0 for v in paints.values()), paints
+    # named in full (the figures that repainted), not cut short in a long dict's repr
+    assert not {k: v for k, v in paints.items() if v["primary"] != 0}, paints
     assert not errors, errors
 
 
