@@ -4,6 +4,8 @@
 - :func:`solve_shearbox` — the time-dependent shear box with diffusion (part 3, (3.2)–(3.3));
 - :func:`solve_2d` — (x, z, t) segregation in a shear flow, breaking-wave formation
   (part 4, (1.1));
+- :func:`diffusive_wave` — the steady breaking wave with remixing D_r > 0, relaxed from the
+  exact D_r = 0 wave (part 4 (1.1));
 - :func:`run_problem` — the named problems with their exact references (CLI, sweeps).
 
 The flux is the exact Godunov flux (:func:`godunov_flux`, :class:`GodunovKernel`), the
@@ -18,6 +20,7 @@ from .problems import PROBLEMS, run_problem
 from .schemes import DEFAULT_SCHEME, SCHEME_NAMES, parse_scheme
 from .shearbox import box_height, solve_shearbox
 from .solver2d import solve_2d, wave_speed
+from .wave_diffusion import DiffusiveWave, diffusive_wave
 
 __all__ = [
     "GodunovKernel",
@@ -32,6 +35,8 @@ __all__ = [
     "box_height",
     "solve_2d",
     "wave_speed",
+    "diffusive_wave",
+    "DiffusiveWave",
     "run_problem",
     "PROBLEMS",
     "SCHEME_NAMES",
