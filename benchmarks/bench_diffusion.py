@@ -1,4 +1,4 @@
-"""Server-side cost of the D_r > 0 overlay of the inflow scenes (not a timed test).
+"""Server-side cost of the D_r > 0 overlays of the inflow and breaking-wave scenes (not a test).
 
 Part 2 §§5–6 with remixing: each update marches φ_ξ + (−S_r F)_ψ = (D_r φ_ψ)_ψ over the
 drawn window (:mod:`app.scenes.inflow_diffusion`).  A scene is built headless in a stand-in
@@ -12,11 +12,17 @@ server document, so the drag path is taken as in a browser session (updates less
   values between those of the baseline, so the exact solutions are new as well);
 - ``release``: the full-resolution redraw once the drag stops (the refine callback).
 
+The breaking-wave scene (part 4 (1.1) with remixing, :mod:`app.scenes.breaking_diffusion`)
+is measured the same way at the shared controls' defaults (γ = 0.9, S_r = 0.5, Bagnold):
+``baseline`` drags γ at D_r = 0, ``drag Dr`` drags D_r, ``drag gamma at Dr`` drags γ at
+D_r = 0.01 (each a warm-started relaxation on the drag grid), ``release`` is the relaxation
+on the release grid from the exact wave (a cache miss).
+
 Wall-clock and this thread's CPU time (the machine is shared); medians.
 
 Usage::
 
-    python benchmarks/bench_diffusion.py [--repeats 25] [--json results.json]
+    python benchmarks/bench_diffusion.py [--repeats 25] [--json results.json] [--only breaking]
 """
 
 from __future__ import annotations
@@ -83,7 +89,7 @@ def _drag(scene: Any, target: Any, name: str, values: list[float]) -> dict[str, 
     return {"wall_ms": float(np.median(wall)), "cpu_ms": float(np.median(cpu)), "n": len(wall)}
 
 
-def _release(scene: Any, repeats: int) -> dict[str, Any]:
+def _release(scene: Any, repeats: int, changed: str = "raster") -> dict[str, Any]:
     """Median wall/CPU ms of the full-resolution redraw after a drag (fresh states)."""
     wall, cpu = [], []
     for v in _fresh(0.001, 0.02, repeats, 0.0005):
@@ -92,15 +98,17 @@ def _release(scene: Any, repeats: int) -> dict[str, Any]:
         scene._refine_pending = False
         scene._last_update_time = 0.0
         t0, c0 = time.perf_counter(), time.thread_time()
-        scene.refresh({"raster"})
+        scene.refresh({changed})
         cpu.append((time.thread_time() - c0) * 1e3)
         wall.append((time.perf_counter() - t0) * 1e3)
     return {"wall_ms": float(np.median(wall)), "cpu_ms": float(np.median(cpu)), "n": len(wall)}
 
 
-def bench(repeats: int) -> list[dict[str, Any]]:
+def bench(repeats: int, only: str | None = None) -> list[dict[str, Any]]:
     rows = []
     for slug, inflow in SCENES:
+        if only not in (None, slug):
+            continue
         c = Controls()
         scene = scene_spec(slug).load()(c)
         doc = _ServerDoc()
@@ -120,15 +128,43 @@ def bench(repeats: int) -> list[dict[str, Any]]:
             "release": rel, "cells_drag": cells_drag, "cells_release": cells_full,
             "ratio_drag_Dr": drag_dr["wall_ms"] / base["wall_ms"],
         })  # fmt: skip
+    if only in (None, "breaking"):
+        rows.append(bench_breaking(repeats))
     return rows
+
+
+def bench_breaking(repeats: int) -> dict[str, Any]:
+    """The breaking-wave scene: γ dragged at D_r = 0 and 0.01, D_r dragged, the release."""
+    c = Controls()
+    scene = scene_spec("breaking").load()(c)
+    with set_curdoc(_ServerDoc()):
+        scene.activate()
+        c.Dr = 0.01  # compile / load the kernels once, outside the timings
+        c.Dr = 0.0
+        gammas = _fresh(0.6, 0.95, repeats, 0.005)
+        base = _drag(scene, c, "gamma", gammas)
+        c.gamma = 0.9
+        drag_dr = _drag(scene, c, "Dr", _fresh(0.002, 0.03, repeats, 0.0005))
+        c.Dr = 0.01
+        drag_g = _drag(scene, c, "gamma", [v + 0.0025 for v in gammas])
+        grid_drag = scene.diffusion.result["n"]
+        rel = _release(scene, max(5, repeats // 3), "refine")
+        grid_full = scene.diffusion.result["n"]
+    return {
+        "scene": "breaking", "baseline": base, "drag_Dr": drag_dr, "drag_gamma_at_Dr": drag_g,
+        "release": rel, "cells_drag": "×".join(map(str, grid_drag[::-1])),
+        "cells_release": "×".join(map(str, grid_full[::-1])),
+        "ratio_drag_Dr": drag_dr["wall_ms"] / base["wall_ms"],
+    }  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=25)
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--only", choices=("homogeneous", "graded", "breaking"), default=None)
     args = ap.parse_args(argv)
-    rows = bench(args.repeats)
+    rows = bench(args.repeats, args.only)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     from segcore.numerics import kernels as K
 

@@ -735,6 +735,9 @@ register_problem("explorer/breaking", "Breaking waves (scene)", [
           symbol="H_down", equation="(2.16), part 4"),
     Param("species", kind="choice", default="large", choices=("large", "small"),
           label="particle to launch", equation="(3.3), part 4"),
+    Param("station", default=0.0, bounds=(-1e3, 1e3), soft=(-2.0, 2.0), step=0.01,
+          label="profile station x (D_r > 0)", symbol="x", equation="(2.1), part 4",
+          doc="Position in the wave frame of the profile plot of the diffusive overlay."),
 ])  # fmt: skip
 
 del _P, _STATION

@@ -19,6 +19,7 @@ import param
 from bokeh.events import Tap
 from bokeh.models import Arrow, ColumnDataSource, LabelSet, Span, VeeHead
 
+from segcore.params import PARAMETERS
 from segcore.waves.breaking import GAMMA_TAIL, breaking_wave
 from segcore.waves.paths import (
     critical_heights,
@@ -43,6 +44,7 @@ from ..params import scene_problem, widget_param
 from ..plots import columns_to_csv
 from ..theme import ACCENT, GREY, INK, SPECIES_STYLE, fmt
 from .base import Scene, link_profile_widgets, slider
+from .breaking_diffusion import WaveDiffusionLayer
 from .cache import cached_flux, cached_profile, rounded
 
 __all__ = ["BreakingScene", "unfold"]
@@ -159,14 +161,15 @@ class BreakingScene(Scene):
     Hup = widget_param(_OWN["Hup"])
     Hdown = widget_param(_OWN["Hdown"])
     species = widget_param(_OWN["species"])
+    station = widget_param(_OWN["station"])
     launched = param.List(default=[], label="launched particles (species, z)")
     fig16 = param.Boolean(
         False, label="fig. 16: recirculation times of the three structures (a few seconds)"
     )
 
-    watch = ("gamma", "alpha", "beta", "Sr", "profile", "family")
-    local_watch = ("Hup", "Hdown", "species", "launched", "fig16")
-    url_parameters = ("Hup", "Hdown", "species")
+    watch = ("gamma", "alpha", "beta", "Sr", "Dr", "profile", "family")
+    local_watch = ("Hup", "Hdown", "species", "launched", "fig16", "station")
+    url_parameters = ("Hup", "Hdown", "species", "station")
     own_params = _OWN
     explanation = _EXPLANATION
     presets = {
@@ -320,8 +323,11 @@ class BreakingScene(Scene):
                 Span(location=v, dimension="height", line_color="#111111", line_width=2)
             )
         self.structure_label = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
+        # D_r > 0: dashed diffusive contours over φ(x, z) and a station's profile
+        self.diffusion = WaveDiffusionLayer(self.fig_field)
         self.figures = [
             self.fig_field,
+            self.diffusion.figure,
             self.fig_char,
             self.fig_time,
             self.fig_time_inset,
@@ -456,6 +462,7 @@ class BreakingScene(Scene):
         if self._drawn.get("field") != shape:
             self._draw_field(*shape)
             self._drawn["field"] = shape
+        self._update_diffusion(wkey, not drag)
         pkey = (self.species, tuple((s, float(z)) for s, z in self.launched))
         if self._drawn.get("paths") != pkey:
             self._draw_paths()
@@ -472,6 +479,15 @@ class BreakingScene(Scene):
             else:
                 self._draw_curve()
                 self._drawn["curve"] = self.species
+
+    def _update_diffusion(self, wkey: tuple[Any, ...], full: bool) -> None:
+        """The D_r > 0 overlay (nothing computed or drawn at D_r = 0); coarser while dragging."""
+        Dr = rounded(PARAMETERS["Dr"].check(self.controls.Dr))  # ValueError names D_r
+        if Dr == 0.0:
+            self.diffusion.clear()
+            return
+        station = rounded(self.declaration("station").check(self.station))
+        self.diffusion.update(self.sol, wkey, Dr, station, full, self._xlim())
 
     def _dragging(self) -> bool:
         """True while a slider is dragged (updates less than DRAG_INTERVAL apart, in a server).
@@ -629,6 +645,8 @@ class BreakingScene(Scene):
             self.profile_widgets["alpha"],
             slider(c, "Sr"),
             *(slider(self, k) for k in ("Hup", "Hdown")),
+            slider(c, "Dr", format="0[.]0000"),
+            slider(self, "station"),
             pn.widgets.Select.from_param(c.param.profile, sizing_mode="stretch_width"),
             self.profile_widgets["beta"],
             pn.widgets.Select.from_param(c.param.family, sizing_mode="stretch_width"),
@@ -674,6 +692,9 @@ class BreakingScene(Scene):
             pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
             downloads,
             self.structure_label,
-            figure_grid(self.figures, min_px=520),
+            figure_grid(
+                [self.diffusion.pane if f is self.diffusion.figure else f for f in self.figures],
+                min_px=520,
+            ),
             sizing_mode="stretch_width",
         )

@@ -1,0 +1,264 @@
+"""Diffusive remixing over the exact breaking wave (Gajjar et al. 2016, part 4, (1.1)).
+
+With D_r > 0 the steady wave of part 4 §2 has no closed form; the scene relaxes (1.1) with
+the remixing term, in the frame of the wave, by :func:`segcore.numerics.diffusive_wave`
+(started from the exact D_r = 0 wave's cell averages, marched until steady) and draws it
+over the exact (x, z) field:
+
+- :func:`cached_relaxed`: the steady diffusive wave on the release grid (a cold start from
+  the exact wave, memoised in a bounded LRU cache keyed by rounded parameters);
+- :meth:`WaveDiffusionLayer.update` while a slider is dragged: the coarse grid, warm-started
+  from the previous diffusive state (its difference from the previous exact wave added to
+  the current exact wave) and marched for at most :data:`DRAG_CHUNKS` chunks;
+- the iso-concentration lines φ = :data:`LEVELS` of that field (dashed) and the profile at
+  a station x with its L1 distance ∫₀¹ |φ_{D_r} − φ_exact| dz between the diffusive and the
+  exact cell averages of the column of cells that holds the station.
+
+Every march is estimated by :func:`segcore.numerics.wave_diffusion.estimate_diffusive_wave`
+(:mod:`segcore.budget`) before it starts and refused over :data:`MAX_WORK`.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from segcore.numerics import kernels as K
+from segcore.numerics.wave_diffusion import (
+    diffusive_wave,
+    estimate_diffusive_wave,
+    exact_wave_cells,
+    wave_time_scale,
+)
+from segcore.waves.breaking import breaking_wave
+
+from .. import plots
+from .cache import cached_flux, cached_profile
+from .inflow_diffusion import DIFFUSIVE_STYLE, FINE_POINTS, LEVELS
+
+__all__ = ["GRID_COMPILED", "GRID_NUMPY", "MAX_WORK", "DRAG_CHUNKS", "grid", "check_work",
+           "cached_wave", "cached_relaxed", "station_profile", "WaveDiffusionLayer"]  # fmt: skip
+
+#: (nx, nz) of the relaxation (while dragging, on release) with the compiled kernels …
+GRID_COMPILED = ((32, 16), (64, 32))
+#: … and with the numpy kernels (non-cubic fluxes, or no numba): ~30× dearer per step.
+GRID_NUMPY = ((16, 8), (32, 16))
+#: Chunks (of :func:`wave_time_scale`) marched at most per drag update (warm start).
+DRAG_CHUNKS = 6
+#: Sub-points per cell side of the exact cell averages of a drag update's warm start.
+DRAG_SUB = 2
+#: Limit of one relaxation in work units (:mod:`segcore.budget`: ~1 s nominal).
+MAX_WORK = 1e8
+#: Sub-points per cell side of the exact reference of the station's column.
+STATION_SUB = 8
+
+
+def grid(family: str, gamma: float, full: bool) -> tuple[int, int]:
+    """(nx, nz) of the relaxation: coarser while dragging, coarser on the numpy kernels."""
+    compiled = K.backend(cached_flux(family, gamma)) == "numba"
+    drag, release = GRID_COMPILED if compiled else GRID_NUMPY
+    return release if full else drag
+
+
+def check_work(sol: Any, nx: int, nz: int, t_max: float) -> float:
+    """The estimated work of a relaxation, or ``ValueError`` naming D_r over :data:`MAX_WORK`."""
+    work = estimate_diffusive_wave(sol, nx, nz, t_max)
+    if not work <= MAX_WORK:
+        raise ValueError(
+            f"Dr: the diffusive wave on {nx} × {nz} cells to t = {t_max:.3g} would take "
+            f"{work:.3g} work units, over the explorer's limit {MAX_WORK:.3g} (set Dr = 0)"
+        )
+    return work
+
+
+def _t_max(sol: Any, chunks: int) -> float:
+    x0, x1 = sol.x_range(margin=0.6)  # the domain of diffusive_wave
+    return chunks * wave_time_scale(sol, x0, x1)
+
+
+@lru_cache(maxsize=16)
+def cached_wave(family: str, gamma: float, spec: str, Hup: float, Hdown: float, Sr: float):
+    """The exact D_r = 0 wave of part 4 §2 for the scene's rounded parameters."""
+    return breaking_wave(flux=cached_flux(family, gamma), profile=cached_profile(spec),
+                         Hup=Hup, Hdown=Hdown, Sr=Sr)  # fmt: skip
+
+
+@lru_cache(maxsize=32)
+def cached_relaxed(wkey: tuple[Any, ...], Dr: float, nx: int, nz: int):
+    """The steady diffusive wave of ``wkey`` (:meth:`BreakingScene._wave_key`) from the exact one."""
+    from segcore.numerics.wave_diffusion import CHUNKS
+
+    sol = cached_wave(*wkey)
+    check_work(sol, nx, nz, _t_max(sol, CHUNKS))
+    return _frozen(diffusive_wave(sol, Dr, nx, nz))
+
+
+def _frozen(w: Any) -> Any:
+    w.phi.setflags(write=False)
+    return w
+
+
+def warm_relaxed(sol: Any, Dr: float, nx: int, nz: int, prev: dict[str, Any] | None):
+    """A drag update: at most :data:`DRAG_CHUNKS` chunks, warm-started from ``prev``."""
+    t_max = _t_max(sol, DRAG_CHUNKS)
+    check_work(sol, nx, nz, t_max)
+    x0, x1 = sol.x_range(margin=0.6)
+    exact = exact_wave_cells(sol, nx, nz, x0, x1, sub=DRAG_SUB)
+    phi0, uf = None, None
+    if prev is not None:
+        w = prev["wave"]
+        delta = _on_grid(w.phi - prev["exact"], nz, nx)  # the release grid: block means
+        if delta is not None:
+            phi0 = np.clip(exact + delta, 0.0, 1.0)
+            uf = sol.frame.u_wave + (w.u_frame - w.u_wave)
+    return diffusive_wave(sol, Dr, nx, nz, phi0=phi0, u_frame=uf, t_max=t_max), exact
+
+
+def _on_grid(a: np.ndarray, nz: int, nx: int) -> np.ndarray | None:
+    """``a`` averaged in blocks onto (nz, nx) cells, or None if the grids do not nest."""
+    kz, kx = a.shape[0] // nz, a.shape[1] // nx
+    if kz < 1 or kx < 1 or a.shape != (nz * kz, nx * kx):
+        return None
+    return a.reshape(nz, kz, nx, kx).mean(axis=(1, 3))
+
+
+def station_profile(sol: Any, w: Any, station: float) -> dict[str, Any]:
+    """The column of cells holding ``station`` (clamped into the domain): φ_{D_r}, φ_exact, L1."""
+    nz, nx = w.phi.shape
+    dx = (w.x1 - w.x0) / nx
+    k = int(np.clip(np.floor((station - w.x0) / dx), 0, nx - 1))
+    xa = w.x0 + k * dx
+    g = (np.arange(STATION_SUB) + 0.5) / STATION_SUB
+    zs = ((np.arange(nz)[:, None] + g[None, :]) / nz).ravel()
+    ref = sol.phi_xz((xa + dx * g)[None, :], zs[:, None]).reshape(nz, -1).mean(axis=1)
+    col = np.array(w.phi[:, k])
+    x = float(np.clip(station, w.x0, w.x1))
+    zf = np.linspace(0.0, 1.0, FINE_POINTS)
+    return {
+        "x": x, "clamped": x != station, "z": np.array(w.z), "phi": col, "phi_exact": ref,
+        "l1": float(np.sum(np.abs(col - ref)) / nz), "z_fine": zf,
+        "phi_fine": sol.phi_xz(np.full_like(zf, x), zf),
+    }  # fmt: skip
+
+
+def contours(w: Any, xlim: tuple[float, float]) -> dict[str, Any]:
+    """Iso-lines φ = :data:`LEVELS` of the diffusive field over the columns inside ``xlim``."""
+    keep = (w.x >= xlim[0]) & (w.x <= xlim[1])
+    if keep.sum() < 2:
+        return plots.empty_lines()
+    # rows at the walls (z = 0, 1) continue the wall cells, so lines reach the boundaries
+    z = np.concatenate([[0.0], w.z, [1.0]])
+    f = w.phi[:, keep]
+    field = np.concatenate([f[:1], f, f[-1:]], axis=0)
+    if np.ptp(field) == 0.0:
+        return plots.empty_lines()
+    return plots.contour_lines(w.x[keep], z, field, LEVELS)
+
+
+def l1_text(st: dict[str, Any], w: Any) -> str:
+    """The text of the station's L1 distance and the relaxation (plain text, no markup)."""
+    nz, nx = w.phi.shape
+    steady = "steady" if w.converged else f"not yet steady, max|Δφ|/Δt = {w.residual:.1g}"
+    where = " (clamped to the computed domain)" if st["clamped"] else ""
+    return (f"x = {st['x']:.4g}{where}: L1 = ∫|φ_Dr − φ_exact| dz = {st['l1']:.4f}  "
+            f"({nx} × {nz} cells, t = {w.t:.3g}, {steady})")  # fmt: skip
+
+
+class WaveDiffusionLayer:
+    """The D_r > 0 overlay of the breaking-wave scene: contours over (x, z), a station's profile.
+
+    Parameters
+    ----------
+    fxz : bokeh figure
+        The scene's φ(x, z) plot: the dashed iso-lines and the station's line go on it.
+    """
+
+    def __init__(self, fxz: Any) -> None:
+        import panel as pn
+        from bokeh.models import ColumnDataSource, Label, Span
+
+        from ..figures import legend_above, live, make_figure
+        from ..theme import CURRENT, INK
+
+        self.src_lines = ColumnDataSource({"xs": [], "ys": []})
+        fxz.multi_line("xs", "ys", source=self.src_lines, **DIFFUSIVE_STYLE)
+        self.span = Span(location=0.0, dimension="height", line_color=CURRENT, line_width=1.5,
+                         line_dash="dotted", visible=False)  # fmt: skip
+        fxz.add_layout(self.span)
+        f = make_figure(
+            r"Profile at the station: exact $$D_r = 0$$ and diffusive $$D_r \gt 0$$",
+            r"$$\phi$$ (small-particle concentration)",
+            r"$$z$$ (height, dimensionless)",
+            x_range=(-0.02, 1.02),
+            y_range=(-0.03, 1.03),
+        )
+        self.src_exact = ColumnDataSource({"phi": [], "z": []})
+        self.src_dr = ColumnDataSource({"phi": [], "z": []})
+        r1 = f.line("phi", "z", source=self.src_exact, line_color=INK, line_width=2.5)
+        r2 = f.line("phi", "z", source=self.src_dr, **DIFFUSIVE_STYLE)
+        f.line([np.nan], [np.nan], line_color=INK, line_width=2.5, legend_label="exact, D_r = 0")
+        f.line([np.nan], [np.nan], legend_label="finite volumes, D_r > 0 (also the dashed "
+               "contours of the φ(x, z) plot)", **DIFFUSIVE_STYLE)  # fmt: skip
+        legend_above(f, ncols=1)
+        self.label = Label(x=0.03, y=0.97, text="", text_baseline="top", text_font_size="11pt",
+                           background_fill_color="white", background_fill_alpha=0.8)  # fmt: skip
+        f.add_layout(self.label)
+        live(r1, r2, self.label)
+        self.figure = f
+        self.pane = pn.pane.Bokeh(f, sizing_mode="stretch_width", visible=False)
+        self._prev: dict[str, Any] | None = None
+        self._rkey: Any = None
+        self._last: Any = None
+        self.result: dict[str, Any] | None = None
+
+    def clear(self) -> None:
+        """D_r = 0: nothing drawn, nothing computed."""
+        from ..figures import set_data
+
+        if self._last is None:
+            return
+        set_data(self.src_lines, {"xs": [], "ys": []})
+        for src in (self.src_exact, self.src_dr):
+            set_data(src, {"phi": [], "z": []})
+        self.label.text = ""
+        self.span.visible = self.pane.visible = False
+        self._last = self._prev = self._rkey = self.result = None
+
+    def update(self, sol: Any, wkey: tuple[Any, ...], Dr: float, station: float, full: bool,
+               xlim: tuple[float, float]) -> dict[str, Any]:  # fmt: skip
+        """Relax and draw the diffusive wave of ``wkey`` (coarse and warm while dragging)."""
+        family, gamma = wkey[0], wkey[1]
+        nx, nz = grid(family, gamma, full)
+        rkey = (wkey, Dr, nx, nz)
+        if self._rkey != rkey:  # a new relaxation (the station alone only redraws)
+            if full:
+                sol = cached_wave(*wkey)
+                w = cached_relaxed(wkey, Dr, nx, nz)
+                exact = exact_wave_cells(sol, nx, nz, w.x0, w.x1)
+            else:
+                w, exact = warm_relaxed(sol, Dr, nx, nz, self._prev)
+            self._prev = {"wave": w, "exact": exact, "sol": sol}  # the next drag's warm start
+            self._rkey = rkey
+        if self._last != (rkey, station, xlim) or self.result is None:
+            self._draw(self._prev["sol"], self._prev["wave"], station, xlim)
+            self._last = (rkey, station, xlim)
+        return self.result  # type: ignore[return-value]
+
+    def _draw(self, sol: Any, w: Any, station: float, xlim: tuple[float, float]) -> None:
+        from ..figures import set_data
+
+        joined = plots.join_lines(contours(w, xlim))
+        set_data(self.src_lines, {"xs": joined["xs"], "ys": joined["ys"]})
+        st = station_profile(sol, w, station)
+        set_data(self.src_exact, {"phi": st["phi_fine"], "z": st["z_fine"]})
+        # the cell averages as a step profile over each cell's height
+        nz = st["z"].size
+        edges = np.arange(nz + 1) / nz
+        set_data(self.src_dr, {"phi": np.repeat(st["phi"], 2),
+                               "z": np.column_stack([edges[:-1], edges[1:]]).ravel()})  # fmt: skip
+        self.label.text = l1_text(st, w)
+        self.span.location = st["x"]
+        self.span.visible = self.pane.visible = True
+        self.result = {**st, "wave": w, "n": w.phi.shape}
