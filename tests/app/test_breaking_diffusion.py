@@ -1,0 +1,199 @@
+"""Headless tests of the D_r > 0 overlay of the breaking-wave scene (part 4 (1.1) with remixing).
+
+The references are outside the overlay's code: a direct relaxation by segcore's API
+(:func:`segcore.numerics.diffusive_wave` from the exact wave), the exact D_r = 0 wave of
+:func:`segcore.waves.breaking.breaking_wave` averaged over the station's cells by a fine
+midpoint rule of this file, and the limit D_r → 0.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from typing import Any
+
+import numpy as np
+import pytest
+from bokeh.document import Document
+
+from app.controls import Controls
+from app.scenes import breaking_diffusion as bd
+from app.scenes.breaking import BreakingScene
+from segcore.numerics import diffusive_wave
+from segcore.waves.breaking import breaking_wave
+
+#: The scene's state of these tests: fig. 12c of part 4 (lens-tail), S_r = 1.
+WAVE = {"family": "cubic", "gamma": 0.9, "alpha": 0.5, "Sr": 1.0, "profile": "linear"}
+
+
+def _scene(**controls: Any) -> BreakingScene:
+    s = BreakingScene(Controls())
+    s.controls.param.update(**{**WAVE, **controls})
+    s.activate()
+    return s
+
+
+def _shown(scene: Any) -> tuple[float, int, int]:
+    """The L1 distance and the grid (nx, nz) as the text on the profile plot states them."""
+    m = re.search(r"L1 = .* = ([0-9.]+)\s+\((\d+) × (\d+) cells", scene.diffusion.label.text)
+    assert m, scene.diffusion.label.text
+    return float(m.group(1)), int(m.group(2)), int(m.group(3))
+
+
+def _column_reference(sol: Any, x0: float, x1: float, nx: int, nz: int, k: int, m: int = 64):
+    """Exact cell averages of the column k by an m × m midpoint rule per cell."""
+    dx = (x1 - x0) / nx
+    g = (np.arange(m) + 0.5) / m
+    zs = ((np.arange(nz)[:, None] + g[None, :]) / nz).ravel()
+    xs = x0 + (k + g) * dx
+    return sol.phi_xz(xs[None, :], zs[:, None]).reshape(nz, -1).mean(axis=1)
+
+
+def test_no_overlay_and_no_relaxation_at_Dr_zero(monkeypatch):
+    calls = []
+    real = bd.diffusive_wave
+    monkeypatch.setattr(bd, "diffusive_wave", lambda *a, **k: calls.append(1) or real(*a, **k))
+    s = _scene()
+    s.controls.gamma = 0.65  # an ordinary update at D_r = 0
+    assert not s.diffusion.pane.visible and not s.diffusion.span.visible
+    assert len(s.diffusion.src_lines.data["xs"]) == 0 and s.diffusion.label.text == ""
+    assert not calls  # nothing was relaxed
+    s.controls.Dr = 0.01
+    assert s.diffusion.pane.visible and s.diffusion.span.visible
+    assert len(s.diffusion.src_lines.data["xs"][0]) > 10  # the dashed contours
+    s.controls.Dr = 0.0
+    assert not s.diffusion.pane.visible and len(s.diffusion.src_lines.data["xs"]) == 0
+
+
+@pytest.mark.parametrize("station", [0.0, -0.3])
+def test_station_profile_and_l1_against_a_direct_relaxation(station):
+    Dr = 0.01
+    s = _scene()
+    s.station = station
+    s.controls.Dr = Dr
+    assert not s.alert.visible, s.alert.object
+    l1_shown, nx, nz = _shown(s)
+    sol = breaking_wave(0.9, 0.5, 0.9, 0.1, 1.0)
+    w = diffusive_wave(sol, Dr, nx, nz)
+    k = int((station - w.x0) // ((w.x1 - w.x0) / nx))
+    ref = _column_reference(sol, w.x0, w.x1, nx, nz, k)
+    l1 = float(np.mean(np.abs(w.phi[:, k] - ref)))
+    assert l1 > 5e-3  # remixing visibly departs from the exact wave
+    # the plotted steps are the direct relaxation's column
+    plotted = np.asarray(s.diffusion.src_dr.data["phi"])
+    np.testing.assert_allclose(plotted, np.repeat(w.phi[:, k], 2), atol=1e-12)
+    # the scene's 8 × 8 midpoint rule errs by at most 1/16 of a unit jump in each cell that
+    # an interface crosses (a cell strictly between 0 and 1), per cell height 1/nz
+    crossed = int(np.sum((ref > 1e-9) & (ref < 1 - 1e-9)))
+    assert abs(l1_shown - l1) <= crossed / (16 * nz) + 5e-5
+    # the exact line is the exact wave at the station
+    ex = np.asarray(s.diffusion.src_exact.data["phi"])
+    z = np.asarray(s.diffusion.src_exact.data["z"])
+    np.testing.assert_allclose(ex, sol.phi_xz(np.full_like(z, station), z))
+    assert s.diffusion.span.location == station
+
+
+def test_small_Dr_comes_back_to_the_exact_wave():
+    s = _scene()
+    l1 = []
+    for Dr in (0.02, 0.004, 0.0005):
+        s.controls.Dr = Dr
+        l1.append(_shown(s)[0])
+    assert l1[0] > l1[1] > l1[2]
+    assert l1[0] > 2.5 * l1[2]
+
+
+def test_contours_lie_in_the_drawn_window():
+    s = _scene()
+    s.controls.Dr = 0.01
+    xs = np.asarray(s.diffusion.src_lines.data["xs"][0], dtype=float)
+    zs = np.asarray(s.diffusion.src_lines.data["ys"][0], dtype=float)
+    ok = np.isfinite(xs)
+    assert ok.sum() > 30
+    x0, x1 = s._xlim()
+    assert x0 <= xs[ok].min() and xs[ok].max() <= x1
+    assert zs[ok].min() >= 0.0 and zs[ok].max() <= 1.0
+    # at a node, the diffusive field (bilinear between the cell centres) is near a level
+    w = s.diffusion.result["wave"]
+    i = np.flatnonzero(ok)[ok.sum() // 2]
+    jx = np.interp(xs[i], w.x, np.arange(w.x.size))
+    col = [np.interp(zs[i], w.z, w.phi[:, j]) for j in (int(jx), int(jx) + 1)]
+    val = col[0] + (jx - int(jx)) * (col[1] - col[0])
+    assert min(abs(val - lev) for lev in bd.LEVELS) < 0.05
+
+
+class _FakeServerDoc(Document):
+    """A document that claims a server session and collects its timeout callbacks."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.timeouts: list[Any] = []
+
+    @property
+    def session_context(self) -> Any:
+        return object()
+
+    def add_timeout_callback(self, cb: Any, ms: int) -> Any:
+        self.timeouts.append(cb)
+
+
+def test_coarse_and_warm_while_dragging_refined_on_release(monkeypatch):
+    from panel.io.state import set_curdoc
+
+    starts = []
+    real = bd.diffusive_wave
+
+    def spy(*a: Any, **k: Any) -> Any:
+        starts.append(k.get("phi0") is not None)
+        return real(*a, **k)
+
+    s = _scene()
+    s.controls.Dr = 0.01
+    full = _shown(s)
+    monkeypatch.setattr(bd, "diffusive_wave", spy)
+    doc = _FakeServerDoc()
+    with set_curdoc(doc):
+        for Dr in (0.0105, 0.011):
+            s._last_update_time = time.monotonic()  # the previous drag step was just now
+            s.controls.Dr = Dr
+            assert _shown(s)[1:] == (32, 16)
+        assert starts == [True, True]  # warm starts: from the release state, then the drag's
+        refine = [cb for cb in doc.timeouts if getattr(cb, "__name__", "") == "_refine"]
+        assert refine
+        s._last_update_time = time.monotonic() - 10.0  # the slider was released
+        refine[0]()
+    assert _shown(s)[1:] == full[1:] == (64, 32)
+    key = s._wave_key()
+    w = bd.cached_relaxed(key, 0.011, 64, 32)
+    assert s.diffusion.result["wave"] is w and w.converged
+
+
+def test_station_alone_does_not_relax_again(monkeypatch):
+    s = _scene()
+    s.controls.Dr = 0.01
+    calls = []
+    real = bd.diffusive_wave
+    monkeypatch.setattr(bd, "diffusive_wave", lambda *a, **k: calls.append(1) or real(*a, **k))
+    s.station = 0.1
+    assert s.diffusion.span.location == 0.1 and not calls
+
+
+@pytest.mark.parametrize(
+    ("attr", "value", "name"), [("Dr", -0.1, "Dr"), ("station", float("nan"), "station")]
+)
+def test_bad_values_are_named_in_the_alert(attr, value, name):
+    s = _scene()
+    s.controls.Dr = 0.01
+    if attr == "Dr":
+        s.controls.Dr = value
+    else:
+        s.station = value
+    assert s.alert.visible and name in s.alert.object
+
+
+def test_over_budget_is_an_alert_not_a_traceback(monkeypatch):
+    monkeypatch.setattr(bd, "MAX_WORK", 1e4)
+    s = _scene()
+    s.controls.Dr = 0.013
+    assert s.alert.visible and "Dr" in s.alert.object and "limit" in s.alert.object
+    assert not s.diffusion.pane.visible
