@@ -133,10 +133,31 @@ def bench(repeats: int, only: str | None = None) -> list[dict[str, Any]]:
     return rows
 
 
+class _Timed:
+    """Wraps the overlay's ``update``: wall/CPU ms of each call (the overlay's own share)."""
+
+    def __init__(self, fn: Any) -> None:
+        self.fn, self.wall, self.cpu = fn, [], []
+
+    def __call__(self, *a: Any, **k: Any) -> Any:
+        t0, c0 = time.perf_counter(), time.thread_time()
+        out = self.fn(*a, **k)
+        self.cpu.append((time.thread_time() - c0) * 1e3)
+        self.wall.append((time.perf_counter() - t0) * 1e3)
+        return out
+
+    def take(self) -> dict[str, Any]:
+        out = {"wall_ms": float(np.median(self.wall)), "cpu_ms": float(np.median(self.cpu)),
+               "n": len(self.wall)}  # fmt: skip
+        self.wall, self.cpu = [], []
+        return out
+
+
 def bench_breaking(repeats: int) -> dict[str, Any]:
     """The breaking-wave scene: γ dragged at D_r = 0 and 0.01, D_r dragged, the release."""
     c = Controls()
     scene = scene_spec("breaking").load()(c)
+    timed = scene.diffusion.update = _Timed(scene.diffusion.update)
     with set_curdoc(_ServerDoc()):
         scene.activate()
         c.Dr = 0.01  # compile / load the kernels once, outside the timings
@@ -144,14 +165,19 @@ def bench_breaking(repeats: int) -> dict[str, Any]:
         gammas = _fresh(0.6, 0.95, repeats, 0.005)
         base = _drag(scene, c, "gamma", gammas)
         c.gamma = 0.9
+        timed.take()
         drag_dr = _drag(scene, c, "Dr", _fresh(0.002, 0.03, repeats, 0.0005))
+        overlay_dr = timed.take()
         c.Dr = 0.01
+        timed.take()
         drag_g = _drag(scene, c, "gamma", [v + 0.0025 for v in gammas])
+        overlay_g = timed.take()
         grid_drag = scene.diffusion.result["n"]
         rel = _release(scene, max(5, repeats // 3), "refine")
         grid_full = scene.diffusion.result["n"]
     return {
         "scene": "breaking", "baseline": base, "drag_Dr": drag_dr, "drag_gamma_at_Dr": drag_g,
+        "overlay_in_drag_Dr": overlay_dr, "overlay_in_drag_gamma": overlay_g,
         "release": rel, "cells_drag": "×".join(map(str, grid_drag[::-1])),
         "cells_release": "×".join(map(str, grid_full[::-1])),
         "ratio_drag_Dr": drag_dr["wall_ms"] / base["wall_ms"],
