@@ -43,8 +43,9 @@ __all__ = ["GRID_COMPILED", "GRID_NUMPY", "MAX_WORK", "DRAG_CHUNKS", "grid", "ch
 
 #: (nx, nz) of the relaxation (while dragging, on release) with the compiled kernels …
 GRID_COMPILED = ((32, 16), (64, 32))
-#: … and with the numpy kernels (non-cubic fluxes, or no numba): ~30× dearer per step.
-GRID_NUMPY = ((16, 8), (32, 16))
+#: … and with the numpy kernels (quartic and Tunuguntla fluxes, or no numba): ~30× dearer per
+#: step, so nothing is relaxed while dragging (the overlay is redrawn on release).
+GRID_NUMPY = (None, (16, 8))
 #: Chunks (of :func:`wave_time_scale`) marched at most per drag update (warm start).
 DRAG_CHUNKS = 6
 #: Sub-points per cell side of the exact cell averages of a drag update's warm start.
@@ -55,8 +56,9 @@ MAX_WORK = 1e8
 STATION_SUB = 8
 
 
-def grid(family: str, gamma: float, full: bool) -> tuple[int, int]:
-    """(nx, nz) of the relaxation: coarser while dragging, coarser on the numpy kernels."""
+def grid(family: str, gamma: float, full: bool) -> tuple[int, int] | None:
+    """(nx, nz) of the relaxation: coarser while dragging, coarser on the numpy kernels
+    (None: no relaxation while dragging)."""
     compiled = K.backend(cached_flux(family, gamma)) == "numba"
     drag, release = GRID_COMPILED if compiled else GRID_NUMPY
     return release if full else drag
@@ -166,6 +168,9 @@ def l1_text(st: dict[str, Any], w: Any) -> str:
             f"({nx} × {nz} cells, t = {w.t:.3g}, {steady})")  # fmt: skip
 
 
+_LATER = " — redrawn when the slider is released"
+
+
 class WaveDiffusionLayer:
     """The D_r > 0 overlay of the breaking-wave scene: contours over (x, z), a station's profile.
 
@@ -230,7 +235,12 @@ class WaveDiffusionLayer:
                xlim: tuple[float, float]) -> dict[str, Any]:  # fmt: skip
         """Relax and draw the diffusive wave of ``wkey`` (coarse and warm while dragging)."""
         family, gamma = wkey[0], wkey[1]
-        nx, nz = grid(family, gamma, full)
+        cells = grid(family, gamma, full)
+        if cells is None:  # numpy kernels, dragging: the last overlay stays until the release
+            if self.result is not None and not self.label.text.endswith(_LATER):
+                self.label.text += _LATER
+            return self.result  # type: ignore[return-value]
+        nx, nz = cells
         rkey = (wkey, Dr, nx, nz)
         if self._rkey != rkey:  # a new relaxation (the station alone only redraws)
             if full:

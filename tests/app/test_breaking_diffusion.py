@@ -197,3 +197,19 @@ def test_over_budget_is_an_alert_not_a_traceback(monkeypatch):
     s.controls.Dr = 0.013
     assert s.alert.visible and "Dr" in s.alert.object and "limit" in s.alert.object
     assert not s.diffusion.pane.visible
+
+
+def test_numpy_kernels_relax_on_release_only(monkeypatch):
+    from panel.io.state import set_curdoc
+
+    s = _scene(family="quartic")  # no compiled kernels for the quartic flux
+    s.controls.Dr = 0.01
+    assert _shown(s)[1:] == bd.GRID_NUMPY[1]
+    calls = []
+    real = bd.diffusive_wave
+    monkeypatch.setattr(bd, "diffusive_wave", lambda *a, **k: calls.append(1) or real(*a, **k))
+    doc = _FakeServerDoc()
+    with set_curdoc(doc):
+        s._last_update_time = time.monotonic()
+        s.controls.Dr = 0.0105
+    assert not calls and s.diffusion.label.text.endswith("redrawn when the slider is released")
