@@ -63,6 +63,8 @@ characteristics $$d\psi/d\xi = -F'(\phi)$$ (2.6) and shocks $$d\psi/d\xi = -[\![
 The lens has length $$-4\psi_R = (1-\alpha)(H_{up}-H_{down})^2/S_r$$ (2.16), (2.21); for
 Γ = (5+√5)/10 < γ ≤ 1 a tail EFGAE forms upstream (§2.3). Particles follow
 $$d\psi^l/d\xi = F/(1-\phi),\ d\psi^s/d\xi = -F/\phi$$ (3.3). **Tap the field** to launch a particle.
+With **D_r > 0** the steady wave of (1.1) with remixing is relaxed by finite volumes from the exact
+one: dashed contours over the field, and its profile and L1 distance at the station.
 """
 
 
@@ -486,8 +488,8 @@ class BreakingScene(Scene):
         if Dr == 0.0:
             self.diffusion.clear()
             return
-        station = rounded(self.declaration("station").check(self.station))
-        self.diffusion.update(self.sol, wkey, Dr, station, full, self._xlim())
+        # the station was checked against its declaration by check_own
+        self.diffusion.update(self.sol, wkey, Dr, rounded(self.station), full, self._xlim())
 
     def _dragging(self) -> bool:
         """True while a slider is dragged (updates less than DRAG_INTERVAL apart, in a server).
