@@ -123,8 +123,11 @@ def fit(
     n_grid: int = 7,
     seed: int = 0,
     progress: Callable[[float], bool | None] | None = None,
+    Dr: float | str | None = None,
+    n_cells: int = 128,
 ) -> FitResult:
-    """Fit the exact inflow solution of ``problem`` to ``data``.
+    """Fit the exact inflow solution of ``problem`` to ``data`` (or, with ``Dr``, the
+    diffusive march: :mod:`segcore.fit.diffusive`).
 
     Parameters
     ----------
@@ -145,10 +148,18 @@ def fit(
         Seed of the bootstrap noise.
     progress : callable, optional
         ``progress(fraction)``; returning ``False`` raises :class:`FitCancelled`.
+    Dr : None, "fit" or float
+        Diffusive remixing D_r: ``None`` or 0 fits the exact D_r = 0 solution; ``"fit"``
+        adds D_r ≥ 0 as a parameter, a number > 0 fits the others at that D_r (both by least
+        squares on the finite-volume march, profile-likelihood intervals unless
+        ``n_boot`` = 0; a single family, not ``"auto"``).
+    n_cells : int
+        Cells of that march (16 to 2000).
 
     Returns
     -------
     FitResult
+        A :class:`segcore.fit.diffusive.DiffusiveFitResult` when ``Dr`` is given and not 0.
     """
     t0 = time.perf_counter()
     if problem not in FIT_PROBLEMS:
@@ -159,6 +170,16 @@ def fit(
     n_grid = check_integer("n_grid", n_grid, 2, MAX_GRID)
     seed = check_integer("seed", seed, 0, 2**32 - 1)
     prof = parse_profile(profile)
+    if Dr is not None:
+        from .diffusive import check_dr, fit_diffusive
+
+        Dr = check_dr(Dr)
+    if Dr is not None and Dr != 0.0:
+        if family == "auto":
+            raise ValueError("Dr: fitting with D_r needs one family, not auto")
+        check_identifiable(data, Model(problem, family, prof).k + (Dr == "fit"))  # and family
+        return fit_diffusive(problem, data, prof, family, Dr, n_grid=n_grid,
+                             intervals=n_boot > 0, n_cells=n_cells, progress=progress)  # fmt: skip
     families = list(FLUXES) if family == "auto" else [family]
     x_max = float(np.max(data.x))
     models = [Model(problem, f, prof, x_max=x_max) for f in families]  # validates the family

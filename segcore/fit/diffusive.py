@@ -1,0 +1,455 @@
+"""Fitting the remixing number D_r: least squares on the diffusive inflow march.
+
+Gajjar (2016, thesis), part 2 §5 (homogeneous inflow) and §6 (normally graded inflow) with
+the diffusive remixing of part 3, (3.2): in streamfunction coordinates
+
+    φ_ξ + (−S_r F(φ))_ψ = (D_r φ_ψ)_ψ,   zero total flux through ψ = 0 and 1,
+
+whose D_r = 0 limit is the exact solution fitted by :func:`segcore.fit.fit`.  With D_r > 0
+there is no closed form, so φ(x, z) is the finite-volume ξ-march
+(:func:`segcore.numerics.march_xi`, x = ξ) from the inflow cells to each station in turn,
+interpolated linearly in ψ(z) of the velocity profile (4.2) between cell centres.
+
+The field is smooth in the parameters once D_r > 0 (no shocks, only layers), so a bounded
+trust-region least-squares solver (:func:`scipy.optimize.least_squares`) is used, started
+from the exact D_r = 0 fit and the best of a short scan of D_r.  D_r enters through
+t = √(D_r x_max) ≥ 0 (a diffusion length: the field depends smoothly on t at t = 0, while it
+depends on D_r like √D_r).  The 95 % intervals are profile-likelihood intervals
+{θ_j : RSS_p(θ_j) ≤ RSS(1 + F₀.₉₅(1, n − k)/(n − k))}, each profile point a least-squares fit
+of the other parameters, warm-started from the previous one.  The number of marches is
+bounded before the first one (:func:`march_budget`) and the estimated work
+(:func:`segcore.budget.estimate_march`) is refused over :data:`MAX_WORK`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import optimize, stats
+
+from ..budget import STEP_COST, estimate_march
+from ..flux import make_flux
+from ..numerics.march import inflow_cells, march_xi
+from ..params import PARAMETERS, check_integer
+from ..profiles import VelocityProfile
+from ..solution import Solution
+from .api import FitResult, aic
+from .data import FitData
+from .estimate import Counter, budget, fit_point
+from .model import Model
+
+__all__ = [
+    "DiffusiveModel",
+    "DiffusiveFitResult",
+    "fit_diffusive",
+    "march_budget",
+    "check_dr",
+    "SCHEME",
+    "N_CELLS",
+    "MAX_NODES",
+    "DR_SPAN",
+    "SR_WINDOW",
+    "MAX_WORK",
+]
+
+FloatArray = NDArray[np.float64]
+
+#: The march's scheme: second order, one stage per step (the cheapest per ξ).
+SCHEME = "hancock-minmod"
+#: Cells across the depth of the fitted march (the API's ``n_cells``).
+N_CELLS = 128
+#: Most ξ nodes of one march: the distinct stations, or a uniform grid when there are more.
+MAX_NODES = 64
+#: Fitted range of t = √(D_r x_max): D_r x_max ≤ DR_SPAN (well mixed long before).
+DR_SPAN = 10.0
+#: The diffusive search keeps S_r within this factor of the D_r = 0 estimate.
+SR_WINDOW = 5.0
+#: D_r x_max of the scan that starts the search (at the D_r = 0 estimate).
+DR_SCAN = (0.0, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3)
+#: Forward-difference step of the Jacobian, in internal coordinates (O(1) each).
+DIFF_H = 1e-3
+#: Most residual evaluations of the main least-squares fit.
+MAX_NFEV = 40
+#: Most residual evaluations of one profile point's fit.
+PROFILE_NFEV = 10
+#: Most profile points per side of an interval.
+PROFILE_EVALS = 8
+#: Accepted relative miss of the profile RSS at an interval end.
+PROFILE_TOL = 0.05
+#: Limit of the estimated work of a diffusive fit (work units of :mod:`segcore.budget`;
+#: the compiled kernels run about ten times faster than the nominal 10 ns per unit).
+MAX_WORK = 6e10
+#: Most cached marches per model.
+_CACHE = 256
+
+
+def check_dr(Dr: Any) -> float | str | None:
+    """``Dr`` of :func:`segcore.fit.fit`: ``None`` (0), ``"fit"``, or a number in the declared
+    range of D_r (``ValueError`` naming ``Dr`` otherwise)."""
+    if Dr is None or (isinstance(Dr, str) and Dr.strip() == "fit"):
+        return None if Dr is None else "fit"
+    par = PARAMETERS["Dr"]
+    try:
+        return float(par.parse(Dr) if isinstance(Dr, str) else par.check(Dr))
+    except ValueError:
+        raise ValueError(
+            f"Dr must be fit or a finite number {par.range_text()}, got {Dr!r}"
+        ) from None
+
+
+@dataclass
+class DiffusiveModel:
+    """φ(x, z) of the diffusive march for one problem and flux family, on internal ``u``.
+
+    ``u`` = (flux parameter, inflow value, log10 S_r, t = √(D_r x_max)): the coordinates of
+    :class:`segcore.fit.model.Model` followed by t.
+    """
+
+    problem: str
+    family: str
+    profile: VelocityProfile
+    x_max: float = 1.0
+    n_cells: int = N_CELLS
+    #: log10 S_r of the D_r = 0 estimate: the centre of the S_r window (``None``: no window).
+    sr_centre: float | None = None
+    n_solves: int = 0
+    _cache: OrderedDict = field(default_factory=OrderedDict, repr=False)
+
+    def __post_init__(self) -> None:
+        self.base = Model(self.problem, self.family, self.profile, x_max=self.x_max)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return (*self.base.names, "Dr")
+
+    @property
+    def k(self) -> int:
+        return len(self.names)
+
+    def bounds(self) -> tuple[FloatArray, FloatArray]:
+        """Bounds of ``u``: the exact model's, S_r within :data:`SR_WINDOW`, t in [0, √DR_SPAN]."""
+        lo, hi = self.base.bounds()
+        if self.sr_centre is not None:
+            w = math.log10(SR_WINDOW)
+            lo[-1] = max(lo[-1], self.sr_centre - w)
+            hi[-1] = min(hi[-1], self.sr_centre + w)
+        return np.append(lo, 0.0), np.append(hi, math.sqrt(DR_SPAN))
+
+    def to_params(self, u: Any) -> dict[str, float]:
+        u = np.asarray(u, dtype=float)
+        out = self.base.to_params(u[:-1])
+        out["Dr"] = float(u[-1]) ** 2 / self.x_max
+        return out
+
+    def to_internal(self, params: dict[str, float]) -> FloatArray:
+        t = math.sqrt(max(float(params["Dr"]), 0.0) * self.x_max)
+        return np.append(self.base.to_internal(params), t)
+
+    def nodes(self, x: FloatArray) -> FloatArray:
+        """ξ nodes of the march: the distinct x, or :data:`MAX_NODES` even ones from 0."""
+        xs = np.unique(x)
+        return xs if xs.size <= MAX_NODES else np.linspace(0.0, float(xs[-1]), MAX_NODES)
+
+    def profiles(self, u: Any, nodes: FloatArray) -> FloatArray:
+        """Cell averages at every node, (nodes, n_cells): the march from the inflow (cached)."""
+        uc = np.clip(np.asarray(u, dtype=float), *self.bounds())
+        key = (uc.tobytes(), nodes.tobytes())
+        got = self._cache.get(key)
+        if got is not None:
+            self._cache.move_to_end(key)
+            return got
+        p = self.to_params(uc)
+        fp = self.base.fparam
+        flux = make_flux(self.family, **({} if fp is None else {fp.name: p[fp.name]}))
+        phi = inflow_cells(self.problem, p[self.base.inflow.name], self.n_cells)
+        out = np.empty((nodes.size, self.n_cells))
+        here = 0.0
+        for i, xi in enumerate(nodes):
+            if xi > here:  # the march is autonomous in ξ: each leg starts from the last profile
+                phi = march_xi(flux, p["Sr"], phi, float(xi) - here, SCHEME, Dr=p["Dr"]).phi
+                phi = np.clip(phi, 0.0, 1.0)
+                here = float(xi)
+            out[i] = phi
+        self.n_solves += 1
+        self._cache[key] = out
+        if len(self._cache) > _CACHE:
+            self._cache.popitem(last=False)
+        return out
+
+    def predict_u(self, u: Any, x: FloatArray, psi: FloatArray) -> FloatArray:
+        """φ at (x, ψ): bilinear in (ξ between nodes, ψ between cell centres)."""
+        nodes = self.nodes(x)
+        prof = self.profiles(u, nodes)
+        n = self.n_cells
+        s = np.clip(np.asarray(psi, dtype=float) * n - 0.5, 0.0, n - 1.0)
+        j = np.minimum(s.astype(int), n - 2)
+        w = s - j
+        k = np.clip(np.searchsorted(nodes, x, side="right") - 1, 0, max(nodes.size - 2, 0))
+        k1 = np.minimum(k + 1, nodes.size - 1)
+        span = nodes[k1] - nodes[k]
+        a = np.where(span > 0, (x - nodes[k]) / np.where(span > 0, span, 1.0), 0.0)
+        a = np.clip(a, 0.0, 1.0)
+        at_k = prof[k, j] * (1 - w) + prof[k, j + 1] * w
+        at_k1 = prof[k1, j] * (1 - w) + prof[k1, j + 1] * w
+        return at_k * (1 - a) + at_k1 * a
+
+    def predict(self, params: dict[str, float], x: Any, z: Any) -> FloatArray:
+        """φ(x, z) at physical parameter values (x, z broadcast)."""
+        xa, za = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(z, dtype=float))
+        flat = self.predict_u(self.to_internal(params), xa.ravel(), self.profile.psi(za.ravel()))
+        return flat.reshape(xa.shape)
+
+
+@dataclass
+class DiffusiveFitResult(FitResult):
+    """A fit with D_r: values, profile-likelihood 95 % intervals, residual level and AIC.
+
+    :attr:`model` is the exact D_r = 0 model; :attr:`march_model` and :meth:`predict` are
+    the diffusive march at the fit.
+    """
+
+    Dr_fixed: bool = False
+    n_marches: int = 0
+    n_cells: int = N_CELLS
+    #: The exact D_r = 0 fit that started the search (parameters and its residual rms).
+    start: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def march_model(self) -> DiffusiveModel:
+        return DiffusiveModel(self.problem, self.family, self.profile, self.x_max, self.n_cells)
+
+    def predict(self, x: Any, z: Any) -> FloatArray:
+        """The fitted φ(x, z) (the march at the fitted parameters)."""
+        return self.march_model.predict(self.params, x, z)
+
+    def solution(self) -> Solution:
+        """The exact D_r = 0 :class:`Solution` at the fitted flux, inflow and S_r (the
+        diffusive field itself has no closed form: :meth:`predict`)."""
+        return self.model.solution(self.params, Sr=self.params["Sr"])
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON shape of ``segcore fit --Dr … --json``."""
+        out = super().to_dict()
+        out.update(
+            Dr_fixed=self.Dr_fixed, interval="profile likelihood", n_marches=self.n_marches,
+            n_cells=self.n_cells, scheme=SCHEME, start=self.start,
+        )  # fmt: skip
+        return out
+
+
+def march_budget(k: int, free_dr: bool, intervals: bool) -> int:
+    """Most marches of a diffusive fit with ``k`` free parameters (D_r included if free).
+
+    The D_r scan (:data:`DR_SCAN`, if D_r is free); the main fit, :data:`MAX_NFEV`
+    evaluations of k + 1 marches (the residual and k forward differences); with
+    ``intervals``, per parameter and side :data:`PROFILE_EVALS` profile fits of
+    :data:`PROFILE_NFEV` evaluations of k marches.
+    """
+    n = (len(DR_SCAN) if free_dr else 0) + MAX_NFEV * (k + 1)
+    return n + (2 * k * PROFILE_EVALS * PROFILE_NFEV * k if intervals else 0)
+
+
+def _work(model: DiffusiveModel, x: FloatArray, marches: int) -> float:
+    """Estimated work of ``marches`` marches at the top of the S_r window."""
+    lo, hi = model.bounds()
+    p = model.to_params(hi)
+    fp = model.base.fparam
+    flux = make_flux(model.family, **({} if fp is None else {fp.name: p[fp.name]}))
+    nodes = model.nodes(x)
+    one = estimate_march(model.n_cells, float(nodes[-1]), p["Sr"], flux, SCHEME)
+    return marches * (one + STEP_COST * nodes.size)
+
+
+class _Objective:
+    """Residuals and forward-difference Jacobian of the free coordinates of ``u``."""
+
+    def __init__(self, model: DiffusiveModel, x: FloatArray, psi: FloatArray, y: FloatArray,
+                 counter: Counter) -> None:  # fmt: skip
+        self.model, self.x, self.psi, self.y, self.counter = model, x, psi, y, counter
+        self.lo, self.hi = model.bounds()
+
+    def residual(self, u: FloatArray) -> FloatArray:
+        before = self.model.n_solves
+        r = self.model.predict_u(u, self.x, self.psi) - self.y
+        self.counter.tick(self.model.n_solves - before)
+        return r
+
+    def rss(self, u: FloatArray) -> float:
+        r = self.residual(u)
+        return float(r @ r)
+
+    def fit(self, u0: FloatArray, free: FloatArray, max_nfev: int) -> tuple[FloatArray, float]:
+        """Least squares over ``u[free]`` from ``u0``, the rest fixed: (u, RSS)."""
+        u0 = np.clip(u0, self.lo, self.hi)
+        if not free.any():
+            return u0, self.rss(u0)
+
+        def full(v: FloatArray) -> FloatArray:
+            u = u0.copy()
+            u[free] = v
+            return u
+
+        def jac(v: FloatArray) -> FloatArray:
+            u = full(v)
+            r0 = self.residual(u)
+            cols = []
+            for d in np.flatnonzero(free):
+                h = DIFF_H if u[d] + DIFF_H <= self.hi[d] else -DIFF_H
+                up = u.copy()
+                up[d] += h
+                cols.append((self.residual(up) - r0) / h)
+            return np.stack(cols, axis=1)
+
+        res = optimize.least_squares(
+            lambda v: self.residual(full(v)), u0[free], jac=jac, method="trf",
+            bounds=(self.lo[free], self.hi[free]), max_nfev=max_nfev, ftol=1e-7, xtol=1e-7,
+        )  # fmt: skip
+        u = np.clip(full(res.x), self.lo, self.hi)
+        return u, self.rss(u)
+
+
+def _crit(rss: float, n: int, k: int) -> float:
+    """Profile RSS at a 95 % interval end: RSS (1 + F₀.₉₅(1, n − k)/(n − k))."""
+    dof = max(n - k, 1)
+    return rss * (1.0 + float(stats.f.ppf(0.95, 1, dof)) / dof)
+
+
+def _profile_end(obj: _Objective, u_hat: FloatArray, rss: float, free: FloatArray, d: int,
+                 side: int, step: float, crit: float) -> float:  # fmt: skip
+    """One end of the profile-likelihood interval of coordinate ``d`` (``side`` = ±1).
+
+    Profile points are the least-squares fits of the other free coordinates at u_d = a,
+    warm-started from the previous point; a is moved by the quadratic model
+    RSS_p(a) ≈ RSS + c (a − û_d)² through the last point, inside the bracket once the
+    crossing is bracketed, until RSS_p is within :data:`PROFILE_TOL` of ``crit``.
+    """
+    bound = float(obj.hi[d] if side > 0 else obj.lo[d])
+    if (bound - u_hat[d]) * side <= 0.0:
+        return bound
+    inner = free.copy()
+    inner[d] = False
+    gap = crit - rss
+    inside, outside = 0.0, math.inf  # distances from û_d known inside / outside the interval
+    dist = min(step, abs(bound - u_hat[d]))
+    warm = u_hat.copy()
+    for _ in range(PROFILE_EVALS):
+        u = warm.copy()
+        u[d] = u_hat[d] + side * dist
+        u, r = obj.fit(u, inner, PROFILE_NFEV)
+        excess = r - rss
+        if excess <= gap:
+            inside, warm = dist, u
+        else:
+            outside = dist
+        if abs(excess - gap) <= PROFILE_TOL * gap:
+            return float(u_hat[d] + side * dist)
+        if excess <= gap and dist >= abs(bound - u_hat[d]):
+            return bound  # the profile stays under the threshold up to the bound
+        guess = dist * math.sqrt(gap / excess) if excess > 0 else 4.0 * dist
+        hi_d = min(outside, abs(bound - u_hat[d]), 4.0 * dist)
+        lo_d = inside
+        dist = guess if lo_d < guess < hi_d else 0.5 * (lo_d + hi_d)
+    last = 0.5 * (inside + outside) if math.isfinite(outside) else dist
+    return float(u_hat[d] + side * last)
+
+
+def _intervals(obj: _Objective, u_hat: FloatArray, rss: float, free: FloatArray, jac_sd: FloatArray,
+               n: int) -> dict[str, tuple[float, float] | None]:  # fmt: skip
+    """Profile-likelihood 95 % intervals of the free coordinates, as physical values."""
+    model = obj.model
+    crit = _crit(rss, n, int(free.sum()))
+    out: dict[str, tuple[float, float] | None] = {name: None for name in model.names}
+    width = obj.hi - obj.lo
+    for d in np.flatnonzero(free):
+        step = float(np.clip(2.0 * jac_sd[d], 1e-3 * width[d], 0.25 * width[d]))
+        ends = [_profile_end(obj, u_hat, rss, free, int(d), s, step, crit) for s in (-1, 1)]
+        lo_u, hi_u = u_hat.copy(), u_hat.copy()
+        lo_u[d], hi_u[d] = ends
+        name = model.names[d]
+        out[name] = (model.to_params(lo_u)[name], model.to_params(hi_u)[name])
+    return out
+
+
+def _linear_sd(obj: _Objective, u: FloatArray, free: FloatArray, rss: float, n: int) -> FloatArray:
+    """Standard errors σ²(JᵀJ)⁻¹ of the free coordinates at ``u`` (steps of the profiles)."""
+    r0 = obj.residual(u)
+    sd = np.full(u.size, 0.05)
+    idx = np.flatnonzero(free)
+    jac = np.empty((r0.size, idx.size))
+    for c, d in enumerate(idx):
+        h = DIFF_H if u[d] + DIFF_H <= obj.hi[d] else -DIFF_H
+        up = u.copy()
+        up[d] += h
+        jac[:, c] = (obj.residual(up) - r0) / h
+    sigma2 = rss / max(n - idx.size, 1)
+    cov = np.linalg.pinv(jac.T @ jac) * sigma2
+    sd[idx] = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    return sd
+
+
+def fit_diffusive(
+    problem: str,
+    data: FitData,
+    profile: VelocityProfile,
+    family: str,
+    Dr: float | str,
+    *,
+    n_grid: int = 7,
+    intervals: bool = True,
+    n_cells: int = N_CELLS,
+    progress: Callable[[float], bool | None] | None = None,
+) -> DiffusiveFitResult:
+    """Fit the diffusive inflow march, D_r fitted (``Dr="fit"``) or fixed (a number > 0).
+
+    The exact D_r = 0 fit (:func:`segcore.fit.estimate.fit_point`, ``n_grid`` nodes per
+    axis) gives the start and the S_r window; the work of the marches is estimated and
+    refused over :data:`MAX_WORK` (``ValueError`` naming ``Dr``) before the first march.
+    Called by :func:`segcore.fit.fit` (which validates the other arguments).
+    """
+    t0 = time.perf_counter()
+    n_cells = check_integer("n_cells", n_cells, 16, 2000)
+    free_dr = Dr == "fit"
+    x_max = float(np.max(data.x))
+    exact = Model(problem, family, profile, x_max=x_max)
+    psi = profile.psi(data.z)
+    counter = Counter(budget(exact.k, n_grid, fine=False), progress)
+    u0, rss0 = fit_point(exact, data.x, psi, data.phi, n_grid, counter)
+    model = DiffusiveModel(problem, family, profile, x_max, n_cells, sr_centre=float(u0[-1]))
+    free = np.array([True] * exact.k + [free_dr])
+    n_marches = march_budget(int(free.sum()), free_dr, intervals)
+    work = _work(model, data.x, n_marches)
+    if not work <= MAX_WORK:
+        raise ValueError(
+            f"Dr: the diffusive fit ({n_marches} marches of {n_cells} cells to x = {x_max:.4g}, "
+            f"S_r up to {model.to_params(model.bounds()[1])['Sr']:.3g}) would take {work:.3g} "
+            f"work units, over the limit {MAX_WORK:.3g}"
+        )
+    counter = Counter(counter.done + n_marches, progress, counter.done)
+    obj = _Objective(model, data.x, psi, data.phi, counter)
+    t_fixed = 0.0 if free_dr else math.sqrt(float(Dr) * x_max)
+    start = np.append(u0, t_fixed)
+    if free_dr:  # the best of a short scan of D_r at the D_r = 0 estimate
+        scan = [np.append(u0, math.sqrt(s)) for s in DR_SCAN]
+        start = min(scan, key=obj.rss)
+    u_hat, rss = obj.fit(start, free, MAX_NFEV)
+    ci: dict[str, tuple[float, float] | None] = {name: None for name in model.names}
+    if intervals:
+        sd = _linear_sd(obj, u_hat, free, rss, data.n)
+        ci = _intervals(obj, u_hat, rss, free, sd, data.n)
+    k = int(free.sum())
+    params = model.to_params(u_hat)
+    if not free_dr:
+        params["Dr"] = float(Dr)
+    return DiffusiveFitResult(
+        problem, family, profile, params, ci, math.sqrt(rss / data.n), aic(rss, data.n, k),
+        data.n, 0, exact.n_solves, time.perf_counter() - t0, x_max=x_max,
+        Dr_fixed=not free_dr, n_marches=model.n_solves, n_cells=n_cells,
+        start={"params": exact.to_params(u0), "residual_rms": math.sqrt(rss0 / data.n)},
+    )  # fmt: skip
