@@ -36,6 +36,7 @@ from scipy import optimize, stats
 
 from ..budget import STEP_COST, estimate_march
 from ..flux import make_flux
+from ..numerics import kernels
 from ..numerics.march import inflow_cells, march_xi
 from ..params import PARAMETERS, check_integer
 from ..profiles import VelocityProfile
@@ -57,6 +58,7 @@ __all__ = [
     "DR_SPAN",
     "SR_WINDOW",
     "MAX_WORK",
+    "COMPILED_FACTOR",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -70,7 +72,7 @@ MAX_NODES = 64
 #: Fitted range of t = √(D_r x_max): D_r x_max ≤ DR_SPAN (well mixed long before).
 DR_SPAN = 10.0
 #: The diffusive search keeps S_r within this factor of the D_r = 0 estimate.
-SR_WINDOW = 5.0
+SR_WINDOW = 3.0
 #: D_r x_max of the scan that starts the search (at the D_r = 0 estimate).
 DR_SCAN = (0.0, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3)
 #: Forward-difference step of the Jacobian, in internal coordinates (O(1) each).
@@ -83,9 +85,12 @@ PROFILE_NFEV = 10
 PROFILE_EVALS = 8
 #: Accepted relative miss of the profile RSS at an interval end.
 PROFILE_TOL = 0.05
-#: Limit of the estimated work of a diffusive fit (work units of :mod:`segcore.budget`;
-#: the compiled kernels run about ten times faster than the nominal 10 ns per unit).
+#: Limit of the estimated work of a diffusive fit, in work units of :mod:`segcore.budget`
+#: (nominally 10 ns each: 600 s, the worst case of every stage at the top of the S_r window).
 MAX_WORK = 6e10
+#: Work of a march on the compiled kernels per nominal unit: measured 2.9 ms for 535 steps of
+#: 100 cells (MUSCL–Hancock, cubic flux), whose estimate is 2.8e6 units (28 ms nominal).
+COMPILED_FACTOR = 0.1
 #: Most cached marches per model.
 _CACHE = 256
 
@@ -257,14 +262,16 @@ def march_budget(k: int, free_dr: bool, intervals: bool) -> int:
 
 
 def _work(model: DiffusiveModel, x: FloatArray, marches: int) -> float:
-    """Estimated work of ``marches`` marches at the top of the S_r window."""
+    """Estimated work of ``marches`` marches at the top of the S_r window (scaled by
+    :data:`COMPILED_FACTOR` on the compiled kernels)."""
     lo, hi = model.bounds()
     p = model.to_params(hi)
     fp = model.base.fparam
     flux = make_flux(model.family, **({} if fp is None else {fp.name: p[fp.name]}))
     nodes = model.nodes(x)
     one = estimate_march(model.n_cells, float(nodes[-1]), p["Sr"], flux, SCHEME)
-    return marches * (one + STEP_COST * nodes.size)
+    factor = COMPILED_FACTOR if kernels.backend(flux) == "numba" else 1.0
+    return factor * marches * (one + STEP_COST * nodes.size)
 
 
 class _Objective:
