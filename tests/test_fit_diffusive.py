@@ -2,9 +2,10 @@
 
 The synthetic diffusive fields are the same PDE, φ_ξ − S_r F(φ)_ψ = D_r φ_ψψ (part 2 (4.3)
 with the remixing of part 3 (3.2)), marched here on 600 cells with the third-order
-Runge–Kutta van Leer scheme — not the 128-cell MUSCL–Hancock march the fit evaluates; the
-D_r = 0 data are the exact solution.  Tolerances reflect the fit model's discretisation
-error (noise-free: D_r 3.6 % low, γ 0.004 high at these settings, docs/fit.md).
+Runge–Kutta van Leer scheme — not the MUSCL–Hancock march the fit evaluates (128 cells here,
+for speed; 256 by default); the D_r = 0 data are the exact solution.  Tolerances reflect the
+fit model's discretisation error (noise-free: D_r 3.6 % low, γ 0.004 high at 128 cells,
+docs/fit.md).
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def clean() -> FitData:
 
 
 def test_recovers_dr_from_noise_free_fine_march(clean):
-    res = fit("homogeneous", clean, PROFILE, Dr="fit", n_boot=0)
+    res = fit("homogeneous", clean, PROFILE, Dr="fit", n_boot=0, n_cells=128)
     assert isinstance(res, DiffusiveFitResult) and not res.Dr_fixed
     p = res.params
     assert abs(p["Dr"] - 0.02) < 0.002, p
@@ -67,7 +68,7 @@ def test_recovers_dr_from_noise_free_fine_march(clean):
 
 def test_noisy_profile_intervals_contain_truth(clean):
     data = add_noise(clean, 0.02, np.random.default_rng(0))
-    res = fit("homogeneous", data, PROFILE, Dr="fit", n_boot=1)
+    res = fit("homogeneous", data, PROFILE, Dr="fit", n_boot=1, n_cells=128)
     for k, v in TRUTH.items():
         lo, hi = res.ci95[k]
         assert lo <= res.params[k] <= hi, (k, lo, res.params[k], hi)
@@ -104,18 +105,22 @@ def test_fixed_dr_fits_the_others(clean, tmp_path, capsys):
     assert abs(out["gamma"]["value"] - 0.9) < 0.02 and abs(out["phi0"]["value"] - 0.6) < 0.005
     assert abs(out["Sr"]["value"] - 1.0) < 0.02 and out["residual_rms"] < 0.002
     assert out["n_marches"] > 0 and out["scheme"] == "hancock-minmod"
-
-
-def test_cli_dr_fit_text_and_json(capsys):
-    argv = ["fit", "graded", "--data", f"{DATA}/fit_example_graded.csv", "--profile", "bagnold",
-            "--Dr", "fit", "--boot", "0", "--grid", "3"]  # fmt: skip
-    assert main(argv) == 0
+    assert main(["fit", "homogeneous", "--data", str(path), "--profile", PROFILE, "--Dr", "0.02",
+                 "--boot", "0", "--grid", "5"]) == 0  # fmt: skip
     text = capsys.readouterr().out
-    assert "D_r" in text and "marches" in text and "no intervals" in text
-    assert main([*argv, "--json"]) == 0
+    assert "D_r  = 0.02   (fixed)" in text and "no intervals" in text and "marches" in text
+
+
+def test_cli_dr_fit_json(capsys):
+    argv = ["fit", "graded", "--data", f"{DATA}/fit_example_graded.csv", "--profile", "bagnold",
+            "--Dr", "fit", "--boot", "0", "--grid", "3", "--json"]  # fmt: skip
+    assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
     assert set(out["Dr"]) == {"value", "ci95"} and out["Dr"]["value"] >= 0.0
-    assert out["Dr_fixed"] is False and set(out["start"]["params"]) == {"gamma", "psiA", "Sr"}
+    assert out["Dr"]["ci95"] is None and out["Dr_fixed"] is False and out["n_cells"] == 256
+    assert set(out["start"]["params"]) == {"gamma", "psiA", "Sr"}
+    # the data are of D_r = 0 (the exact solution, FV at 400 cells): no D_r to speak of
+    assert out["Dr"]["value"] < 1e-3
 
 
 @pytest.mark.parametrize("bad", ["abc", -1.0, float("nan"), float("inf"), 1e4, True, "", [0.1]])

@@ -124,7 +124,7 @@ def fit(
     seed: int = 0,
     progress: Callable[[float], bool | None] | None = None,
     Dr: float | str | None = None,
-    n_cells: int = 128,
+    n_cells: int | None = None,
 ) -> FitResult:
     """Fit the exact inflow solution of ``problem`` to ``data`` (or, with ``Dr``, the
     diffusive march: :mod:`segcore.fit.diffusive`).
@@ -153,8 +153,9 @@ def fit(
         adds D_r ≥ 0 as a parameter, a number > 0 fits the others at that D_r (both by least
         squares on the finite-volume march, profile-likelihood intervals unless
         ``n_boot`` = 0; a single family, not ``"auto"``).
-    n_cells : int
-        Cells of that march (16 to 2000).
+    n_cells : int, optional
+        Cells of that march (16 to 2000; default 256, 128 for a family without compiled
+        kernels).
 
     Returns
     -------

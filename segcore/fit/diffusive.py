@@ -54,6 +54,7 @@ __all__ = [
     "check_dr",
     "SCHEME",
     "N_CELLS",
+    "N_CELLS_NUMPY",
     "MAX_NODES",
     "DR_SPAN",
     "SR_WINDOW",
@@ -65,8 +66,12 @@ FloatArray = NDArray[np.float64]
 
 #: The march's scheme: second order, one stage per step (the cheapest per ξ).
 SCHEME = "hancock-minmod"
-#: Cells across the depth of the fitted march (the API's ``n_cells``).
-N_CELLS = 128
+#: Cells across the depth of the fitted march (the API's default ``n_cells``) on the compiled
+#: kernels (cubic, quadratic) and on the numpy operators (~30 times dearer per step).  The
+#: fit's discretisation bias falls with them: graded S_r +0.0054 at 128, +0.0022 at 256,
+#: +0.0007 at 512 on noise-free data (docs/fit.md).
+N_CELLS = 256
+N_CELLS_NUMPY = 128
 #: Most ξ nodes of one march: the distinct stations, or a uniform grid when there are more.
 MAX_NODES = 64
 #: Fitted range of t = √(D_r x_max): D_r x_max ≤ DR_SPAN (well mixed long before).
@@ -410,21 +415,26 @@ def fit_diffusive(
     *,
     n_grid: int = 7,
     intervals: bool = True,
-    n_cells: int = N_CELLS,
+    n_cells: int | None = None,
     progress: Callable[[float], bool | None] | None = None,
 ) -> DiffusiveFitResult:
     """Fit the diffusive inflow march, D_r fitted (``Dr="fit"``) or fixed (a number > 0).
 
     The exact D_r = 0 fit (:func:`segcore.fit.estimate.fit_point`, ``n_grid`` nodes per
-    axis) gives the start and the S_r window; the work of the marches is estimated and
+    axis) gives the start and the S_r window; ``n_cells`` defaults to :data:`N_CELLS`
+    (:data:`N_CELLS_NUMPY` for a family without compiled kernels); the work of the marches is estimated and
     refused over :data:`MAX_WORK` (``ValueError`` naming ``Dr``) before the first march.
     Called by :func:`segcore.fit.fit` (which validates the other arguments).
     """
     t0 = time.perf_counter()
-    n_cells = check_integer("n_cells", n_cells, 16, 2000)
     free_dr = Dr == "fit"
     x_max = float(np.max(data.x))
     exact = Model(problem, family, profile, x_max=x_max)
+    if n_cells is None:
+        fp = exact.fparam
+        probe = make_flux(family, **({} if fp is None else {fp.name: float(fp.default)}))
+        n_cells = N_CELLS if kernels.backend(probe) == "numba" else N_CELLS_NUMPY
+    n_cells = check_integer("n_cells", n_cells, 16, 2000)
     psi = profile.psi(data.z)
     counter = Counter(budget(exact.k, n_grid, fine=False), progress)
     u0, rss0 = fit_point(exact, data.x, psi, data.phi, n_grid, counter)
