@@ -132,8 +132,9 @@ def test_bad_dr_is_refused(clean, bad):
 def test_dr_with_auto_family_or_over_budget_is_refused(clean):
     with pytest.raises(ValueError, match="Dr.*auto"):
         fit("homogeneous", clean, PROFILE, "auto", Dr="fit")
+    # the Tunuguntla flux marches on the numpy operators, with r up to 100: over the limit
     with pytest.raises(ValueError, match="Dr: the diffusive fit .* over the limit"):
-        fit("homogeneous", clean, PROFILE, Dr="fit", n_cells=2000, n_grid=3)
+        fit("homogeneous", clean, PROFILE, "tunuguntla", Dr="fit", n_grid=3)
     with pytest.raises(ValueError, match="n_cells"):
         fit("homogeneous", clean, PROFILE, Dr="fit", n_cells=3)
 

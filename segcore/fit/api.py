@@ -154,7 +154,7 @@ def fit(
         squares on the finite-volume march, profile-likelihood intervals unless
         ``n_boot`` = 0; a single family, not ``"auto"``).
     n_cells : int, optional
-        Cells of that march (16 to 2000; default 256, 128 for a family without compiled
+        Cells of that march (16 to 2000; default 256, 96 for a family without compiled
         kernels).
 
     Returns

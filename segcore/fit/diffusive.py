@@ -60,6 +60,7 @@ __all__ = [
     "SR_WINDOW",
     "MAX_WORK",
     "COMPILED_FACTOR",
+    "NUMPY_FACTOR",
 ]
 
 FloatArray = NDArray[np.float64]
@@ -71,7 +72,7 @@ SCHEME = "hancock-minmod"
 #: fit's discretisation bias falls with them: graded S_r +0.0054 at 128, +0.0022 at 256,
 #: +0.0007 at 512 on noise-free data (docs/fit.md).
 N_CELLS = 256
-N_CELLS_NUMPY = 128
+N_CELLS_NUMPY = 96
 #: Most ξ nodes of one march: the distinct stations, or a uniform grid when there are more.
 MAX_NODES = 64
 #: Fitted range of t = √(D_r x_max): D_r x_max ≤ DR_SPAN (well mixed long before).
@@ -91,11 +92,15 @@ PROFILE_EVALS = 8
 #: Accepted relative miss of the profile RSS at an interval end.
 PROFILE_TOL = 0.05
 #: Limit of the estimated work of a diffusive fit, in work units of :mod:`segcore.budget`
-#: (nominally 10 ns each: 600 s, the worst case of every stage at the top of the S_r window).
-MAX_WORK = 6e10
-#: Work of a march on the compiled kernels per nominal unit: measured 2.9 ms for 535 steps of
-#: 100 cells (MUSCL–Hancock, cubic flux), whose estimate is 2.8e6 units (28 ms nominal).
+#: (nominally 10 ns each: 25 min for the worst case of every stage at the top of the S_r
+#: window; a typical fit takes about an eighth of the bounded number of marches).
+MAX_WORK = 1.5e11
+#: Time of a march per nominal unit on the compiled kernels (measured: 1.7 ms for 685 steps of
+#: 128 cells, cubic flux, against 3.6e6 units = 36 ms nominal; rounded up) …
 COMPILED_FACTOR = 0.1
+#: … and on the numpy operators (measured: 155 ms for 945 steps of 128 cells, quartic flux,
+#: against 5.0e6 units = 50 ms nominal).
+NUMPY_FACTOR = 3.0
 #: Most cached marches per model.
 _CACHE = 256
 
@@ -258,24 +263,26 @@ def march_budget(k: int, free_dr: bool, intervals: bool) -> int:
     """Most marches of a diffusive fit with ``k`` free parameters (D_r included if free).
 
     The D_r scan (:data:`DR_SCAN`, if D_r is free); the main fit, :data:`MAX_NFEV`
-    evaluations of k + 1 marches (the residual and k forward differences); with
-    ``intervals``, per parameter and side :data:`PROFILE_EVALS` profile fits of
-    :data:`PROFILE_NFEV` evaluations of k marches.
+    evaluations of k + 1 marches (the residual and k forward differences) and one check;
+    with ``intervals``, the k + 1 marches of the linearised standard errors and, per
+    parameter and side, :data:`PROFILE_EVALS` profile fits of :data:`PROFILE_NFEV`
+    evaluations of k marches and one check each.
     """
-    n = (len(DR_SCAN) if free_dr else 0) + MAX_NFEV * (k + 1)
-    return n + (2 * k * PROFILE_EVALS * PROFILE_NFEV * k if intervals else 0)
+    n = (len(DR_SCAN) if free_dr else 0) + MAX_NFEV * (k + 1) + 1
+    per_side = PROFILE_EVALS * (PROFILE_NFEV * k + 1)
+    return n + (k + 1 + 2 * k * per_side if intervals else 0)
 
 
 def _work(model: DiffusiveModel, x: FloatArray, marches: int) -> float:
     """Estimated work of ``marches`` marches at the top of the S_r window (scaled by
-    :data:`COMPILED_FACTOR` on the compiled kernels)."""
+    :data:`COMPILED_FACTOR` or :data:`NUMPY_FACTOR`, the measured time per nominal unit)."""
     lo, hi = model.bounds()
     p = model.to_params(hi)
     fp = model.base.fparam
     flux = make_flux(model.family, **({} if fp is None else {fp.name: p[fp.name]}))
     nodes = model.nodes(x)
     one = estimate_march(model.n_cells, float(nodes[-1]), p["Sr"], flux, SCHEME)
-    factor = COMPILED_FACTOR if kernels.backend(flux) == "numba" else 1.0
+    factor = COMPILED_FACTOR if kernels.backend(flux) == "numba" else NUMPY_FACTOR
     return factor * marches * (one + STEP_COST * nodes.size)
 
 
