@@ -12,7 +12,7 @@ interpolated linearly in ψ(z) of the velocity profile (4.2) between cell centre
 
 The field is smooth in the parameters once D_r > 0 (no shocks, only layers), so a bounded
 trust-region least-squares solver (:func:`scipy.optimize.least_squares`) is used, started
-from the exact D_r = 0 fit and the best of a short scan of D_r.  D_r enters through
+from the exact D_r = 0 fit and the two best of a short scan of D_r.  D_r enters through
 t = √(D_r x_max) ≥ 0 (a diffusion length: the field depends smoothly on t at t = 0, while it
 depends on D_r like √D_r).  The 95 % intervals are profile-likelihood intervals
 {θ_j : RSS_p(θ_j) ≤ RSS(1 + F₀.₉₅(1, n − k)/(n − k))}, each profile point a least-squares fit
@@ -57,6 +57,8 @@ __all__ = [
     "N_CELLS_NUMPY",
     "MAX_NODES",
     "DR_SPAN",
+    "DR_SCAN",
+    "N_STARTS",
     "SR_WINDOW",
     "MAX_WORK",
     "COMPILED_FACTOR",
@@ -79,8 +81,12 @@ MAX_NODES = 64
 DR_SPAN = 10.0
 #: The diffusive search keeps S_r within this factor of the D_r = 0 estimate.
 SR_WINDOW = 3.0
-#: D_r x_max of the scan that starts the search (at the D_r = 0 estimate).
-DR_SCAN = (0.0, 1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3)
+#: D_r x_max of the scan that starts the search (at the D_r = 0 estimate).  Not 0: a start
+#: on the bound t = 0 can stay in the basin of the D_r = 0 estimate (graded inflow, one data
+#: set in 30: rms 0.099 instead of 0.015 from every other start).
+DR_SCAN = (1e-3, 3e-3, 1e-2, 3e-2, 0.1, 0.3)
+#: Least-squares fits from the best scan points (the least RSS is kept).
+N_STARTS = 2
 #: Forward-difference step of the Jacobian, in internal coordinates (O(1) each).
 DIFF_H = 1e-3
 #: Most residual evaluations of the main least-squares fit.
@@ -262,13 +268,15 @@ class DiffusiveFitResult(FitResult):
 def march_budget(k: int, free_dr: bool, intervals: bool) -> int:
     """Most marches of a diffusive fit with ``k`` free parameters (D_r included if free).
 
-    The D_r scan (:data:`DR_SCAN`, if D_r is free); the main fit, :data:`MAX_NFEV`
-    evaluations of k + 1 marches (the residual and k forward differences) and one check;
+    The D_r scan (:data:`DR_SCAN`, if D_r is free); the main fit (:data:`N_STARTS` of them
+    if D_r is free), :data:`MAX_NFEV` evaluations of k + 1 marches (the residual and k
+    forward differences) and one check;
     with ``intervals``, the k + 1 marches of the linearised standard errors and, per
     parameter and side, :data:`PROFILE_EVALS` profile fits of :data:`PROFILE_NFEV`
     evaluations of k marches and one check each.
     """
-    n = (len(DR_SCAN) if free_dr else 0) + MAX_NFEV * (k + 1) + 1
+    n = (len(DR_SCAN) + (N_STARTS - 1) * (MAX_NFEV * (k + 1) + 1) if free_dr else 0)
+    n += MAX_NFEV * (k + 1) + 1
     per_side = PROFILE_EVALS * (PROFILE_NFEV * k + 1)
     return n + (k + 1 + 2 * k * per_side if intervals else 0)
 
@@ -457,12 +465,11 @@ def fit_diffusive(
         )
     counter = Counter(counter.done + n_marches, progress, counter.done)
     obj = _Objective(model, data.x, psi, data.phi, counter)
-    t_fixed = 0.0 if free_dr else math.sqrt(float(Dr) * x_max)
-    start = np.append(u0, t_fixed)
+    starts = [np.append(u0, 0.0 if free_dr else math.sqrt(float(Dr) * x_max))]
     if free_dr:  # the best of a short scan of D_r at the D_r = 0 estimate
         scan = [np.append(u0, math.sqrt(s)) for s in DR_SCAN]
-        start = min(scan, key=obj.rss)
-    u_hat, rss = obj.fit(start, free, MAX_NFEV)
+        starts = sorted(scan, key=obj.rss)[:N_STARTS]
+    u_hat, rss = min((obj.fit(st, free, MAX_NFEV) for st in starts), key=lambda f: f[1])
     ci: dict[str, tuple[float, float] | None] = {name: None for name in model.names}
     if intervals:
         sd = _linear_sd(obj, u_hat, free, rss, data.n)
