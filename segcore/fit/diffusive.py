@@ -275,7 +275,7 @@ def march_budget(k: int, free_dr: bool, intervals: bool) -> int:
     parameter and side, :data:`PROFILE_EVALS` profile fits of :data:`PROFILE_NFEV`
     evaluations of k marches and one check each.
     """
-    n = (len(DR_SCAN) + (N_STARTS - 1) * (MAX_NFEV * (k + 1) + 1) if free_dr else 0)
+    n = len(DR_SCAN) + (N_STARTS - 1) * (MAX_NFEV * (k + 1) + 1) if free_dr else 0
     n += MAX_NFEV * (k + 1) + 1
     per_side = PROFILE_EVALS * (PROFILE_NFEV * k + 1)
     return n + (k + 1 + 2 * k * per_side if intervals else 0)
