@@ -15,8 +15,9 @@ trust-region least-squares solver (:func:`scipy.optimize.least_squares`) is used
 from the exact D_r = 0 fit and the two best of a short scan of D_r.  D_r enters through
 t = √(D_r x_max) ≥ 0 (a diffusion length: the field depends smoothly on t at t = 0, while it
 depends on D_r like √D_r).  The 95 % intervals are profile-likelihood intervals
-{θ_j : RSS_p(θ_j) ≤ RSS(1 + F₀.₉₅(1, n − k)/(n − k))}, each profile point a least-squares fit
-of the other parameters, warm-started from the previous one.  The number of marches is
+{θ_j : RSS_p(θ_j) ≤ RSS + σ² F₀.₉₅(1, n − k)} (σ the noise level of clipped measurements),
+each profile point a least-squares fit of the other parameters, warm-started from the
+previous one.  The number of marches is
 bounded before the first one (:func:`march_budget`) and the estimated work
 (:func:`segcore.budget.estimate_march`) is refused over :data:`MAX_WORK`.
 """
@@ -43,7 +44,7 @@ from ..profiles import VelocityProfile
 from ..solution import Solution
 from .api import FitResult, aic
 from .data import FitData
-from .estimate import Counter, budget, fit_point
+from .estimate import Counter, budget, fit_point, noise_level
 from .model import Model
 
 __all__ = [
@@ -342,10 +343,14 @@ class _Objective:
         return u, self.rss(u)
 
 
-def _crit(rss: float, n: int, k: int) -> float:
-    """Profile RSS at a 95 % interval end: RSS (1 + F₀.₉₅(1, n − k)/(n − k))."""
-    dof = max(n - k, 1)
-    return rss * (1.0 + float(stats.f.ppf(0.95, 1, dof)) / dof)
+def _crit(rss: float, sigma: float, n: int, k: int) -> float:
+    """Profile RSS at a 95 % interval end: RSS + σ² F₀.₉₅(1, n − k).
+
+    σ is the noise level of measurements clipped to [0, 1] (a censored normal,
+    :func:`segcore.fit.estimate.noise_level`): RSS/(n − k) underestimates it where the
+    field is pure and clipped values carry less than the full noise.
+    """
+    return rss + sigma**2 * float(stats.f.ppf(0.95, 1, max(n - k, 1)))
 
 
 def _profile_end(obj: _Objective, u_hat: FloatArray, rss: float, free: FloatArray, d: int,
@@ -391,7 +396,8 @@ def _intervals(obj: _Objective, u_hat: FloatArray, rss: float, free: FloatArray,
                n: int) -> dict[str, tuple[float, float] | None]:  # fmt: skip
     """Profile-likelihood 95 % intervals of the free coordinates, as physical values."""
     model = obj.model
-    crit = _crit(rss, n, int(free.sum()))
+    k = int(free.sum())
+    crit = _crit(rss, noise_level(obj.residual(u_hat) + obj.y, obj.y, k), n, k)
     out: dict[str, tuple[float, float] | None] = {name: None for name in model.names}
     width = obj.hi - obj.lo
     for d in np.flatnonzero(free):
