@@ -146,3 +146,19 @@ def test_cli_bad_dr_exits_2(clean, tmp_path, capsys, bad):
     assert main(["fit", "homogeneous", "--data", str(path), "--Dr", bad, "--boot", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "Dr" in err[0]
+
+
+def test_progress_reaches_the_marches_and_cancels(clean):
+    """Progress is reported through the marches too (the D_r = 0 stage has at most 261 nodes at
+    ``n_grid=3``, so the 400th report is a march), and ``False`` cancels the fit."""
+    from segcore.fit import FitCancelled
+
+    seen: list[float] = []
+
+    def progress(frac: float) -> bool:
+        seen.append(frac)
+        return len(seen) < 400
+
+    with pytest.raises(FitCancelled):
+        fit("homogeneous", clean, PROFILE, Dr="fit", n_cells=32, n_grid=3, progress=progress)
+    assert len(seen) == 400 and all(0 < f < 1 for f in seen) and seen == sorted(seen)

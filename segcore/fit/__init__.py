@@ -8,6 +8,9 @@ intervals, and compare the flux families of :data:`segcore.flux.FLUXES` by AIC::
     from segcore.fit import load_csv, fit
     res = fit("homogeneous", load_csv("flow.csv"), profile="bagnold", family="auto")
     res.to_dict()["gamma"]      # {"value": ..., "ci95": [lo, hi]}
+
+With ``Dr="fit"`` (or a known ``Dr=0.02``) the model is the diffusive march of the same
+problems with the remixing of part 3, (3.2) (:mod:`segcore.fit.diffusive`).
 """
 
 from __future__ import annotations

@@ -457,11 +457,11 @@ def fit_diffusive(
         n_cells = N_CELLS if kernels.backend(probe) == "numba" else N_CELLS_NUMPY
     n_cells = check_integer("n_cells", n_cells, 16, 2000)
     psi = profile.psi(data.z)
-    counter = Counter(budget(exact.k, n_grid, fine=False), progress)
-    u0, rss0 = fit_point(exact, data.x, psi, data.phi, n_grid, counter)
-    model = DiffusiveModel(problem, family, profile, x_max, n_cells, sr_centre=float(u0[-1]))
     free = np.array([True] * exact.k + [free_dr])
     n_marches = march_budget(int(free.sum()), free_dr, intervals)
+    counter = Counter(budget(exact.k, n_grid, fine=False) + n_marches, progress)
+    u0, rss0 = fit_point(exact, data.x, psi, data.phi, n_grid, counter)
+    model = DiffusiveModel(problem, family, profile, x_max, n_cells, sr_centre=float(u0[-1]))
     work = _work(model, data.x, n_marches)
     if not work <= MAX_WORK:
         raise ValueError(
@@ -469,7 +469,6 @@ def fit_diffusive(
             f"S_r up to {model.to_params(model.bounds()[1])['Sr']:.3g}) would take {work:.3g} "
             f"work units, over the limit {MAX_WORK:.3g}"
         )
-    counter = Counter(counter.done + n_marches, progress, counter.done)
     obj = _Objective(model, data.x, psi, data.phi, counter)
     starts = [np.append(u0, 0.0 if free_dr else math.sqrt(float(Dr) * x_max))]
     if free_dr:  # the best of a short scan of D_r at the D_r = 0 estimate
