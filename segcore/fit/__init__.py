@@ -8,12 +8,16 @@ intervals, and compare the flux families of :data:`segcore.flux.FLUXES` by AIC::
     from segcore.fit import load_csv, fit
     res = fit("homogeneous", load_csv("flow.csv"), profile="bagnold", family="auto")
     res.to_dict()["gamma"]      # {"value": ..., "ci95": [lo, hi]}
+
+With ``Dr="fit"`` (or a known ``Dr=0.02``) the model is the diffusive march of the same
+problems with the remixing of part 3, (3.2) (:mod:`segcore.fit.diffusive`).
 """
 
 from __future__ import annotations
 
 from .api import MAX_BOOT, MAX_GRID, FitResult, aic, fit, fit_graded, fit_homogeneous
 from .data import MAX_BYTES, MAX_ROWS, FitData, check_identifiable, load_csv, parse_csv
+from .diffusive import DiffusiveFitResult
 from .estimate import FitCancelled, budget
 from .model import FIT_PROBLEMS, Model, family_param
 
@@ -23,6 +27,7 @@ __all__ = [
     "MAX_BYTES",
     "MAX_GRID",
     "MAX_ROWS",
+    "DiffusiveFitResult",
     "FitCancelled",
     "FitData",
     "FitResult",
