@@ -62,19 +62,7 @@ def test_recovers_truth_from_noise_free_fv(clean, problem):
     assert all(ci is None for ci in res.ci95.values())
 
 
-#: Known gap (issue 13, open): on this data set (noise seed 7) the graded ψ_A interval
-#: [0.408, 0.423] misses the truth 0.4 — its bootstrap sd (0.0038) is half the spread of the
-#: estimates over data sets (0.0082), and the coverage study (benchmarks/results/
-#: fit_coverage.md) has not yet shown 90–98 % for every graded parameter.  Strict: the marker
-#: must go once the intervals are fixed.
-_GRADED_CI_GAP = pytest.mark.xfail(
-    strict=True, reason="graded 95 % intervals under-cover (fit_coverage.md); issue 13 open"
-)
-
-
-@pytest.mark.parametrize(
-    "problem", [p if p != "graded" else pytest.param(p, marks=_GRADED_CI_GAP) for p in CASES]
-)
+@pytest.mark.parametrize("problem", list(CASES))
 def test_noisy_ci_contains_truth(clean, problem):
     truth, _, prof = CASES[problem]
     data = add_noise(clean[problem], 0.03, np.random.default_rng(7))
@@ -86,6 +74,69 @@ def test_noisy_ci_contains_truth(clean, problem):
         assert hi - lo < (0.2 if k != "Sr" else 0.3)  # informative, not the whole range
     assert 0.01 < res.residual_rms < 0.04
     assert res.n_solves <= budget(3, 7)
+
+
+def test_crossings_of_a_parabola_are_exact():
+    """On an excess c (t − t₀)² the √excess interpolation gives t₀ ± √(thr/c) exactly; a dip
+    under the threshold beyond a bump is inside the hull; a hull at the end is flagged."""
+    from segcore.fit.estimate import _crossings
+
+    t = np.linspace(-1.0, 1.0, 11)
+    c, t0, thr = 40.0, 0.03, 3.9
+    lo, hi, edge = _crossings(t, c * (t - t0) ** 2, thr, 5)
+    assert lo == pytest.approx(t0 - np.sqrt(thr / c), abs=1e-12)
+    assert hi == pytest.approx(t0 + np.sqrt(thr / c), abs=1e-12) and not edge
+    bumpy = c * (t - t0) ** 2
+    bumpy[6] = 10 * thr  # a jump up, then back under the threshold at t[7]
+    bumpy[7] = 0.5 * thr
+    lo2, hi2, _ = _crossings(t, bumpy, thr, 5)
+    assert lo2 == pytest.approx(lo, abs=1e-12) and hi2 > t[7]
+    _, _, edge = _crossings(t, 0.1 * (t - t0) ** 2, thr, 5)
+    assert edge
+
+
+def test_profile_of_sr_matches_a_direct_minimisation():
+    """The lattice profile RSS of S_r (quadratic flux: ψ_A and S_r) against a direct
+    minimisation over ψ_A (a dense scan refined by Brent's method) at every eighth profiled
+    S_r: never lower, and within a quarter σ² wherever the direct profile is within twice the
+    interval's threshold (the only values the interval depends on; far out, a lattice around
+    the covariance's regression line can miss a bending valley, which only overstates an
+    excess that is already too large)."""
+    from scipy import optimize, stats
+
+    from segcore.fit import estimate as E
+
+    prof = parse_profile("bagnold")
+    truth = {"psiA": 0.4, "Sr": 1.0}
+    data = add_noise(fv_data("graded", truth, "quadratic", [0.4, 1.2], Z, "bagnold", 400),
+                     0.03, np.random.default_rng(5))  # fmt: skip
+    model = Model("graded", "quadratic", prof, x_max=1.2)
+    x, psi, y = data.x, prof.psi(data.z), data.phi
+    counter = E.Counter(10**6)
+    u0, rss0 = E.fit_point(model, x, psi, y, 7, counter)
+    u_hat, rss, boot = E.bootstrap(model, x, psi, y, u0, rss0, 40, np.random.default_rng(0),
+                                   counter)  # fmt: skip
+    t, p = E.profile_rss(model, x, psi, y, u_hat, np.cov(boot.T), 1, E.PROF_HALF, counter)
+    sigma2 = rss / (x.size - 2)
+    thr = sigma2 * stats.f.ppf(0.95, 1, x.size - 2)
+
+    def rss_at(a: float, log_sr: float) -> float:
+        r = model.predict_u(np.array([a, log_sr]), x, psi) - y
+        return float(r @ r)
+
+    checked = 0
+    for i in range(0, t.size, 8):
+        scan = np.linspace(u_hat[0] - 0.04, u_hat[0] + 0.04, 101)
+        f = [rss_at(a, t[i]) for a in scan]
+        j = int(np.argmin(f))
+        br = optimize.minimize_scalar(rss_at, args=(t[i],), method="bounded",
+                                      bounds=(scan[max(j - 1, 0)], scan[min(j + 1, 100)]))  # fmt: skip
+        direct = min(f[j], float(br.fun))
+        assert p[i] >= direct - 1e-12
+        if direct - rss <= 2 * thr:
+            checked += 1
+            assert p[i] <= direct + 0.25 * sigma2, (i, p[i], direct, sigma2)
+    assert checked >= 5
 
 
 @pytest.mark.slow  # four families, the quartic through its numerical fallbacks

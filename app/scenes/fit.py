@@ -4,7 +4,7 @@ Upload a CSV table ``x,z,phi`` (scaled downstream distance, height, measured con
 or load the bundled synthetic example; :func:`segcore.fit.fit` fits the exact homogeneous
 (part 2 §5) or normally graded (part 2 §6) inflow solution of Gajjar (2016, thesis) in the
 background with progress and cancel.  Shown: the data over the fitted φ(x, z) raster, the
-per-station profiles and residuals, the parameters with 95 % bootstrap intervals, the AIC
+per-station profiles and residuals, the parameters with 95 % profile-likelihood intervals, the AIC
 comparison of the flux families and downloads of the fit (JSON, CSV).
 
 Everything derived from an upload (file name, column names, error messages) is escaped
@@ -56,7 +56,7 @@ Upload a CSV file with a header naming the columns **x, z, phi**: downstream dis
 height in the theory's scaled units (the x, z of the other scenes) and the measured
 small-particle concentration in [0, 1], from any number of stations. The exact solution of
 the chosen inflow problem is fitted by least squares (a lattice search that is blind to
-the jumps the shocks make in the residual), with 95 % parametric-bootstrap intervals;
+the jumps the shocks make in the residual), with 95 % profile-likelihood intervals;
 *auto* compares every flux family by AIC. Limits: 2 MiB, 20 000 rows.
 """
 

@@ -21,7 +21,7 @@ from ..params import check_integer
 from ..profiles import VelocityProfile, parse_profile
 from ..solution import Solution
 from .data import FitData, check_identifiable
-from .estimate import Counter, bootstrap, budget, fit_point
+from .estimate import Counter, bootstrap, budget, fit_point, profile_intervals
 from .model import FIT_PROBLEMS, Model
 
 __all__ = ["FitResult", "fit", "fit_homogeneous", "fit_graded", "aic", "MAX_BOOT", "MAX_GRID"]
@@ -58,6 +58,9 @@ class FitResult:
     seed: int = 0
     #: The largest station x of the data (sets the fitted S_r range).
     x_max: float = 1.0
+    #: The normal bootstrap intervals û ± 1.96 sd(u*) (kept for comparison; ``ci95`` holds
+    #: the profile-likelihood intervals).
+    ci95_bootstrap: dict[str, tuple[float, float] | None] = field(default_factory=dict)
 
     @property
     def model(self) -> Model:
@@ -92,9 +95,10 @@ class FitResult:
 def _interval(model: Model, u_hat: np.ndarray, boot: np.ndarray) -> dict[str, Any]:
     """Normal bootstrap intervals û ± z·sd(u*) in internal coordinates, within the bounds.
 
+    Not returned as ``ci95`` any more: the coverage study found them too narrow where the
+    estimate is far from the truth (``docs/fit.md``); kept as ``ci95_bootstrap``.
     No bias correction: the bootstrap's estimate of the bias, mean(u*) − û, varies too much
-    from one data set to the next (the coverage study measured lower coverage with it,
-    ``docs/fit.md``).
+    from one data set to the next (the coverage study measured lower coverage with it).
     """
     lo_b, hi_b = model.bounds()
     sd = boot.std(axis=0, ddof=1)
@@ -174,13 +178,19 @@ def fit(
     rng = np.random.default_rng(seed)
     u_hat, rss, boot = bootstrap(model, data.x, psi, data.phi, u0, rss0, n_boot, rng, counter)
     ci: dict[str, Any] = {k: None for k in model.names}
+    ci_boot = dict(ci)
     if boot.shape[0] >= 2:
-        ci = _interval(model, u_hat, boot)
+        ci_boot = _interval(model, u_hat, boot)
+        lo, hi = profile_intervals(
+            model, data.x, psi, data.phi, u_hat, rss, np.cov(boot.T), counter
+        )
+        plo, phi_ = model.to_params(lo), model.to_params(hi)
+        ci = {k: (plo[k], phi_[k]) for k in plo}
     cands[best] = _candidate(model, u_hat, rss, data.n)
     return FitResult(
         problem, model.family, prof, model.to_params(u_hat), ci, cands[best]["residual_rms"],
         cands[best]["aic"], data.n, n_boot, sum(m.n_solves for m in models),
-        time.perf_counter() - t0, cands if family == "auto" else [], seed, x_max,
+        time.perf_counter() - t0, cands if family == "auto" else [], seed, x_max, ci_boot,
     )  # fmt: skip
 
 
