@@ -1,8 +1,8 @@
 """``segcore.fit.fit``: which γ, inflow and S_r describe a measured field, and which flux.
 
 Fits the exact homogeneous (part 2 §5) or normally graded (part 2 §6) inflow solution of
-Gajjar (2016, thesis) to measured φ(x, z) by least squares, with parametric-bootstrap 95 %
-intervals, the Akaike information criterion of each flux family and, with
+Gajjar (2016, thesis) to measured φ(x, z) by least squares, with profile-likelihood 95 %
+intervals (on axes from a parametric bootstrap), the Akaike information criterion of each flux family and, with
 ``family="auto"``, the family of least AIC.
 """
 

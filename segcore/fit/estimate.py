@@ -14,7 +14,11 @@ measurement; derivative-based local solvers stall on those jumps.  The scheme (j
 3. a fine lattice of ± :data:`BOOT_HALF` standard errors (from a finite-difference Jacobian
    with steps of :data:`DIFF_STEP`, wider than the jumps) on which the data and every
    parametric-bootstrap replicate are refitted: the RSS of all replicates on the whole lattice
-   is one matrix product, and the minimum is refined by a parabola through its neighbours.
+   is one matrix product, and the minimum is refined by a parabola through its neighbours;
+4. profile-likelihood 95 % intervals (:func:`profile_intervals`) on lattices along the
+   conditional axes of the bootstrap covariance: the RSS seen along one parameter is a smooth
+   slope ending at a wall where a shock crosses a measurement, the estimate often sits at the
+   wall, and the bootstrap refits from there fall on one side only (``docs/fit.md``).
 
 Every stage has a declared largest number of exact solves (:func:`budget`), fixed before it
 starts.
