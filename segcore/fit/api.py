@@ -142,7 +142,8 @@ def fit(
     family : str
         A family of :data:`segcore.flux.FLUXES`, or ``"auto"``: fit each and keep the least AIC.
     n_boot : int
-        Parametric-bootstrap refits for the intervals (0: no intervals), at most :data:`MAX_BOOT`.
+        Parametric-bootstrap refits, at most :data:`MAX_BOOT`; their covariance sets the axes of
+        the profile-likelihood intervals ``ci95`` (fewer than 2: no intervals).
     n_grid : int
         Coarse-grid nodes per axis of the flux parameter and the inflow value (2 to :data:`MAX_GRID`).
     seed : int
