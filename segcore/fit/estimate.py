@@ -1,4 +1,4 @@
-"""Least squares on the exact solutions by nested lattices, and bootstrap intervals.
+"""Least squares on the exact solutions by nested lattices; bootstrap and profile-likelihood intervals.
 
 The fitted field φ(x, z; θ) of Gajjar (2016, thesis, part 2 §5–6) has shocks, so the residual
 sum of squares (RSS) is piecewise smooth in θ with jumps wherever a shock crosses a
