@@ -79,7 +79,7 @@ def test_noisy_ci_contains_truth(clean, problem):
 def test_crossings_of_a_parabola_are_exact():
     """On an excess c (t − t₀)² the √excess interpolation gives t₀ ± √(thr/c) exactly; a dip
     under the threshold beyond a bump is inside the hull; a hull at the end is flagged."""
-    from segcore.fit.estimate import _crossings
+    from segcore.fit.profile import _crossings
 
     t = np.linspace(-1.0, 1.0, 11)
     c, t0, thr = 40.0, 0.03, 3.9
@@ -105,6 +105,7 @@ def test_profile_of_sr_matches_a_direct_minimisation():
     from scipy import optimize, stats
 
     from segcore.fit import estimate as E
+    from segcore.fit import profile as P
 
     prof = parse_profile("bagnold")
     truth = {"psiA": 0.4, "Sr": 1.0}
@@ -116,7 +117,7 @@ def test_profile_of_sr_matches_a_direct_minimisation():
     u0, rss0 = E.fit_point(model, x, psi, y, 7, counter)
     u_hat, rss, boot = E.bootstrap(model, x, psi, y, u0, rss0, 40, np.random.default_rng(0),
                                    counter)  # fmt: skip
-    t, p = E.profile_rss(model, x, psi, y, u_hat, np.cov(boot.T), 1, E.PROF_HALF, counter)
+    t, p = P.profile_rss(model, x, psi, y, u_hat, np.cov(boot.T), 1, P.PROF_HALF, counter)
     sigma2 = rss / (x.size - 2)
     thr = sigma2 * stats.f.ppf(0.95, 1, x.size - 2)
 

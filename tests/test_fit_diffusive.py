@@ -19,7 +19,8 @@ import pytest
 from segcore.cli import main
 from segcore.fit import fit
 from segcore.fit.data import FitData
-from segcore.fit.diffusive import DiffusiveFitResult, march_budget
+from segcore.fit.diffusive import march_budget
+from segcore.fit.diffusive_model import DiffusiveFitResult
 from segcore.fit.synthetic import add_noise
 from segcore.flux import make_flux
 from segcore.inflow.homogeneous import homogeneous

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 
 from ..fit import MAX_BOOT, MAX_GRID, fit, load_csv
-from ..fit.diffusive import check_dr
+from ..fit.diffusive_model import check_dr
 from ..fit.model import FIT_PROBLEMS
 from ..flux import FLUXES
 from ..params import PARAMETERS

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from .api import MAX_BOOT, MAX_GRID, FitResult, aic, fit, fit_graded, fit_homogeneous
 from .data import MAX_BYTES, MAX_ROWS, FitData, check_identifiable, load_csv, parse_csv
-from .diffusive import DiffusiveFitResult
+from .diffusive_model import DiffusiveFitResult
 from .estimate import FitCancelled, budget
 from .model import FIT_PROBLEMS, Model, family_param
 

@@ -21,8 +21,9 @@ from ..params import check_integer
 from ..profiles import VelocityProfile, parse_profile
 from ..solution import Solution
 from .data import FitData, check_identifiable
-from .estimate import Counter, bootstrap, budget, fit_point, profile_intervals
+from .estimate import Counter, bootstrap, budget, fit_point
 from .model import FIT_PROBLEMS, Model
+from .profile import profile_intervals
 
 __all__ = ["FitResult", "fit", "fit_homogeneous", "fit_graded", "aic", "MAX_BOOT", "MAX_GRID"]
 
@@ -177,7 +178,8 @@ def fit(
     seed = check_integer("seed", seed, 0, 2**32 - 1)
     prof = parse_profile(profile)
     if Dr is not None:
-        from .diffusive import check_dr, fit_diffusive
+        from .diffusive import fit_diffusive
+        from .diffusive_model import check_dr
 
         Dr = check_dr(Dr)
     if Dr is not None and Dr != 0.0:
