@@ -13,6 +13,7 @@ shocks thick solid, semi-shocks thick dash-dot, fan edges thick dashed, characte
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from io import StringIO
 from typing import Any
@@ -22,6 +23,7 @@ import panel as pn
 from bokeh.models import (
     ColorBar,
     ColumnDataSource,
+    CustomJS,
     CustomJSTransform,
     DataRange1d,
     HoverTool,
@@ -53,6 +55,7 @@ __all__ = [
     "FieldLayer",
     "colour_codes",
     "style_figures",
+    "fit_text",
     "csv_download",
     "figure_grid",
     "caption",
@@ -204,6 +207,12 @@ def make_figure(
         **kwargs,
     )
     fig.toolbar.logo = None
+    # the toolbar on a row of its own, not beside the title: a long title never pushes the
+    # save and reset tools out of the figure
+    fig.toolbar_sticky = False
+    # each frame as wide as its own figure allows: Bokeh aligns the frames of the plots in
+    # one layout by default, and one figure's legend on the right then narrows them all
+    fig.frame_align = False
     fig.title.text_font_size = "13pt"
     fig.axis.axis_label_text_font_size = "12pt"
     fig.axis.major_label_text_font_size = "10.5pt"
@@ -728,16 +737,141 @@ class FieldLayer:
             set_data(self.contour_source, contours)
 
 
+#: Scale of plot fonts in projector mode (as :data:`app.theme_css.PROJECTOR_SCALE`).
+PROJECTOR_FONT_SCALE = 1.45
+#: Scale of figure heights in projector mode: the larger title, legend and tick labels
+#: take that much more of a figure's height, and the frame (the data) keeps its share.
+PROJECTOR_HEIGHT_SCALE = 1.3
+
+#: JavaScript of :func:`fit_text`: each title and axis label of ``fig`` at the size the
+#: server asked for (its ``tags[0]``, pt), or the largest smaller size (in 0.2 pt steps,
+#: at least 40 %) at which it stays inside the figure's canvas, measured by BokehJS's own
+#: text boxes (plain and typeset alike) at each candidate size.  MathJax typesets
+#: asynchronously: until every text view has finished it tries again.
+_FIT_TEXT_JS = """
+let tries = 0, stable = 0;
+const pt = (s) => { const v = parseFloat(s); return String(s).endsWith('px') ? 0.75 * v : v; };
+const run = () => {
+  const pv = Bokeh.index.find_one(fig);
+  if (pv == null || pv.frame == null || pv.bbox == null) return;
+  const W = pv.bbox.width, H = pv.bbox.height, frame = pv.frame.bbox;
+  if (!(W > 0 && H > 0)) return;
+  let pending = false, changed = false;
+  const fit = (model, prop, box, visuals, room) => {
+    const want = model.tags && model.tags.length ? Number(model.tags[0]) : NaN;
+    if (!(want > 0) || box == null || !(room > 0)) return;
+    if (!box.has_finished()) { pending = true; return; }
+    const g = box.graphics();
+    const width_at = (size) => {
+      g.visuals = { ...visuals.values(), font_size: size.toFixed(1) + 'pt' };
+      g.angle = 0;
+      return g.size().width;
+    };
+    let size = want;
+    const full = width_at(want);
+    if (full > room) {
+      // text widths follow the font's x-height, which the browser rounds to whole pixels:
+      // start from the proportional size and step down until it really fits
+      size = Math.floor((10 * want * room) / full) / 10;
+      while (size > 0.4 * want && width_at(size) > room) size -= 0.2;
+      size = Math.max(size, 0.4 * want);
+    }
+    g.visuals = visuals.values();
+    if (Math.abs(size - pt(model[prop])) > 0.05) {
+      model[prop] = size.toFixed(1) + 'pt';
+      changed = true;
+    }
+  };
+  const titles = [fig.title, ...fig.above, ...fig.below];
+  for (const t of titles.filter((m) => m != null && m.type === 'Title')) {
+    const tv = Bokeh.index.find_one(t);
+    if (tv == null || tv.layout == null) continue;
+    const left = tv.layout.bbox.left + (t.offset || 0);
+    fit(t, 'text_font_size', tv._text_view, tv.visuals.text, W - left - 6);
+  }
+  for (const a of [...fig.left, ...fig.right, ...fig.below, ...fig.above]) {
+    if (a == null || !('axis_label_text_font_size' in a)) continue;
+    const av = Bokeh.index.find_one(a);
+    if (av == null || av.visuals == null) continue;
+    const vertical = fig.left.includes(a) || fig.right.includes(a);
+    const c = vertical ? frame.vcenter : frame.hcenter, n = vertical ? H : W;
+    fit(a, 'axis_label_text_font_size', av._axis_label_view, av.visuals.axis_label_text,
+        2 * Math.min(c, n - c) - 6);
+  }
+  // a smaller text moves the frame and changes the others' room: measure again until
+  // three passes in a row change nothing (the layout has settled)
+  stable = pending || changed ? 0 : stable + 1;
+  if (stable < 3 && ++tries < 80) setTimeout(run, pending ? 250 : 150);
+};
+if (cb_obj === fig) {
+  run();
+} else {
+  // a font size changed: the server set it back to the asked size (projector mode on or
+  // off): fit again, once the change is drawn; the sizes fitted here are smaller
+  const prop = cb_obj.type === 'Title' ? 'text_font_size' : 'axis_label_text_font_size';
+  const want = cb_obj.tags && cb_obj.tags.length ? Number(cb_obj.tags[0]) : NaN;
+  if (pt(cb_obj[prop]) >= want - 0.05) setTimeout(run, 50);
+}
+"""
+
+
+def fit_text(fig: figure) -> None:
+    """Keep the title and axis labels of ``fig`` inside its canvas, in place (browser side).
+
+    Each text is drawn at the size the server sets (recorded in its ``tags``) unless it
+    would then be longer than the room it has (a title: from its start to the canvas's
+    right edge; an axis label: centred on the frame, within the canvas), in which case
+    the browser shrinks it to fit: long typeset titles and y labels in projector mode or
+    in a narrow column are never cut.  Attached once per figure.
+    """
+    if any(getattr(cb, "tags", None) == ["segcore-fit-text"] for cb in _callbacks(fig)):
+        return
+    cb = CustomJS(args={"fig": fig}, code=_FIT_TEXT_JS)
+    cb.tags = ["segcore-fit-text"]
+    for prop in ("inner_width", "inner_height"):
+        fig.js_on_change(prop, cb)
+    fig.title.js_on_change("text_font_size", cb)
+    for ax in fig.axis:
+        ax.js_on_change("axis_label_text_font_size", cb)
+
+
+def _callbacks(fig: figure) -> list[Any]:
+    return [cb for cbs in fig.js_property_callbacks.values() for cb in cbs]
+
+
+def _set_size(model: Any, prop: str, pt: float) -> None:
+    """Set a font size (pt) and record it in ``tags`` as the size :func:`fit_text` aims at."""
+    text = f"{pt:.1f}pt"
+    if getattr(model, prop) != text:
+        setattr(model, prop, text)
+    if list(model.tags) != [round(pt, 1)]:
+        model.tags = [round(pt, 1)]
+
+
+#: Each figure's height as built (projector mode scales it).
+_HEIGHTS: weakref.WeakKeyDictionary[Any, int] = weakref.WeakKeyDictionary()
+
+
 def style_figures(figs: Iterable[figure], *, projector: bool = False, svg: bool = False) -> None:
-    """Projector mode (large fonts, thick lines) and the save tool's SVG back end, in place."""
-    scale = 1.45 if projector else 1.0
+    """Projector mode (large fonts, thick lines, taller figures) and the SVG back end, in place.
+
+    Titles and axis labels are fitted to their figure in the browser (:func:`fit_text`).
+    """
+    scale = PROJECTOR_FONT_SCALE if projector else 1.0
     for fig in figs:
         backend = "svg" if svg else "canvas"
         if fig.output_backend != backend:
             fig.output_backend = backend
-        fig.title.text_font_size = f"{13 * scale:.0f}pt"
-        fig.axis.axis_label_text_font_size = f"{12 * scale:.0f}pt"
+        if fig.height is not None:
+            base = _HEIGHTS.setdefault(fig, int(fig.height))
+            height = round(base * (PROJECTOR_HEIGHT_SCALE if projector else 1.0))
+            if fig.height != height:
+                fig.height = height
+        _set_size(fig.title, "text_font_size", 13 * scale)
+        for ax in fig.axis:
+            _set_size(ax, "axis_label_text_font_size", 12 * scale)
         fig.axis.major_label_text_font_size = f"{10.5 * scale:.1f}pt"
+        fit_text(fig)
         for r in fig.renderers:
             glyph = getattr(r, "glyph", None)
             if glyph is None or not hasattr(glyph, "line_width"):

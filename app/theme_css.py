@@ -13,7 +13,8 @@ Gajjar *et al.* (2016), *J. Fluid Mech.* 794.  This module only holds static sty
 - :data:`SHADOW_CSS` goes into every component's shadow root (through the page's design,
   :class:`ExplorerDesign`): form controls (text boxes, selects) take the browser's fixed
   13.33 px instead of the page's size, so they scale with ``--segcore-text-scale``; a
-  displayed equation wider than a phone scrolls inside its own box.
+  displayed equation (a block, as MathJax's head style sheet would make it outside the
+  shadow root) wider than a phone scrolls inside its own box.
 - :data:`TABS_CSS` goes into the scene tabs' own shadow root: the tab headers wrap onto a
   second line instead of scrolling out of sight.
 - :data:`PLOT_CSS` goes into every Bokeh pane: nothing of a figure reaches beyond its box
@@ -109,6 +110,10 @@ input, select, textarea, .bk-input {{
 .katex-display, mjx-container[display="true"] {{
   overflow-x: auto; overflow-y: hidden; max-width: 100%;
 }}
+/* MathJax's own style sheet (in the document head) does not reach into a shadow root,
+   where a displayed equation would stay an inline box, which cannot scroll: make it the
+   block MathJax means it to be, so a wide one (the two cases of xi_F) scrolls in its box */
+mjx-container[display="true"] {{ display: block; }}
 @media (max-width: {PHONE_MAX_PX}px) {{
   :host {{ max-width: 100% !important; }}
   mjx-container:not([display="true"]) {{ display: inline-block; max-width: 100%;

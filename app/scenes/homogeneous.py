@@ -220,7 +220,7 @@ class HomogeneousScene(InflowScene):
             r"Inset of fig. 9: intermediate distance $$\xi_E(\phi_0)$$  (5.8)",
             r"$$\phi_0$$ (dimensionless)",
             r"$$\xi_E$$ (dimensionless)",
-            height=220,
+            height=360,  # its legend takes two rows: the frame keeps an aspect of ~0.4
             x_range=(-0.02, 1.02),
             y_range=(0.0, 1.0),
         )
