@@ -850,10 +850,43 @@ def _set_size(model: Any, prop: str, pt: float) -> None:
 
 #: Each figure's height as built (projector mode scales it).
 _HEIGHTS: weakref.WeakKeyDictionary[Any, int] = weakref.WeakKeyDictionary()
+#: Legends that projector mode moved from the right of a figure to above its frame, with
+#: their orientation and columns there.
+_MOVED: weakref.WeakKeyDictionary[Any, list[tuple[Any, str, Any]]] = weakref.WeakKeyDictionary()
+
+
+def _legends_above(fig: figure, projector: bool) -> None:
+    """Projector mode: a legend right of the frame goes above it (and back), in place.
+
+    In a half-width column with 1.45× text, a legend on the right would leave the frame
+    (and the toolbar above it, whose tools then fold into an overflow menu) a third of
+    the figure's width.
+    """
+    from bokeh.models import Legend
+
+    if projector and fig not in _MOVED:
+        right = [r for r in fig.right if isinstance(r, Legend)]
+        if not right:
+            return
+        _MOVED[fig] = [(leg, leg.orientation, leg.ncols) for leg in right]
+        fig.right = [r for r in fig.right if not isinstance(r, Legend)]
+        for leg in right:
+            leg.orientation = "horizontal"
+            leg.ncols = 2
+        fig.above = [*fig.above, *right]
+    elif not projector and fig in _MOVED:
+        moved = _MOVED.pop(fig)
+        legs = [leg for leg, _, _ in moved]
+        fig.above = [a for a in fig.above if not any(a is leg for leg in legs)]
+        for leg, orientation, ncols in moved:
+            leg.orientation = orientation
+            leg.ncols = ncols
+        fig.right = [*fig.right, *legs]
 
 
 def style_figures(figs: Iterable[figure], *, projector: bool = False, svg: bool = False) -> None:
-    """Projector mode (large fonts, thick lines, taller figures) and the SVG back end, in place.
+    """Projector mode (large fonts, thick lines, taller figures, legends above the frames)
+    and the SVG back end, in place.
 
     Titles and axis labels are fitted to their figure in the browser (:func:`fit_text`).
     """
@@ -871,6 +904,7 @@ def style_figures(figs: Iterable[figure], *, projector: bool = False, svg: bool 
         for ax in fig.axis:
             _set_size(ax, "axis_label_text_font_size", 12 * scale)
         fig.axis.major_label_text_font_size = f"{10.5 * scale:.1f}pt"
+        _legends_above(fig, projector)
         fit_text(fig)
         for r in fig.renderers:
             glyph = getattr(r, "glyph", None)

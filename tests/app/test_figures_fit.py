@@ -45,3 +45,21 @@ def test_fit_callback_is_attached_once_and_listens_to_size_and_fonts():
     assert len({id(cb) for cb in cbs}) == 1
     assert "change:text_font_size" in fig.title.js_property_callbacks
     assert all("change:axis_label_text_font_size" in ax.js_property_callbacks for ax in fig.axis)
+
+
+def test_projector_moves_a_right_legend_above_the_frame_and_back():
+    from bokeh.models import Legend
+
+    fig = make_figure("t", "x", "y")
+    fig.line([0, 1], [0, 1], legend_label="a")
+    fig.line([0, 1], [1, 0], legend_label="b")
+    leg = fig.legend[0]
+    fig.add_layout(leg, "right")
+    style_figures([fig], projector=True)
+    assert not [r for r in fig.right if isinstance(r, Legend)]
+    assert any(a is leg for a in fig.above) and leg.orientation == "horizontal"
+    style_figures([fig], projector=True)  # twice: moved once
+    assert sum(a is leg for a in fig.above) == 1
+    style_figures([fig], projector=False)
+    assert any(r is leg for r in fig.right) and not any(a is leg for a in fig.above)
+    assert leg.orientation == "vertical"

@@ -86,7 +86,8 @@ CUT_TEXT_JS = """() => {
     for (const it of window.__paintProbe.rec.get(c)) {
       if (it.kind === 'image') out.images += 1;
       const [x0, y0, x1, y1] = it.box;
-      if (x0 < -1 || y0 < -1 || x1 > c.width + 1 || y1 > c.height + 1) {
+      const tol = window.devicePixelRatio;  // one CSS px of anti-aliasing
+      if (x0 < -tol || y0 < -tol || x1 > c.width + tol || y1 > c.height + tol) {
         out.cut.push(it.kind + ' [' + it.box.map(Math.round) + '] in ' + c.width + 'x' + c.height);
       }
     }
@@ -176,7 +177,10 @@ def assert_tools_clickable(page, slug: str) -> None:
         shown += 1
         for name in ("Save", "Reset"):
             tool = fig.locator(f'[title="{name}"]').first
-            tool.click(trial=True, timeout=10000)  # visible, stable, receives the click
+            try:  # visible (not folded into the toolbar's overflow menu), stable, not covered
+                tool.click(trial=True, timeout=5000)
+            except Exception as exc:
+                raise AssertionError(f"{slug}: figure {i}: no clickable {name} tool") from exc
             t = tool.bounding_box()
             assert t is not None and t["width"] > 5, (slug, i, name, t)
             assert b["x"] - 1 <= t["x"] and t["x"] + t["width"] <= b["x"] + b["width"] + 1, (
