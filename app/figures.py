@@ -9,6 +9,10 @@ the data leave it or shrink well inside it, and never after the user has zoomed 
 BokehJS then repaints only a figure's overlay canvas on a slider step; the grid, axes, titles,
 legends and static curves are painted once.  Line styles follow the papers (Gajjar & Gray 2014, part 2, figs 7, 10, 13):
 shocks thick solid, semi-shocks thick dash-dot, fan edges thick dashed, characteristics thin.
+
+Titles and axis labels (typeset by MathJax) are fitted to their figure in the browser
+(:func:`fit_text`): in projector mode or a narrow column a long one is drawn smaller
+rather than cut off at the canvas's edge.
 """
 
 from __future__ import annotations
@@ -749,13 +753,16 @@ PROJECTOR_HEIGHT_SCALE = 1.3
 #: text boxes (plain and typeset alike) at each candidate size.  MathJax typesets
 #: asynchronously: until every text view has finished it tries again.
 _FIT_TEXT_JS = """
-let tries = 0, stable = 0;
+const t0 = Date.now();
+let passes = 0, stable = 0;
 const pt = (s) => { const v = parseFloat(s); return String(s).endsWith('px') ? 0.75 * v : v; };
+// not laid out or typeset yet: look again for up to two minutes (a busy machine)
+const later = () => { if (Date.now() - t0 < 120000) setTimeout(run, 250); };
 const run = () => {
   const pv = Bokeh.index.find_one(fig);
-  if (pv == null || pv.frame == null || pv.bbox == null) return;
+  if (pv == null || pv.frame == null || pv.bbox == null) return later();
   const W = pv.bbox.width, H = pv.bbox.height, frame = pv.frame.bbox;
-  if (!(W > 0 && H > 0)) return;
+  if (!(W > 0 && H > 0)) return later();
   let pending = false, changed = false;
   const fit = (model, prop, box, visuals, room) => {
     const want = model.tags && model.tags.length ? Number(model.tags[0]) : NaN;
@@ -800,8 +807,9 @@ const run = () => {
   }
   // a smaller text moves the frame and changes the others' room: measure again until
   // three passes in a row change nothing (the layout has settled)
-  stable = pending || changed ? 0 : stable + 1;
-  if (stable < 3 && ++tries < 80) setTimeout(run, pending ? 250 : 150);
+  if (pending) return later();
+  stable = changed ? 0 : stable + 1;
+  if (stable < 3 && ++passes < 60) setTimeout(run, 150);
 };
 if (cb_obj === fig) {
   run();

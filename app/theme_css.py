@@ -18,9 +18,8 @@ Gajjar *et al.* (2016), *J. Fluid Mech.* 794.  This module only holds static sty
 - :data:`TABS_CSS` goes into the scene tabs' own shadow root: the tab headers wrap onto a
   second line instead of scrolling out of sight.
 - :data:`PLOT_CSS` goes into every Bokeh pane: nothing of a figure reaches beyond its box
-  sideways.  A typeset title longer than the figure (projector mode, two plots per row) is
-  painted clipped by the canvas, but the title's layout box and the toolbar after it stick
-  out and would make the page scroll sideways.
+  sideways (titles and axis labels are shrunk to fit their canvas in the browser, see
+  :func:`app.figures.fit_text`; this is the safety net while MathJax is still typesetting).
 
 Projector mode is switched by the class :data:`PROJECTOR_CLASS` on ``<html>``
 (see :class:`app.page.PageBridge`).
