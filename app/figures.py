@@ -764,7 +764,10 @@ const run = () => {
   const W = pv.bbox.width, H = pv.bbox.height, frame = pv.frame.bbox;
   if (!(W > 0 && H > 0)) return later();
   let pending = false, changed = false;
-  const fit = (model, prop, box, visuals, room) => {
+  const fit = (...args) => {
+    try { fit1(...args); } catch (e) { console.warn('fit_text', e); }  // one text, not all
+  };
+  const fit1 = (model, prop, box, visuals, room) => {
     const want = model.tags && model.tags.length ? Number(model.tags[0]) : NaN;
     if (!(want > 0) || box == null || !(room > 0)) return;
     if (!box.has_finished()) { pending = true; return; }
