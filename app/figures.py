@@ -758,8 +758,16 @@ let passes = 0, stable = 0;
 const pt = (s) => { const v = parseFloat(s); return String(s).endsWith('px') ? 0.75 * v : v; };
 // not laid out or typeset yet: look again for up to two minutes (a busy machine)
 const later = () => { if (Date.now() - t0 < 120000) setTimeout(run, 250); };
+// the figure's view on the page (a tab shown again may leave an old, detached one behind)
+// and the views of its texts under it
+const view_of = (model, pv) => {
+  const views = [...Bokeh.index.find(model)];
+  return pv == null
+    ? views.find((v) => v.el != null && v.el.isConnected) ?? null
+    : views.find((v) => v.plot_view === pv || v.parent === pv) ?? null;
+};
 const run = () => {
-  const pv = Bokeh.index.find_one(fig);
+  const pv = view_of(fig, null);
   if (pv == null || pv.frame == null || pv.bbox == null) return later();
   const W = pv.bbox.width, H = pv.bbox.height, frame = pv.frame.bbox;
   if (!(W > 0 && H > 0)) return later();
@@ -794,14 +802,14 @@ const run = () => {
   };
   const titles = [fig.title, ...fig.above, ...fig.below];
   for (const t of titles.filter((m) => m != null && m.type === 'Title')) {
-    const tv = Bokeh.index.find_one(t);
+    const tv = view_of(t, pv);
     if (tv == null || tv.layout == null) continue;
     const left = tv.layout.bbox.left + (t.offset || 0);
     fit(t, 'text_font_size', tv._text_view, tv.visuals.text, W - left - 6);
   }
   for (const a of [...fig.left, ...fig.right, ...fig.below, ...fig.above]) {
     if (a == null || !('axis_label_text_font_size' in a)) continue;
-    const av = Bokeh.index.find_one(a);
+    const av = view_of(a, pv);
     if (av == null || av.visuals == null) continue;
     const vertical = fig.left.includes(a) || fig.right.includes(a);
     const c = vertical ? frame.vcenter : frame.hcenter, n = vertical ? H : W;
