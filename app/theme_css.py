@@ -13,7 +13,7 @@ Gajjar *et al.* (2016), *J. Fluid Mech.* 794.  This module only holds static sty
 - :data:`SHADOW_CSS` goes into every component's shadow root (through the page's design,
   :class:`ExplorerDesign`): form controls (text boxes, selects) take the browser's fixed
   13.33 px instead of the page's size, so they scale with ``--segcore-text-scale``; a
-  displayed equation (a block, as MathJax's head style sheet would make it outside the
+  displayed equation (an inline block: MathJax's head style sheet does not reach into the
   shadow root) wider than a phone scrolls inside its own box.
 - :data:`TABS_CSS` goes into the scene tabs' own shadow root: the tab headers wrap onto a
   second line instead of scrolling out of sight.
@@ -110,9 +110,9 @@ input, select, textarea, .bk-input {{
   overflow-x: auto; overflow-y: hidden; max-width: 100%;
 }}
 /* MathJax's own style sheet (in the document head) does not reach into a shadow root,
-   where a displayed equation would stay an inline box, which cannot scroll: make it the
-   block MathJax means it to be, so a wide one (the two cases of xi_F) scrolls in its box */
-mjx-container[display="true"] {{ display: block; }}
+   where a displayed equation stays an inline box, which cannot scroll: an inline block
+   keeps its place in the sentence and a wide one (the two cases of xi_F) scrolls in it */
+mjx-container[display="true"] {{ display: inline-block; vertical-align: middle; }}
 @media (max-width: {PHONE_MAX_PX}px) {{
   :host {{ max-width: 100% !important; }}
   mjx-container:not([display="true"]) {{ display: inline-block; max-width: 100%;
