@@ -7,7 +7,8 @@ Projector mode at 1920×1080 and 1366×768 and a phone at 390×844, every scene 
   the box of every ``drawImage`` (BokehJS paints each MathJax title and label as an SVG
   image) and every ``fillText`` (plain text, measured with ``measureText``) since the
   canvas was last cleared, in device pixels through the context's transform (a y label
-  is rotated).  A box beyond the canvas is text cut off;
+  is rotated); the test forgets the records and has every figure repaint before it
+  looks.  A box beyond the canvas (by more than one CSS px) is text cut off;
 - each figure's *Save* and *Reset* tools can be clicked (visible, not covered);
 - projector mode at 1920×1080: the inset of fig. 9 (ξ_E, (5.8)) is not squashed.  Its
   frame must be at least 150 px high and at least 35 % as high as it is wide: the thesis
@@ -149,18 +150,31 @@ def open_scene(page, index: int) -> None:
     wait_for_plots(page, 90000)
 
 
+#: JavaScript: forget what the canvases showed and have every figure repaint in full.
+REPAINT_JS = """() => {
+  for (const c of window.__paintProbe.all) window.__paintProbe.rec.get(c).length = 0;
+  for (const v of Bokeh.index.query((v) => v.model != null && v.model.type === 'Figure')) {
+    v.request_repaint();
+  }
+}"""
+
+
 def assert_text_inside_canvases(page, slug: str) -> None:
-    """Wait (up to :data:`SETTLE_MS`) until no painted text reaches beyond its canvas."""
-    try:
-        page.wait_for_function(
-            f"() => {{ const r = ({CUT_TEXT_JS})(); return r.canvases > 0 && r.images > 0"
-            " && r.cut.length === 0; }",
-            timeout=SETTLE_MS,
-            polling=500,
-        )
-    except Exception:  # the state at the deadline says what is cut
-        pass
-    info = page.evaluate(CUT_TEXT_JS)
+    """Until :data:`SETTLE_MS` has passed: repaint every figure and look at what it drew.
+
+    Passes as soon as a full repaint draws typeset text and nothing beyond a canvas; the
+    last look is what the assertion reports.
+    """
+    deadline = SETTLE_MS
+    info: dict = {}
+    while deadline > 0:
+        page.evaluate(REPAINT_JS)
+        page.wait_for_timeout(700)
+        deadline -= 700 + 300
+        info = page.evaluate(CUT_TEXT_JS)
+        if info["canvases"] > 0 and info["images"] > 0 and not info["cut"]:
+            return
+        page.wait_for_timeout(300)
     assert info["canvases"] > 0 and info["images"] > 0, (slug, info)  # typeset texts painted
     assert not info["cut"], (slug, info["cut"])
 
