@@ -13,13 +13,13 @@ Gajjar *et al.* (2016), *J. Fluid Mech.* 794.  This module only holds static sty
 - :data:`SHADOW_CSS` goes into every component's shadow root (through the page's design,
   :class:`ExplorerDesign`): form controls (text boxes, selects) take the browser's fixed
   13.33 px instead of the page's size, so they scale with ``--segcore-text-scale``; a
-  displayed equation wider than a phone scrolls inside its own box.
+  displayed equation (an inline block: MathJax's head style sheet does not reach into the
+  shadow root) wider than a phone scrolls inside its own box.
 - :data:`TABS_CSS` goes into the scene tabs' own shadow root: the tab headers wrap onto a
   second line instead of scrolling out of sight.
 - :data:`PLOT_CSS` goes into every Bokeh pane: nothing of a figure reaches beyond its box
-  sideways.  A typeset title longer than the figure (projector mode, two plots per row) is
-  painted clipped by the canvas, but the title's layout box and the toolbar after it stick
-  out and would make the page scroll sideways.
+  sideways (titles and axis labels are shrunk to fit their canvas in the browser, see
+  :func:`app.figures.fit_text`; this is the safety net while MathJax is still typesetting).
 
 Projector mode is switched by the class :data:`PROJECTOR_CLASS` on ``<html>``
 (see :class:`app.page.PageBridge`).
@@ -109,6 +109,10 @@ input, select, textarea, .bk-input {{
 .katex-display, mjx-container[display="true"] {{
   overflow-x: auto; overflow-y: hidden; max-width: 100%;
 }}
+/* MathJax's own style sheet (in the document head) does not reach into a shadow root,
+   where a displayed equation stays an inline box, which cannot scroll: an inline block
+   keeps its place in the sentence and a wide one (the two cases of xi_F) scrolls in it */
+mjx-container[display="true"] {{ display: inline-block; vertical-align: middle; }}
 @media (max-width: {PHONE_MAX_PX}px) {{
   :host {{ max-width: 100% !important; }}
   mjx-container:not([display="true"]) {{ display: inline-block; max-width: 100%;
