@@ -40,6 +40,7 @@ from bokeh.plotting import figure
 from segcore.solution import FEATURE_KINDS
 
 from .theme import MAX_PINS, PHI_PALETTE, PIN_STYLE, POINT
+from .tuning import FIT_TEXT_JS, tuning_applies
 from .tuning import UNPACK_JS as _UNPACK_JS
 from .tuning import pack_lines as _pack
 
@@ -756,92 +757,6 @@ PROJECTOR_FONT_SCALE = 1.45
 #: take that much more of a figure's height, and the frame (the data) keeps its share.
 PROJECTOR_HEIGHT_SCALE = 1.3
 
-#: JavaScript of :func:`fit_text`: each title and axis label of ``fig`` at the size the
-#: server asked for (its ``tags[0]``, pt), or the largest smaller size (in 0.2 pt steps,
-#: at least 40 %) at which it stays inside the figure's canvas, measured by BokehJS's own
-#: text boxes (plain and typeset alike) at each candidate size.  MathJax typesets
-#: asynchronously: until every text view has finished it tries again.
-_FIT_TEXT_JS = """
-const t0 = Date.now();
-let passes = 0, stable = 0;
-const pt = (s) => { const v = parseFloat(s); return String(s).endsWith('px') ? 0.75 * v : v; };
-// not laid out or typeset yet: look again for up to two minutes (a busy machine)
-const later = () => { if (Date.now() - t0 < 120000) setTimeout(run, 250); };
-// the figure's view on the page (a tab shown again may leave an old, detached one behind)
-// and the views of its texts under it
-const view_of = (model, pv) => {
-  const views = [...Bokeh.index.find(model)];
-  return pv == null
-    ? views.find((v) => v.el != null && v.el.isConnected) ?? null
-    : views.find((v) => v.plot_view === pv || v.parent === pv) ?? null;
-};
-const run = () => {
-  const pv = view_of(fig, null);
-  if (pv == null || pv.frame == null || pv.bbox == null) return later();
-  const W = pv.bbox.width, H = pv.bbox.height, frame = pv.frame.bbox;
-  if (!(W > 0 && H > 0)) return later();
-  let pending = false, changed = false;
-  const fit = (...args) => {
-    try { fit1(...args); } catch (e) { console.warn('fit_text', e); }  // one text, not all
-  };
-  const fit1 = (model, prop, box, visuals, room) => {
-    const want = model.tags && model.tags.length ? Number(model.tags[0]) : NaN;
-    if (!(want > 0) || box == null || !(room > 0)) return;
-    if (!box.has_finished()) { pending = true; return; }
-    const g = box.graphics();
-    const width_at = (size) => {
-      g.visuals = { ...visuals.values(), font_size: size.toFixed(1) + 'pt' };
-      g.angle = 0;
-      return g.size().width;
-    };
-    let size = want;
-    const full = width_at(want);
-    if (full > room) {
-      // text widths follow the font's x-height, which the browser rounds to whole pixels:
-      // start from the proportional size and step down until it really fits
-      size = Math.floor((10 * want * room) / full) / 10;
-      while (size > 0.4 * want && width_at(size) > room) size -= 0.2;
-      size = Math.max(size, 0.4 * want);
-    }
-    g.visuals = visuals.values();
-    if (Math.abs(size - pt(model[prop])) > 0.05) {
-      model[prop] = size.toFixed(1) + 'pt';
-      changed = true;
-    }
-  };
-  const titles = [fig.title, ...fig.above, ...fig.below];
-  for (const t of titles.filter((m) => m != null && m.type === 'Title')) {
-    const tv = view_of(t, pv);
-    if (tv == null || tv.layout == null) continue;
-    const left = tv.layout.bbox.left + (t.offset || 0);
-    fit(t, 'text_font_size', tv._text_view, tv.visuals.text, W - left - 6);
-  }
-  for (const a of [...fig.left, ...fig.right, ...fig.below, ...fig.above]) {
-    if (a == null || !('axis_label_text_font_size' in a)) continue;
-    const av = view_of(a, pv);
-    if (av == null || av.visuals == null) continue;
-    const vertical = fig.left.includes(a) || fig.right.includes(a);
-    const c = vertical ? frame.vcenter : frame.hcenter, n = vertical ? H : W;
-    fit(a, 'axis_label_text_font_size', av._axis_label_view, av.visuals.axis_label_text,
-        2 * Math.min(c, n - c) - 6);
-  }
-  // a smaller text moves the frame and changes the others' room: measure again until
-  // three passes in a row change nothing (the layout has settled)
-  if (pending) return later();
-  stable = changed ? 0 : stable + 1;
-  if (stable < 3 && ++passes < 60) setTimeout(run, 150);
-};
-if (cb_obj === fig) {
-  run();
-} else {
-  // a font size changed: the server set it back to the asked size (projector mode on or
-  // off): fit again, once the change is drawn; the sizes fitted here are smaller
-  const prop = cb_obj.type === 'Title' ? 'text_font_size' : 'axis_label_text_font_size';
-  const want = cb_obj.tags && cb_obj.tags.length ? Number(cb_obj.tags[0]) : NaN;
-  if (pt(cb_obj[prop]) >= want - 0.05) setTimeout(run, 50);
-}
-"""
-
 
 def fit_text(fig: figure) -> None:
     """Keep the title and axis labels of ``fig`` inside its canvas, in place (browser side).
@@ -850,11 +765,14 @@ def fit_text(fig: figure) -> None:
     would then be longer than the room it has (a title: from its start to the canvas's
     right edge; an axis label: centred on the frame, within the canvas), in which case
     the browser shrinks it to fit: long typeset titles and y labels in projector mode or
-    in a narrow column are never cut.  Attached once per figure.
+    in a narrow column are never cut.  Attached once per figure, on the Bokeh versions of
+    :data:`app.tuning.TESTED` (:data:`app.tuning.FIT_TEXT_JS` reads BokehJS internals).
     """
     if any(getattr(cb, "tags", None) == ["segcore-fit-text"] for cb in _callbacks(fig)):
         return
-    cb = CustomJS(args={"fig": fig}, code=_FIT_TEXT_JS)
+    if not tuning_applies("bokeh"):  # BokehJS internals: the texts are then clipped, not fitted
+        return
+    cb = CustomJS(args={"fig": fig}, code=FIT_TEXT_JS)
     cb.tags = ["segcore-fit-text"]
     for prop in ("inner_width", "inner_height"):
         fig.js_on_change(prop, cb)

@@ -7,7 +7,11 @@ Everything here changes *how fast* the explorer draws, never *what* it draws:
 - :class:`PromptFloatSlider` / :class:`LiveSlider`: sliders without Panel's 20 ms debounce
   (Panel's private ``_debounce`` and ``_slider_widget`` class attributes);
 - :func:`pack_lines` / :data:`UNPACK_JS`: the wire format of the feature lines (all lines of a
-  figure in one float32 array, unpacked in the browser by a public ``CustomJSTransform``).
+  figure in one float32 array, unpacked in the browser by a public ``CustomJSTransform``);
+- :data:`FIT_TEXT_JS`: the one part that changes what is drawn, not how fast: a title or axis
+  label longer than its figure's canvas is drawn smaller (:func:`app.figures.fit_text`); it
+  measures the texts with BokehJS's own (private) text boxes, so on other versions the
+  texts keep their size and may be clipped.
 
 The private parts are applied only on the versions they were written and tested for
 (:data:`TESTED`); on any other version they are skipped with one log line, and the explorer
@@ -35,6 +39,7 @@ __all__ = [
     "LiveSlider",
     "UNPACK_JS",
     "pack_lines",
+    "FIT_TEXT_JS",
 ]
 
 log = logging.getLogger(__name__)
@@ -221,3 +226,91 @@ def pack_lines(cols: dict[str, list[Any]]) -> dict[str, list[Any]]:
         cols["xs"] = [packed] + [[] for _ in xs[1:]]
         cols["ys"] = [[] for _ in ys]
     return cols
+
+
+#: JavaScript of :func:`app.figures.fit_text` (BokehJS internals: text views' ``graphics()``,
+#: ``has_finished()``, ``Bokeh.index``): each title and axis label of ``fig`` at the size the
+#: server asked for (its ``tags[0]``, pt), or the largest smaller size (in 0.2 pt steps,
+#: at least 40 %) at which it stays inside the figure's canvas, measured by BokehJS's own
+#: text boxes (plain and typeset alike) at each candidate size.  MathJax typesets
+#: asynchronously: until every text view has finished it tries again.
+FIT_TEXT_JS = """
+const t0 = Date.now();
+let passes = 0, stable = 0;
+const pt = (s) => { const v = parseFloat(s); return String(s).endsWith('px') ? 0.75 * v : v; };
+// not laid out or typeset yet: look again for up to two minutes (a busy machine)
+const later = () => { if (Date.now() - t0 < 120000) setTimeout(run, 250); };
+// the figure's view on the page (a tab shown again may leave an old, detached one behind)
+// and the views of its texts under it
+const view_of = (model, pv) => {
+  const views = [...Bokeh.index.find(model)];
+  return pv == null
+    ? views.find((v) => v.el != null && v.el.isConnected) ?? null
+    : views.find((v) => v.plot_view === pv || v.parent === pv) ?? null;
+};
+const run = () => {
+  const pv = view_of(fig, null);
+  if (pv == null || pv.frame == null || pv.bbox == null) return later();
+  const W = pv.bbox.width, H = pv.bbox.height, frame = pv.frame.bbox;
+  if (!(W > 0 && H > 0)) return later();
+  let pending = false, changed = false;
+  const fit = (...args) => {
+    try { fit1(...args); } catch (e) { console.warn('fit_text', e); }  // one text, not all
+  };
+  const fit1 = (model, prop, box, visuals, room) => {
+    const want = model.tags && model.tags.length ? Number(model.tags[0]) : NaN;
+    if (!(want > 0) || box == null || !(room > 0)) return;
+    if (!box.has_finished()) { pending = true; return; }
+    const g = box.graphics();
+    const width_at = (size) => {
+      g.visuals = { ...visuals.values(), font_size: size.toFixed(1) + 'pt' };
+      g.angle = 0;
+      return g.size().width;
+    };
+    let size = want;
+    const full = width_at(want);
+    if (full > room) {
+      // text widths follow the font's x-height, which the browser rounds to whole pixels:
+      // start from the proportional size and step down until it really fits
+      size = Math.floor((10 * want * room) / full) / 10;
+      while (size > 0.4 * want && width_at(size) > room) size -= 0.2;
+      size = Math.max(size, 0.4 * want);
+    }
+    g.visuals = visuals.values();
+    if (Math.abs(size - pt(model[prop])) > 0.05) {
+      model[prop] = size.toFixed(1) + 'pt';
+      changed = true;
+    }
+  };
+  const titles = [fig.title, ...fig.above, ...fig.below];
+  for (const t of titles.filter((m) => m != null && m.type === 'Title')) {
+    const tv = view_of(t, pv);
+    if (tv == null || tv.layout == null) continue;
+    const left = tv.layout.bbox.left + (t.offset || 0);
+    fit(t, 'text_font_size', tv._text_view, tv.visuals.text, W - left - 6);
+  }
+  for (const a of [...fig.left, ...fig.right, ...fig.below, ...fig.above]) {
+    if (a == null || !('axis_label_text_font_size' in a)) continue;
+    const av = view_of(a, pv);
+    if (av == null || av.visuals == null) continue;
+    const vertical = fig.left.includes(a) || fig.right.includes(a);
+    const c = vertical ? frame.vcenter : frame.hcenter, n = vertical ? H : W;
+    fit(a, 'axis_label_text_font_size', av._axis_label_view, av.visuals.axis_label_text,
+        2 * Math.min(c, n - c) - 6);
+  }
+  // a smaller text moves the frame and changes the others' room: measure again until
+  // three passes in a row change nothing (the layout has settled)
+  if (pending) return later();
+  stable = changed ? 0 : stable + 1;
+  if (stable < 3 && ++passes < 60) setTimeout(run, 150);
+};
+if (cb_obj === fig) {
+  run();
+} else {
+  // a font size changed: the server set it back to the asked size (projector mode on or
+  // off): fit again, once the change is drawn; the sizes fitted here are smaller
+  const prop = cb_obj.type === 'Title' ? 'text_font_size' : 'axis_label_text_font_size';
+  const want = cb_obj.tags && cb_obj.tags.length ? Number(cb_obj.tags[0]) : NaN;
+  if (pt(cb_obj[prop]) >= want - 0.05) setTimeout(run, 50);
+}
+"""
