@@ -35,7 +35,9 @@ $$\frac{\partial\phi}{\partial\xi} + \frac{\partial}{\partial\psi}\big(-S_r F(\p
 Small particles collect below shock AF, $$\psi_{AF} = S_r \frac{F(\phi_0)}{1-\phi_0}\,\xi$$ (5.2), large ones
 above BF, $$\psi_{BF} = 1 - S_r\frac{F(\phi_0)}{\phi_0}\,\xi$$ (5.3). Segregation is complete at
 
-$$\xi_F = \frac{\phi_0(1-\phi_0)}{S_r F(\phi_0)} \quad (\phi_0 \le \phi_D), \qquad \xi_F = \frac{\phi_0}{-S_r F'(1)} \quad (\phi_0 \gt \phi_D)$$
+$$\xi_F = \frac{\phi_0(1-\phi_0)}{S_r F(\phi_0)} \quad (\phi_0 \le \phi_D),$$
+
+$$\xi_F = \frac{\phi_0}{-S_r F'(1)} \quad (\phi_0 \gt \phi_D)$$
 
 ((5.4) and (5.13); (5.14) for the cubic).
 

@@ -254,7 +254,8 @@ def test_phone_prose_equations_and_plot_text_fit_in_every_scene(browser, explore
             seen += info["seen"]
             assert_text_inside_canvases(page, spec.slug)
         assert seen > 10  # typeset equations were found and measured
-        # the two cases of ξ_F (5.13)–(5.14) are wider than the screen: they scroll in place
+        # the displayed equations of the homogeneous prose (ξ_F (5.13)–(5.14), one per case,
+        # once wider than the screen): each box ends on screen; a wider one scrolls inside it
         open_scene(page, [s.slug for s in SCENES].index("homogeneous"))
         page.wait_for_timeout(1500)
         boxes = page.evaluate(
@@ -264,8 +265,7 @@ def test_phone_prose_equations_and_plot_text_fit_in_every_scene(browser, explore
                  for (const el of root.querySelectorAll('*')) if (el.shadowRoot) walk(el.shadowRoot);
                }; walk(document); return out; }"""
         )
-        wide = [b for b in boxes if b[0] > b[1] + 1]
-        assert wide, boxes  # at least one displayed equation is wider than its box…
-        assert all(b[2] <= 390.5 for b in wide), wide  # …and its box ends on screen
+        assert len(boxes) >= 4, boxes  # the scene's displayed equations were measured
+        assert all(b[2] <= 390.5 for b in boxes), boxes
     finally:
         ctx.close()
