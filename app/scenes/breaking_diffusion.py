@@ -36,7 +36,7 @@ from segcore.waves.breaking import breaking_wave
 
 from .. import plots
 from .cache import cached_flux, cached_profile
-from .inflow_diffusion import DIFFUSIVE_STYLE, FINE_POINTS, LEVELS
+from .inflow_diffusion import FINE_POINTS, LEVELS, build_station_overlay
 
 __all__ = ["GRID_COMPILED", "GRID_NUMPY", "MAX_WORK", "DRAG_CHUNKS", "grid", "check_work",
            "cached_wave", "cached_relaxed", "station_profile", "WaveDiffusionLayer"]  # fmt: skip
@@ -181,38 +181,10 @@ class WaveDiffusionLayer:
     """
 
     def __init__(self, fxz: Any) -> None:
-        import panel as pn
-        from bokeh.models import ColumnDataSource, Label, Span
+        from ..figures import live
 
-        from ..figures import legend_above, live, make_figure
-        from ..theme import CURRENT, INK
-
-        self.src_lines = ColumnDataSource({"xs": [], "ys": []})
-        fxz.multi_line("xs", "ys", source=self.src_lines, **DIFFUSIVE_STYLE)
-        self.span = Span(location=0.0, dimension="height", line_color=CURRENT, line_width=1.5,
-                         line_dash="dotted", visible=False)  # fmt: skip
-        fxz.add_layout(self.span)
-        f = make_figure(
-            r"Profile at the station: exact $$D_r = 0$$ and diffusive $$D_r \gt 0$$",
-            r"$$\phi$$ (small-particle concentration)",
-            r"$$z$$ (height, dimensionless)",
-            x_range=(-0.02, 1.02),
-            y_range=(-0.03, 1.03),
-        )
-        self.src_exact = ColumnDataSource({"phi": [], "z": []})
-        self.src_dr = ColumnDataSource({"phi": [], "z": []})
-        r1 = f.line("phi", "z", source=self.src_exact, line_color=INK, line_width=2.5)
-        r2 = f.line("phi", "z", source=self.src_dr, **DIFFUSIVE_STYLE)
-        f.line([np.nan], [np.nan], line_color=INK, line_width=2.5, legend_label="exact, D_r = 0")
-        f.line([np.nan], [np.nan], legend_label="finite volumes, D_r > 0 (also the dashed "
-               "contours of the φ(x, z) plot)", **DIFFUSIVE_STYLE)  # fmt: skip
-        legend_above(f, ncols=1)
-        self.label = Label(x=0.03, y=0.97, text="", text_baseline="top", text_font_size="11pt",
-                           background_fill_color="white", background_fill_alpha=0.8)  # fmt: skip
-        f.add_layout(self.label)
+        _, r1, r2 = build_station_overlay(self, fxz, "φ(x, z) plot")
         live(r1, r2, self.label)
-        self.figure = f
-        self.pane = pn.pane.Bokeh(f, sizing_mode="stretch_width", visible=False)
         self._prev: dict[str, Any] | None = None
         self._rkey: Any = None
         self._last: Any = None

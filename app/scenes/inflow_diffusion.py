@@ -46,6 +46,7 @@ __all__ = [
     "cached_march",
     "cached_contours",
     "cached_station",
+    "build_station_overlay",
 ]
 
 #: The scheme of the overlay: second order, one step per CFL step (cheapest per ξ).
@@ -189,6 +190,50 @@ def _station_profile(problem: str, key: tuple[Any, ...], station: float) -> dict
     return {"psi": psi, "phi": sol.phi(np.full_like(psi, station), psi)}
 
 
+def build_station_overlay(layer: Any, fxz: Any, plot: str) -> tuple[Any, Any, Any]:
+    """The parts of a D_r > 0 overlay that every scene shares, set as attributes of ``layer``.
+
+    On ``fxz`` (the scene's φ(x, z) plot): the dashed iso-lines of the diffusive field
+    (``src_lines``) and the station's vertical line (``span``, hidden).  The station's profile
+    figure (``figure`` in ``pane``, hidden): the exact D_r = 0 profile (``src_exact``), the
+    diffusive cell averages (``src_dr``), a text label (``label``), and a legend of static
+    twins above the frame (live lines never repaint a legend), ``plot`` naming ``fxz`` in it.
+    Returns the renderers of the iso-lines, the exact and the diffusive profile.
+    """
+    import panel as pn
+    from bokeh.models import ColumnDataSource, Label, Span
+
+    from ..figures import legend_above, make_figure
+    from ..theme import INK
+
+    layer.src_lines = ColumnDataSource({"xs": [], "ys": []})
+    lines = fxz.multi_line("xs", "ys", source=layer.src_lines, **DIFFUSIVE_STYLE)
+    layer.span = Span(location=0.0, dimension="height", line_color=CURRENT, line_width=1.5,
+                      line_dash="dotted", visible=False)  # fmt: skip
+    fxz.add_layout(layer.span)
+    f = make_figure(
+        r"Profile at the station: exact $$D_r = 0$$ and diffusive $$D_r \gt 0$$",
+        r"$$\phi$$ (small-particle concentration)",
+        r"$$z$$ (height, dimensionless)",
+        x_range=(-0.02, 1.02),
+        y_range=(-0.03, 1.03),
+    )
+    layer.src_exact = ColumnDataSource({"phi": [], "z": []})
+    layer.src_dr = ColumnDataSource({"phi": [], "z": []})
+    r1 = f.line("phi", "z", source=layer.src_exact, line_color=INK, line_width=2.5)
+    r2 = f.line("phi", "z", source=layer.src_dr, **DIFFUSIVE_STYLE)
+    f.line([np.nan], [np.nan], line_color=INK, line_width=2.5, legend_label="exact, D_r = 0")
+    f.line([np.nan], [np.nan], legend_label="finite volumes, D_r > 0 (also the dashed "
+           f"contours of the {plot})", **DIFFUSIVE_STYLE)  # fmt: skip
+    legend_above(f, ncols=1)
+    layer.label = Label(x=0.03, y=0.97, text="", text_baseline="top", text_font_size="11pt",
+                        background_fill_color="white", background_fill_alpha=0.8)  # fmt: skip
+    f.add_layout(layer.label)
+    layer.figure = f
+    layer.pane = pn.pane.Bokeh(f, sizing_mode="stretch_width", visible=False)
+    return lines, r1, r2
+
+
 class DiffusionLayer:
     """The D_r > 0 overlay of an inflow scene: contours over (x, z), a station's profile.
 
@@ -200,39 +245,10 @@ class DiffusionLayer:
     """
 
     def __init__(self, fxz: Any) -> None:
-        import panel as pn
-        from bokeh.models import ColumnDataSource, Label, Span
+        from ..figures import live
 
-        from ..figures import legend_above, live, make_figure
-        from ..theme import INK
-
-        self.src_lines = ColumnDataSource({"xs": [], "ys": []})
-        self.lines = fxz.multi_line("xs", "ys", source=self.src_lines, **DIFFUSIVE_STYLE)
-        self.span = Span(location=0.0, dimension="height", line_color=CURRENT, line_width=1.5,
-                         line_dash="dotted", visible=False)  # fmt: skip
-        fxz.add_layout(self.span)
-        f = make_figure(
-            r"Profile at the station: exact $$D_r = 0$$ and diffusive $$D_r \gt 0$$",
-            r"$$\phi$$ (small-particle concentration)",
-            r"$$z$$ (height, dimensionless)",
-            x_range=(-0.02, 1.02),
-            y_range=(-0.03, 1.03),
-        )
-        self.src_exact = ColumnDataSource({"phi": [], "z": []})
-        self.src_dr = ColumnDataSource({"phi": [], "z": []})
-        r1 = f.line("phi", "z", source=self.src_exact, line_color=INK, line_width=2.5)
-        r2 = f.line("phi", "z", source=self.src_dr, **DIFFUSIVE_STYLE)
-        # static legend twins above the frame: live lines never repaint a legend
-        f.line([np.nan], [np.nan], line_color=INK, line_width=2.5, legend_label="exact, D_r = 0")
-        f.line([np.nan], [np.nan], legend_label="finite volumes, D_r > 0 (also the dashed "
-               "contours of the (x, z) plot)", **DIFFUSIVE_STYLE)  # fmt: skip
-        legend_above(f, ncols=1)
-        self.label = Label(x=0.03, y=0.97, text="", text_baseline="top", text_font_size="11pt",
-                           background_fill_color="white", background_fill_alpha=0.8)  # fmt: skip
-        f.add_layout(self.label)
+        self.lines, r1, r2 = build_station_overlay(self, fxz, "(x, z) plot")
         live(self.lines, self.span, r1, r2, self.label)
-        self.figure = f
-        self.pane = pn.pane.Bokeh(f, sizing_mode="stretch_width", visible=False)
         self._last: Any = None
 
     def clear(self) -> None:

@@ -14,13 +14,13 @@ from typing import Any
 
 import numpy as np
 import pytest
-from bokeh.document import Document
 
 from app.controls import Controls
 from app.scenes import breaking_diffusion as bd
 from app.scenes.breaking import BreakingScene
 from segcore.numerics import diffusive_wave
 from segcore.waves.breaking import breaking_wave
+from tests.app.fakes import FakeServerDoc
 
 #: The scene's state of these tests: fig. 12c of part 4 (lens-tail), S_r = 1.
 WAVE = {"family": "cubic", "gamma": 0.9, "alpha": 0.5, "Sr": 1.0, "profile": "linear"}
@@ -122,21 +122,6 @@ def test_contours_lie_in_the_drawn_window():
     assert min(abs(val - lev) for lev in bd.LEVELS) < 0.05
 
 
-class _FakeServerDoc(Document):
-    """A document that claims a server session and collects its timeout callbacks."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.timeouts: list[Any] = []
-
-    @property
-    def session_context(self) -> Any:
-        return object()
-
-    def add_timeout_callback(self, cb: Any, ms: int) -> Any:
-        self.timeouts.append(cb)
-
-
 def test_coarse_and_warm_while_dragging_refined_on_release(monkeypatch):
     from panel.io.state import set_curdoc
 
@@ -151,7 +136,7 @@ def test_coarse_and_warm_while_dragging_refined_on_release(monkeypatch):
     s.controls.Dr = 0.01
     full = _shown(s)
     monkeypatch.setattr(bd, "diffusive_wave", spy)
-    doc = _FakeServerDoc()
+    doc = FakeServerDoc()
     with set_curdoc(doc):
         for Dr in (0.0105, 0.011):
             s._last_update_time = time.monotonic()  # the previous drag step was just now
@@ -208,7 +193,7 @@ def test_numpy_kernels_relax_on_release_only(monkeypatch):
     calls = []
     real = bd.diffusive_wave
     monkeypatch.setattr(bd, "diffusive_wave", lambda *a, **k: calls.append(1) or real(*a, **k))
-    doc = _FakeServerDoc()
+    doc = FakeServerDoc()
     with set_curdoc(doc):
         s._last_update_time = time.monotonic()
         s.controls.Dr = 0.0105

@@ -15,7 +15,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-from bokeh.document import Document
 
 from app.controls import Controls
 from app.scenes import inflow_diffusion as idf
@@ -25,6 +24,7 @@ from segcore.flux import make_flux
 from segcore.inflow.graded import graded
 from segcore.inflow.homogeneous import homogeneous
 from segcore.numerics import inflow_cells, march_xi
+from tests.app.fakes import FakeServerDoc
 
 CASES = [
     pytest.param(HomogeneousScene, "homogeneous", "phi0", homogeneous, id="homogeneous"),
@@ -144,28 +144,13 @@ def test_contours_are_the_levels_of_the_diffusive_field(cls, problem, name, exac
     assert min(abs(phi_at - lev) for lev in idf.LEVELS) < 0.03
 
 
-class _FakeServerDoc(Document):
-    """A document that claims a server session and collects its timeout callbacks."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.timeouts: list[Any] = []
-
-    @property
-    def session_context(self) -> Any:
-        return object()
-
-    def add_timeout_callback(self, cb: Any, ms: int) -> Any:
-        self.timeouts.append(cb)
-
-
 def test_coarser_while_dragging_refined_on_release():
     from panel.io.state import set_curdoc
 
     s = _scene(HomogeneousScene)
     s.controls.Dr = 0.002
     full = _shown_l1(s)[1]
-    doc = _FakeServerDoc()
+    doc = FakeServerDoc()
     with set_curdoc(doc):
         s._last_update_time = time.monotonic()  # the previous drag step was just now
         s.controls.Dr = 0.0025

@@ -11,11 +11,9 @@ from __future__ import annotations
 
 import html
 import io
-from typing import Any
 
 import numpy as np
 import pytest
-from bokeh.document import Document
 from scipy import optimize
 
 from app.controls import Controls
@@ -23,6 +21,7 @@ from app.scenes.cache import MAXSIZE
 from app.scenes.graded import GradedScene
 from app.scenes.homogeneous import HomogeneousScene
 from app.scenes.inflow_common import cached_solution
+from tests.app.fakes import FakeServerDoc
 
 
 def A_gamma(g: float) -> float:
@@ -444,21 +443,6 @@ def test_joined_iso_lines_split_back_to_the_contours(hom):
         np.testing.assert_array_equal(a, np.asarray(b, dtype=np.float32))
 
 
-class _FakeServerDoc(Document):
-    """A document that claims a server session and collects its timeout callbacks."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.timeouts: list[Any] = []
-
-    @property
-    def session_context(self) -> Any:
-        return object()
-
-    def add_timeout_callback(self, cb: Any, ms: int) -> Any:
-        self.timeouts.append(cb)
-
-
 @pytest.mark.parametrize(("cls", "name", "start"), [("hom", "phi0", 0.5), ("grd", "psiA", 0.5)])
 def test_prefetch_serves_the_next_arrow_key_step_from_the_caches(cls, name, start, request):
     """After a one-slider step the neighbours are computed; the next step is all cache hits."""
@@ -468,7 +452,7 @@ def test_prefetch_serves_the_next_arrow_key_step_from_the_caches(cls, name, star
 
     scene = request.getfixturevalue(cls)
     scene.controls.param.update(gamma=0.9, Sr=0.5, **{name: start})
-    doc = _FakeServerDoc()
+    doc = FakeServerDoc()
     scene._last_update_time = 0.0  # an arrow-key step, not a fast drag
     with set_curdoc(doc):
         scene.controls.param.update(**{name: start + 0.005})  # a step to the right
@@ -497,7 +481,7 @@ def test_prefetch_is_cancelled_by_a_newer_update(hom):
 
     from app.scenes import inflow_common as ic
 
-    doc = _FakeServerDoc()
+    doc = FakeServerDoc()
     with set_curdoc(doc):
         hom._last_update_time = 0.0
         hom.controls.param.update(phi0=0.3)
