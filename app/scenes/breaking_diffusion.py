@@ -36,7 +36,7 @@ from segcore.waves.breaking import breaking_wave
 
 from .. import plots
 from .cache import cached_flux, cached_profile
-from .inflow_diffusion import FINE_POINTS, LEVELS, build_station_overlay
+from .inflow_diffusion import FINE_POINTS, LEVELS, build_station_overlay, clear_station_overlay
 
 __all__ = ["GRID_COMPILED", "GRID_NUMPY", "MAX_WORK", "DRAG_CHUNKS", "grid", "check_work",
            "cached_wave", "cached_relaxed", "station_profile", "WaveDiffusionLayer"]  # fmt: skip
@@ -192,15 +192,9 @@ class WaveDiffusionLayer:
 
     def clear(self) -> None:
         """D_r = 0: nothing drawn, nothing computed."""
-        from ..figures import set_data
-
         if self._last is None:
             return
-        set_data(self.src_lines, {"xs": [], "ys": []})
-        for src in (self.src_exact, self.src_dr):
-            set_data(src, {"phi": [], "z": []})
-        self.label.text = ""
-        self.span.visible = self.pane.visible = False
+        clear_station_overlay(self)
         self._last = self._prev = self._rkey = self.result = None
 
     def update(self, sol: Any, wkey: tuple[Any, ...], Dr: float, station: float, full: bool,

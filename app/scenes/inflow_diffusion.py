@@ -47,6 +47,7 @@ __all__ = [
     "cached_contours",
     "cached_station",
     "build_station_overlay",
+    "clear_station_overlay",
 ]
 
 #: The scheme of the overlay: second order, one step per CFL step (cheapest per ξ).
@@ -234,6 +235,17 @@ def build_station_overlay(layer: Any, fxz: Any, plot: str) -> tuple[Any, Any, An
     return lines, r1, r2
 
 
+def clear_station_overlay(layer: Any) -> None:
+    """Empty and hide what :func:`build_station_overlay` drew for ``layer``."""
+    from ..figures import set_data
+
+    set_data(layer.src_lines, {"xs": [], "ys": []})
+    for src in (layer.src_exact, layer.src_dr):
+        set_data(src, {"phi": [], "z": []})
+    layer.label.text = ""
+    layer.span.visible = layer.pane.visible = False
+
+
 class DiffusionLayer:
     """The D_r > 0 overlay of an inflow scene: contours over (x, z), a station's profile.
 
@@ -253,16 +265,9 @@ class DiffusionLayer:
 
     def clear(self) -> None:
         """D_r = 0: nothing drawn, nothing computed (the scene as without the overlay)."""
-        from ..figures import set_data
-
         if self._last is None:
             return
-        set_data(self.src_lines, {"xs": [], "ys": []})
-        for src in (self.src_exact, self.src_dr):
-            set_data(src, {"phi": [], "z": []})
-        self.label.text = ""
-        self.span.visible = False
-        self.pane.visible = False
+        clear_station_overlay(self)
         self._last = None
 
     def update(self, key: tuple[Any, ...], Dr: float, spec: str, station: float,

@@ -7,22 +7,14 @@ from __future__ import annotations
 
 import pytest
 
-from .conftest import FIND_SOURCES_JS, wait_for_bokeh
-from .test_explorer_browser import Console, sources
+from .conftest import FIND_SOURCES_JS
+from .test_diffusion_browser import _open
+from .test_explorer_browser import sources
 
 pytestmark = pytest.mark.browser
 
 #: Points of the drawn step profile on the release grid: 2 per cell, 32 cells in z.
 N = 64
-
-
-def _open(page, url: str, query: str) -> Console:
-    """As ``open_scene``, with room for a slow first page on a loaded machine."""
-    con = Console(page)
-    page.set_viewport_size({"width": 1400, "height": 1000})
-    page.goto(f"{url}?{query}", wait_until="networkidle", timeout=180000)
-    wait_for_bokeh(page, 120000)
-    return con
 
 
 def test_Dr_link_draws_the_wave_profile_and_the_slider_moves_it(page, explorer_url):
@@ -53,5 +45,6 @@ def test_Dr_link_draws_the_wave_profile_and_the_slider_moves_it(page, explorer_u
     )
     after = changed.json_value()
     assert min(after) >= 0.0 and max(after) <= 1.0
+    assert after[0] < before[0]  # more remixing: fewer small grains in the basal cell
     assert len([d for d in sources(page, "phi", "z") if len(d["phi"]) == N]) >= 1
     assert not con.errors, con.errors
