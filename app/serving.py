@@ -23,13 +23,22 @@ being built, and stays responsive.
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from bokeh.application.handlers.code import CodeHandler
 from bokeh.application.handlers.directory import DirectoryHandler
 from bokeh.application.handlers.handler import Handler
 
-__all__ = ["OffLoopHandler", "BUILD_LOCK", "wrap_application", "install", "uninstall"]
+__all__ = [
+    "OffLoopHandler",
+    "BUILD_LOCK",
+    "wrap_application",
+    "install",
+    "uninstall",
+    "release_js_callbacks",
+    "release_on_destroy",
+]
 
 #: One session build at a time per server process (the code runner patches process globals).
 BUILD_LOCK = threading.RLock()
@@ -140,3 +149,39 @@ def uninstall() -> None:
     if original:
         ApplicationContext._initialize_document_async = original  # type: ignore[method-assign]
         del ApplicationContext._off_loop_sessions
+
+
+def release_js_callbacks(roots: Iterable[Any]) -> int:
+    """Drop Panel's registered JS callbacks of every component under ``roots``; how many.
+
+    ``panel.links.Callback.registry`` maps each source component, weakly, to its JS
+    callbacks.  Panel's ``EditableFloatSlider`` registers one on its own text box with the
+    slider as an argument (``_value_edit.jscallback(args={"slider": ...})``), and the slider
+    leads back to the text box, so that entry never dies, and with it every object of the
+    session it can reach (the explorer's controls, scenes and figures): about 1.7 MB per
+    closed session.  Called when the session ends (:func:`release_on_destroy`).
+    """
+    from panel.links import Callback
+
+    registry = getattr(Callback, "registry", None)
+    if registry is None:  # another Panel: nothing of this kind to release
+        return 0
+    n = 0
+    for root in roots:
+        for component in root.select():
+            if registry.pop(component, None) is not None:
+                n += 1
+    return n
+
+
+def release_on_destroy(roots: Callable[[], Iterable[Any]]) -> None:
+    """At the end of this server session, :func:`release_js_callbacks` of ``roots()``."""
+    import panel as pn
+
+    if pn.state.curdoc is None or pn.state.curdoc.session_context is None:
+        return  # no server session (tests, scripts): nothing outlives the caller
+
+    def destroyed(_ctx: Any) -> None:
+        release_js_callbacks(roots())
+
+    pn.state.on_session_destroyed(destroyed)

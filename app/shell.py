@@ -20,6 +20,7 @@ from .export import ExportBar
 from .lecture import Lecture
 from .page import PageBridge
 from .safe import escape_text
+from .serving import release_on_destroy
 from .scenes import SCENES, SceneSpec
 from .theme_css import PAGE_CSS, TABS_CSS, ExplorerDesign
 from .urlstate import (
@@ -322,6 +323,7 @@ class Explorer(param.Parameterized):
             design=ExplorerDesign,
         )
         tmpl.config.raw_css.append(PAGE_CSS)
+        release_on_destroy(lambda: [*tmpl.main, *tmpl.sidebar, *tmpl.header, *tmpl.modal])
         return tmpl
 
     def _on_projector(self, event: param.parameterized.Event) -> None:

@@ -23,6 +23,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import asyncio
 import json
 import os
 import re
@@ -39,6 +40,12 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
+CLIENTS = {
+    "light": "Bokeh-protocol clients (raw websockets, one asyncio loop; the document's JSON "
+    "parsed, not turned into models), not browsers",
+    "full": "Bokeh-protocol clients (bokeh.client.pull_session, 30 threads of one process), "
+    "not browsers",
+}
 
 
 def docker_cmd_and_env() -> tuple[list[str], dict[str, str]]:
@@ -239,6 +246,179 @@ class Client:
         self.session.close()
 
 
+class LightClient:
+    """A Bokeh-protocol session that does what a browser's websocket does, and no more.
+
+    It opens the session's websocket (the server creates the session, runs the app and sends
+    the whole document, as for a browser), parses the document's JSON to find the γ slider,
+    and then sends slider values as ``PATCH-DOC`` messages.  Unlike ``pull_session`` it does
+    not turn the document into Bokeh models: in a real class every browser decodes its page
+    on its own machine, while here 30 clients share the server's two cores and one Python
+    process, where ``pull_session`` costs 0.8–1 s of CPU per session and up to 0.1 s per
+    patch (measured), time that would be counted as the server's.
+
+    All clients run as coroutines of one asyncio loop; a message's arrival time is taken when
+    its last frame has been read.
+    """
+
+    def __init__(self, url: str) -> None:
+        self.url = url.replace("http://", "ws://", 1) + "/ws"
+        self.socket: Any = None
+        self.slider_id: str | None = None
+        self.first_render = float("nan")
+        self._patch: asyncio.Event | None = None
+        self._reader: asyncio.Task[None] | None = None
+        self._msgid = 0
+        self.closed = False
+
+    async def open(self, timeout: float = 120.0) -> LightClient:
+        from bokeh.util.token import generate_jwt_token, generate_session_id
+        from tornado.websocket import websocket_connect
+
+        t0 = time.perf_counter()
+        token = generate_jwt_token(generate_session_id())
+        self.socket = await asyncio.wait_for(
+            websocket_connect(self.url, subprotocols=["bokeh", token], max_message_size=2**30),
+            timeout,
+        )
+        msgtype, _ = await asyncio.wait_for(self._message(), timeout)
+        if msgtype != "ACK":
+            raise RuntimeError(f"expected ACK, got {msgtype}")
+        await self._send("PULL-DOC-REQ", {})
+        while True:
+            msgtype, content = await asyncio.wait_for(self._message(parse=True), timeout)
+            if msgtype == "PULL-DOC-REPLY":
+                break
+        self.first_render = time.perf_counter() - t0
+        self.slider_id = _find_slider(content["doc"])
+        if self.slider_id is None:
+            raise RuntimeError("no γ slider in the pulled document")
+        self._patch = asyncio.Event()
+        self._reader = asyncio.ensure_future(self._read_forever())
+        return self
+
+    async def _frame(self) -> str | bytes:
+        frame = await self.socket.read_message()
+        if frame is None:
+            self.closed = True
+            raise ConnectionError("the websocket was closed")
+        return frame
+
+    async def _message(self, parse: bool = False) -> tuple[str, Any]:
+        """One whole message: header, metadata, content, then each buffer's two frames."""
+        header = json.loads(await self._frame())
+        await self._frame()  # metadata
+        content = await self._frame()
+        for _ in range(2 * header.get("num_buffers", 0)):
+            await self._frame()
+        return header["msgtype"], (json.loads(content) if parse else None)
+
+    async def _read_forever(self) -> None:
+        try:
+            while True:
+                msgtype, _ = await self._message()
+                if msgtype == "PATCH-DOC" and self._patch is not None:
+                    self._patch.set()
+        except ConnectionError:
+            if self._patch is not None:
+                self._patch.set()  # wake a waiting move, which then sees `closed`
+
+    async def _send(self, msgtype: str, content: dict[str, Any]) -> None:
+        self._msgid += 1
+        header = {"msgid": str(self._msgid), "msgtype": msgtype}
+        for part in (header, {}, content):
+            await self.socket.write_message(json.dumps(part))
+
+    async def move(self, value: float, timeout: float = 60.0) -> float:
+        """Send a slider value; seconds until the server's next patch (inf on timeout)."""
+        if self.closed or self._patch is None:
+            raise ConnectionError("the websocket was closed")
+        self._patch.clear()
+        event = {"kind": "ModelChanged", "model": {"id": self.slider_id}, "attr": "value",
+                 "new": value}  # fmt: skip
+        t0 = time.perf_counter()
+        await self._send("PATCH-DOC", {"events": [event]})
+        try:
+            await asyncio.wait_for(self._patch.wait(), timeout)
+        except TimeoutError:
+            return float("inf")
+        if self.closed:
+            raise ConnectionError("the websocket was closed")
+        return time.perf_counter() - t0
+
+    async def close(self) -> None:
+        if self._reader is not None:
+            self._reader.cancel()
+        if self.socket is not None:
+            self.socket.close()
+
+
+def _find_slider(node: Any) -> str | None:
+    """The id of the flux scene's γ slider (value 0.9, step 0.005) in a document's JSON."""
+    stack = [node]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, dict):
+            attrs = x.get("attributes")
+            if (x.get("name") == "Slider" and isinstance(attrs, dict)
+                    and attrs.get("value") == 0.9 and attrs.get("step") == 0.005):  # fmt: skip
+                return str(x["id"])
+            stack.extend(x.values())
+        elif isinstance(x, list):
+            stack.extend(x)
+    return None
+
+
+async def _quiet_light(url: str, moves: int) -> list[float]:
+    c = await LightClient(url).open()
+    await c.move(0.5)  # warm
+    lat = []
+    for i in range(moves):
+        lat.append(await c.move(0.3 + 0.6 * ((i * 0.37) % 1.0)))
+        await asyncio.sleep(0.3)
+    await c.close()
+    return lat
+
+
+async def _classroom_light(url: str, sessions: int, window: float, moves: int,
+                           duration: float) -> dict[str, Any]:  # fmt: skip
+    out: dict[str, Any] = {"first_render": [], "latency": [], "errors": [], "clients": []}
+
+    async def student(i: int) -> None:
+        await asyncio.sleep(window * i / max(sessions - 1, 1))
+        try:
+            c = await LightClient(url).open()
+        except Exception as exc:
+            out["errors"].append(f"open: {type(exc).__name__}: {exc}")
+            return
+        out["first_render"].append(c.first_render)
+        out["clients"].append(c)
+        for k in range(moves):
+            await asyncio.sleep(duration / moves)
+            try:
+                dt = await c.move(0.3 + 0.6 * (((i + 1) * 0.61 + k * 0.37) % 1.0))
+            except ConnectionError as exc:
+                out["errors"].append(f"move: {exc} ({moves - k} moves not made)")
+                return
+            if dt == float("inf"):
+                out["errors"].append("move: no answer within 60 s")
+            else:
+                out["latency"].append(dt)
+
+    await asyncio.gather(*(student(i) for i in range(sessions)))
+    return out
+
+
+async def _cycles_light(url: str, n: int) -> list[str]:
+    errors = []
+    for _ in range(n):
+        try:
+            await (await LightClient(url).open()).close()
+        except Exception as exc:
+            errors.append(f"cycle: {type(exc).__name__}: {exc}")
+    return errors
+
+
 def _pct(xs: list[float], q: float) -> float:
     xs = sorted(xs)
     return xs[min(len(xs) - 1, max(0, round(q / 100 * (len(xs) - 1))))] if xs else float("nan")
@@ -308,8 +488,24 @@ def cycles(url: str, n: int) -> list[str]:
     return errors
 
 
+def _phases(a: argparse.Namespace) -> Any:
+    """The three phases' functions for ``--client`` (light: coroutines run to completion)."""
+    if a.client == "full":
+        close_all = lambda clients: [c.close() for c in clients]  # noqa: E731
+        return quiet_baseline, classroom, cycles, close_all
+    run = asyncio.get_event_loop().run_until_complete
+
+    async def close_all(clients: list[LightClient]) -> None:
+        await asyncio.gather(*(c.close() for c in clients))
+
+    return (lambda *p: run(_quiet_light(*p)), lambda *p: run(_classroom_light(*p)),
+            lambda *p: run(_cycles_light(*p)), lambda cs: run(close_all(cs)))  # fmt: skip
+
+
 def _measure(a: argparse.Namespace, log: Path) -> dict[str, Any]:
     """Run the three phases against a fresh server; the raw measurements."""
+    asyncio.set_event_loop(asyncio.new_event_loop())
+    quiet, room, cyc, close_all = _phases(a)
     port = free_port()
     url = f"http://127.0.0.1:{port}/app"
     proc = start_server(port, log)
@@ -320,18 +516,17 @@ def _measure(a: argparse.Namespace, log: Path) -> dict[str, Any]:
         out["rss_idle"] = server_rss_mb(proc)
         live.start()
         live.phase = "quiet"
-        out["quiet"] = quiet_baseline(url, a.moves)
+        out["quiet"] = quiet(url, a.moves)
         live.phase = "classroom"
-        out["room"] = classroom(url, a.sessions, a.open_window, a.moves, a.duration)
+        out["room"] = room(url, a.sessions, a.open_window, a.moves, a.duration)
         out["rss_open"] = server_rss_mb(proc)
         live.phase = "closing"
-        for c in out["room"].pop("clients"):
-            c.close()
+        close_all(out["room"].pop("clients"))
         live.phase = "cycles"
-        errs = cycles(url, 1)
+        errs = cyc(url, 1)
         time.sleep(14)  # closed sessions expire (check 2 s + lifetime 10 s)
         out["rss_first"] = server_rss_mb(proc)
-        errs += cycles(url, max(a.cycles - 1, 0))
+        errs += cyc(url, max(a.cycles - 1, 0))
         time.sleep(14)
         out["rss_cycles"] = server_rss_mb(proc)
         out["cycle_errors"] = errs
@@ -348,7 +543,7 @@ def _report(a: argparse.Namespace, m: dict[str, Any], server_errs: list[str]) ->
     lat, fr = room["latency"], room["first_render"]
     load = live.load or [float("nan")]
     res = {
-        "clients": "Bokeh-protocol clients (bokeh.client.pull_session), not browsers",
+        "clients": CLIENTS[a.client],
         "load_average": {
             "start": m["load_start"],
             "end": m["load_end"],
@@ -395,6 +590,12 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--cycles", type=int, default=100)
     ap.add_argument("--json", type=Path, default=RESULTS / "bench_load.json")
+    ap.add_argument(
+        "--client",
+        choices=sorted(CLIENTS),
+        default="light",
+        help="light: raw Bokeh-protocol websockets (default); full: pull_session",
+    )
     a = ap.parse_args(argv)
     import tempfile
 
