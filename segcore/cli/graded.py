@@ -14,25 +14,19 @@ from ..budget import check_work, estimate_points
 from ..inflow.graded import gamma_from_ratio, graded, ratio_xiC_xiB
 from ..profiles import parse_profile
 from . import (
-    add_flux_options,
-    add_max_work,
+    add_common_tail,
+    add_inflow_options,
     add_param,
-    add_profile_option,
-    add_profile_output,
-    emit,
+    finish_inflow,
     flux_from_args,
+    fmt_value,
+    inflow_data,
 )
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("graded", help="exact solution for a normally graded inflow (part 2 §6)")
-    add_param(p, "gamma", default=None)
-    add_param(p, "psiA", required=True)
-    add_param(p, "Sr", default=1.0)
-    add_flux_options(p)
-    add_profile_option(p)
-    add_param(p, "xi", "--at-xi", dest="at_xi", default=None, help="also φ(ψ) at this ξ >= 0")
-    add_param(p, "n", help="number of ψ points of the --at-xi profile (>= 2)")
+    add_inflow_options(p, "psiA")
     add_param(
         p,
         "ratio",
@@ -43,9 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="--ratio is (xi_C/xi_B)/((1-psiA)/psiA), as in (6.31)",
     )
-    add_max_work(p)
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=run)
+    add_common_tail(p, run)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -66,26 +58,16 @@ def run(args: argparse.Namespace) -> int:
         )
     flux = flux_from_args(args, gamma)
     sol = graded(psiA, args.Sr, flux=flux)
-    data.update(sol.to_dict(prof))
-    data["gamma"] = gamma
-    data["family"] = args.family
-    data["profile_spec"] = prof.spec()
+    data.update(inflow_data(args, sol, prof, gamma))
     data["ratio_xiC_xiB"] = ratio_xiC_xiB(psiA, flux=flux) if 0 < psiA < 1 else None
     v = sol.values
     lines += [
         f"normally graded inflow, {flux!r}, psiA = {psiA:g}, Sr = {args.Sr:g}",
         f"  structure: {sol.structure}"
         + (f" ({sol.params['variant']})" if sol.params.get("variant") else ""),
-        f"  xi_B = {_fmt(v['xi_B'])}   xi_C = {_fmt(v['xi_C'])}   xi_F = {_fmt(v['xi_F'])}"
-        f"   phi_F = {_fmt(v['phi_F'])}",
+        f"  xi_B = {fmt_value(v['xi_B'])}   xi_C = {fmt_value(v['xi_C'])}   xi_F = {fmt_value(v['xi_F'])}"
+        f"   phi_F = {fmt_value(v['phi_F'])}",
         "  points (xi, psi): "
         + ", ".join(f"{k} = ({p[0]:.6g}, {p[1]:.6g})" for k, p in sol.points.items()),
     ]
-    if args.at_xi is not None:
-        add_profile_output(sol, args.at_xi, args.n, prof, data, lines)
-    emit(args, data, "\n".join(lines))
-    return 0
-
-
-def _fmt(v: float | None) -> str:
-    return "undefined" if v is None else f"{v:.10g}"
+    return finish_inflow(args, sol, prof, data, lines)

@@ -11,7 +11,7 @@ import math
 
 from ..budget import check_work, estimate_points
 from ..shearbox import Phi_c, segregation_time, steady_profile
-from . import add_flux_options, add_max_work, add_param, emit, flux_from_args
+from . import add_common_tail, add_flux_options, add_param, emit, flux_from_args, fmt_value
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,9 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
               "profile (3.12)")  # fmt: skip
     add_param(p, "n", help="number of heights of the steady profile (>= 2)")
     add_flux_options(p)
-    add_max_work(p)
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=run)
+    add_common_tail(p, run)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -60,11 +58,7 @@ def run(args: argparse.Namespace) -> int:
         data["Dr"] = args.Dr
         C = prof.C if math.isfinite(prof.C) else None  # Φ = 0 or 1: uniform, no constant
         data["steady"] = {"z": z, "phi": phi, "C": C}
-        lines.append(f"  steady profile, Dr = {args.Dr:g} (C = {_fmt(C)}):")
+        lines.append(f"  steady profile, Dr = {args.Dr:g} (C = {fmt_value(C)}):")
         lines += [f"    z = {a:.6f}  phi = {b:.6f}" for a, b in zip(z, phi, strict=True)]
     emit(args, data, "\n".join(lines))
     return 0
-
-
-def _fmt(v: float | None) -> str:
-    return "undefined" if v is None else f"{v:.10g}"
