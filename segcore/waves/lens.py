@@ -15,6 +15,7 @@ every function takes the paper's ψ together with the domain it refers to.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -23,9 +24,14 @@ from numpy.typing import NDArray
 from ..flux import Flux, defined
 from ..solution import Feature
 
-__all__ = ["LensStructure", "fan_phi"]
+__all__ = ["LensStructure", "fan_phi", "fan_rays", "segment", "lens_points", "LENS_BRANCHES",
+           "implicit_curve"]  # fmt: skip
 
 FloatArray = NDArray[np.float64]
+
+#: Domain of the points and features every lens structure has: True in the upper domain.
+LENS_BRANCHES = {"A": False, "B": True, "C": False, "D": False, "CD": False, "AC": False,
+                 "BC": True, "fan-A": True, "fan-C": False}  # fmt: skip
 
 
 def fan_phi(flux: Flux, slope: FloatArray, lo: float, hi: float) -> FloatArray:
@@ -34,6 +40,50 @@ def fan_phi(flux: Flux, slope: FloatArray, lo: float, hi: float) -> FloatArray:
     top = flux.phi_inf if flux.phi_inf is not None else 1.0
     phi = flux.dF_inverse(s, 0.0, top) if hi <= top + 1e-15 else flux.dF_inverse(s, lo, hi)
     return np.clip(phi, lo, hi)
+
+
+def fan_rays(
+    name: str,
+    xi_apex: float,
+    psi_R: float,
+    phis: FloatArray,
+    xi_end: Callable[[FloatArray], Any],
+    psi_fan: Callable[[FloatArray, float], Any],
+) -> list[Feature]:
+    """Characteristics of a centred fan from its apex (ξ_apex, ψ_R), each to ξ_end(φ) (2.9), (2.17).
+
+    ``psi_fan(φ, ξ)`` is the height of the ray of concentration φ at ξ.
+    """
+    out: list[Feature] = []
+    for p in phis:
+        xe = float(xi_end(np.asarray(p)))
+        xi, psi = np.array([xi_apex, xe]), np.array([psi_R, float(psi_fan(np.asarray(p), xe))])
+        out.append(Feature(name, "characteristic", xi, psi))
+    return out
+
+
+def segment(name: str, kind: str, a: tuple[float, float], b: tuple[float, float]) -> Feature:
+    """The straight feature from the point ``a`` = (ξ, ψ) to ``b``."""
+    return Feature(name, kind, np.array([a[0], b[0]]), np.array([a[1], b[1]]))
+
+
+def implicit_curve(
+    name: str,
+    kind: str,
+    phi: tuple[float, float, int],
+    xi_of: Callable[[FloatArray], FloatArray],
+    psi_fan: Callable[[FloatArray, FloatArray], FloatArray],
+) -> Feature:
+    """A shock implicit in the fan concentration: ξ(φ) on ``phi`` = (lo, hi, n), ψ of the fan."""
+    p = np.linspace(*phi)
+    x = xi_of(p)
+    return Feature(name, kind, x, psi_fan(p, x))
+
+
+def lens_points(st: Any) -> dict[str, tuple[float, float]]:
+    """Named points A–D of a lens or lens-tail ``st`` in (ξ, ψ) (fig. 10)."""
+    pR = st.psi_R
+    return {"A": (st.xi_A, pR), "B": (st.xi_B, 0.0), "C": (st.xi_C, pR), "D": (st.xi_D, 0.0)}
 
 
 class LensStructure:
@@ -120,70 +170,33 @@ class LensStructure:
     # -- description --------------------------------------------------------------------
     def points(self) -> dict[str, tuple[float, float]]:
         """Named points A–D in (ξ, ψ)."""
-        pR = self.psi_R
-        return {
-            "A": (self.xi_A, pR),
-            "B": (self.xi_B, 0.0),
-            "C": (self.xi_C, pR),
-            "D": (self.xi_D, 0.0),
-        }
+        return lens_points(self)
 
     def branches(self) -> dict[str, bool]:
         """Whether each point and feature lies in the upper domain."""
-        return {
-            "A": False,
-            "B": True,
-            "C": False,
-            "D": False,
-            "AB": True,
-            "BC": True,
-            "CD": False,
-            "DA": False,
-            "AC": False,
-            "fan-A": True,
-            "fan-C": False,
-        }
+        return {**LENS_BRANCHES, "AB": True, "DA": False}
 
     def features(self, n: int = 201) -> list[Feature]:
         """Shocks DA and BC, the edges CD and AB (semi-shock when non-convex), and AC."""
-        pR = self.psi_R
-        p_lo = np.linspace(0.0, self.phi_R, n)
-        x_da = self.xi_DA(p_lo)
-        p_up = np.linspace(self.phi_R, self.phi_top, n)
-        x_bc = self.xi_BC(p_up)
-        ab_kind = "fan-edge" if self.convex else "semi-shock"
+        pR, lo, up = self.psi_R, self.psi_lower_fan, self.psi_upper_fan
+        A, C = (self.xi_A, pR), (self.xi_C, pR)
         return [
-            Feature("DA", "shock", x_da, self.psi_lower_fan(p_lo, x_da)),
-            Feature("BC", "shock", x_bc, self.psi_upper_fan(p_up, x_bc)),
-            Feature("CD", "fan-edge", np.array([self.xi_C, self.xi_D]), np.array([pR, 0.0])),
-            Feature("AB", ab_kind, np.array([self.xi_A, self.xi_B]), np.array([pR, 0.0])),
-            Feature("AC", "boundary", np.array([self.xi_A, self.xi_C]), np.array([pR, pR])),
+            implicit_curve("DA", "shock", (0.0, self.phi_R, n), self.xi_DA, lo),
+            implicit_curve("BC", "shock", (self.phi_R, self.phi_top, n), self.xi_BC, up),
+            segment("CD", "fan-edge", C, (self.xi_D, 0.0)),
+            segment("AB", "fan-edge" if self.convex else "semi-shock", A, (self.xi_B, 0.0)),
+            segment("AC", "boundary", A, C),
         ]
 
     def characteristics(self, n: int) -> list[Feature]:
         """Rays of both fans, each ending on its shock (fig. 10a,b)."""
-        out: list[Feature] = []
-        for p in np.linspace(0.0, self.phi_R, max(n // 2, 3))[1:-1]:
-            xe = float(self.xi_DA(p))
-            out.append(
-                Feature(
-                    "fan-C",
-                    "characteristic",
-                    np.array([self.xi_C, xe]),
-                    np.array([self.psi_R, float(self.psi_lower_fan(p, xe))]),
-                )
-            )
-        for p in np.linspace(self.phi_R, self.phi_top, max(n // 2, 3))[1:-1]:
-            xe = float(self.xi_BC(p))
-            out.append(
-                Feature(
-                    "fan-A",
-                    "characteristic",
-                    np.array([self.xi_A, xe]),
-                    np.array([self.psi_R, float(self.psi_upper_fan(p, xe))]),
-                )
-            )
-        return out
+        m = max(n // 2, 3)
+        lower = np.linspace(0.0, self.phi_R, m)[1:-1]
+        upper = np.linspace(self.phi_R, self.phi_top, m)[1:-1]
+        pR = self.psi_R
+        return fan_rays("fan-C", self.xi_C, pR, lower, self.xi_DA, self.psi_lower_fan) + fan_rays(
+            "fan-A", self.xi_A, pR, upper, self.xi_BC, self.psi_upper_fan
+        )
 
     def values(self) -> dict[str, Any]:
         """Named scalars: φ_R, φ_C (part 4's φ_M) and φ_D (part 4's φ_E), the lens length in ξ.

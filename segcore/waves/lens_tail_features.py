@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..solution import Feature
+from .lens import LENS_BRANCHES, fan_rays, implicit_curve, lens_points, segment
 
 if TYPE_CHECKING:
     from ..flux import Flux
@@ -67,10 +68,7 @@ class LensTailDescription:
     def points(self) -> dict[str, tuple[float, float]]:
         pR = self.psi_R
         return {
-            "A": (self.xi_A, pR),
-            "B": (self.xi_B, 0.0),
-            "C": (self.xi_C, pR),
-            "D": (self.xi_D, 0.0),
+            **lens_points(self),
             "E": (self.xi_E, self.psi_E),
             "F": (self.xi_F, pR),
             "G": (self.xi_G, self.psi_G),
@@ -78,103 +76,56 @@ class LensTailDescription:
 
     def branches(self) -> dict[str, bool]:
         return {
-            "A": False,
-            "B": True,
-            "C": False,
-            "D": False,
-            "E": False,
-            "F": False,
-            "G": True,
-            "DE": False,
-            "EA": False,
-            "EF": False,
-            "CD": False,
-            "FA": False,
-            "AC": False,
-            "FG": True,
-            "AG": True,
-            "GB": True,
-            "BC": True,
-            "fan-A": True,
-            "fan-C": False,
-            "tail-EAFE": False,
-            "tail-FGAF": True,
+            **LENS_BRANCHES,
+            **dict.fromkeys(["E", "F", "DE", "EA", "EF", "FA", "tail-EAFE"], False),
+            **dict.fromkeys(["G", "FG", "AG", "GB", "tail-FGAF"], True),
         }
 
     def features(self, n: int = 201) -> list[Feature]:
-        pR = self.psi_R
-        p_de = np.linspace(0.0, self.phi_E, n)
-        x_de = self.xi_DA(p_de)
-        p_ea = np.linspace(self.phi_E, self.phi_R, n)
-        x_ea = self.xi_EA(p_ea)
-        p_gb = np.linspace(self.phi_G, self.phi_B, n)
-        x_gb = self.xi_GB(p_gb)
-        p_bc = np.linspace(self.phi_B, self.phi_R, n)
-        x_bc = self.xi_BC(p_bc)
+        pR, lo, up = self.psi_R, self.psi_lower_fan, self.psi_upper_fan
+        A, C, E, F, G = (
+            (self.xi_A, pR), (self.xi_C, pR), (self.xi_E, self.psi_E), (self.xi_F, pR),
+            (self.xi_G, self.psi_G),
+        )  # fmt: skip
         return [
-            Feature("DE", "shock", x_de, self.psi_lower_fan(p_de, x_de)),
-            Feature("EA", "semi-shock", x_ea, self.psi_lower_fan(p_ea, x_ea)),
+            implicit_curve("DE", "shock", (0.0, self.phi_E, n), self.xi_DA, lo),
+            implicit_curve("EA", "semi-shock", (self.phi_E, self.phi_R, n), self.xi_EA, lo),
             Feature("AG", "shock", self.ag_xi.copy(), self.ag_psi.copy()),
-            Feature("GB", "shock", x_gb, self.psi_upper_fan(p_gb, x_gb))
+            implicit_curve("GB", "shock", (self.phi_G, self.phi_B, n), self.xi_GB, up)
             if not self.degenerate
-            else Feature("GB", "shock", np.array([self.xi_G, self.xi_B]), np.array([pR, 0.0])),
-            Feature("BC", "shock", x_bc, self.psi_upper_fan(p_bc, x_bc)),
-            Feature("CD", "fan-edge", np.array([self.xi_C, self.xi_D]), np.array([pR, 0.0])),
-            Feature("EF", "fan-edge", np.array([self.xi_E, self.xi_F]), np.array([self.psi_E, pR])),
-            Feature(
-                "FG",
-                "compression-edge",
-                np.array([self.xi_F, self.xi_G]),
-                np.array([pR, self.psi_G]),
-            ),
-            Feature("FA", "boundary", np.array([self.xi_F, self.xi_A]), np.array([pR, pR])),
-            Feature("AC", "boundary", np.array([self.xi_A, self.xi_C]), np.array([pR, pR])),
+            else segment("GB", "shock", (self.xi_G, pR), (self.xi_B, 0.0)),
+            implicit_curve("BC", "shock", (self.phi_B, self.phi_R, n), self.xi_BC, up),
+            segment("CD", "fan-edge", C, (self.xi_D, 0.0)),
+            segment("EF", "fan-edge", E, F),
+            segment("FG", "compression-edge", F, G),
+            segment("FA", "boundary", F, A),
+            segment("AC", "boundary", A, C),
         ]
 
     def characteristics(self, n: int) -> list[Feature]:
         """Rays of both fans, the EAFE and FGAF families (fig. 10c)."""
         m = max(n // 4, 3)
-        out: list[Feature] = []
-        for p in np.linspace(0.0, self.phi_R, m)[1:-1]:
-            xe = float(self.xi_DA(p)) if p <= self.phi_E else float(self.xi_EA(p))
-            out.append(
-                Feature(
-                    "fan-C",
-                    "characteristic",
-                    np.array([self.xi_C, xe]),
-                    np.array([self.psi_R, float(self.psi_lower_fan(p, xe))]),
-                )
-            )
-        for p in np.linspace(self.phi_R, self.phi_Roo, m)[1:-1]:
-            xe = float(self.xi_upper_shock(np.asarray(p)))
-            out.append(
-                Feature(
-                    "fan-A",
-                    "characteristic",
-                    np.array([self.xi_A, xe]),
-                    np.array([self.psi_R, float(self.psi_upper_fan(p, xe))]),
-                )
-            )
+        pE, pR = self.phi_E, self.psi_R
+
+        def lower_end(p: FloatArray) -> FloatArray:  # shock DE, then the semi-shock EA
+            return self.xi_DA(p) if p <= pE else self.xi_EA(p)
+
+        out = fan_rays(
+            "fan-C", self.xi_C, pR, np.linspace(0.0, self.phi_R, m)[1:-1], lower_end,
+            self.psi_lower_fan,
+        ) + fan_rays(
+            "fan-A", self.xi_A, pR, np.linspace(self.phi_R, self.phi_Roo, m)[1:-1],
+            self.xi_upper_shock, self.psi_upper_fan,
+        )  # fmt: skip
         for p in np.linspace(self.phi_E, self.phi_R, m)[1:-1]:
             xe, xf = float(self.xi_EA(p)), float(self.xi_FA(p))
             out.append(
-                Feature(
-                    "tail-EAFE",
-                    "characteristic",
-                    np.array([xe, xf]),
-                    np.array([float(self.psi_EA(p)), self.psi_R]),
-                )
+                segment("tail-EAFE", "characteristic", (xe, float(self.psi_EA(p))), (xf, pR))
             )
             q = float(self.phio(p))
             xg = float(self.xi_AG_left(np.asarray(q)))
-            out.append(
-                Feature(
-                    "tail-FGAF",
-                    "characteristic",
-                    np.array([xf, xg]),
-                    np.array([self.psi_R, self.psi_R - float(self.flux.dF(q)) * (xg - xf)]),
-                )
-            )
+            g = (xg, pR - float(self.flux.dF(q)) * (xg - xf))
+            out.append(segment("tail-FGAF", "characteristic", (xf, pR), g))
         return out
 
     def values(self) -> dict[str, Any]:
