@@ -243,17 +243,9 @@ class BidisperseSimulation(ConeSimulation):
         rFe = e * Fe
         return -(rFe[1:] - rFe[:-1]) / self.area, float(Fe[0]), float(Fe[-1])
 
-    def _source(
-        self,
-        h: np.ndarray,
-        q: np.ndarray,
-        was_static: np.ndarray,
-        dt: float,
-        friction: FrictionLaw | None = None,
-    ) -> np.ndarray:
-        """The implicit friction step of the monodisperse solver with the mixture law (5.85)."""
-        mixed = MixedFriction(self.small_m, self.large_m, self.phi(h, self._eta_new))
-        return super()._source(h, q, was_static, dt, mixed if friction is None else friction)
+    def _friction(self, h: np.ndarray) -> FrictionLaw:
+        """The mixture law (5.85) with φ̄ of the new η on the depths ``h``."""
+        return MixedFriction(self.small_m, self.large_m, self.phi(h, self._eta_new))
 
     def step(self, dt_max: float) -> float:
         """One Heun step of (h, q) (as the monodisperse solver) and of η, then friction."""
@@ -262,14 +254,7 @@ class BidisperseSimulation(ConeSimulation):
         frozen = static[:-1] & static[1:]
         inflow = self._inflow_on(self.t)
         dh1, dq1, s, fin1, fout1 = self._rhs(h0, q0, frozen, inflow)
-        dt = self.cfg.cfl * self.dr / max(s, 1e-12)
-        if self.visc > 0:
-            hm = float(np.max(h0))
-            if hm > 0:
-                dt = min(dt, 0.4 * self.dr**2 / (self.visc * np.sqrt(hm)))
-        dt = min(dt, dt_max)
-        if inflow and self.t + dt > self.t_off:
-            dt = max(self.t_off - self.t, 1e-12)
+        dt = self._time_step(h0, s, inflow, dt_max)
         de1, ein1, eout1 = self._eta_rhs(h0, eta0, dt, inflow)
         hs = np.maximum(h0 + dt * dh1, 0.0)
         qs = q0 + dt * dq1
@@ -285,17 +270,10 @@ class BidisperseSimulation(ConeSimulation):
             eta1 = np.clip(0.5 * (eta0 + es + dt * de2), 0.0, h1)
             fin, fout = 0.5 * (fin1 + fin2), 0.5 * (fout1 + fout2)
             ein, eout = 0.5 * (ein1 + ein2), 0.5 * (eout1 + eout2)
-        self.mass_in += dt * self.edges[0] * fin
-        self.mass_out += dt * self.edges[-1] * fout
         self.small_in += dt * self.edges[0] * ein
         self.small_out += dt * self.edges[-1] * eout
-        self._eta_new = eta1
-        self.q = self._source(h1, q1, static, dt)
-        self.h, self.eta = h1, eta1
-        np.maximum(self.h_max, h1, out=self.h_max)
-        self.t += dt
-        self.steps += 1
-        return dt
+        self._eta_new = self.eta = eta1  # the friction step mixes with the new η (5.85)
+        return self._commit(dt, h1, q1, static, fin, fout)
 
     def small_mass(self) -> float:
         return float(np.dot(self.area, self.eta))

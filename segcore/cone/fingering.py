@@ -22,7 +22,6 @@ the model does is a result (see docs/cone.md), not an assumption: nothing here f
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
@@ -30,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..params import FINGERING_T_SEED, FINGERING_WINDOW, PROBLEMS
-from .sim2d import Cone2DResult, ConeSimulation2D
+from .sim2d import Cancelled, Cone2DResult, ConeSimulation2D, front_radii
 from .simulation import ConeSimConfig, ConeSimulation
 
 __all__ = [
@@ -90,19 +89,6 @@ def mode_amplitude(values: np.ndarray) -> np.ndarray:
     return np.hypot(c, s) / np.maximum(mean, 1e-300)
 
 
-def _fronts(res: Cone2DResult, h_front: float) -> np.ndarray:
-    """r_f(θ) per snapshot: where each θ-row crosses h_front, interpolated between cells."""
-    h = res.h
-    n = h.shape[-1]
-    wet = h >= h_front
-    last = np.where(wet.any(axis=-1), n - 1 - np.argmax(wet[..., ::-1], axis=-1), 0)
-    nxt = np.minimum(last + 1, n - 1)
-    a = np.take_along_axis(h, last[..., None], axis=-1)[..., 0]
-    b = np.take_along_axis(h, nxt[..., None], axis=-1)[..., 0]
-    frac = np.where((a > b) & (nxt > last), (a - h_front) / np.where(a > b, a - b, 1.0), 0.0)
-    return res.r[last] + (res.r[1] - res.r[0]) * np.clip(frac, 0.0, 1.0)
-
-
 def _frontal_volume(res: Cone2DResult, rf_mean: np.ndarray, zone: float) -> np.ndarray:
     """∫h dr over [r̄_f − zone, R] per θ-row and snapshot (the frontal volume per radian)."""
     sel = res.r[None, :] >= (rf_mean[:, None] - zone)
@@ -115,33 +101,6 @@ def _growth(t: np.ndarray, amp: np.ndarray) -> float:
     if ok.sum() < 2:
         return 0.0
     return float(np.polyfit(t[ok], np.log(amp[ok]), 1)[0])
-
-
-class Cancelled(Exception):
-    """Raised inside a seeded run when its ``cancel`` callback returns True."""
-
-
-def _run_2d(
-    two: ConeSimulation2D, t_end: float, dt_out: float, cancel: Callable[[], bool] | None
-) -> Cone2DResult:
-    """:meth:`ConeSimulation2D.run`, checking ``cancel`` every 20 steps."""
-    t0, m0, in0 = time.perf_counter(), two.mass(), two.mass_in
-    t_out = np.arange(two.t, t_end + 1e-9, dt_out)
-    H, UR, UT = [], [], []
-    for k, tk in enumerate(t_out):
-        while k > 0 and two.t < tk - 1e-12:
-            two.step(tk - two.t)
-            if cancel is not None and two.steps % 20 == 0 and cancel():
-                raise Cancelled
-        H.append(two.h.copy())
-        UR.append(two._vel(two.h, two.qr))
-        UT.append(two._vel(two.h, two.qt))
-    added = two.mass_in - in0
-    err = abs(two.mass() - m0 - added) / max(m0 + added, 1e-30)
-    return Cone2DResult(
-        two.rc.copy(), two.theta.copy(), t_out, np.array(H), np.array(UR), np.array(UT),
-        err, two.steps, time.perf_counter() - t0,
-    )  # fmt: skip
 
 
 def seeded_growth(
@@ -178,8 +137,8 @@ def seeded_growth(
     two.qr = one.q[None, :] * f
     two.qt = np.zeros_like(two.h)
     two.t = one.t
-    res = _run_2d(two, one.t + window, window / n_out, cancel)
-    rf = _fronts(res, cfg.h_front)
+    res = two.run(one.t + window, window / n_out, cancel)
+    rf = front_radii(res, cfg.h_front)
     rbar = rf.mean(axis=-1)
     vol = _frontal_volume(res, rbar, zone)
     hbar = one.h

@@ -21,6 +21,7 @@ axisymmetric and reproduces :class:`~segcore.cone.simulation.ConeSimulation`.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,7 +30,7 @@ from .fv import gate_depth, hoop, minmod
 from .material import Material
 from .simulation import ConeSimConfig
 
-__all__ = ["Cone2DResult", "ConeSimulation2D", "front_modulation"]
+__all__ = ["Cancelled", "Cone2DResult", "ConeSimulation2D", "front_modulation", "front_radii"]
 
 
 def _recon(h: np.ndarray, v: list[np.ndarray], h_dry: float, periodic: bool):
@@ -80,6 +81,10 @@ def _hll3(hL, unL, utL, hR, unR, utR, gn, h_dry):
         out.append(np.where(dry, 0.0, f))
     smax = np.where(dry, 0.0, np.maximum(np.abs(sL), np.abs(sR)))
     return out[0], out[1], out[2], smax
+
+
+class Cancelled(Exception):
+    """Raised inside a run when its ``cancel`` callback returns True."""
 
 
 @dataclass
@@ -277,8 +282,13 @@ class ConeSimulation2D:
         self.steps += 1
         return dt
 
-    def run(self, t_end: float, dt_out: float = 0.5) -> Cone2DResult:
-        """Advance to t_end, storing snapshots every dt_out (no outflow accounting: R ≫ r_f)."""
+    def run(
+        self, t_end: float, dt_out: float = 0.5, cancel: Callable[[], bool] | None = None
+    ) -> Cone2DResult:
+        """Advance to t_end, storing snapshots every dt_out (no outflow accounting: R ≫ r_f).
+
+        ``cancel`` is asked every 20 steps; when it returns True :class:`Cancelled` is raised.
+        """
         start = time.perf_counter()
         m0, in0 = self.mass(), self.mass_in
         t_out = np.arange(self.t, t_end + 1e-9, dt_out)
@@ -286,6 +296,8 @@ class ConeSimulation2D:
         for k, tk in enumerate(t_out):
             while k > 0 and self.t < tk - 1e-12:
                 self.step(tk - self.t)
+                if cancel is not None and self.steps % 20 == 0 and cancel():
+                    raise Cancelled
             H.append(self.h.copy())
             UR.append(self._vel(self.h, self.qr))
             UT.append(self._vel(self.h, self.qt))
@@ -297,11 +309,11 @@ class ConeSimulation2D:
         )  # fmt: skip
 
 
-def front_modulation(res: Cone2DResult, h_front: float = 5e-5) -> tuple[np.ndarray, np.ndarray]:
-    """Mean front radius and its relative azimuthal standard deviation at each snapshot.
+def front_radii(res: Cone2DResult, h_front: float = 5e-5) -> np.ndarray:
+    """r_f(θ) per snapshot: where each θ-row crosses ``h_front``, interpolated between cells.
 
-    The front of each θ-row is where h crosses ``h_front``, interpolated linearly between cells
-    (as :meth:`ConeSimulation.front`), so sub-cell modulations are seen.
+    Linear between the last wet cell and the next (as :meth:`ConeSimulation.front`), so
+    sub-cell modulations are seen.
     """
     h = res.h
     n = h.shape[-1]
@@ -312,6 +324,14 @@ def front_modulation(res: Cone2DResult, h_front: float = 5e-5) -> tuple[np.ndarr
     b = np.take_along_axis(h, nxt[..., None], axis=-1)[..., 0]
     dr = res.r[1] - res.r[0]
     frac = np.where((a > b) & (nxt > last), (a - h_front) / np.where(a > b, a - b, 1.0), 0.0)
-    rf = res.r[last] + dr * np.clip(frac, 0.0, 1.0)
+    return res.r[last] + dr * np.clip(frac, 0.0, 1.0)
+
+
+def front_modulation(res: Cone2DResult, h_front: float = 5e-5) -> tuple[np.ndarray, np.ndarray]:
+    """Mean front radius and its relative azimuthal standard deviation at each snapshot.
+
+    The front of each θ-row is :func:`front_radii`.
+    """
+    rf = front_radii(res, h_front)
     mean = rf.mean(axis=-1)
     return mean, rf.std(axis=-1) / np.maximum(mean, 1e-300)

@@ -230,13 +230,12 @@ class ConeSimulation:
         speed = max(speed, abs(float(u[0])) + np.sqrt(gn * max(self.h_in, float(h[0]))))
         return dh, dq, speed, float(Fh[0]), float(Fh[-1])
 
+    def _friction(self, h: np.ndarray) -> FrictionLaw:
+        """The basal friction law of the step on the depths ``h``: the material's."""
+        return self.m
+
     def _source(
-        self,
-        h: np.ndarray,
-        q: np.ndarray,
-        was_static: np.ndarray,
-        dt: float,
-        friction: FrictionLaw | None = None,
+        self, h: np.ndarray, q: np.ndarray, was_static: np.ndarray, dt: float
     ) -> np.ndarray:
         """Gravity and basal friction over dt, backward Euler, solved exactly per cell.
 
@@ -247,7 +246,7 @@ class ConeSimulation:
         moving cell whose friction impulse exceeds |a| stops.
         """
         gn = self.gn
-        m: FrictionLaw = self.m if friction is None else friction  # Material or (5.85)
+        m = self._friction(h)  # Material, or the mixture law (5.85) of the bidisperse model
         wet = h > self.h_dry
         hs = np.where(wet, h, 1.0)
         a = np.where(wet, q / hs, 0.0) + dt * gn * self.tan  # (5.74): tan ζ drives down-slope
@@ -276,7 +275,19 @@ class ConeSimulation:
         frozen = static[:-1] & static[1:]
         inflow = self._inflow_on(self.t)
         dh1, dq1, s, fin1, fout1 = self._rhs(h0, q0, frozen, inflow)
-        dt = self.cfg.cfl * self.dr / max(s, 1e-12)
+        dt = self._time_step(h0, s, inflow, dt_max)
+        hs = np.maximum(h0 + dt * dh1, 0.0)
+        qs = q0 + dt * dq1
+        if self.cfg.order == 1:
+            return self._commit(dt, hs, qs, static, fin1, fout1)
+        dh2, dq2, _, fin2, fout2 = self._rhs(hs, qs, frozen, inflow)
+        h1 = np.maximum(0.5 * (h0 + hs + dt * dh2), 0.0)
+        q1 = 0.5 * (q0 + qs + dt * dq2)
+        return self._commit(dt, h1, q1, static, 0.5 * (fin1 + fin2), 0.5 * (fout1 + fout2))
+
+    def _time_step(self, h0: np.ndarray, speed: float, inflow: bool, dt_max: float) -> float:
+        """The CFL step, the explicit viscous bound (5.74), ``dt_max`` and the gate closing."""
+        dt = self.cfg.cfl * self.dr / max(speed, 1e-12)
         if self.visc > 0:
             hm = float(np.max(h0))
             if hm > 0:
@@ -284,17 +295,13 @@ class ConeSimulation:
         dt = min(dt, dt_max)
         if inflow and self.t + dt > self.t_off:
             dt = max(self.t_off - self.t, 1e-12)
-        if self.cfg.order == 1:
-            h1 = np.maximum(h0 + dt * dh1, 0.0)
-            q1 = q0 + dt * dq1
-            fin, fout = fin1, fout1
-        else:
-            hs = np.maximum(h0 + dt * dh1, 0.0)
-            qs = q0 + dt * dq1
-            dh2, dq2, _, fin2, fout2 = self._rhs(hs, qs, frozen, inflow)
-            h1 = np.maximum(0.5 * (h0 + hs + dt * dh2), 0.0)
-            q1 = 0.5 * (q0 + qs + dt * dq2)
-            fin, fout = 0.5 * (fin1 + fin2), 0.5 * (fout1 + fout2)
+        return dt
+
+    def _commit(
+        self, dt: float, h1: np.ndarray, q1: np.ndarray, static: np.ndarray, fin: float,
+        fout: float,
+    ) -> float:  # fmt: skip
+        """Book the boundary mass fluxes, apply the friction step and take the new state."""
         self.mass_in += dt * self.edges[0] * fin
         self.mass_out += dt * self.edges[-1] * fout
         self.q = self._source(h1, q1, static, dt)
