@@ -52,6 +52,19 @@ def _range_text(lo: float | None, hi: float | None, open_lo: bool, open_hi: bool
     return "finite"
 
 
+def _finite_float(value: Any, bad: ValueError) -> float:
+    """``value`` as a finite float; ``bad`` is raised for a bool, None, text, NaN or ±inf."""
+    if isinstance(value, bool) or value is None or isinstance(value, str | bytes):
+        raise bad
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise bad from None
+    if not math.isfinite(v):
+        raise bad
+    return v
+
+
 def check_number(
     name: str,
     value: Any,
@@ -67,14 +80,7 @@ def check_number(
     """
     where = _range_text(lo, hi, open_lo, open_hi)
     bad = ValueError(f"{name} must be a finite number {where}, got {value!r}")
-    if isinstance(value, bool) or value is None or isinstance(value, str | bytes):
-        raise bad
-    try:
-        v = float(value)
-    except (TypeError, ValueError, OverflowError):
-        raise bad from None
-    if not math.isfinite(v):
-        raise bad
+    v = _finite_float(value, bad)
     if lo is not None and (v < lo or (open_lo and v == lo)):
         raise bad
     if hi is not None and (v > hi or (open_hi and v == hi)):
@@ -86,13 +92,8 @@ def check_integer(name: str, value: Any, lo: int | None = None, hi: int | None =
     """``value`` as an int within ``[lo, hi]`` (integral floats accepted), else ``ValueError``."""
     where = _range_text(lo, hi, False, False)
     bad = ValueError(f"{name} must be an integer {where}, got {value!r}")
-    if isinstance(value, bool) or value is None or isinstance(value, str | bytes):
-        raise bad
-    try:
-        f = float(value)
-    except (TypeError, ValueError, OverflowError):
-        raise bad from None
-    if not math.isfinite(f) or f != int(f):
+    f = _finite_float(value, bad)
+    if f != int(f):
         raise bad
     v = int(f)
     if (lo is not None and v < lo) or (hi is not None and v > hi):
@@ -338,9 +339,9 @@ PARAMETERS: dict[str, Param] = {
         Param("Dr", default=0.0, bounds=(0.0, 1e3), soft=(0.0, 0.05), step=0.0005,
               label="D_r (diffusive remixing)", symbol="D_r", equation="(2.18), part 2",
               doc="Non-dimensional diffusion number; 0 is the exact hyperbolic limit."),
-        Param("r", default=2.0, bounds=(1.0, 100.0), soft=(1.0, 10.0), step=0.01,
-              label="r (Tunuguntla size ratio)", symbol="r", equation="(1.19), part 1",
-              doc="Tunuguntla flux ratio r = ŝ^a; r = 1 is the quadratic."),
+        Param("r", default=2.0, bounds=(1.0, 100.0), soft=(1.0, 10.0), step=0.1,
+              label="r (Tunuguntla size ratio)", symbol="ŝ^a", equation="(1.19), part 1",
+              doc="Tunuguntla flux ratio r = ŝ^a ≥ 1."),
         Param("alpha", default=0.5, bounds=(0.0, 1.0), open_hi=True, soft=(0.0, 0.99),
               step=0.01, label="α (linear profile: basal slip)", symbol="α",
               equation="(2.40), part 4", doc="Linear profile u = α + 2(1−α)z."),
@@ -359,9 +360,6 @@ PARAMETERS: dict[str, Param] = {
         Param("kappa", default=0.9, bounds=(0.0, 1.0), step=0.005,
               label="κ (flux asymmetry)", symbol="κ", equation="(3.5), part 3",
               doc="The cubic asymmetry of part 3 (γ of part 2)."),
-        Param("r", default=2.0, bounds=(1.0, 100.0), soft=(1.0, 10.0), step=0.1,
-              label="r (Tunuguntla size ratio)", symbol="ŝ^a", equation="(1.19), part 1",
-              doc="Tunuguntla flux ratio r = ŝ^a ≥ 1."),
         # -- shear box (part 3) ---------------------------------------------------------
         Param("Phi", default=0.5, bounds=(0.0, 1.0), step=0.005,
               label="Φ (small-particle fraction)", symbol="Φ", equation="§3.2, part 3",
