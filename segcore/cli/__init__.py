@@ -44,10 +44,7 @@ __all__ = [
     "EXIT_INTERNAL",
     "add_profile_option",
     "add_profile_output",
-    "add_inflow_options",
     "add_common_tail",
-    "inflow_data",
-    "finish_inflow",
     "fmt_value",
     "COMMAND_MODULES",
 ]
@@ -228,45 +225,11 @@ def add_profile_output(
     ]
 
 
-def add_inflow_options(p: argparse.ArgumentParser, inlet: str) -> None:
-    """The options of the exact inflow subcommands (part 2 §5, §6).
-
-    ``--gamma``, the inflow parameter ``inlet`` (``phi0`` or ``psiA``, required), ``--Sr``,
-    the flux options, ``--profile`` (4.2), ``--at-xi`` and ``--n`` of the φ(ψ) profile.
-    """
-    add_param(p, "gamma", default=None)
-    add_param(p, inlet, required=True)
-    add_param(p, "Sr", default=1.0)
-    add_flux_options(p)
-    add_profile_option(p)
-    add_param(p, "xi", "--at-xi", dest="at_xi", default=None, help="also φ(ψ) at this ξ >= 0")
-    add_param(p, "n", help="number of ψ points of the --at-xi profile (>= 2)")
-
-
 def add_common_tail(p: argparse.ArgumentParser, run: Callable[[argparse.Namespace], int]) -> None:
     """The closing ``--max-work`` and ``--json`` options, and ``run`` as the handler."""
     add_max_work(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=run)
-
-
-def inflow_data(args: argparse.Namespace, sol: Any, prof: Any, gamma: float | None) -> dict:
-    """The JSON payload of an inflow solution: its fields, γ, the family and the profile."""
-    data = sol.to_dict(prof)
-    data["gamma"] = gamma
-    data["family"] = args.family
-    data["profile_spec"] = prof.spec()
-    return data
-
-
-def finish_inflow(
-    args: argparse.Namespace, sol: Any, prof: Any, data: dict[str, Any], lines: list[str]
-) -> int:
-    """Add the ``--at-xi`` profile when asked, print the result; the exit code 0."""
-    if args.at_xi is not None:
-        add_profile_output(sol, args.at_xi, args.n, prof, data, lines)
-    emit(args, data, "\n".join(lines))
-    return 0
 
 
 def fmt_value(v: float | None) -> str:

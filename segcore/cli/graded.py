@@ -10,18 +10,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..budget import check_work, estimate_points
 from ..inflow.graded import gamma_from_ratio, graded, ratio_xiC_xiB
-from ..profiles import parse_profile
-from . import (
-    add_common_tail,
-    add_inflow_options,
-    add_param,
-    finish_inflow,
-    flux_from_args,
-    fmt_value,
-    inflow_data,
-)
+from . import add_common_tail, add_param, flux_from_args, fmt_value
+from .inflow import add_inflow_options, finish_inflow, inflow_data, inflow_profile
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -42,9 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     psiA = args.psiA
-    if args.at_xi is not None:
-        check_work(estimate_points(args.n), "n", args.max_work)
-    prof = parse_profile(args.profile)
+    prof = inflow_profile(args)
     gamma = args.gamma
     data: dict = {}
     lines: list[str] = []
@@ -65,8 +54,8 @@ def run(args: argparse.Namespace) -> int:
         f"normally graded inflow, {flux!r}, psiA = {psiA:g}, Sr = {args.Sr:g}",
         f"  structure: {sol.structure}"
         + (f" ({sol.params['variant']})" if sol.params.get("variant") else ""),
-        f"  xi_B = {fmt_value(v['xi_B'])}   xi_C = {fmt_value(v['xi_C'])}   xi_F = {fmt_value(v['xi_F'])}"
-        f"   phi_F = {fmt_value(v['phi_F'])}",
+        f"  xi_B = {fmt_value(v['xi_B'])}   xi_C = {fmt_value(v['xi_C'])}"
+        f"   xi_F = {fmt_value(v['xi_F'])}   phi_F = {fmt_value(v['phi_F'])}",
         "  points (xi, psi): "
         + ", ".join(f"{k} = ({p[0]:.6g}, {p[1]:.6g})" for k, p in sol.points.items()),
     ]

@@ -9,17 +9,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..budget import check_work, estimate_points
 from ..inflow.homogeneous import homogeneous
-from ..profiles import parse_profile
-from . import (
-    add_common_tail,
-    add_inflow_options,
-    finish_inflow,
-    flux_from_args,
-    fmt_value,
-    inflow_data,
-)
+from . import add_common_tail, flux_from_args, fmt_value
+from .inflow import add_inflow_options, finish_inflow, inflow_data, inflow_profile
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,9 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    prof = parse_profile(args.profile)
-    if args.at_xi is not None:
-        check_work(estimate_points(args.n), "n", args.max_work)
+    prof = inflow_profile(args)
     flux = flux_from_args(args, args.gamma)
     sol = homogeneous(args.phi0, args.Sr, flux=flux)
     data = inflow_data(args, sol, prof, args.gamma)

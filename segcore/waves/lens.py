@@ -50,7 +50,7 @@ def fan_rays(
     xi_end: Callable[[FloatArray], Any],
     psi_fan: Callable[[FloatArray, float], Any],
 ) -> list[Feature]:
-    """Characteristics of a centred fan from its apex (ξ_apex, ψ_R), each to ξ_end(φ) (2.9), (2.17).
+    """Rays of a centred fan from its apex (ξ_apex, ψ_R), each ending at ξ_end(φ) (2.9), (2.17).
 
     ``psi_fan(φ, ξ)`` is the height of the ray of concentration φ at ξ.
     """
