@@ -19,9 +19,10 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy import optimize
 
+from ._typing import FloatArray
 from .params import check_number
 
 __all__ = [
@@ -43,7 +44,6 @@ __all__ = [
     "defined",
 ]
 
-FloatArray = NDArray[np.float64]
 _EPS = 1e-13
 
 

@@ -16,9 +16,10 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy import integrate, interpolate
 
+from ._typing import FloatArray
 from .flux import vbisect
 
 __all__ = [
@@ -34,8 +35,6 @@ __all__ = [
     "make_profile",
     "parse_profile",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 class VelocityProfile:

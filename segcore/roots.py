@@ -19,9 +19,9 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["anderson_bjorck"]
+from ._typing import FloatArray
 
-FloatArray = NDArray[np.float64]
+__all__ = ["anderson_bjorck"]
 
 
 def anderson_bjorck(

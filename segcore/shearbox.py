@@ -19,10 +19,11 @@ import math
 from typing import TypeGuard
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy import integrate, optimize
 from scipy.interpolate import CubicHermiteSpline
 
+from ._typing import FloatArray
 from .flux import CubicFlux, Flux, resolve_flux, vbisect
 from .inflow.graded import transition_psiA
 from .inflow.graded_geometry import xi_F_of
@@ -35,8 +36,6 @@ __all__ = [
     "displacement_per_cycle",
     "G_integral",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 def _flux(kappa: float | None, flux: Flux | None) -> Flux:

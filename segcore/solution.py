@@ -27,7 +27,9 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
+
+from ._typing import FloatArray
 
 __all__ = [
     "FEATURE_KINDS",
@@ -40,7 +42,6 @@ __all__ = [
     "jsonable",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: The kinds a feature curve may carry (styled as in the papers by the plots).
 FEATURE_KINDS = (

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
+
+from .._typing import FloatArray
 
 __all__ = [
     "FitData",
@@ -31,7 +32,6 @@ __all__ = [
     "COLUMNS",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: Largest accepted file, in bytes (2 MiB).
 MAX_BYTES = 2 * 1024 * 1024

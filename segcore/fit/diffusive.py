@@ -28,9 +28,9 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy import optimize, stats
 
+from .._typing import FloatArray
 from ..budget import STEP_COST, estimate_march
 from ..flux import make_flux
 from ..numerics import kernels
@@ -58,7 +58,6 @@ __all__ = [
     "NUMPY_FACTOR",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: D_r x_max of the scan that starts the search (at the D_r = 0 estimate).  Not 0: a start
 #: on the bound t = 0 can stay in the basin of the D_r = 0 estimate (graded inflow, one data

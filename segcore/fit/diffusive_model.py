@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import make_flux
 from ..numerics.march import inflow_cells, march_xi
 from ..params import PARAMETERS
@@ -41,7 +41,6 @@ __all__ = [
     "SR_WINDOW",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: The march's scheme: second order, one stage per step (the cheapest per ξ).
 SCHEME = "hancock-minmod"

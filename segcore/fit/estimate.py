@@ -31,9 +31,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy import optimize, special
 
+from .._typing import FloatArray
 from .model import Model
 
 __all__ = [
@@ -63,7 +63,6 @@ __all__ = [
     "noise_level",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: Finite-difference step of the Jacobian (internal coordinates: flux parameter, inflow
 #: value, log10 S_r); 0.02 moves a shock by a few data spacings, averaging over the jumps.

@@ -19,8 +19,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import FLUXES, make_flux
 from ..params import PARAMETERS, PROBLEMS, Param
 from ..profiles import VelocityProfile
@@ -28,7 +28,6 @@ from ..solution import Solution
 
 __all__ = ["Model", "family_param", "INFLOW_PARAM", "FIT_PROBLEMS", "SR_SPAN"]
 
-FloatArray = NDArray[np.float64]
 
 #: The inflow parameter of each fitted problem.
 INFLOW_PARAM = {"homogeneous": "phi0", "graded": "psiA"}

@@ -13,8 +13,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import make_flux
 from ..numerics.march import inflow_cells, march_xi
 from ..profiles import parse_profile
@@ -22,8 +22,6 @@ from .data import FitData
 from .model import INFLOW_PARAM
 
 __all__ = ["fv_profiles", "fv_data", "add_noise"]
-
-FloatArray = NDArray[np.float64]
 
 
 def fv_profiles(

@@ -25,9 +25,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy import optimize
 
+from .._typing import FloatArray
 from ..flux import Flux, check_unit, defined, resolve_flux
 from ..params import PARAMETERS
 from ..solution import FrozenMap, Solution
@@ -44,7 +45,6 @@ __all__ = [
     "STRUCTURES",
 ]
 
-FloatArray = NDArray[np.float64]
 STRUCTURES = ("convex", "nonconvex-shock", "nonconvex-semi-shock")
 Param = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
 

@@ -23,16 +23,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from scipy import optimize
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicHermiteSpline
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux, defined, vbisect
 
 __all__ = ["NonCentredFan", "FanShock", "ClosedFormEF", "fan_shock", "upper_image"]
 
-FloatArray = NDArray[np.float64]
 _RTOL = 1e-12
 _ATOL = 1e-14
 #: evaluation budget of one shock integration (typical use: 1e3–3e3)

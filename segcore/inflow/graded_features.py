@@ -14,8 +14,8 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..roots import anderson_bjorck
 from ..solution import Feature
 from .graded_geometry import GradedGeometry
@@ -25,7 +25,6 @@ if TYPE_CHECKING:
 
 __all__ = ["build_features", "characteristics_factory"]
 
-FloatArray = NDArray[np.float64]
 Param = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
 
 

@@ -25,14 +25,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux, defined, vbisect
 from .graded_fan import ClosedFormEF, FanShock, NonCentredFan, fan_shock
 
 _TINY = 1e-12
 
 __all__ = ["GradedGeometry", "phi_F_of", "xi_F_of", "structure_of", "f_top", "f_bot"]
-
-FloatArray = NDArray[np.float64]
 
 
 def _div(num: float, den: FloatArray) -> FloatArray:

@@ -25,8 +25,8 @@ import math
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux, check_unit
 from ..solution import Feature, Solution, line
 from .homogeneous_characteristics import characteristics_factory
@@ -47,8 +47,6 @@ __all__ = [
     "xi_F_curve",
     "STRUCTURES",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 def _compact(a: FloatArray) -> FloatArray:

@@ -17,16 +17,14 @@ import math
 from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import Flux, vbisect
 from ..solution import Feature
 from .homogeneous_fan import EFShock
 from .homogeneous_geometry import dF_accurate
 
 __all__ = ["characteristics_factory"]
-
-FloatArray = NDArray[np.float64]
 
 
 def _div(num: FloatArray, den: FloatArray | float) -> FloatArray:

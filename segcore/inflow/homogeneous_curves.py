@@ -11,8 +11,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray
 from ..flux import Flux, check_unit, make_flux, resolve_flux
 from ..params import PARAMETERS
 from .homogeneous_geometry import STRUCTURES, nonconvex_points, shock_distances
@@ -24,8 +25,6 @@ __all__ = [
     "phase_diagram_curves",
     "xi_F_curve",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 def check_Sr(Sr: float) -> float:

@@ -16,12 +16,11 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux, vbisect
 from .homogeneous_geometry import minus_dF1, tangent_intercept
 
 __all__ = ["EFShock", "ef_shock", "fan_inverse"]
-
-FloatArray = NDArray[np.float64]
 
 
 def fan_inverse(

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux, defined, vbisect
 
 __all__ = [
@@ -35,7 +36,6 @@ __all__ = [
     "minus_dF1",
 ]
 
-FloatArray = NDArray[np.float64]
 
 #: The structure names, indexed by the integer codes of :func:`structure_codes`.
 STRUCTURES = ("three-shock", "semi-shock-fan", "fan")

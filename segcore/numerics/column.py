@@ -14,8 +14,8 @@ from __future__ import annotations
 from functools import partial
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import Flux
 from . import kernels as K
 from .diffusion import Diffusion
@@ -26,8 +26,6 @@ from .schemes import Scheme
 from .timestep import kahan_add, ssp_increment
 
 __all__ = ["solve_column"]
-
-FloatArray = NDArray[np.float64]
 
 
 def _numpy_advance(flux: Flux, Sr: float, Dr: float, phi: FloatArray, dz: float, sch: Scheme,

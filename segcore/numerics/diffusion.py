@@ -11,12 +11,11 @@ a banded LAPACK solve for any number of columns at once (the 2D solver's x colum
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.linalg import solve_banded
 
-__all__ = ["Diffusion"]
+from .._typing import FloatArray
 
-FloatArray = NDArray[np.float64]
+__all__ = ["Diffusion"]
 
 
 class Diffusion:

@@ -16,13 +16,11 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux
 
 __all__ = ["godunov_flux", "march_xi_first_order", "cell_averages", "GodunovKernel"]
-
-FloatArray = NDArray[np.float64]
 
 
 def godunov_flux(flux: Flux, Sr: float, ul: FloatArray, ur: FloatArray) -> FloatArray:

@@ -24,8 +24,8 @@ from __future__ import annotations
 import os
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux
 
 try:  # numba is optional (pip install 'segcore[fast]')
@@ -45,7 +45,6 @@ except ImportError:  # pragma: no cover - depends on the environment
 __all__ = ["HAVE_NUMBA", "backend", "LIMITER_CODES", "RK_CODES", "cubic_params",
            "column_advance", "plane_advance"]  # fmt: skip
 
-FloatArray = NDArray[np.float64]
 
 #: limiter name → kernel code
 LIMITER_CODES = {"none": 0, "minmod": 1, "vanleer": 2, "mc": 3, "superbee": 4}

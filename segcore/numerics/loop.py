@@ -22,11 +22,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+
+from .._typing import FloatArray
 
 __all__ = ["Evolution", "evolve", "PROGRESS_S", "snapshot_times"]
 
-FloatArray = NDArray[np.float64]
 
 #: target wall-clock time between two progress calls (s)
 PROGRESS_S = 0.05

@@ -14,16 +14,14 @@ homogeneous mixture φ₀ (§5) or a normally graded one, large below ψ_A and s
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import Flux, check_unit
 from .column import solve_column
 from .loop import Evolution
 from .schemes import DEFAULT_SCHEME, check_cfl, parse_scheme
 
 __all__ = ["march_xi", "inflow_cells", "check_cells", "check_positive"]
-
-FloatArray = NDArray[np.float64]
 
 
 def check_cells(n: int, name: str = "n", lo: int = 2, hi: int = 10**7) -> int:

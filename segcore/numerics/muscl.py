@@ -20,13 +20,11 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from .godunov import GodunovKernel
 
 __all__ = ["LIMITERS", "limited_slopes", "SegregationOperator"]
-
-FloatArray = NDArray[np.float64]
 
 
 def _minmod(a: FloatArray, b: FloatArray) -> FloatArray:

@@ -15,14 +15,12 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy import integrate, optimize
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux, vbisect
 
 __all__ = ["cell_mean", "l1_error", "steady_z_of_phi", "steady_profile_cells"]
-
-FloatArray = NDArray[np.float64]
 
 
 def cell_mean(

@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import Flux, check_unit
 from .column import solve_column
 from .loop import Evolution
@@ -25,8 +25,6 @@ from .march import check_cells, check_positive
 from .schemes import DEFAULT_SCHEME, check_cfl, parse_scheme
 
 __all__ = ["box_height", "shearbox_initial", "solve_shearbox"]
-
-FloatArray = NDArray[np.float64]
 
 
 def box_height(theta_max_deg: float = 30.0) -> float:

@@ -26,8 +26,8 @@ from __future__ import annotations
 from functools import partial
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import Flux, check_unit
 from ..profiles import VelocityProfile
 from . import kernels as K
@@ -41,7 +41,6 @@ from .timestep import kahan_add, ssp_increment
 
 __all__ = ["wave_speed", "monotone_interface", "solve_2d"]
 
-FloatArray = NDArray[np.float64]
 _B = {"euler": (1.0,), "ssprk2": (0.5, 0.5), "ssprk3": (1 / 6, 1 / 6, 2 / 3)}
 
 

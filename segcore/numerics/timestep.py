@@ -20,12 +20,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import numpy as np
-from numpy.typing import NDArray
+from .._typing import FloatArray
 
 __all__ = ["SSP_SCHEMES", "ssp_increment", "kahan_add"]
 
-FloatArray = NDArray[np.float64]
 
 #: scheme name → number of stages
 SSP_SCHEMES = {"euler": 1, "ssprk2": 2, "ssprk3": 3}

@@ -30,8 +30,8 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..budget import check_work, estimate_wave2d
 from .march import check_cells, check_positive
 from .schemes import DEFAULT_SCHEME
@@ -40,7 +40,6 @@ from .solver2d import solve_2d
 __all__ = ["DiffusiveWave", "exact_wave_cells", "wave_time_scale", "diffusive_wave",
            "estimate_diffusive_wave"]  # fmt: skip
 
-FloatArray = NDArray[np.float64]
 
 #: Default chunks of the march (the residual is measured over each one) …
 CHUNKS = 40

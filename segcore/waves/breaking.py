@@ -20,8 +20,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux, check_unit, defined, resolve_flux
 from ..params import PARAMETERS
 from ..profiles import LinearProfile, VelocityProfile, parse_profile
@@ -32,7 +33,6 @@ from .lens_tail import LensTailStructure
 
 __all__ = ["GAMMA_TAIL", "breaking_wave", "BreakingWaveSolution", "structure_for"]
 
-FloatArray = NDArray[np.float64]
 
 #: Γ = (5 + √5)/10 (2.39): the non-convex lens / lens-tail transition of the cubic
 GAMMA_TAIL = (5.0 + math.sqrt(5.0)) / 10.0

@@ -24,11 +24,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import optimize
 
+from .._typing import FloatArray
 from ..profiles import LinearProfile, VelocityProfile
 
 __all__ = ["WaveFrame"]
-
-FloatArray = NDArray[np.float64]
 
 
 class WaveFrame:

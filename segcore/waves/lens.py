@@ -21,13 +21,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..flux import Flux, defined
 from ..solution import Feature
 
 __all__ = ["LensStructure", "fan_phi", "fan_rays", "segment", "lens_points", "LENS_BRANCHES",
            "implicit_curve"]  # fmt: skip
 
-FloatArray = NDArray[np.float64]
 
 #: Domain of the points and features every lens structure has: True in the upper domain.
 LENS_BRANCHES = {"A": False, "B": True, "C": False, "D": False, "CD": False, "AC": False,

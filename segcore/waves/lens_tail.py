@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import integrate, interpolate, optimize
 
+from .._typing import FloatArray
 from ..flux import CubicFlux, Flux, defined, vbisect
 from ._roots import illinois
 from .lens import LensStructure
@@ -29,8 +30,6 @@ from .lens_tail_features import LensTailDescription
 from .shock_ag import ShockAG
 
 __all__ = ["LensTailStructure", "upper_image"]
-
-FloatArray = NDArray[np.float64]
 
 
 def upper_image(flux: Flux, phi: float | FloatArray) -> FloatArray:

@@ -12,15 +12,14 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from ..solution import Feature
 from .lens import LENS_BRANCHES, fan_rays, implicit_curve, lens_points, segment
 
 if TYPE_CHECKING:
     from ..flux import Flux
 
-FloatArray = NDArray[np.float64]
 _Curve = Callable[[FloatArray], FloatArray]  # ξ(φ) or ψ(φ) of one curve
 _Fan = Callable[[FloatArray, float | FloatArray], FloatArray]  # ψ(φ, ξ) of one fan
 

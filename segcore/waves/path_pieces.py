@@ -11,9 +11,9 @@ import weakref
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy import integrate, interpolate
 
+from .._typing import FloatArray
 from ..flux import CubicFlux
 from .breaking import BreakingWaveSolution
 from .lens import LensStructure
@@ -21,7 +21,6 @@ from .lens_tail import LensTailStructure
 
 __all__ = ["Piece", "PathMachinery", "machinery", "SPECIES"]
 
-FloatArray = NDArray[np.float64]
 FloatLike = float | FloatArray  # a concentration/position, scalar or array
 SPECIES = ("large", "small")
 

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._typing import FloatArray
 from .breaking import BreakingWaveSolution
 from .path_pieces import SPECIES, Piece, machinery
 
@@ -38,8 +39,6 @@ __all__ = [
     "entry_range",
     "default_x_start",
 ]
-
-FloatArray = NDArray[np.float64]
 
 
 @dataclass

@@ -16,12 +16,11 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy import integrate
 
-__all__ = ["integrate_path"]
+from .._typing import FloatArray
 
-FloatArray = NDArray[np.float64]
+__all__ = ["integrate_path"]
 
 
 def integrate_path(

@@ -14,9 +14,9 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy import integrate, interpolate
 
+from .._typing import FloatArray
 from ..flux import CubicFlux
 
 if TYPE_CHECKING:
@@ -24,7 +24,6 @@ if TYPE_CHECKING:
 
 __all__ = ["ShockAG"]
 
-FloatArray = NDArray[np.float64]
 _Curve = Callable[[FloatArray], FloatArray]
 
 
