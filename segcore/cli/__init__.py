@@ -44,6 +44,8 @@ __all__ = [
     "EXIT_INTERNAL",
     "add_profile_option",
     "add_profile_output",
+    "add_common_tail",
+    "fmt_value",
     "COMMAND_MODULES",
 ]
 
@@ -221,6 +223,18 @@ def add_profile_output(
         f"    psi = {a:.6f}  z = {b:.6f}  phi = {c:.6f}"
         for a, b, c in zip(pd["psi"], pd["z"], pd["phi"], strict=True)
     ]
+
+
+def add_common_tail(p: argparse.ArgumentParser, run: Callable[[argparse.Namespace], int]) -> None:
+    """The closing ``--max-work`` and ``--json`` options, and ``run`` as the handler."""
+    add_max_work(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=run)
+
+
+def fmt_value(v: float | None) -> str:
+    """A value of the readable summary, ``undefined`` for ``None``."""
+    return "undefined" if v is None else f"{v:.10g}"
 
 
 def _finite_check(obj: Any, path: str = "result") -> None:
