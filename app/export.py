@@ -106,7 +106,7 @@ def figure_label(fig: Any, index: int) -> str:
 
 
 def _unpacked(data: Mapping[str, Any]) -> dict[str, Any]:
-    """Undo :func:`app.figures._pack` (all lines in row 0 of ``xs``), if it was applied."""
+    """Undo :func:`app.tuning.pack_lines` (all lines in row 0 of ``xs``), if it was applied."""
     if not {"start", "stop", "xs"} <= set(data) or not len(data["stop"]):
         return dict(data)
     packed = np.asarray(data["xs"][0], dtype=float)
