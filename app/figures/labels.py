@@ -95,10 +95,9 @@ def _legends_above(fig: figure, projector: bool) -> None:
         fig.right = [*fig.right, *legs]
 
 
-#: The columns of a source of placed text labels: where (x, y), what (label) and the
-#: offsets (px) and alignment that :func:`app.plots.place_labels` chooses.
-_LABEL_COLUMNS = ("x", "y", "label", "dx", "dy", "align")
-#: The ``LabelSet`` properties that read those columns.
+#: The ``LabelSet`` properties of placed text labels and the source columns they read:
+#: where (x, y), what (label), and the offsets (px) and alignment that
+#: :func:`app.plots.place_labels` chooses.
 _PLACED = {
     "x": "x",
     "y": "y",
@@ -110,8 +109,8 @@ _PLACED = {
 
 
 def _label_source() -> ColumnDataSource:
-    """An empty source of placed text labels (columns :data:`_LABEL_COLUMNS`)."""
-    return ColumnDataSource({k: [] for k in _LABEL_COLUMNS})
+    """An empty source of placed text labels (the columns of :data:`_PLACED`)."""
+    return ColumnDataSource({col: [] for col in _PLACED.values()})
 
 
 def _placed_labels(fig: figure, source: ColumnDataSource, **style: Any) -> LabelSet:
