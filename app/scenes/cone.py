@@ -22,14 +22,15 @@ from segcore.cone.material import Material, table_a_material
 from segcore.cone.simulation import ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
-from ..figures import figure_grid, make_figure
-from ..params import scene_problem, widget_param
+from ..figures import make_figure
 from ..theme import errata_note, fmt
 from . import cone_plots as cp
 from .base import Scene, slider
 from .cone_open import OPEN_PRESETS, ConeOpenViews
-from .cone_runner import BoundedCache, SimRunner
 from .cone_sim_view import PLAN_RIM_MM, ConeSimViews
+from .declared import own_parameters
+from .runner import BoundedCache
+from .solver_common import add_glyphs, quantity_table
 from .stale import StaleMarks
 
 __all__ = ["ConeScene"]
@@ -37,7 +38,10 @@ __all__ = ["ConeScene"]
 _A = table_a_material()
 
 
-_OWN = scene_problem("cone")
+#: Styles of the steady theory (5.59)–(5.60), the Table B points and the fits of Table B.
+_THEORY = {"line_width": 3, "color": "#111111"}
+_TABLE_B = {"size": 7, "color": "#333333", "legend_label": "Table B"}
+_FIT = {"line_dash": "dashed", "line_width": 2, "color": "#111111"}
 
 
 _EXPLANATION = r"""
@@ -54,29 +58,14 @@ printed (5.58) implies and as the overhead photographs of Table B measure.
 """
 
 
-class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, Scene):
+class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"), Scene):
     """Steady theory, Tables B–C and the axisymmetric simulation of part 5."""
 
-    Q = widget_param(_OWN["Q"])
-    zeta = widget_param(_OWN["zeta"])
-    zeta1 = widget_param(_OWN["zeta1"])
-    zeta2 = widget_param(_OWN["zeta2"])
-    zeta3 = widget_param(_OWN["zeta3"])
-    L_mm = widget_param(_OWN["L_mm"])
-    d_mm = widget_param(_OWN["d_mm"])
-    beta_f = widget_param(_OWN["beta_f"])
-    nu = widget_param(_OWN["nu"])
-    r0_mm = widget_param(_OWN["r0_mm"])
-    sim_T = widget_param(_OWN["sim_T"])
-    sim_n = widget_param(_OWN["sim_n"])
-    frame = param.Integer(0, bounds=(0, 100_000), label="frame")
     auto_run = param.Boolean(False, label="re-run the simulation when parameters change")
 
     _material_names = ("zeta", "zeta1", "zeta2", "zeta3", "L_mm", "d_mm", "beta_f", "nu")
     _sim_names = ("Q", "r0_mm", "sim_T", "sim_n", *_material_names)
     local_watch = (*_sim_names, "frame", *ConeOpenViews._open_names)
-    url_parameters = _OWN.names
-    own_params = _OWN
     explanation = _EXPLANATION
     presets = {
         "Fig. 5.10: run 64 (Q = 28.1 cm³/s), Table A": {"Q": 28.1},
@@ -91,8 +80,6 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, Scene):
         self.widths = load_channel_widths()
         self._fits = BoundedCache(max_items=16)
         self.result: ConeSimResult | None = None
-        self._doc: Any = None
-        self.runner = SimRunner(self._on_progress, self._on_done, self._on_cancel, max_items=16)
         self.sim_points: dict[float, float] = {}  # Q → simulated r_thin (mm), bounded below
         self._build_steady()
         self._build_rcrit()
@@ -115,44 +102,28 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, Scene):
     def _build_steady(self) -> None:
         self.src_steady = ColumnDataSource({"r": [], "h": [], "u": [], "Fr": []})
         f = make_figure(r"Thickness $$h(r)$$  (5.59a)", r"$$r$$ from the apex (mm)", r"$$h$$ (mm)")
-        f.line(
-            "r",
-            "h",
-            source=self.src_steady,
-            line_width=3,
-            color="#111111",
-            legend_label="steady theory",
+        add_glyphs(
+            f, self.src_steady, ("line", "r", "h", _THEORY | {"legend_label": "steady theory"})
         )
         self.span_stop = Span(
             location=_A.h_stop * 1e3, dimension="width", line_dash="dashed", line_color="#c0392b"
         )
-        self.span_start = Span(
-            location=_A.h_start * 1e3,
-            dimension="width",
-            line_dash="dotted",
-            line_color="#1f4e9c",
-            line_width=2,
-        )
+        self.span_start = Span(location=_A.h_start * 1e3, dimension="width", line_dash="dotted",
+                               line_color="#1f4e9c", line_width=2)  # fmt: skip
         f.add_layout(self.span_stop)
         f.add_layout(self.span_start)
         self.src_hmarks = ColumnDataSource({"r": [], "h": [], "label": []})
-        f.scatter(
-            "r",
-            "h",
-            source=self.src_hmarks,
-            size=9,
-            color="#1f4e9c",
-            legend_label="r_crit (h_start), r_stop (h_stop)",
-        )
+        add_glyphs(f, self.src_hmarks, ("scatter", "r", "h", dict(
+            size=9, color="#1f4e9c", legend_label="r_crit (h_start), r_stop (h_stop)")))  # fmt: skip
         self.fig_h = f
         self.fig_u = make_figure(
             r"Depth-averaged velocity $$\bar u(r)$$  (5.59b)", r"$$r$$ (mm)", r"$$\bar u$$ (mm/s)"
         )
-        self.fig_u.line("r", "u", source=self.src_steady, line_width=3, color="#111111")
+        self.fig_u.line("r", "u", source=self.src_steady, **_THEORY)
         self.fig_Fr = make_figure(
             r"Froude number $$Fr(r)$$  (5.60)", r"$$r$$ (mm)", r"$$Fr$$ (dimensionless)"
         )
-        self.fig_Fr.line("r", "Fr", source=self.src_steady, line_width=3, color="#111111")
+        self.fig_Fr.line("r", "Fr", source=self.src_steady, **_THEORY)
         self.span_beta = Span(
             location=_A.beta, dimension="width", line_dash="dashed", line_color="#c0392b"
         )
@@ -168,84 +139,38 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, Scene):
         f.add_layout(
             Whisker(source=self.src_tableB, base="Q", lower="lo", upper="hi", line_color="#777777")
         )
-        f.scatter(
-            "Q", "r_crit", source=self.src_tableB, size=7, color="#333333", legend_label="Table B"
-        )
+        add_glyphs(f, self.src_tableB, ("scatter", "Q", "r_crit", _TABLE_B))
         self.src_fit = ColumnDataSource({"Q": [], "r": [], "lo": [], "hi": []})
         f.varea("Q", "lo", "hi", source=self.src_fit, fill_alpha=0.15, fill_color="#333333")
-        f.line(
-            "Q",
-            "r",
-            source=self.src_fit,
-            line_dash="dashed",
-            line_width=2,
-            color="#111111",
-            legend_label="fit kQ + e",
-        )
+        add_glyphs(f, self.src_fit, ("line", "Q", "r", _FIT | {"legend_label": "fit kQ + e"}))
         self.src_th_start = ColumnDataSource({"Q": [], "r": []})
         self.src_th_crit = ColumnDataSource({"Q": [], "r": []})
-        f.line(
-            "Q",
-            "r",
-            source=self.src_th_start,
-            line_width=2,
-            color="#1f4e9c",
-            legend_label="steady theory, h_start",
-        )
-        f.line(
-            "Q",
-            "r",
-            source=self.src_th_crit,
-            line_width=1.5,
-            color="#1f4e9c",
-            line_dash="dotted",
-            legend_label="steady theory, h_crit",
-        )
+        add_glyphs(f, self.src_th_start, ("line", "Q", "r", dict(
+            line_width=2, color="#1f4e9c", legend_label="steady theory, h_start")))  # fmt: skip
+        add_glyphs(f, self.src_th_crit, ("line", "Q", "r", dict(
+            line_width=1.5, color="#1f4e9c", line_dash="dotted",
+            legend_label="steady theory, h_crit")))  # fmt: skip
         self.src_simpred = ColumnDataSource({"Q": [], "r": []})
-        f.scatter(
-            "Q",
-            "r",
-            source=self.src_simpred,
-            size=10,
-            marker="diamond",
-            color="#d35400",
-            legend_label="simulation r(h < h_start)",
-        )
+        add_glyphs(f, self.src_simpred, ("scatter", "Q", "r", dict(
+            size=10, marker="diamond", color="#d35400",
+            legend_label="simulation r(h < h_start)")))  # fmt: skip
         self.src_Qnow = ColumnDataSource({"Q": [], "r": []})
         f.scatter("Q", "r", source=self.src_Qnow, size=12, marker="star", color="#1f4e9c")
         f.legend.location = "top_left"
         self.fig_rc = f
+        self._build_fingers()
+
+    def _build_fingers(self) -> None:
         g = make_figure(
             r"Number of fingers against $$Q$$  (fig. 5.11)", r"$$Q$$ (cm³/s)", "fingers (count)"
         )
-        g.scatter(
-            "Q",
-            "n_fingers",
-            source=self.src_tableB,
-            size=7,
-            color="#333333",
-            legend_label="Table B",
-        )
+        add_glyphs(g, self.src_tableB, ("scatter", "Q", "n_fingers", _TABLE_B))
         self.src_tableC = ColumnDataSource({"Q": self.widths.Q_cm3s, "n": self.widths.n_channels})
-        g.scatter(
-            "Q",
-            "n",
-            source=self.src_tableC,
-            size=7,
-            marker="triangle",
-            color="#888888",
-            legend_label="Table C developed channels",
-        )
+        add_glyphs(g, self.src_tableC, ("scatter", "Q", "n", dict(
+            size=7, marker="triangle", color="#888888",
+            legend_label="Table C developed channels")))  # fmt: skip
         self.src_fingers = ColumnDataSource({"Q": [], "n": []})
-        g.line(
-            "Q",
-            "n",
-            source=self.src_fingers,
-            line_dash="dashed",
-            line_width=2,
-            color="#111111",
-            legend_label="fit",
-        )
+        add_glyphs(g, self.src_fingers, ("line", "Q", "n", _FIT | {"legend_label": "fit"}))
         g.legend.location = "top_left"
         self.fig_fingers = g
 
@@ -349,8 +274,7 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, Scene):
             ("r where h = h_stop (Fr = β)", f"{rs:.1f} mm"),
         ]
         self.summary.object = (
-            "| quantity | value |\n|---|---|\n"
-            + "\n".join(f"| {a} | {b} |" for a, b in rows)
+            quantity_table(rows)
             + "\n\n"
             + errata_note(
                 f"h_crit = {fmt(hc * 1e3, 4)} mm differs from the thesis: (5.64) is printed "
@@ -380,21 +304,7 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, Scene):
         return [self.preset, slider(self, "Q"), mat, sim, self.open_card()]
 
     def main(self) -> Any:
-        controls = pn.Column(
-            # wraps on a narrow column: no button overlaps another
-            pn.FlexBox(self.run_button, self.sweep_button, self.cancel_button),
-            self.progress,
-            self.status,
-            self.player,
-            sizing_mode="stretch_width",
-        )
-        return pn.Column(
-            self.alert,
-            pn.Row(
-                pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
-                pn.Column(self.summary, controls, sizing_mode="stretch_width"),
-                sizing_mode="stretch_width",
-            ),
-            figure_grid(self.figures),
-            sizing_mode="stretch_width",
-        )
+        # the buttons wrap on a narrow column: no button overlaps another
+        controls = self.run_controls(self.run_button, self.sweep_button, self.cancel_button,
+                                     extra=[self.player], wrap=True)  # fmt: skip
+        return self.run_page([self.summary, controls])

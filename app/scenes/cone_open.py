@@ -30,6 +30,8 @@ from segcore.cone.fingering import FingeringJob, FingeringScan, fingers_fit
 from segcore.params import PROBLEMS
 
 from ..figures import make_figure
+from .cone_runner import ConeJob
+from .solver_common import add_glyphs, button
 
 __all__ = ["ConeOpenViews", "bidisperse_columns", "fingering_columns", "OPEN_PRESETS"]
 
@@ -126,35 +128,40 @@ class ConeOpenViews(param.Parameterized):
 
     def _build_open(self) -> None:
         self.open_result: BidisperseResult | FingeringScan | None = None
+        self._build_bidisperse()
+        self._build_fingering()
+        self.open_summary = pn.pane.Markdown("", sizing_mode="stretch_width")
+        self.bi_button = button("Run bidisperse (5.84)–(5.85)", lambda: self.run_open("bidisperse"))
+        self.fg_button = button("Run fingering-onset test", lambda: self.run_open("fingering"))
+
+    def _build_bidisperse(self) -> None:
+        """h, φ̄ of the last time and φ̄ at the front and the gate against t, (5.84)–(5.85)."""
         self.src_bi = ColumnDataSource({"r": [], "h": [], "phi": []})
         self.src_bi_hist = ColumnDataSource(
             {"t": [], "phi_front": [], "phi_source": [], "r_front": []}
         )
         self.src_bi_steady = ColumnDataSource({"t": [], "phi": []})
-        f = make_figure(
-            "Bidisperse: h and φ̄ at the last time  (5.84)–(5.85)",
-            r"$$r$$ (mm)",
-            r"$$h$$ (mm), $$\bar\phi$$ (volume fraction)",
-        )
-        f.line("r", "h", source=self.src_bi, line_width=3, color="#111111", legend_label="h (mm)")
-        f.line(
-            "r", "phi", source=self.src_bi, line_width=3, color="#d35400",
-            legend_label="φ̄ (small fraction)",
-        )  # fmt: skip
+        phi_label = r"$$\bar\phi$$ (volume fraction)"
+        f = make_figure("Bidisperse: h and φ̄ at the last time  (5.84)–(5.85)", r"$$r$$ (mm)",
+                        r"$$h$$ (mm), " + phi_label)  # fmt: skip
+        add_glyphs(f, self.src_bi,
+                   ("line", "r", "h", dict(line_width=3, color="#111111", legend_label="h (mm)")),
+                   ("line", "r", "phi", dict(line_width=3, color="#d35400",
+                                             legend_label="φ̄ (small fraction)")))  # fmt: skip
         self.fig_bi = f
-        g = make_figure(
-            "Bidisperse: φ̄ at the front and at the gate",
-            r"$$t$$ (s)",
-            r"$$\bar\phi$$ (volume fraction)",
-        )
-        g.line("t", "phi_front", source=self.src_bi_hist, line_width=3, color="#8e44ad",
-               legend_label="front (large-rich)")  # fmt: skip
-        g.line("t", "phi_source", source=self.src_bi_hist, line_width=3, color="#d35400",
-               legend_label="gate")  # fmt: skip
-        g.line("t", "phi", source=self.src_bi_steady, line_dash="dashed", color="#111111",
-               legend_label="steady w(φ̄) = φ₀")  # fmt: skip
+        g = make_figure("Bidisperse: φ̄ at the front and at the gate", r"$$t$$ (s)", phi_label)
+        add_glyphs(g, self.src_bi_hist,
+                   ("line", "t", "phi_front", dict(line_width=3, color="#8e44ad",
+                                                   legend_label="front (large-rich)")),
+                   ("line", "t", "phi_source", dict(line_width=3, color="#d35400",
+                                                    legend_label="gate")))  # fmt: skip
+        add_glyphs(g, self.src_bi_steady, ("line", "t", "phi", dict(
+            line_dash="dashed", color="#111111", legend_label="steady w(φ̄) = φ₀")))  # fmt: skip
         g.legend.location = "center_right"
         self.fig_bi_front = g
+
+    def _build_fingering(self) -> None:
+        """Growth rate of a seeded mode against the seeding front radius (§5.3.3)."""
         self.src_fg_thick = ColumnDataSource({"r": [], "sigma": [], "h": []})
         self.src_fg_thin = ColumnDataSource({"r": [], "sigma": [], "h": []})
         k = make_figure(
@@ -162,10 +169,11 @@ class ConeOpenViews(param.Parameterized):
             r"front radius at the seed $$r_f$$ (mm)",
             r"$$\sigma$$ (1/s)",
         )
-        k.scatter("r", "sigma", source=self.src_fg_thick, size=10, color="#1f4e9c",
-                  legend_label="seeded at h_f ≥ h_start")  # fmt: skip
-        k.scatter("r", "sigma", source=self.src_fg_thin, size=10, marker="triangle",
-                  color="#c0392b", legend_label="seeded at h_f < h_start")  # fmt: skip
+        add_glyphs(k, self.src_fg_thick, ("scatter", "r", "sigma", dict(
+            size=10, color="#1f4e9c", legend_label="seeded at h_f ≥ h_start")))  # fmt: skip
+        add_glyphs(k, self.src_fg_thin, ("scatter", "r", "sigma", dict(
+            size=10, marker="triangle", color="#c0392b",
+            legend_label="seeded at h_f < h_start")))  # fmt: skip
         k.add_layout(Span(location=0.0, dimension="width", line_color="#777777"))
         self.span_fg_thin = Span(
             location=0.0, dimension="height", line_dash="dotted", line_color="#1f4e9c",
@@ -174,11 +182,6 @@ class ConeOpenViews(param.Parameterized):
         k.add_layout(self.span_fg_thin)
         k.legend.location = "bottom_right"
         self.fig_fing = k
-        self.open_summary = pn.pane.Markdown("", sizing_mode="stretch_width")
-        self.bi_button = pn.widgets.Button(label="Run bidisperse (5.84)–(5.85)")
-        self.bi_button.on_click(lambda e: self.run_open("bidisperse"))
-        self.fg_button = pn.widgets.Button(label="Run fingering-onset test")
-        self.fg_button.on_click(lambda e: self.run_open("fingering"))
 
     @property
     def open_figures(self) -> list[Any]:
@@ -230,22 +233,17 @@ class ConeOpenViews(param.Parameterized):
     def run_open(self, study: str) -> int:
         """Start the bidisperse run or the fingering scan in the background."""
         job = self.bidisperse_config() if study == "bidisperse" else self.fingering_job()
-        self._doc = pn.state.curdoc
-        self.progress.value = 0
-        self.status.object = f"Running the {study} study at Q = {self.Q:g} cm³/s …"
-        self.cancel_button.disabled = False
-        return self.runner.submit(("open", study, job), job)
+        self._begin(f"Running the {study} study at Q = {self.Q:g} cm³/s …")
+        return self.runner.submit(("open", study, job), ConeJob(job))
 
     def _update_open(self, changed: set[str]) -> None:
         if "open_study" in changed and self.open_study != "none":
             self.run_open(self.open_study)
 
-    def _finished_open(self, gen: int, res: Any, cached: bool) -> None:
-        if gen != self.runner.generation:
-            return
+    def _show_open(self, res: Any, cached: bool) -> None:
+        """Show a finished bidisperse run or fingering scan (the current generation's)."""
         self.open_result = res
-        self.progress.value = 100
-        self.cancel_button.disabled = True
+        self._end()
         if isinstance(res, BidisperseResult):
             cols = bidisperse_columns(res)
             self.src_bi.data = cols["profile"]

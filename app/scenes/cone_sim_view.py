@@ -2,10 +2,11 @@
 
 :class:`ConeSimViews` is mixed into :class:`app.scenes.cone.ConeScene`: it builds the animated
 h(r, t) plot, the front position against time (fig. 5.3b) with the 0.148 m/s chute speed, the
-overhead plan view (the thickness field, the gate, the rim and the critical radii) and drives
-the background :class:`~app.scenes.cone_runner.SimRunner` (progress bar, cancel button; a
-newer submission supersedes a stale run).  UI work from the worker thread is scheduled on the
-session's document with ``add_next_tick_callback``.
+overhead plan view (the thickness field, the gate, the rim and the critical radii) and runs
+the simulation in the background through :class:`~app.scenes.solver_common.BackgroundRuns`
+(progress bar, cancel button; a newer submission supersedes a stale run), the same runner
+as the solver scenes'.  UI work from the worker thread is scheduled on the session's
+document with ``add_next_tick_callback``.
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ from functools import partial
 from typing import Any
 
 import numpy as np
-import panel as pn
 from bokeh.models import ColumnDataSource, LinearColorMapper, Span
 
 from segcore.cone.data import load_parameters
@@ -26,6 +26,8 @@ from segcore.cone.steady import SteadyCone
 from ..figures import make_figure
 from ..theme import PHI_PALETTE
 from . import cone_plots as cp
+from .cone_runner import ConeJob
+from .solver_common import BackgroundRuns, FramePlayer, add_glyphs, button, image_figure
 
 __all__ = ["ConeSimViews"]
 
@@ -43,33 +45,21 @@ def _key(cfg: ConeSimConfig) -> tuple[Any, ...]:
     return (round(cfg.Q, 12), cfg.t_end, cfg.n, round(cfg.r0, 9), cfg.material, cfg.dt_out)
 
 
-class ConeSimViews:
+class ConeSimViews(FramePlayer, BackgroundRuns):
     """Simulation figures, plan view and background-run handling of the cone scene."""
 
     # attributes provided by the scene
     Q: float
     r0_mm: float
-    frame: int
+    cancelled_text = "Simulation cancelled."
 
     def _build_sim(self) -> None:
         self.src_frame = ColumnDataSource({"r": [], "h": [], "u": []})
         f = make_figure("Simulation h(r, t)  (§5.4, axisymmetric)", r"$$r$$ (mm)", r"$$h$$ (mm)")
-        f.line(
-            "r",
-            "h",
-            source=self.src_steady,
-            line_color="#999999",
-            line_width=1.5,
-            legend_label="steady (5.59a)",
-        )
-        f.line(
-            "r",
-            "h",
-            source=self.src_frame,
-            line_color="#d35400",
-            line_width=3,
-            legend_label="simulation",
-        )
+        add_glyphs(f, self.src_steady, ("line", "r", "h", dict(
+            line_color="#999999", line_width=1.5, legend_label="steady (5.59a)")))  # fmt: skip
+        add_glyphs(f, self.src_frame, ("line", "r", "h", dict(
+            line_color="#d35400", line_width=3, legend_label="simulation")))  # fmt: skip
         f.add_layout(
             Span(
                 location=_A.h_start * 1e3,
@@ -85,66 +75,30 @@ class ConeSimViews:
         g = make_figure(
             r"Front $$r_f - r_0$$ against $$t$$  (fig. 5.3b)", r"$$t$$ (s)", r"$$r_f - r_0$$ (mm)"
         )
-        g.line(
-            "t",
-            "rf",
-            source=self.src_front,
-            line_width=3,
-            color="#d35400",
-            legend_label="simulation",
-        )
-        g.line(
-            "t",
-            "rf",
-            source=self.src_chute,
-            line_dash="dashed",
-            color="#111111",
-            legend_label="0.148 m/s (chute)",
-        )
+        add_glyphs(g, self.src_front, ("line", "t", "rf", dict(
+            line_width=3, color="#d35400", legend_label="simulation")))  # fmt: skip
+        add_glyphs(g, self.src_chute, ("line", "t", "rf", dict(
+            line_dash="dashed", color="#111111", legend_label="0.148 m/s (chute)")))  # fmt: skip
         g.legend.location = "bottom_right"
         self.fig_front = g
-        self.progress = pn.indicators.Progress(
-            value=0, max=100, sizing_mode="stretch_width", bar_color="primary"
-        )
-        self.status = pn.pane.Markdown("No simulation yet.", sizing_mode="stretch_width")
-        self.run_button = pn.widgets.Button(label="Run simulation", color="primary")
-        self.cancel_button = pn.widgets.Button(label="Cancel", color="warning", disabled=True)
-        self.run_button.on_click(lambda e: self.run_simulation())
-        self.sweep_button = pn.widgets.Button(label="Simulate the Table B range of Q")
-        self.sweep_button.on_click(lambda e: self.run_sweep())
-        self.cancel_button.on_click(lambda e: self.cancel_simulation())
-        self.player = pn.widgets.Player.from_param(
-            self.param.frame, start=0, end=1, interval=80, loop_policy="once",
-            sizing_mode="stretch_width", max_width=380,  # fits a phone
-        )  # fmt: skip
+        self._build_runner(max_items=16, bar_color="primary", status="No simulation yet.")
+        self.run_button = button("Run simulation", self.run_simulation, "primary")
+        self.sweep_button = button("Simulate the Table B range of Q", self.run_sweep)
+        self._build_player(80, max_width=380)  # fits a phone
 
     def _build_plan(self) -> None:
-        f = make_figure(
-            r"Plan view: the spreading disc and $$r_{crit}$$",
-            r"$$x$$ (mm)",
-            r"$$y$$ (mm)",
-            match_aspect=True,
-            height=420,
-        )
         self.cmap = LinearColorMapper(
             palette=PHI_PALETTE, low=2.5, high=0.0, nan_color=(0, 0, 0, 0)
         )
-        self.src_plan = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
-        f.image(
-            "image", x="x", y="y", dw="dw", dh="dh", source=self.src_plan, color_mapper=self.cmap
-        )
+        f, self.src_plan = image_figure(
+            r"Plan view: the spreading disc and $$r_{crit}$$", r"$$x$$ (mm)", r"$$y$$ (mm)",
+            self.cmap, colorbar=False, match_aspect=True, height=420,
+        )  # fmt: skip
         self.src_circles = ColumnDataSource(
             {"xs": [], "ys": [], "name": [], "color": [], "dash": []}
         )
-        f.multi_line(
-            "xs",
-            "ys",
-            source=self.src_circles,
-            line_color="color",
-            line_width=2,
-            line_dash="dash",
-            legend_field="name",
-        )
+        f.multi_line("xs", "ys", source=self.src_circles, line_color="color", line_width=2,
+                     line_dash="dash", legend_field="name")  # fmt: skip
         f.legend.location = "top_right"
         self.fig_plan = f
 
@@ -189,42 +143,27 @@ class ConeSimViews:
         self._plan(cols["r"], cols["h"], res.config.material)
 
     # -- simulation in the background -------------------------------------------------
-    def _schedule(self, fn: Any) -> None:
-        doc = self._doc
-        if doc is not None and getattr(doc, "session_context", None) is not None:
-            doc.add_next_tick_callback(fn)
-        else:
-            fn()
-
     def run_simulation(self) -> int:
         """Start a run with the current parameters (superseding any running one)."""
         cfg = self.config()
-        self._doc = pn.state.curdoc
-        key = _key(cfg)
-        self.progress.value = 0
-        self.status.object = f"Running Q = {self.Q:g} cm³/s, {cfg.n} cells, {cfg.t_end:g} s …"
-        self.cancel_button.disabled = False
-        return self.runner.submit(key, cfg)
+        self._begin(f"Running Q = {self.Q:g} cm³/s, {cfg.n} cells, {cfg.t_end:g} s …")
+        return self.runner.submit(_key(cfg), ConeJob(cfg))
 
     def run_sweep(self, Qs: tuple[float, ...] = SWEEP_Q, n: int = 100, t_end: float = 12.0) -> int:
         """Simulate r(h < h_start) for the fluxes ``Qs`` (cm³/s) in the background."""
         base = self.config()
         cfgs = [replace(base, Q=q * 1e-6, n=n, t_end=t_end, dt_out=0.5) for q in Qs]
-        self._doc = pn.state.curdoc
-        self.progress.value = 0
-        self.status.object = f"Sweeping {len(cfgs)} fluxes ({n} cells, {t_end:g} s each) …"
-        self.cancel_button.disabled = False
-        return self.runner.submit_many([(_key(c), c) for c in cfgs], self._on_point)
+        self._begin(f"Sweeping {len(cfgs)} fluxes ({n} cells, {t_end:g} s each) …")
+        return self.runner.submit_many([(_key(c), ConeJob(c)) for c in cfgs], self._on_point)
 
     def _on_point(self, gen: int, res: ConeSimResult | None) -> None:
         self._schedule(partial(self._point, gen, res))
 
     def _point(self, gen: int, res: ConeSimResult | None) -> None:
-        if gen != self.runner.generation:
+        if not self._current(gen):
             return
         if res is None:
-            self.progress.value = 100
-            self.cancel_button.disabled = True
+            self._end()
             self.status.object = f"Sweep finished: {len(self.sim_points)} simulated points."
         else:
             self._add_point(res)
@@ -239,44 +178,19 @@ class ConeSimViews:
         self.src_simpred.data = {"Q": qs, "r": [self.sim_points[q] for q in qs]}
 
     def cancel_simulation(self) -> None:
-        self.runner.cancel()
+        self.cancel_run()
 
-    def wait(self, timeout: float | None = 60.0) -> bool:
-        """Block until the background run has finished (for tests and scripts)."""
-        return self.runner.wait(timeout)
-
-    def _on_progress(self, gen: int, frac: float) -> None:
-        self._schedule(partial(self._set_progress, gen, frac))
-
-    def _set_progress(self, gen: int, frac: float) -> None:
-        if gen == self.runner.generation:
-            self.progress.value = int(round(100 * frac))
-
-    def _on_cancel(self, gen: int) -> None:
-        self._schedule(partial(self._cancelled, gen))
-
-    def _cancelled(self, gen: int) -> None:
-        if gen == self.runner.generation:
-            self.status.object = "Simulation cancelled."
-            self.cancel_button.disabled = True
-
-    def _on_done(self, gen: int, res: ConeSimResult, cached: bool) -> None:
-        self._schedule(partial(self._finished, gen, res, cached))
-
-    def _finished(self, gen: int, res: ConeSimResult, cached: bool) -> None:
+    def _show_done(self, res: Any, cached: bool) -> None:
         if not isinstance(res, ConeSimResult):  # a bidisperse run or a fingering scan
-            self._finished_open(gen, res, cached)  # type: ignore[attr-defined]
+            self._show_open(res, cached)  # type: ignore[attr-defined]
             return
-        if gen != self.runner.generation:
-            return  # superseded
         self.result = res
         nt = res.t.size
         self.param.frame.bounds = (0, nt - 1)
         self.player.end = nt - 1
         self.src_front.data = cp.front_columns(res)
         self._add_point(res)
-        self.progress.value = 100
-        self.cancel_button.disabled = True
+        self._end()
         rt = "not reached" if res.r_thin is None else f"{res.r_thin * 1e3:.1f} mm"
         self.status.object = (
             f"Q = {res.config.Q * 1e6:.4g} cm³/s, t = {res.t[-1]:.1f} s: front at {res.r_front[-1] * 1e3:.1f} mm; layer first "

@@ -23,16 +23,16 @@ from typing import Any
 import numpy as np
 import panel as pn
 import param
-from bokeh.models import ColorBar, ColumnDataSource, LinearColorMapper
+from bokeh.models import ColumnDataSource, LinearColorMapper
 
 from segcore.fit import MAX_BYTES, FitCancelled, FitData, FitResult, fit, parse_csv
 from segcore.flux import FLUXES
 from segcore.params import PARAMETERS
 
-from ..figures import PALETTE, button_style, caption, figure_grid, legend_above, make_figure
+from ..figures import PALETTE, legend_above, make_figure
 from ..safe import escape_text
 from .base import Scene
-from .solver_common import BackgroundSolve
+from .solver_common import BackgroundSolve, button, image_data, image_figure
 
 __all__ = ["FitScene", "EXAMPLE_FILES", "N_BOOT", "RASTER"]
 
@@ -82,12 +82,9 @@ class FitScene(BackgroundSolve, Scene):
         self.data_key = ""
         self.upload = pn.widgets.FileInput(accept=".csv,text/csv", sizing_mode="stretch_width")
         self.upload.param.watch(self._on_upload, "value")
-        B = pn.widgets.Button
-        self.example_button = B(**caption(B, "Load the synthetic example"),
-                                **button_style(B, "default"), sizing_mode="stretch_width")  # fmt: skip
-        self.example_button.on_click(lambda e: self.load_example())
-        self.fit_button = B(**caption(B, "Fit"), **button_style(B, "primary"))
-        self.fit_button.on_click(lambda e: self.start_run())
+        self.example_button = button("Load the synthetic example", self.load_example,
+                                     sizing_mode="stretch_width")  # fmt: skip
+        self.fit_button = button("Fit", self.start_run, "primary")
         self.data_info = pn.pane.Markdown("No data loaded.", sizing_mode="stretch_width")
         self.table = pn.pane.Markdown("", sizing_mode="stretch_width", css_classes=["fit-table"])
         self.compare = pn.pane.Markdown("", sizing_mode="stretch_width")
@@ -101,18 +98,15 @@ class FitScene(BackgroundSolve, Scene):
 
     def _build_figures(self) -> None:
         self.mapper = LinearColorMapper(palette=PALETTE, low=0.0, high=1.0)  # the one φ map
-        self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
-        self.src_pts = ColumnDataSource({"x": [], "z": [], "phi": []})
-        f = make_figure(
+        f, self.src_img = image_figure(
             r"Data over the fitted $$\phi(x, z)$$",
             r"$$x$$ (downstream, dimensionless)",
             r"$$z$$ (height, dimensionless)",
+            self.mapper,
         )
-        f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
-                color_mapper=self.mapper)  # fmt: skip
+        self.src_pts = ColumnDataSource({"x": [], "z": [], "phi": []})
         f.scatter("x", "z", source=self.src_pts, size=8, line_color="#ffffff", line_width=1.2,
                   fill_color={"field": "phi", "transform": self.mapper})  # fmt: skip
-        f.add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
         self.fig_field = f
         self.src_prof = ColumnDataSource({"xs": [], "ys": [], "colour": [], "label": []})
         self.src_obs = ColumnDataSource({"phi": [], "z": [], "res": [], "colour": []})
@@ -195,8 +189,7 @@ class FitScene(BackgroundSolve, Scene):
     # -- figures -----------------------------------------------------------------------
     def _show_field(self, res: FitResult, data: FitData) -> None:
         x, z, phi = fitted_raster(res, float(data.x.max()))
-        self.src_img.data = {"image": [phi], "x": [0.0], "y": [0.0], "dw": [float(x[-1])],
-                             "dh": [1.0]}  # fmt: skip
+        self.src_img.data = image_data(phi, 0.0, float(x[-1]))
         self.src_pts.data = {"x": data.x, "z": data.z, "phi": data.phi}
 
     def _show_profiles(self, res: FitResult, data: FitData) -> None:
@@ -236,21 +229,11 @@ class FitScene(BackgroundSolve, Scene):
         ]  # fmt: skip
 
     def main(self) -> Any:
-        controls = pn.Column(pn.Row(self.fit_button, self.cancel_button), self.progress,
-                             self.status, sizing_mode="stretch_width")  # fmt: skip
+        controls = self.run_controls(self.fit_button, self.cancel_button)
         results = pn.Column(self.table, self.compare,
                             pn.Row(self.download_json, self.download_csv),
                             sizing_mode="stretch_width")  # fmt: skip
-        return pn.Column(
-            self.alert,
-            pn.Row(
-                pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
-                pn.Column(controls, results, sizing_mode="stretch_width"),
-                sizing_mode="stretch_width",
-            ),  # fmt: skip
-            figure_grid(self.figures),
-            sizing_mode="stretch_width",
-        )
+        return self.run_page([controls, results])
 
 
 def fitted_raster(res: FitResult, x_max: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

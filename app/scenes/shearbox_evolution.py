@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 import panel as pn
-from bokeh.models import ColorBar, ColumnDataSource, LinearColorMapper, Span
+from bokeh.models import ColumnDataSource, LinearColorMapper, Span
 
 from segcore.flux import CubicFlux, check_unit
 from segcore.inflow.graded import graded
@@ -21,11 +21,17 @@ from segcore.numerics.march import check_cells, check_positive
 from segcore.numerics.reference import steady_profile_cells
 from segcore.numerics.shearbox import box_height, solve_shearbox
 
-from ..figures import figure_grid, make_figure
-from ..params import scene_problem, widget_param
+from ..figures import make_figure
 from ..theme import INK, PHI_PALETTE
 from .base import Scene, slider
-from .solver_common import BackgroundSolve
+from .declared import own_parameters
+from .solver_common import (
+    BackgroundSolve,
+    exact_and_numeric,
+    image_data,
+    image_figure,
+    quantity_table,
+)
 from .stale import StaleMarks
 
 __all__ = ["ShearBoxScene", "segregation_time"]
@@ -47,22 +53,9 @@ def segregation_time(kappa: float, Phi: float, Sr: float, H: float) -> float | N
     return None if xi_F is None else H * float(xi_F)
 
 
-_OWN = scene_problem("shearbox")
-
-
-class ShearBoxScene(StaleMarks, BackgroundSolve, Scene):
+class ShearBoxScene(StaleMarks, BackgroundSolve, own_parameters("shearbox"), Scene):
     """Heat map of φ(ẑ, t̂), steady profile (3.14) and t̂_s."""
 
-    kappa = widget_param(_OWN["kappa"])
-    Phi = widget_param(_OWN["Phi"])
-    Sr = widget_param(_OWN["Sr"])
-    Pe = widget_param(_OWN["Pe"])
-    t_end = widget_param(_OWN["t_end"])
-    n = widget_param(_OWN["n"])
-
-    local_watch = ("kappa", "Phi", "Sr", "Pe", "t_end", "n")
-    url_parameters = _OWN.names
-    own_params = _OWN
     explanation = _EXPLANATION
     presets = {
         "Fig. 5(c): cubic, κ = 0.89, S_r = 0.030, S_r/D_r = 29.6": {
@@ -75,15 +68,12 @@ class ShearBoxScene(StaleMarks, BackgroundSolve, Scene):
         self._build_runner()
         self.H = box_height(30.0)
         self.mapper = LinearColorMapper(palette=PHI_PALETTE, low=0.0, high=1.0)
-        self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
-        f = make_figure(
+        f, self.src_img = image_figure(
             r"$$\phi(\hat z/h, \hat t)$$  (fig. 5b/c)",
             r"$$\hat t$$ (shear cycles)",
             r"$$\hat z/h$$ (height / box height)",
+            self.mapper,
         )
-        f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
-                color_mapper=self.mapper)  # fmt: skip
-        f.add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
         self.span_ts = Span(location=0.0, dimension="height", line_dash="dashed",
                             line_color=INK, line_width=2, visible=False)  # fmt: skip
         f.add_layout(self.span_ts)
@@ -94,10 +84,7 @@ class ShearBoxScene(StaleMarks, BackgroundSolve, Scene):
             r"$$\phi$$ (dimensionless)",
             r"$$\hat z/h$$ (height / box height)",
         )
-        g.line("steady", "z", source=self.src_prof, line_width=3, color="#999999",
-               legend_label="steady (3.14)")  # fmt: skip
-        g.line("phi", "z", source=self.src_prof, line_width=1.8, color="#d35400",
-               legend_label="finite volume")  # fmt: skip
+        exact_and_numeric(g, self.src_prof, ("steady", "z"), ("phi", "z"), "steady (3.14)")
         self.fig_prof = g
         self.figures = [self.fig_map, self.fig_prof]
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
@@ -135,8 +122,7 @@ class ShearBoxScene(StaleMarks, BackgroundSolve, Scene):
 
     def show_result(self, r: dict) -> None:
         t, phi = np.asarray(r["t"]), np.asarray(r["phi"])  # (frames, n)
-        self.src_img.data = {"image": [phi.T], "x": [0.0], "y": [0.0], "dw": [float(t[-1])],
-                             "dh": [1.0]}  # fmt: skip
+        self.src_img.data = image_data(phi.T, 0.0, float(t[-1]))
         zn = np.asarray(r["z"]) / self.H
         self.src_prof.data = {"z": zn, "phi": phi[-1], "steady": r["steady"]}
         ts = r["t_s"]
@@ -149,9 +135,7 @@ class ShearBoxScene(StaleMarks, BackgroundSolve, Scene):
             ("mass drift (relative)", f"{r['mass_drift']:.1e}"),
             ("run time", f"{r['runtime_s']:.2f} s, {r['steps']} steps"),
         ]
-        self.summary.object = "| quantity | value |\n|---|---|\n" + "\n".join(
-            f"| {a} | {b} |" for a, b in rows
-        )
+        self.summary.object = quantity_table(rows)
 
     def sidebar(self) -> list[Any]:
         return [self.preset, *(slider(self, k) for k in ("kappa", "Phi", "Sr", "Pe", "t_end")),
@@ -159,15 +143,4 @@ class ShearBoxScene(StaleMarks, BackgroundSolve, Scene):
                                                         sizing_mode="stretch_width")]  # fmt: skip
 
     def main(self) -> Any:
-        controls = pn.Column(pn.Row(self.run_button, self.cancel_button), self.progress,
-                             self.status, sizing_mode="stretch_width")  # fmt: skip
-        return pn.Column(
-            self.alert,
-            pn.Row(
-                pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
-                pn.Column(self.summary, controls, sizing_mode="stretch_width"),
-                sizing_mode="stretch_width",
-            ),  # fmt: skip
-            figure_grid(self.figures),
-            sizing_mode="stretch_width",
-        )
+        return self.run_page([self.summary, self.run_controls(self.run_button, self.cancel_button)])

@@ -1,106 +1,173 @@
-"""Shared machinery of the solver scenes: a background run with progress and cancel.
+"""Shared machinery of the solver scenes and the cone scene: a background run with progress.
 
-:class:`BackgroundSolve` is mixed into a :class:`~app.scenes.base.Scene`.  ``update``
-submits ``self.job()`` under ``self.job_key()`` to a :class:`JobRunner` (which queues it on
-the server-wide worker pool; the status line says how many runs are ahead); a newer parameter
-value cancels a stale run, and so does the end of the session; ``show_result(result)`` pushes the finished result into the
-figures on the session's document.  Errors (``ValueError`` from segcore) become the scene's
-alert, naming the parameter and its range.
+:class:`BackgroundRuns` is mixed into a :class:`~app.scenes.base.Scene`: the progress bar,
+the status line, the Cancel button and a :class:`JobRunner` (which queues the runs on the
+server-wide worker pool; the status line says how many runs are ahead).  A newer submission
+cancels a stale run, and so does the end of the session; the callbacks of the worker thread
+are moved onto the session's document.  Errors (``ValueError`` from segcore) become the
+scene's alert, naming the parameter and its range.  The finite-volume scenes (parts 2–4)
+and the fit use :class:`BackgroundSolve` (``update`` submits ``self.job()`` under
+``self.job_key()``; ``show_result(result)`` pushes the finished result into the figures);
+the cone (part 5 §5.4) uses :class:`BackgroundRuns` directly.
+
+The page layout and the figure builders that these scenes share live here as well:
+:meth:`BackgroundRuns.run_controls`, :meth:`BackgroundRuns.run_page`, :func:`image_figure`,
+:func:`image_data`, :func:`add_glyphs`, :func:`exact_and_numeric` and :func:`quantity_table`.
 """
 
 from __future__ import annotations
 
 import abc
+from collections.abc import Callable, Iterable
 from functools import partial
 from typing import Any, Protocol, runtime_checkable
 
 import panel as pn
+import param
+from bokeh.models import ColorBar, ColumnDataSource
 
-from ..figures import button_style, caption
+from ..figures import button_style, caption, figure_grid, make_figure
 from .solver_runner import JobRunner
 
-__all__ = ["BackgroundSolve", "SolverHooks"]
+__all__ = [
+    "BackgroundRuns",
+    "BackgroundSolve",
+    "FramePlayer",
+    "SolverHooks",
+    "add_glyphs",
+    "button",
+    "exact_and_numeric",
+    "image_data",
+    "image_figure",
+    "quantity_table",
+]
 
 
-@runtime_checkable
-class SolverHooks(Protocol):
-    """The three hooks a solver scene supplies to :class:`BackgroundSolve`.
-
-    ``job_key()``
-        A hashable key of the validated parameters (equal keys share a cached result).
-    ``job()``
-        A callable ``job(progress) -> result``; raises ``ValueError`` on bad input before
-        anything is submitted.
-    ``show_result(result)``
-        Pushes a finished result into the scene's figures (runs on the document's tick).
-    """
-
-    def job_key(self) -> tuple: ...
-
-    def job(self) -> Any: ...
-
-    def show_result(self, result: Any) -> None: ...
+# -- figures and text --------------------------------------------------------------------
+def button(label: str, on_click: Callable[[], Any], style: str = "default", **kw: Any) -> Any:
+    """A button labelled ``label`` (coloured ``style``) that calls ``on_click()``."""
+    B = pn.widgets.Button
+    b = B(**caption(B, label), **button_style(B, style), **kw)
+    b.on_click(lambda e: on_click())
+    return b
 
 
-class BackgroundSolve:
-    """Progress bar, status line, run/cancel buttons and the runner of a solver scene.
+def image_figure(title: str, x_label: str, y_label: str, mapper: Any, colorbar: bool = True,
+                 **kw: Any) -> tuple[Any, ColumnDataSource]:  # fmt: skip
+    """A figure showing one image through ``mapper`` (a φ colour bar on the right)."""
+    src = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
+    f = make_figure(title, x_label, y_label, **kw)
+    f.image("image", x="x", y="y", dw="dw", dh="dh", source=src, color_mapper=mapper)
+    if colorbar:
+        f.add_layout(ColorBar(color_mapper=mapper, title="φ"), "right")
+    return f, src
 
-    A mixin for :class:`~app.scenes.base.Scene` (a ``param.Parameterized``, whose metaclass
-    cannot be combined with ``abc.ABCMeta``), so the hooks of :class:`SolverHooks` are
-    declared with ``abc.abstractmethod`` for readers and type checkers, and raise
-    ``NotImplementedError`` if a subclass forgets one.
+
+def image_data(image: Any, x: float, dw: float, y: float = 0.0, dh: float = 1.0) -> dict:
+    """Columns of an :func:`image_figure` source: ``image`` over [x, x+dw] × [y, y+dh]."""
+    return {"image": [image], "x": [x], "y": [y], "dw": [dw], "dh": [dh]}
+
+
+def add_glyphs(fig: Any, source: Any, *specs: tuple[str, str, str, dict[str, Any]]) -> None:
+    """Draw ``(method, x, y, style)`` glyphs (``line``, ``scatter``, …) of ``source``."""
+    for method, x, y, style in specs:
+        getattr(fig, method)(x, y, source=source, **style)
+
+
+def exact_and_numeric(fig: Any, source: Any, exact: tuple[str, str], numeric: tuple[str, str],
+                      label: str) -> None:  # fmt: skip
+    """The reference solution ``exact`` (thick, grey) under the finite-volume ``numeric``."""
+    add_glyphs(fig, source,
+               ("line", *exact, dict(line_width=3, color="#999999", legend_label=label)),
+               ("line", *numeric, dict(line_width=1.8, color="#d35400",
+                                       legend_label="finite volume")))  # fmt: skip
+
+
+def quantity_table(rows: Iterable[tuple[str, str]]) -> str:
+    """A two-column Markdown table ``quantity | value`` of ``rows``."""
+    return "| quantity | value |\n|---|---|\n" + "\n".join(f"| {a} | {b} |" for a, b in rows)
+
+
+class FramePlayer(param.Parameterized):
+    """The ``frame`` parameter of an animated result and the player that steps it."""
+
+    frame = param.Integer(0, bounds=(0, 100_000), label="frame")
+
+    def _build_player(self, interval: int, **kw: Any) -> None:
+        self.player = pn.widgets.Player.from_param(
+            self.param.frame, start=0, end=1, interval=interval, loop_policy="once",
+            sizing_mode="stretch_width", **kw,
+        )  # fmt: skip
+
+
+# -- the background run ------------------------------------------------------------------
+class BackgroundRuns:
+    """Progress bar, status line, Cancel button and the runner of a scene's background runs.
+
+    A mixin for :class:`~app.scenes.base.Scene`.  A submission goes through :meth:`_begin`;
+    a finished run of the current generation reaches :meth:`_show_done` on the document.
     """
 
     result: Any = None
+    #: The status line after a cancel (or a run dropped by the pool).
+    cancelled_text = "Run cancelled."
 
-    def _build_runner(self) -> None:
+    def _build_runner(self, max_items: int = 8, bar_color: str = "info", status: str = "") -> None:
         self._doc: Any = None
+        self._run_text = "Computing …"
         self.runner = JobRunner(self._on_progress, self._on_done, self._on_cancel,
-                                self._on_error, max_items=8)  # fmt: skip
+                                self._on_error, max_items=max_items)  # fmt: skip
         self.runner.on_queue = self._on_queue
         self.progress = pn.indicators.Progress(value=0, max=100, sizing_mode="stretch_width",
-                                               bar_color="info")  # fmt: skip
-        self.status = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
-        B = pn.widgets.Button
-        self.cancel_button = B(**caption(B, "Cancel"), disabled=True,
-                               **button_style(B, "warning"))  # fmt: skip
-        self.cancel_button.on_click(lambda e: self.cancel_run())
-        self.run_button = B(**caption(B, "Run again"), **button_style(B, "primary"))
-        self.run_button.on_click(lambda e: self.start_run(use_cache=False))
+                                               bar_color=bar_color)  # fmt: skip
+        self.status = pn.pane.Markdown(status, sizing_mode="stretch_width", margin=(0, 10))
+        self.cancel_button = button("Cancel", self.cancel_run, "warning", disabled=True)
 
-    # -- to implement (the SolverHooks protocol) -----------------------------------------
-    @abc.abstractmethod
-    def job_key(self) -> tuple:
-        """A hashable key of the validated parameters."""
-        raise NotImplementedError  # pragma: no cover - abstract
-
-    @abc.abstractmethod
-    def job(self) -> Any:
-        """A callable ``job(progress) -> result`` (validated parameters captured)."""
-        raise NotImplementedError  # pragma: no cover - abstract
-
-    @abc.abstractmethod
-    def show_result(self, result: Any) -> None:
-        """Push a finished result into the figures."""
-        raise NotImplementedError  # pragma: no cover - abstract
-
-    # -- runs --------------------------------------------------------------------------
-    def start_run(self, use_cache: bool = True) -> int:
-        """Submit a run with the current parameters (a stale run is cancelled)."""
-        job = self.job()  # raises ValueError on bad input before anything starts
-        key = self.job_key() if use_cache else (*self.job_key(), object())
+    def _begin(self, text: str) -> None:
+        """A run starts: bar at 0, ``text`` in the status line, Cancel enabled."""
         self._doc = pn.state.curdoc
+        self._run_text = text
         self.progress.value = 0
-        self.status.object = "Computing …"
+        self.status.object = text
         self.cancel_button.disabled = False
-        return self.runner.submit(key, job)
+
+    def _end(self) -> None:
+        """A run (or a sweep) finished: full bar, Cancel disabled."""
+        self.progress.value = 100
+        self.cancel_button.disabled = True
+
+    def _show_done(self, res: Any, cached: bool) -> None:
+        """Show the finished result of the current run (on the document's tick)."""
+        raise NotImplementedError  # pragma: no cover - supplied by the scene
 
     def cancel_run(self) -> None:
         self.runner.cancel()
 
     def wait(self, timeout: float | None = 60.0) -> bool:
+        """Block until the background run has finished (for tests and scripts)."""
         return self.runner.wait(timeout)
 
+    # -- layout --------------------------------------------------------------------------
+    def run_controls(self, *buttons: Any, extra: Iterable[Any] = (), wrap: bool = False) -> Any:
+        """The buttons (a wrapping row if ``wrap``), progress bar, status line, ``extra``."""
+        row = pn.FlexBox(*buttons) if wrap else pn.Row(*buttons)
+        return pn.Column(row, self.progress, self.status, *extra, sizing_mode="stretch_width")
+
+    def run_page(self, side: Iterable[Any], *below: Any, min_px: int = 440) -> Any:
+        """Alert; the explanation beside ``side``; the figures' grid; then ``below``."""
+        return pn.Column(
+            self.alert,  # type: ignore[attr-defined]
+            pn.Row(
+                pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),  # type: ignore[attr-defined]
+                pn.Column(*side, sizing_mode="stretch_width"),
+                sizing_mode="stretch_width",
+            ),  # fmt: skip
+            figure_grid(self.figures, min_px=min_px),  # type: ignore[attr-defined]
+            *below,
+            sizing_mode="stretch_width",
+        )
+
+    # -- callbacks of the worker thread, moved onto the document -------------------------
     def _schedule(self, fn: Any) -> None:
         doc = self._doc
         if doc is not None and getattr(doc, "session_context", None) is not None:
@@ -124,7 +191,7 @@ class BackgroundSolve:
     def _queued(self, gen: int, ahead: int | None) -> None:
         if self._current(gen) and not self.runner.ticket_done():
             self.status.object = (
-                "Computing …" if ahead is None
+                self._run_text if ahead is None
                 else f"Queued, {ahead} ahead (the server runs a few computations at a time) …"
             )  # fmt: skip
 
@@ -138,7 +205,7 @@ class BackgroundSolve:
                 f"Stopped: the run exceeded the server's time limit of {t.time_limit:g} s. "
                 "Choose fewer cells or a shorter time."
                 if t is not None and t.expired
-                else "Run cancelled."
+                else self.cancelled_text
             )
             self.cancel_button.disabled = True
 
@@ -155,11 +222,70 @@ class BackgroundSolve:
         self._schedule(partial(self._finished, gen, res, cached))
 
     def _finished(self, gen: int, res: Any, cached: bool) -> None:
-        if not self._current(gen):
-            return
+        if self._current(gen):
+            self._show_done(res, cached)
+
+
+@runtime_checkable
+class SolverHooks(Protocol):
+    """The three hooks a solver scene supplies to :class:`BackgroundSolve`.
+
+    ``job_key()``
+        A hashable key of the validated parameters (equal keys share a cached result).
+    ``job()``
+        A callable ``job(progress) -> result``; raises ``ValueError`` on bad input before
+        anything is submitted.
+    ``show_result(result)``
+        Pushes a finished result into the scene's figures (runs on the document's tick).
+    """
+
+    def job_key(self) -> tuple: ...
+
+    def job(self) -> Any: ...
+
+    def show_result(self, result: Any) -> None: ...
+
+
+class BackgroundSolve(BackgroundRuns):
+    """:class:`BackgroundRuns` of one job at a time, with a *Run again* button.
+
+    A mixin for :class:`~app.scenes.base.Scene` (a ``param.Parameterized``, whose metaclass
+    cannot be combined with ``abc.ABCMeta``), so the hooks of :class:`SolverHooks` are
+    declared with ``abc.abstractmethod`` for readers and type checkers, and raise
+    ``NotImplementedError`` if a subclass forgets one.
+    """
+
+    def _build_runner(self, max_items: int = 8, bar_color: str = "info", status: str = "") -> None:
+        super()._build_runner(max_items, bar_color, status)
+        self.run_button = button("Run again", lambda: self.start_run(use_cache=False), "primary")
+
+    # -- to implement (the SolverHooks protocol) -----------------------------------------
+    @abc.abstractmethod
+    def job_key(self) -> tuple:
+        """A hashable key of the validated parameters."""
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    @abc.abstractmethod
+    def job(self) -> Any:
+        """A callable ``job(progress) -> result`` (validated parameters captured)."""
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    @abc.abstractmethod
+    def show_result(self, result: Any) -> None:
+        """Push a finished result into the figures."""
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    # -- runs ----------------------------------------------------------------------------
+    def start_run(self, use_cache: bool = True) -> int:
+        """Submit a run with the current parameters (a stale run is cancelled)."""
+        job = self.job()  # raises ValueError on bad input before anything starts
+        key = self.job_key() if use_cache else (*self.job_key(), object())
+        self._begin("Computing …")
+        return self.runner.submit(key, job)
+
+    def _show_done(self, res: Any, cached: bool) -> None:
         self.result = res
-        self.progress.value = 100
-        self.cancel_button.disabled = True
+        self._end()
         self.show_result(res)
         self.status.object = (
             f"Done{' (cached)' if cached else ''}: {res['steps']} steps in "

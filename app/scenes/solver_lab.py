@@ -21,11 +21,11 @@ from segcore.numerics.march import check_cells, check_positive
 from segcore.numerics.problems import resolve_flux, run_problem
 from segcore.numerics.schemes import parse_scheme
 
-from ..figures import figure_grid, make_figure
-from ..params import scene_problem, widget_param
+from ..figures import make_figure
 from ..theme import fmt
 from .base import Scene, slider
-from .solver_common import BackgroundSolve
+from .declared import own_parameters
+from .solver_common import BackgroundSolve, exact_and_numeric, quantity_table
 from .stale import StaleMarks
 
 __all__ = ["SolverLabScene"]
@@ -43,23 +43,9 @@ discontinuous solutions the L1 error falls like Δψ.
 """
 
 
-_OWN = scene_problem("solver-lab")
-
-
-class SolverLabScene(StaleMarks, BackgroundSolve, Scene):
+class SolverLabScene(StaleMarks, BackgroundSolve, own_parameters("solver-lab"), Scene):
     """Numerical profile, exact profile, error, cost and the work-precision diagram."""
 
-    problem = widget_param(_OWN["problem"])
-    gamma = widget_param(_OWN["gamma"])
-    value = widget_param(_OWN["value"])
-    Sr = widget_param(_OWN["Sr"])
-    xi = widget_param(_OWN["xi"])
-    scheme = widget_param(_OWN["scheme"])
-    n = widget_param(_OWN["n"])
-
-    local_watch = ("problem", "gamma", "value", "Sr", "xi", "scheme", "n")
-    url_parameters = _OWN.names
-    own_params = _OWN
     explanation = _EXPLANATION
     presets = {
         "The PyClaw failure case of the issue (γ = 0.9, φ₀ = 0.8, S_r = 0.5, ξ = 4)": {
@@ -76,10 +62,7 @@ class SolverLabScene(StaleMarks, BackgroundSolve, Scene):
         f = make_figure(
             "φ(ψ) at the chosen ξ", r"$$\psi$$ (dimensionless)", r"$$\phi$$ (dimensionless)"
         )
-        f.line("psi", "exact", source=self.src, line_width=3, color="#999999",
-               legend_label="exact (part 2 §5–6)")  # fmt: skip
-        f.line("psi", "phi", source=self.src, line_width=1.8, color="#d35400",
-               legend_label="finite volume")  # fmt: skip
+        exact_and_numeric(f, self.src, ("psi", "exact"), ("psi", "phi"), "exact (part 2 §5–6)")
         f.legend.location = "top_right"
         self.fig_profile = f
         g = make_figure(
@@ -137,9 +120,7 @@ class SolverLabScene(StaleMarks, BackgroundSolve, Scene):
             ("mass drift (relative)", f"{r['mass_drift']:.1e}"),
             ("min φ, max φ", f"{fmt(r['min_phi'], 3)}, {fmt(r['max_phi'], 6)}"),
         ]
-        self.summary.object = "| quantity | value |\n|---|---|\n" + "\n".join(
-            f"| {a} | {b} |" for a, b in rows
-        )
+        self.summary.object = quantity_table(rows)
 
     # -- layout ------------------------------------------------------------------------
     def sidebar(self) -> list[Any]:
@@ -157,21 +138,7 @@ class SolverLabScene(StaleMarks, BackgroundSolve, Scene):
         ]
 
     def main(self) -> Any:
-        controls = pn.Column(pn.Row(self.run_button, self.cancel_button), self.progress,
-                             self.status, sizing_mode="stretch_width")  # fmt: skip
-        return pn.Column(
-            self.alert,
-            pn.Row(
-                pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
-                pn.Column(self.summary, controls, sizing_mode="stretch_width"),
-                sizing_mode="stretch_width",
-            ),  # fmt: skip
-            figure_grid(self.figures),
-            pn.Card(
-                self.wp_image,
-                title="Work-precision (benchmark)",
-                collapsed=False,
-                sizing_mode="stretch_width",
-            ),  # fmt: skip
-            sizing_mode="stretch_width",
-        )
+        controls = self.run_controls(self.run_button, self.cancel_button)
+        card = pn.Card(self.wp_image, title="Work-precision (benchmark)", collapsed=False,
+                       sizing_mode="stretch_width")  # fmt: skip
+        return self.run_page([self.summary, controls], card)

@@ -1,13 +1,15 @@
-"""Background finite-volume runs for the solver scenes (numerics lab).
+"""Background runs of the solver scenes and the cone scene (numerics lab, part 5 §5.4).
 
 :class:`JobRunner` runs one job at a time on the server-wide worker pool (:mod:`app.pool`).  A job is a callable
-``job(progress) -> result`` where ``progress(fraction)`` returns ``False`` once the job is
-stale (cancelled, superseded, its session ended or past the pool's time limit); the
-segcore solvers stop at their next check (``progress=`` of
-:func:`segcore.numerics.run_problem`).  Every :meth:`JobRunner.submit` starts a new
-generation and cancels the previous one, so the newest slider value always wins; results are
-kept in a small per-session LRU cache.  Callbacks run in the worker thread; the scenes hop
-back onto their document with ``add_next_tick_callback``.
+``job(progress) -> result``; ``progress(fraction)`` raises :class:`~app.pool.RunCancelled`
+once the job is stale (cancelled, superseded, its session ended or past the pool's time
+limit), so the segcore solvers stop at their next report (``progress=`` of
+:func:`segcore.numerics.run_problem`); solvers that poll a flag instead get
+``progress.stale`` (``cancel=`` of :class:`segcore.cone.simulation.ConeSimulation`).  Every
+:meth:`JobRunner.submit` starts a new generation and cancels the previous one, so the newest
+slider value always wins; results are kept in a small per-session LRU cache.
+:meth:`JobRunner.submit_many` runs a list of jobs in one worker (a sweep).  Callbacks run in
+the worker thread; the scenes hop back onto their document with ``add_next_tick_callback``.
 """
 
 from __future__ import annotations
@@ -18,7 +20,25 @@ from typing import Any
 from ..pool import RunCancelled, Ticket
 from .runner import BackgroundRunner
 
-__all__ = ["JobRunner"]
+__all__ = ["JobRunner", "Progress", "was_cancelled"]
+
+
+class Progress:
+    """``progress(fraction)`` of a job, with :meth:`stale` for solvers that poll a flag."""
+
+    def __init__(self, report: Callable[[float], bool], stale: Callable[[], bool]) -> None:
+        self._report = report
+        self.stale = stale
+
+    def __call__(self, frac: float) -> bool:
+        return self._report(frac)
+
+
+def was_cancelled(res: Any) -> bool:
+    """True for a result that says it stopped early (``cancelled`` key or attribute)."""
+    if isinstance(res, dict):
+        return bool(res.get("cancelled"))
+    return bool(getattr(res, "cancelled", False))
 
 
 class JobRunner(BackgroundRunner):
@@ -42,28 +62,58 @@ class JobRunner(BackgroundRunner):
         super().__init__(on_progress, on_done, on_cancel, max_items, pool)
         self.on_error = on_error
 
-    def submit(self, key: Hashable, job: Callable[[Callable[[float], bool]], Any]) -> int:
+    def submit(self, key: Hashable, job: Callable[[Progress], Any]) -> int:
         """Run ``job`` (or take it from the cache); returns its generation."""
         return self._submit(key, job)
 
-    def _work(self, gen: int, ticket: Ticket, key: Hashable, job) -> None:
-        def stale() -> bool:
-            return self._is_stale(gen, ticket)
+    def submit_many(
+        self,
+        jobs: list[tuple[Hashable, Callable[[Progress], Any]]],
+        on_each: Callable[[int, Any], None],
+    ) -> int:
+        """Run ``jobs`` one after another in one worker (a sweep); ``on_each(gen, None)`` ends it."""
+        gen = self._next()
+        self._start(self._work_many, gen, list(jobs), on_each)
+        return gen
 
-        progress = self._reporter(gen, ticket)
+    def _run(
+        self, gen: int, ticket: Ticket, key: Hashable, job: Any, part: tuple[float, float]
+    ) -> tuple[bool, Any]:
+        """``(True, result)`` of one job (cached, or run and cached), or ``(False, None)``
+        after reporting its cancellation or error."""
+        res = self.cache.get(key)
+        if res is not None:
+            return True, res
+        stale = lambda: self._is_stale(gen, ticket)  # noqa: E731
         try:
-            res = job(progress)
+            res = job(Progress(self._reporter(gen, ticket, *part), stale))
         except RunCancelled:
             self.on_cancel(gen)
-            return
+            return False, None
         except ValueError as exc:
             self.on_error(gen, exc)
-            return
+            return False, None
         except Exception as exc:  # keep the session alive: report, do not die silently
             self.on_error(gen, RuntimeError(f"internal error ({type(exc).__name__}): {exc}"))
-            return
-        if stale() or (isinstance(res, dict) and res.get("cancelled")):
+            return False, None
+        if stale() or was_cancelled(res):
             self.on_cancel(gen)
-            return
+            return False, None
         self.cache.put(key, res)
-        self.on_done(gen, res, False)
+        return True, res
+
+    def _work(self, gen: int, ticket: Ticket, key: Hashable, job: Any) -> None:
+        ok, res = self._run(gen, ticket, key, job, (0.0, 1.0))
+        if ok:
+            self.on_done(gen, res, False)
+
+    def _work_many(
+        self, gen: int, ticket: Ticket, jobs: list[tuple[Hashable, Any]], on_each: Any
+    ) -> None:
+        n = len(jobs)
+        for i, (key, job) in enumerate(jobs):
+            ok, res = self._run(gen, ticket, key, job, (i / n, 1.0 / n))
+            if not ok:
+                return
+            on_each(gen, res)
+        on_each(gen, None)

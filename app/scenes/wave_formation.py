@@ -25,11 +25,10 @@ from segcore.numerics.problems import run_problem
 from segcore.profiles import LinearProfile
 from segcore.waves.breaking import breaking_wave
 
-from ..figures import figure_grid, make_figure
-from ..params import scene_problem, widget_param
 from ..theme import INK, PHI_PALETTE, fmt
 from .base import Scene, slider
-from .solver_common import BackgroundSolve
+from .declared import own_parameters
+from .solver_common import BackgroundSolve, FramePlayer, image_data, image_figure, quantity_table
 from .stale import StaleMarks
 
 __all__ = ["WaveFormationScene"]
@@ -43,9 +42,6 @@ wave. Small particles enter below H_up on the left and below H_down on the right
 lines are the exact steady wave (part 4 §2); the L1 distance to it is given for the last
 frame (aligned in x, where the steady position is neutral).
 """
-
-
-_OWN = scene_problem("wave-formation")
 
 
 #: The largest 2D run a session may start, as n³·t_end (2n × n cells, steps ∝ n·t_end): the
@@ -65,6 +61,8 @@ def check_work(n: float, t_end: float) -> None:
         )
 
 
+_AXES = (r"$$x$$ (wave frame, dimensionless)", r"$$z$$ (dimensionless)")
+
 #: Seconds between two frames pushed to the plot while a run computes (the last one always).
 LIVE_INTERVAL_S = 0.1
 
@@ -72,22 +70,16 @@ LIVE_INTERVAL_S = 0.1
 FIG9_TIMES = (0.0, 0.5, 1.0, 1.5)
 
 
-class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
+class WaveFormationScene(
+    StaleMarks, BackgroundSolve, FramePlayer, own_parameters("wave-formation"), Scene
+):
     """Animated φ(x, z, t) with the exact steady wave overlaid."""
 
-    gamma = widget_param(_OWN["gamma"])
-    alpha = widget_param(_OWN["alpha"])
-    Sr = widget_param(_OWN["Sr"])
-    t_end = widget_param(_OWN["t_end"])
-    n = widget_param(_OWN["n"])
-    frame = param.Integer(0, bounds=(0, 10_000), label="frame")
     fig9 = param.Boolean(
         False, label="fig. 9 panels: t = 0, 0.5, 1, 1.5 and the steady wave (part 4)"
     )
 
     local_watch = ("gamma", "alpha", "Sr", "t_end", "n", "frame", "fig9")
-    url_parameters = _OWN.names
-    own_params = _OWN
     explanation = _EXPLANATION
     presets = {
         "Fig. 9: quadratic flux, a lens forms (γ = 0)": {
@@ -106,35 +98,22 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
     def _build(self) -> None:
         self._build_runner()
         self.mapper = LinearColorMapper(palette=PHI_PALETTE, low=0.0, high=1.0)
-        self.src_img = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
-        f = make_figure(
-            "φ(x, z, t)", r"$$x$$ (wave frame, dimensionless)", r"$$z$$ (dimensionless)", height=380
-        )
-        f.image("image", x="x", y="y", dw="dw", dh="dh", source=self.src_img,
-                color_mapper=self.mapper)  # fmt: skip
-        f.add_layout(ColorBar(color_mapper=self.mapper, title="φ"), "right")
+        f, self.src_img = image_figure("φ(x, z, t)", *_AXES, self.mapper, height=380)
         self.src_feat = ColumnDataSource({"xs": [], "ys": [], "kind": []})
         f.multi_line("xs", "ys", source=self.src_feat, line_color=INK, line_width=1.5)
         self.fig = f
         self._build_fig9()
         self.figures = [self.fig, *self.fig9_figs]
-        self.player = pn.widgets.Player(start=0, end=1, value=0, loop_policy="once",
-                                        interval=120, sizing_mode="stretch_width")  # fmt: skip
-        self.player.link(self, value="frame")
+        self._build_player(120)
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
 
     def _build_fig9(self) -> None:
         """Fig. 9 of part 4: the field at t = 0, 0.5, 1, 1.5 and the steady wave (e)."""
         self.fig9_figs, self.fig9_src = [], []
         for k in range(len(FIG9_TIMES) + 1):
-            g = make_figure(
-                f"({'abcde'[k]})",
-                r"$$x$$ (wave frame, dimensionless)",
-                r"$$z$$ (dimensionless)",
-                height=230,
+            g, src = image_figure(
+                f"({'abcde'[k]})", *_AXES, self.mapper, colorbar=False, height=230
             )
-            src = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
-            g.image("image", x="x", y="y", dw="dw", dh="dh", source=src, color_mapper=self.mapper)
             g.visible = False
             self.fig9_figs.append(g)
             self.fig9_src.append(src)
@@ -154,12 +133,9 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
         r = self.result
         t = np.asarray(r["history"]["t"])
         hist = np.asarray(r["history"]["phi"])
-        x = np.asarray(r["field"]["x"])
-        dx = x[1] - x[0]
         frames = [int(np.argmin(np.abs(t - v))) for v in FIG9_TIMES] + [len(t) - 1]
         for j, (k, g, src) in enumerate(zip(frames, self.fig9_figs, self.fig9_src, strict=True)):
-            src.data = {"image": [hist[k]], "x": [x[0] - dx / 2], "y": [0.0],
-                        "dw": [x[-1] - x[0] + dx], "dh": [1.0]}  # fmt: skip
+            src.data = self._frame_image(hist[k])
             what = "steady wave" if j == len(FIG9_TIMES) else "t"
             g.title.text = f"({'abcde'[j]}) {what} — frame t = {fmt(t[k], 3)}"
 
@@ -212,7 +188,7 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
         if token is not self._live_token:
             return
         self.fig.title.text = f"φ(x, z, t) at t = {t:.2f}  (computing …)"
-        self.src_img.data = {"image": [phi], "x": [x0], "y": [0.0], "dw": [x1 - x0], "dh": [1.0]}
+        self.src_img.data = image_data(phi, x0, x1 - x0)
 
     def update(self, changed: set[str]) -> None:
         if changed <= {"frame", "fig9"}:
@@ -227,11 +203,14 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
         r = self.result
         hist = np.asarray(r["history"]["phi"])
         k = int(np.clip(k, 0, hist.shape[0] - 1))
-        x = np.asarray(r["field"]["x"])
-        dx = x[1] - x[0]
-        self.src_img.data = {"image": [hist[k]], "x": [x[0] - dx / 2], "y": [0.0],
-                             "dw": [x[-1] - x[0] + dx], "dh": [1.0]}  # fmt: skip
+        self.src_img.data = self._frame_image(hist[k])
         self.fig.title.text = f"φ(x, z, t) at t = {r['history']['t'][k]:.2f}  ({r['structure']})"
+
+    def _frame_image(self, phi: np.ndarray) -> dict:
+        """The image columns of a frame of the result, over its cells' extent in x."""
+        x = np.asarray(self.result["field"]["x"])
+        dx = x[1] - x[0]
+        return image_data(phi, x[0] - dx / 2, x[-1] - x[0] + dx)
 
     def stale_figures(self) -> list[Any]:
         return list(self.figures)
@@ -249,9 +228,7 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
             ("mass balance (relative)", f"{r['mass_drift']:.1e}"),
             ("run time", f"{r['runtime_s']:.2f} s, {r['steps']} steps"),
         ]
-        self.summary.object = "| quantity | value |\n|---|---|\n" + "\n".join(
-            f"| {a} | {b} |" for a, b in rows
-        )
+        self.summary.object = quantity_table(rows)
 
     def sidebar(self) -> list[Any]:
         return [self.preset, *(slider(self, k) for k in ("gamma", "alpha", "Sr", "t_end")),
@@ -259,15 +236,5 @@ class WaveFormationScene(StaleMarks, BackgroundSolve, Scene):
                                                         sizing_mode="stretch_width")]  # fmt: skip
 
     def main(self) -> Any:
-        controls = pn.Column(pn.Row(self.run_button, self.cancel_button), self.progress,
-                             self.status, self.player, sizing_mode="stretch_width")  # fmt: skip
-        return pn.Column(
-            self.alert,
-            pn.Row(
-                pn.pane.Markdown(self.explanation, sizing_mode="stretch_width"),
-                pn.Column(self.summary, controls, sizing_mode="stretch_width"),
-                sizing_mode="stretch_width",
-            ),  # fmt: skip
-            figure_grid(self.figures, min_px=600),
-            sizing_mode="stretch_width",
-        )
+        controls = self.run_controls(self.run_button, self.cancel_button, extra=[self.player])
+        return self.run_page([self.summary, controls], min_px=600)
