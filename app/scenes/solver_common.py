@@ -189,11 +189,15 @@ class BackgroundRuns:
         self._schedule(partial(self._queued, gen, ahead))
 
     def _queued(self, gen: int, ahead: int | None) -> None:
-        if self._current(gen) and not self.runner.ticket_done():
+        t = self.runner.ticket
+        if not self._current(gen) or t is None or t.done:
+            return
+        if ahead is None:
+            self.status.object = self._run_text
+        elif t.state == "queued":  # a position reported late, once the run started, is old
             self.status.object = (
-                self._run_text if ahead is None
-                else f"Queued, {ahead} ahead (the server runs a few computations at a time) …"
-            )  # fmt: skip
+                f"Queued, {ahead} ahead (the server runs a few computations at a time) …"
+            )
 
     def _on_cancel(self, gen: int) -> None:
         self._schedule(partial(self._cancelled, gen))

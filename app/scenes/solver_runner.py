@@ -14,6 +14,7 @@ the worker thread; the scenes hop back onto their document with ``add_next_tick_
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable, Hashable
 from typing import Any
 
@@ -21,6 +22,8 @@ from ..pool import RunCancelled, Ticket
 from .runner import BackgroundRunner
 
 __all__ = ["JobRunner", "Progress", "was_cancelled"]
+
+log = logging.getLogger(__name__)
 
 
 class Progress:
@@ -94,6 +97,7 @@ class JobRunner(BackgroundRunner):
             self.on_error(gen, exc)
             return False, None
         except Exception as exc:  # keep the session alive: report, do not die silently
+            log.exception("background job failed")
             self.on_error(gen, RuntimeError(f"internal error ({type(exc).__name__}): {exc}"))
             return False, None
         if stale() or was_cancelled(res):
