@@ -21,6 +21,7 @@ from .lecture import Lecture
 from .page import PageBridge
 from .safe import escape_text
 from .scenes import SCENES, SceneSpec
+from .scenes.base import alert_pane
 from .theme_css import PAGE_CSS, TABS_CSS, ExplorerDesign
 from .urlstate import (
     ParsedQuery,
@@ -97,14 +98,7 @@ class Explorer(param.Parameterized):
         self.about = pn.pane.Markdown(
             _ABOUT, sizing_mode="stretch_width", styles={"font-size": "0.92em"}
         )
-        self.url_alert = pn.pane.Alert(
-            "",
-            alert_type="warning",
-            visible=False,
-            sizing_mode="stretch_width",
-            margin=(5, 10),
-            disable_math=True,
-        )
+        self.url_alert = alert_pane("warning")
         self._current: str | None = None
         self.url = UrlWriter(self.url_query)
         self._url_pending = ParsedQuery()

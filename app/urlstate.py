@@ -13,7 +13,6 @@ widget's step.  The full scheme is documented in ``docs/url.md``.
 from __future__ import annotations
 
 import re
-import time
 import unicodedata
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
@@ -24,6 +23,7 @@ import panel as pn
 
 from segcore.params import Param
 
+from .debounce import Debounce
 from .safe import escape_text
 
 __all__ = [
@@ -208,30 +208,11 @@ class UrlWriter:
     def __init__(self, query: Callable[[], str]) -> None:
         self.query = query
         self.search = ""
-        self._doc: Any = None
-        self._due = 0.0
+        self._later = Debounce(self.flush, URL_DELAY_MS)
 
     def changed(self, *_: Any) -> None:
-        """Schedule a write (a watcher callback)."""
-        doc = pn.state.curdoc
-        if doc is None or doc.session_context is None:
-            self.flush()
-            return
-        self._due = time.monotonic() + URL_DELAY_MS / 1e3
-        if self._doc is None:
-            self._doc = doc
-            doc.add_timeout_callback(self._on_timeout, URL_DELAY_MS)
-
-    def _on_timeout(self) -> None:
-        from panel.io.state import set_curdoc
-
-        doc = self._doc
-        wait = self._due - time.monotonic()
-        if wait > 0.005:  # the drag goes on
-            doc.add_timeout_callback(self._on_timeout, int(wait * 1e3) + 1)
-            return
-        self._doc = None
-        with set_curdoc(doc):
+        """Schedule a write (a watcher callback); outside a server session write at once."""
+        if not self._later.poke():
             self.flush()
 
     def flush(self) -> None:

@@ -30,12 +30,22 @@ import param
 from segcore.params import Param, Problem
 
 from ..controls import Controls
+from ..debounce import Debounce
 from ..figures import caption, legends_outside, style_figures
 from ..params import APP_PARAMETERS
 from ..safe import escape_text
 from ..tuning import LiveSlider
 
-__all__ = ["Scene", "slider", "selector", "link_profile_widgets", "PROFILE_OF", "pin_buttons"]
+__all__ = [
+    "Scene",
+    "slider",
+    "selector",
+    "link_profile_widgets",
+    "profile_sliders",
+    "PROFILE_OF",
+    "pin_buttons",
+    "alert_pane",
+]
 
 log = logging.getLogger(__name__)
 
@@ -86,6 +96,25 @@ def link_profile_widgets(controls: param.Parameterized, widgets: dict[str, Any])
     controls.param.watch(_sync, "profile")
 
 
+def profile_sliders(controls: param.Parameterized) -> dict[str, Any]:
+    """The sliders of α and β, each enabled only for its profile (:func:`link_profile_widgets`)."""
+    widgets = {"alpha": slider(controls, "alpha"), "beta": slider(controls, "beta")}
+    link_profile_widgets(controls, widgets)
+    return widgets
+
+
+def alert_pane(alert_type: str) -> pn.pane.Alert:
+    """A hidden alert across the page; its text is set escaped, without mathematics."""
+    return pn.pane.Alert(
+        "",
+        alert_type=alert_type,
+        visible=False,
+        sizing_mode="stretch_width",
+        margin=(5, 10),
+        disable_math=True,
+    )
+
+
 def pin_buttons(scene: Any) -> pn.Row:
     """The buttons "Pin" (keep the current curves for comparison) and "Clear pins".
 
@@ -130,14 +159,7 @@ class Scene(pn.viewable.Viewer):
         self.update_times_ms: deque[float] = deque(maxlen=500)
         self.n_updates = 0
         self.figures: list[Any] = []
-        self.alert = pn.pane.Alert(
-            "",
-            alert_type="danger",
-            visible=False,
-            sizing_mode="stretch_width",
-            margin=(5, 10),
-            disable_math=True,
-        )
+        self.alert = alert_pane("danger")
         self.preset = pn.widgets.Select(
             **caption(pn.widgets.Select, "Reproduce a figure of the paper"),
             options=[_NO_PRESET, *self.presets],
@@ -151,8 +173,7 @@ class Scene(pn.viewable.Viewer):
         #: True from a preset until the next successful update: figures refit their axes
         self.reframe = True
         self._text_pending: dict[int, tuple[Any, str]] = {}
-        self._text_doc: Any = None
-        self._text_due = 0.0
+        self._text_later = Debounce(self._flush_text, TEXT_DELAY_MS)
         self._build()
         legends_outside(self.figures)  # no legend inside a frame, over the data
         self._on_style()
@@ -266,29 +287,16 @@ class Scene(pn.viewable.Viewer):
         server session the text is set :data:`TEXT_DELAY_MS` after the last update (in
         its own message, after the plots); outside a server (tests, scripts) at once.
         """
-        doc = pn.state.curdoc
-        if doc is None or doc.session_context is None:
+        if not self._text_later.poke():  # outside a server session: at once
             if pane.object != text:
                 pane.object = text
             return
         self._text_pending[id(pane)] = (pane, text)
-        self._text_due = time.monotonic() + TEXT_DELAY_MS / 1e3
-        if self._text_doc is None:
-            self._text_doc = doc
-            doc.add_timeout_callback(self._flush_text, TEXT_DELAY_MS)
 
     def _flush_text(self) -> None:
-        """Timeout callback of :meth:`set_text`: apply the pending texts in one message."""
-        from panel.io.state import set_curdoc
-
-        doc = self._text_doc
-        wait = self._text_due - time.monotonic()
-        if wait > 0.005:  # updates kept arriving: the drag goes on
-            doc.add_timeout_callback(self._flush_text, int(wait * 1e3) + 1)
-            return
-        self._text_doc = None
+        """The deferred part of :meth:`set_text`: apply the pending texts in one message."""
         pending, self._text_pending = self._text_pending, {}
-        with set_curdoc(doc), pn.io.hold():
+        with pn.io.hold():
             for pane, text in pending.values():
                 if pane.object != text:
                     pane.object = text

@@ -95,6 +95,17 @@ FIG4_GAMMAS = ((0.35, "dashed"), (0.9, "dashdot"))
 _PHI_RANGE = (-0.02, 1.02)
 
 
+#: the current flux's curves (accent, thick)
+_CURRENT = {"line_color": ACCENT, "line_width": 3}
+#: the special points φ_inf, φ_C, φ_D, … and the maxima of the speeds
+_SPECIAL = {"size": 9, "color": "#c0392b"}
+
+
+def _phi_figure(title: str, xlabel: str, ylabel: str, y_range: tuple[float, float]) -> Any:
+    """A figure over the φ axis :data:`_PHI_RANGE` with fixed ``y_range``."""
+    return make_figure(title, xlabel, ylabel, x_range=_PHI_RANGE, y_range=y_range)
+
+
 def _fig7_probe() -> float:
     return round(CubicFlux(0.9).phi_max, 4)
 
@@ -147,16 +158,31 @@ class FluxScene(Scene):
 
     # -- construction ------------------------------------------------------------------
     def _build(self) -> None:
-        quad = plots.flux_curves(QuadraticFlux())
+        #: the curves and points of the paper's figures (shown with ``paper``)
+        self.paper_renderers: list[Any] = []
+        f1 = self._build_flux(plots.flux_curves(QuadraticFlux()))
+        f2 = self._build_neg_flux()
+        f3 = self._build_velocities()
+        # pinned states (thin grey dashed): F, −F and both speeds of each pinned flux
+        self.pins = {"F": PinLayer(f1), "negF": PinLayer(f2), "w": PinLayer(f3)}
+        self.fig_F, self.fig_negF, self.fig_w = f1, f2, f3
+        self.figures = [f1, f2, f3]
+        self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
+        self.downloads = pn.Row(
+            csv_download(self._csv_curves, "flux_curves.csv", "F, −F, w (CSV)"),
+            csv_download(self._csv_points, "flux_points.csv", "special points (CSV)"),
+        )
 
-        # (a) F(φ) with the quadratic for comparison and the probe chords (part 4 fig. 7b)
-        # F is normalised to max F = 1/4 (part 2 §3), so fixed axes hold every member; what γ
-        # moves is drawn live (overlay canvas), the quadratic and the axes are painted once
-        f1 = make_figure(
+    def _build_flux(self, quad: dict[str, Any]) -> Any:
+        """(a) F(φ) with the quadratic for comparison and the probe chords (part 4 fig. 7b).
+
+        F is normalised to max F = 1/4 (part 2 §3), so fixed axes hold every member; what γ
+        moves is drawn live (overlay canvas), the quadratic and the axes are painted once.
+        """
+        f1 = _phi_figure(
             r"Flux $$F(\phi)$$  (part 2 fig. 3a)",
             r"small-particle concentration $$\phi$$ (dimensionless)",
             r"$$F(\phi)$$ (dimensionless)",
-            x_range=_PHI_RANGE,
             y_range=(-0.01, 0.27),
         )
         f1.line(
@@ -166,36 +192,9 @@ class FluxScene(Scene):
             line_width=1.2,
             legend_label="quadratic (2.14)",
         )
-        # fig. 3a: γ = 0.35 thick dashed (convex), γ = 0.90 thick solid (non-convex) with its
-        # inflexion φ_inf (grey circle), the quadratic thin solid
-        self.paper_renderers: list[Any] = []
-        for gam, dash in PAPER_GAMMAS:
-            fx = CubicFlux(gam)
-            F = np.asarray(fx.F(quad["phi"]), dtype=float)
-            self.paper_renderers.append(
-                f1.line(
-                    quad["phi"],
-                    F,
-                    line_color=INK,
-                    line_width=2.2,
-                    line_dash=dash,
-                    legend_label=f"γ = {gam:.2f} (fig. 3a)",
-                )
-            )
-            if fx.phi_inf is not None and fx.phi_inf <= 1.0:
-                p = float(fx.phi_inf)
-                self.paper_renderers.append(
-                    f1.scatter([p], [float(fx.F(p))], size=9, color=GREY, legend_label="φ_inf")
-                )
+        self._add_fig3a(f1, quad["phi"])
         self.src_F = ColumnDataSource({"phi": [], "F": [], "negF": []})
-        r_F = f1.line(
-            "phi",
-            "F",
-            source=self.src_F,
-            line_color=ACCENT,
-            line_width=3,
-            legend_label="current F(φ)",
-        )
+        r_F = f1.line("phi", "F", source=self.src_F, legend_label="current F(φ)", **_CURRENT)
         self.src_probe_chords = ColumnDataSource(plots.empty_lines())
         r_pc = f1.multi_line(
             "xs", "ys", source=self.src_probe_chords, line_color="#1f4e9c", line_width=1.6
@@ -210,18 +209,44 @@ class FluxScene(Scene):
             }
         )
         r_pts = f1.scatter(
-            "phi", "F", source=self.src_pts, size=9, color="#c0392b", legend_label="special points"
+            "phi", "F", source=self.src_pts, legend_label="special points", **_SPECIAL
         )
         lab1 = _labels(f1, self.src_pts, "F", "name", "F")
         f1.legend.location = "top_right"
         live(r_F, r_pc, r_pts, lab1, *f1.legend)
+        return f1
 
-        # (b) −F(φ) with the semi-shock chords (part 2 fig. 3b)
-        f2 = make_figure(
+    def _add_fig3a(self, f1: Any, phi: np.ndarray) -> None:
+        """The paper's members of fig. 3a (part 2), hidden with ``paper``.
+
+        γ = 0.35 thick dashed (convex), γ = 0.90 thick solid (non-convex) with its inflexion
+        φ_inf (3.5) (grey circle); the quadratic is drawn thin solid by :meth:`_build_flux`.
+        """
+        for gam, dash in PAPER_GAMMAS:
+            fx = CubicFlux(gam)
+            F = np.asarray(fx.F(phi), dtype=float)
+            self.paper_renderers.append(
+                f1.line(
+                    phi,
+                    F,
+                    line_color=INK,
+                    line_width=2.2,
+                    line_dash=dash,
+                    legend_label=f"γ = {gam:.2f} (fig. 3a)",
+                )
+            )
+            if fx.phi_inf is not None and fx.phi_inf <= 1.0:
+                p = float(fx.phi_inf)
+                self.paper_renderers.append(
+                    f1.scatter([p], [float(fx.F(p))], size=9, color=GREY, legend_label="φ_inf")
+                )
+
+    def _build_neg_flux(self) -> Any:
+        """(b) −F(φ) with the semi-shock chords (part 2 fig. 3b) and φ_inf (3.5)."""
+        f2 = _phi_figure(
             r"$$-F(\phi)$$: chords and image points  (part 2 fig. 3b)",
             r"$$\phi$$ (dimensionless)",
             r"$$-F(\phi)$$ (dimensionless)",
-            x_range=_PHI_RANGE,
             y_range=(-0.27, 0.01),
         )
         r_nF = f2.line(
@@ -242,7 +267,7 @@ class FluxScene(Scene):
             line_dash="dashdot",
             legend_label="chords",
         )
-        r_pts2 = f2.scatter("phi", "negF", source=self.src_pts, size=9, color="#c0392b")
+        r_pts2 = f2.scatter("phi", "negF", source=self.src_pts, **_SPECIAL)
         lab2 = _labels(f2, self.src_pts, "negF", "name", "nF")
         self.span_inf = Span(
             location=0.0,
@@ -254,13 +279,14 @@ class FluxScene(Scene):
         f2.add_layout(self.span_inf)
         f2.legend.location = "bottom_right"
         live(r_nF, r_ch, r_pts2, lab2, self.span_inf, *f2.legend)
+        return f2
 
-        # (c) |w^l|, |w^s| (part 2 fig. 4)
-        f3 = make_figure(
+    def _build_velocities(self) -> Any:
+        """(c) |w^l|, |w^s| (3.1) against φ, and 1 − φ on the upper axis (part 2 fig. 4)."""
+        f3 = _phi_figure(
             r"Segregation velocities $$|w^l|,\ |w^s|$$  (part 2 fig. 4)",
             r"small-particle concentration $$\phi$$ (dimensionless)",
             r"$$|w^l|,\ |w^s|$$ (dimensionless)",
-            x_range=_PHI_RANGE,
             y_range=(0.0, 1.0),
         )
         self.w_range = FittedRange(f3.y_range, shrink=0.6)
@@ -273,7 +299,34 @@ class FluxScene(Scene):
             ),
             "above",
         )
-        # fig. 4: large grey, small black; quadratic solid, γ = 0.35 dashed, γ = 0.9 dash-dot
+        self._add_fig4(f3)
+        self.src_w = ColumnDataSource({"phi": [], "one_minus_phi": [], "wl": [], "ws": []})
+        r_wl = f3.line(
+            "phi",
+            "wl",
+            source=self.src_w,
+            line_alpha=0.55,
+            legend_label="current |w^l| (large)",
+            **_CURRENT,
+        )
+        r_ws = f3.line(
+            "phi", "ws", source=self.src_w, legend_label="current |w^s| (small)", **_CURRENT
+        )
+        self.src_wmax = ColumnDataSource(
+            {"phi": [], "w": [], "label": [], "dx_w": [], "dy_w": [], "al_w": []}
+        )
+        r_wm = f3.scatter("phi", "w", source=self.src_wmax, **_SPECIAL)
+        lab3 = _labels(f3, self.src_wmax, "w", "label", "w")
+        f3.legend.location = "top_center"
+        live(r_wl, r_ws, r_wm, lab3, *f3.legend)
+        return f3
+
+    def _add_fig4(self, f3: Any) -> None:
+        """The paper's velocities of fig. 4 (part 2) and its points A, B, C, hidden with ``paper``.
+
+        Large grey, small black; quadratic solid, γ = 0.35 dashed, γ = 0.9 dash-dot; the
+        data come with S_r (:meth:`_update_fig4`).
+        """
         self.src_wref: dict[float, ColumnDataSource] = {}
         for gam, dash in ((0.0, "solid"), *FIG4_GAMMAS):
             src = ColumnDataSource({"phi": [], "wl": [], "ws": []})
@@ -293,41 +346,6 @@ class FluxScene(Scene):
             self.src_wref[gam] = src
         self.pts_w = PointLayer(f3, color=INK, size=8)
         self.paper_renderers += [self.pts_w.renderer, self.pts_w.labels]
-        self.src_w = ColumnDataSource({"phi": [], "one_minus_phi": [], "wl": [], "ws": []})
-        r_wl = f3.line(
-            "phi",
-            "wl",
-            source=self.src_w,
-            line_color=ACCENT,
-            line_alpha=0.55,
-            line_width=3,
-            legend_label="current |w^l| (large)",
-        )
-        r_ws = f3.line(
-            "phi",
-            "ws",
-            source=self.src_w,
-            line_color=ACCENT,
-            line_width=3,
-            legend_label="current |w^s| (small)",
-        )
-        self.src_wmax = ColumnDataSource(
-            {"phi": [], "w": [], "label": [], "dx_w": [], "dy_w": [], "al_w": []}
-        )
-        r_wm = f3.scatter("phi", "w", source=self.src_wmax, size=9, color="#c0392b")
-        lab3 = _labels(f3, self.src_wmax, "w", "label", "w")
-        f3.legend.location = "top_center"
-        live(r_wl, r_ws, r_wm, lab3, *f3.legend)
-
-        # pinned states (thin grey dashed): F, −F and both speeds of each pinned flux
-        self.pins = {"F": PinLayer(f1), "negF": PinLayer(f2), "w": PinLayer(f3)}
-        self.fig_F, self.fig_negF, self.fig_w = f1, f2, f3
-        self.figures = [f1, f2, f3]
-        self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
-        self.downloads = pn.Row(
-            csv_download(self._csv_curves, "flux_curves.csv", "F, −F, w (CSV)"),
-            csv_download(self._csv_points, "flux_points.csv", "special points (CSV)"),
-        )
 
     # -- updates -----------------------------------------------------------------------
     def update(self, changed: set[str]) -> None:

@@ -27,14 +27,19 @@ from ..figures import (
     csv_download,
     legend_above,
     live,
-    make_figure,
     set_data,
 )
 from ..params import APP_PARAMETERS, scene_problem, widget_param
 from ..theme import errata_note
 from .base import slider
 from .cache import cached_flux, rounded
-from .inflow_common import InflowScene
+from .inflow_common import (
+    InflowScene,
+    curve_figure,
+    diagram_figure,
+    mark_paper_cases,
+    shade_regions,
+)
 
 __all__ = ["GradedScene", "transition_diagram", "ratio_curve"]
 
@@ -111,6 +116,14 @@ def ratio_curve(family: str, psiA: float, n: int = 201) -> dict[str, Any]:
 
 #: ψ_A of §6.3 (z_A = 0.7, exponential profile β = 3.3, via (4.2); erratum 3: not 0.374).
 PSI_A_63 = 0.3475
+
+
+#: (bottom, top, label) columns of the regions of fig. 11 (the structures of fig. 10).
+_DIAGRAM_REGIONS = (
+    ("zero", "a_top", "(a) convex"),
+    ("b_bottom", "one", "(b) single shock BF"),
+    ("zero", "c_top", "(c) semi-shock DE + fan"),
+)
 
 
 class GradedScene(InflowScene):
@@ -190,39 +203,19 @@ class GradedScene(InflowScene):
 
     # -- diagram and ratio plot ------------------------------------------------------------
     def _build_extra(self) -> None:
-        f = make_figure(
+        self._build_diagram()
+        self._build_ratio()
+        self.figures.extend([self.fig_diag, self.fig_ratio])
+        self._build_estimator()
+
+    def _build_diagram(self) -> None:
+        """The (γ, ψ_A) diagram of fig. 11: regions (a)–(c), the transition curve (6.26)."""
+        f = diagram_figure(
             r"$$(\gamma, \psi_A)$$ diagram — click to choose  (fig. 11)",
-            r"$$\gamma$$ (flux asymmetry, dimensionless)",
             r"$$\psi_A$$ (interface height, dimensionless)",
-            tools="tap,pan,wheel_zoom,reset,save",
-            x_range=(-0.01, 1.01),
-            y_range=(-0.01, 1.01),
         )
         self.src_diag = ColumnDataSource(transition_diagram("cubic"))
-        f.varea(
-            "gamma",
-            "zero",
-            "a_top",
-            source=self.src_diag,
-            fill_color="#fde9d2",
-            legend_label="(a) convex",
-        )
-        f.varea(
-            "gamma",
-            "b_bottom",
-            "one",
-            source=self.src_diag,
-            fill_color="#f6c08a",
-            legend_label="(b) single shock BF",
-        )
-        f.varea(
-            "gamma",
-            "zero",
-            "c_top",
-            source=self.src_diag,
-            fill_color="#e38b4a",
-            legend_label="(c) semi-shock DE + fan",
-        )
+        shade_regions(f, self.src_diag, _DIAGRAM_REGIONS)
         f.line("gamma", "psiA", source=self.src_diag, line_color="#111111", line_width=2.5)
         f.add_layout(
             Span(
@@ -234,24 +227,16 @@ class GradedScene(InflowScene):
             )
         )
         f.add_layout(Label(x=0.66, y=0.08, text="(6.26)", text_font_size="11pt"))
-        f.scatter(
-            [0.35, 0.65, 0.9],
-            [0.5, 0.5, 0.5],
-            marker="x",
-            size=12,
-            line_width=2.5,
-            color="#111111",
-            legend_label="figs 10, 13",
-        )
+        mark_paper_cases(f, [0.35, 0.65, 0.9], [0.5, 0.5, 0.5], "figs 10, 13")
         self.add_current_point(f)
         self.fig_diag = f
 
-        g = make_figure(
+    def _build_ratio(self) -> None:
+        """ξ_C/ξ_B against γ (6.28)–(6.29), the solution's ratio and the estimator's lines."""
+        g = curve_figure(
             r"$$\xi_C/\xi_B$$ against $$\gamma$$ and the $$\gamma$$ estimator  (6.28)–(6.29)",
             r"$$\gamma$$ (dimensionless)",
             r"$$\xi_C/\xi_B$$ (dimensionless)",
-            x_range=(-0.02, 1.02),
-            y_range=(0.0, 1.0),
         )
         self.ratio_range = FittedRange(g.y_range, pad=0.05, shrink=0.6)
         self.src_ratio = ColumnDataSource({"gamma": [], "ratio": [], "normalised": []})
@@ -276,8 +261,9 @@ class GradedScene(InflowScene):
         self.pins_ratio = PinLayer(g)
         live(r_ratio, r_now, self.span_measured, self.span_estimate)
         self.fig_ratio = g
-        self.figures.extend([f, g])
 
+    def _build_estimator(self) -> None:
+        """The estimate of γ from a measured ratio (§6.3) and the button that applies it."""
         self.estimate_md = pn.pane.Markdown("", sizing_mode="stretch_width")
         self.apply_button = pn.widgets.Button(
             **caption(pn.widgets.Button, "Set γ to the estimate"),

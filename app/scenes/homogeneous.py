@@ -18,10 +18,16 @@ from segcore.flux import takes_gamma
 from segcore.solution import Solution
 
 from .. import plots
-from ..figures import FittedRange, PinLayer, csv_download, live, make_figure, set_data
+from ..figures import FittedRange, PinLayer, csv_download, live, set_data
 from ..params import scene_problem, widget_param
 from .cache import cached_flux, rounded
-from .inflow_common import InflowScene
+from .inflow_common import (
+    InflowScene,
+    curve_figure,
+    diagram_figure,
+    mark_paper_cases,
+    shade_regions,
+)
 
 __all__ = ["HomogeneousScene", "phase_diagram", "xi_F_family"]
 
@@ -94,6 +100,16 @@ _REFERENCE_GAMMAS = (
 )
 
 
+#: (bottom, top, label) columns of the regions of fig. 8 (the structures of fig. 7).
+_PHASE_REGIONS = (
+    ("zero", "band_a_top", "(a) three shocks"),
+    ("band_a_top", "band_b_top", "(b) semi-shock + fan"),
+    ("band_b_top", "one", "(c) fan"),
+)
+#: the black circles of fig. 9 (φ₀ = φ_D)
+_CIRCLE = {"size": 9, "color": "#111111"}
+
+
 class HomogeneousScene(InflowScene):
     """Figs 7, 8 and 9 of part 2, live."""
 
@@ -151,41 +167,21 @@ class HomogeneousScene(InflowScene):
 
     # -- the phase diagram and ξ_F curves --------------------------------------------------
     def _build_extra(self) -> None:
-        f = make_figure(
+        self._build_phase()
+        self._build_reference_curves()
+        self._build_current_curves(self.fig_xiF)
+        self.figures.extend([self.fig_phase, self.fig_xiF, self.fig_xiE])
+
+    def _build_phase(self) -> None:
+        """The (γ, φ₀) phase diagram of fig. 8: regions (a)–(c), φ_D (3.9), φ_inf (3.5)."""
+        f = diagram_figure(
             r"$$(\gamma, \phi_0)$$ phase diagram — click to choose  (fig. 8)",
-            r"$$\gamma$$ (flux asymmetry, dimensionless)",
             r"$$\phi_0$$ (inflow concentration, dimensionless)",
-            tools="tap,pan,wheel_zoom,reset,save",
-            x_range=(-0.01, 1.01),
-            y_range=(-0.01, 1.01),
         )
         self.src_phase = ColumnDataSource(
             {k: v for k, v in phase_diagram("cubic").items() if k != "family"}
         )
-        f.varea(
-            "gamma",
-            "zero",
-            "band_a_top",
-            source=self.src_phase,
-            fill_color="#fde9d2",
-            legend_label="(a) three shocks",
-        )
-        f.varea(
-            "gamma",
-            "band_a_top",
-            "band_b_top",
-            source=self.src_phase,
-            fill_color="#f6c08a",
-            legend_label="(b) semi-shock + fan",
-        )
-        f.varea(
-            "gamma",
-            "band_b_top",
-            "one",
-            source=self.src_phase,
-            fill_color="#e38b4a",
-            legend_label="(c) fan",
-        )
+        shade_regions(f, self.src_phase, _PHASE_REGIONS)
         f.line("gamma", "phi_D", source=self.src_phase, line_color="#111111", line_width=2.5)
         f.line(
             "gamma",
@@ -197,34 +193,24 @@ class HomogeneousScene(InflowScene):
         )
         f.add_layout(Label(x=0.8, y=0.02, text="φ_D (3.9)", text_font_size="11pt"))
         f.add_layout(Label(x=0.62, y=0.76, text="φ_inf (3.5)", text_font_size="11pt"))
-        f.scatter(
-            [0.9, 0.9, 0.9],
-            [0.08, 0.5, 0.65],
-            marker="x",
-            size=12,
-            line_width=2.5,
-            color="#111111",
-            legend_label="fig. 7 (a–c)",
-        )
+        mark_paper_cases(f, [0.9, 0.9, 0.9], [0.08, 0.5, 0.65], "fig. 7 (a–c)")
         self.add_current_point(f)
         self.fig_phase = f
 
-        g = make_figure(
+    def _build_reference_curves(self) -> None:
+        """ξ_F(φ₀) of fig. 9 and ξ_E(φ₀) (5.8) of its inset for the paper's fluxes."""
+        g = curve_figure(
             r"Complete-segregation distance $$\xi_F(\phi_0)$$  (fig. 9)",
             r"$$\phi_0$$ (dimensionless)",
             r"$$\xi_F,\ \xi_E$$ (dimensionless)",
-            x_range=(-0.02, 1.02),
-            y_range=(0.0, 1.0),
         )
         self.xiF_range = FittedRange(g.y_range, pad=0.03, shrink=0.6)
         # fig. 9 inset: ξ_E(φ₀) (5.8) of the same fluxes, in the same styles
-        h = make_figure(
+        h = curve_figure(
             r"Inset of fig. 9: intermediate distance $$\xi_E(\phi_0)$$  (5.8)",
             r"$$\phi_0$$ (dimensionless)",
             r"$$\xi_E$$ (dimensionless)",
             height=360,  # its legend takes two rows: the frame keeps an aspect of ~0.4
-            x_range=(-0.02, 1.02),
-            y_range=(0.0, 1.0),
         )
         self.xiE_range = FittedRange(h.y_range, pad=0.03, shrink=0.6)
         self.src_ref = {}
@@ -235,15 +221,11 @@ class HomogeneousScene(InflowScene):
             self.src_ref[gam] = src
         # the black circles of fig. 9: where ξ_F changes form (φ₀ = φ_D, (5.14))
         self.src_ref_circles = ColumnDataSource({"phi0": [], "xi_F": []})
-        g.scatter(
-            "phi0",
-            "xi_F",
-            source=self.src_ref_circles,
-            size=9,
-            color="#111111",
-            legend_label="φ₀ = φ_D",
-        )
-        self.fig_xiE = h
+        g.scatter("phi0", "xi_F", source=self.src_ref_circles, legend_label="φ₀ = φ_D", **_CIRCLE)
+        self.fig_xiF, self.fig_xiE = g, h
+
+    def _build_current_curves(self, g: Any) -> None:
+        """The current flux's ξ_F, ξ_E and φ_D circle, and the solution's ξ_F, on fig. 9."""
         self.src_cur = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
         cur_F = {"line_color": "#c0560f", "line_width": 3.5}
         cur_E = {"line_color": "#c0560f", "line_width": 2, "line_dash": "dotted"}
@@ -254,27 +236,12 @@ class HomogeneousScene(InflowScene):
         g.line([np.nan], [np.nan], legend_label="current γ: ξ_F", **cur_F)
         g.line([np.nan], [np.nan], legend_label="current γ: ξ_E (5.8)", **cur_E)
         self.src_circles = ColumnDataSource({"phi0": [], "xi_F": []})
-        r_circ = g.scatter(
-            "phi0",
-            "xi_F",
-            source=self.src_circles,
-            size=9,
-            color="#111111",
-        )
+        r_circ = g.scatter("phi0", "xi_F", source=self.src_circles, **_CIRCLE)
         self.src_now = ColumnDataSource({"phi0": [], "xi": [], "label": []})
-        r_now = g.scatter(
-            "phi0",
-            "xi",
-            source=self.src_now,
-            size=13,
-            marker="diamond",
-            fill_color="#1f4e9c",
-            line_color="white",
-        )
+        diamond = dict(size=13, marker="diamond", fill_color="#1f4e9c", line_color="white")
+        r_now = g.scatter("phi0", "xi", source=self.src_now, **diamond)
         self.pins_xiF = PinLayer(g)
         live(r_cur, r_curE, r_circ, r_now)
-        self.fig_xiF = g
-        self.figures.extend([f, g, h])
 
     def pin_extra(self, label: str) -> None:
         d = self.src_cur.data

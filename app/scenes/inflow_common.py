@@ -10,7 +10,6 @@ are memoised in bounded LRU caches keyed by rounded parameters.
 from __future__ import annotations
 
 import os
-import time
 from functools import lru_cache, partial
 from typing import Any, ClassVar
 
@@ -38,17 +37,14 @@ from ..figures import (
     set_data,
 )
 from ..theme import fmt
-from .base import Scene, link_profile_widgets, pin_buttons, selector, slider
+from .base import Scene, pin_buttons, profile_sliders, selector, slider
 from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, rounded
+from .drag import DragRefine
 from .inflow_diffusion import DiffusionLayer
 
 __all__ = ["InflowScene", "cached_solution", "cached_xi_plot", "cached_xz_plot", "SOLVERS"]
 
 
-#: Seconds between two updates below which the scene is taken to be dragged.
-DRAG_INTERVAL = 0.3
-#: Milliseconds after the last drag update at which the full-resolution field is drawn.
-REFINE_DELAY_MS = 350
 #: Nodes kept per drawn characteristic (graded inflow gives up to 400): about one per 6 px
 #: of a 600 px plot, each an exact node of the curve.
 CHAR_POINTS = 96
@@ -175,12 +171,49 @@ def _simplified(lines: dict[str, Any], sol: Solution, xi_end: float | None) -> d
 _UNIT_RANGE = (-0.03, 1.03)
 
 
+def _solution_figure(title: str, xlabel: str, ylabel: str) -> Any:
+    """A solution plot: ψ or z over the unit interval, ξ or x over the window (set later)."""
+    return make_figure(title, xlabel, ylabel, x_range=(0.0, 1.0), y_range=_UNIT_RANGE)
+
+
+#: Fill colours of the three regions of a parameter diagram (figs 8 and 11 of part 2).
+REGION_COLOURS = ("#fde9d2", "#f6c08a", "#e38b4a")
+
+
+def diagram_figure(title: str, ylabel: str) -> Any:
+    """A parameter diagram over γ ∈ [0, 1] and an inflow parameter ∈ [0, 1]; a tap picks."""
+    return make_figure(
+        title,
+        r"$$\gamma$$ (flux asymmetry, dimensionless)",
+        ylabel,
+        tools="tap,pan,wheel_zoom,reset,save",
+        x_range=(-0.01, 1.01),
+        y_range=(-0.01, 1.01),
+    )
+
+
+def shade_regions(fig: Any, source: ColumnDataSource, bands: Any) -> None:
+    """Fill the regions of a parameter diagram: ``bands`` holds (bottom, top, label) columns."""
+    for (bottom, top, label), colour in zip(bands, REGION_COLOURS, strict=True):
+        fig.varea("gamma", bottom, top, source=source, fill_color=colour, legend_label=label)
+
+
+def mark_paper_cases(fig: Any, x: list[float], y: list[float], label: str) -> None:
+    """Black crosses at the parameters of the paper's figures of the solutions."""
+    fig.scatter(x, y, marker="x", size=12, line_width=2.5, color="#111111", legend_label=label)
+
+
+def curve_figure(title: str, xlabel: str, ylabel: str, **kwargs: Any) -> Any:
+    """A curve against γ or the inflow parameter ∈ [0, 1]; its y axis is fitted later."""
+    return make_figure(title, xlabel, ylabel, x_range=(-0.02, 1.02), y_range=(0.0, 1.0), **kwargs)
+
+
 def _copy(d: dict[str, Any]) -> dict[str, Any]:
     """Shallow copies of the columns, so cached values are never aliased by a source."""
     return {k: (list(v) if isinstance(v, list) else v) for k, v in d.items()}
 
 
-class InflowScene(Scene):
+class InflowScene(DragRefine, Scene):
     """Common base of the homogeneous and normally graded scenes."""
 
     problem: ClassVar[str] = ""
@@ -273,24 +306,20 @@ class InflowScene(Scene):
     def _build(self) -> None:
         self._build_extra()
         # ψ and z span [0, 1]; the ξ axis is the steady window of :meth:`_window`
-        fxi = make_figure(
+        fxi = _solution_figure(
             r"$$(\xi, \psi)$$: characteristics, shocks, fans",
             r"$$\xi$$ (downstream, dimensionless)",
             r"$$\psi$$ (streamfunction, dimensionless)",
-            x_range=(0.0, 1.0),
-            y_range=_UNIT_RANGE,
         )
         self.field_xi = FieldLayer(fxi, contours=False, codes=True)  # with its colour bar
         self.field_xi.renderer.glyph.global_alpha = 0.5
         kinds = ("shock", "semi-shock", "fan-edge", "characteristic", "boundary")
         self.feat_xi = MergedFeatureLayer(fxi, kinds=kinds)
         self.pts_xi = PointLayer(fxi)
-        fxz = make_figure(
+        fxz = _solution_figure(
             r"Physical $$(x, z)$$: concentration $$\phi$$",
             r"$$x$$ (downstream, dimensionless)",
             r"$$z$$ (height, dimensionless)",
-            x_range=(0.0, 1.0),
-            y_range=_UNIT_RANGE,
         )
         self.field_xz = FieldLayer(fxz, codes=True, contours=False)
         self.feat_xz = MergedFeatureLayer(fxz, kinds=("iso-line", *kinds), legend=False)
@@ -315,10 +344,7 @@ class InflowScene(Scene):
         self.line_layers = [self.feat_xi, self.feat_xz]
         self.structure_md = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
         self._last: dict[str, Any] = {}
-        self._last_update_time = 0.0
-        self._refine_pending = False
-        self._refine_doc: Any = None
-        self.fast_path = True
+        self._init_drag()
         stem = self.problem
         self.downloads = pn.FlexBox(
             csv_download(self._csv_xi, f"{stem}_xi_psi_lines.csv", "(ξ, ψ) lines (CSV)"),
@@ -485,33 +511,19 @@ class InflowScene(Scene):
     def _raster_shape(self) -> tuple[int, int]:
         """Full resolution, or the fast path while a slider is being dragged.
 
-        Updates arriving less than :data:`DRAG_INTERVAL` apart (a drag) draw the (x, z) field
+        Updates arriving less than :data:`~.drag.DRAG_INTERVAL` apart (a drag) draw the (x, z) field
         at half resolution; a timeout redraws it at full resolution once the drag pauses.
         Outside a server (tests, benchmarks of the full path) the full shape is always used.
         """
-        now = time.monotonic()
-        rapid = now - self._last_update_time < DRAG_INTERVAL
-        self._last_update_time = now
         full = (int(self.raster_nx), int(self.raster_nz))
-        doc = pn.state.curdoc
-        if not (self.fast_path and rapid and doc is not None and doc.session_context is not None):
+        if not self._drag_update():
             return full
-        if not self._refine_pending:
-            self._refine_pending = True
-            self._refine_doc = doc
-            doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
         return max(full[0] // 2, 20), max(full[1] // 2, 10)
 
-    def _refine(self) -> None:
-        """Timeout callback: redraw at full resolution once the drag has paused."""
+    def _refined(self, doc: Any) -> None:
+        """The drag has paused (:meth:`_refine`): redraw at full resolution, if shown."""
         from panel.io.state import set_curdoc
 
-        doc = self._refine_doc
-        self._refine_pending = False
-        if time.monotonic() - self._last_update_time < DRAG_INTERVAL:
-            self._refine_pending = True  # still dragging: look again later
-            doc.add_timeout_callback(self._refine, REFINE_DELAY_MS)
-            return
         if self.active:
             self._last_update_time = 0.0
             with set_curdoc(doc):  # so that pn.io.hold() and Panel see this session
@@ -573,8 +585,7 @@ class InflowScene(Scene):
     # -- layout --------------------------------------------------------------------------
     def common_sidebar(self) -> list[Any]:
         c = self.controls
-        self.profile_widgets = {"alpha": slider(c, "alpha"), "beta": slider(c, "beta")}
-        link_profile_widgets(c, self.profile_widgets)  # α, β only for their profile
+        self.profile_widgets = profile_sliders(c)  # α, β only for their profile
         return [
             self.preset,
             slider(c, "gamma"),
