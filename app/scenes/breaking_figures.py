@@ -104,10 +104,11 @@ def fig16_curves(species: str = "large") -> dict[float, dict[str, np.ndarray]]:
 
 
 class BreakingFigures:
-    """The figures of :class:`~.breaking.BreakingScene` and what draws them (a mixin).
+    """The figures of :class:`~.breaking.BreakingScene`, built once (a mixin).
 
-    The scene provides ``controls`` (γ), ``fig16`` (show fig. 16) and ``_on_tap`` (a tap
-    on the field).
+    The scene draws the current wave into them; this class shows or hides the reference
+    curves of fig. 16.  The scene provides ``controls`` (γ), ``fig16`` (show fig. 16) and
+    ``_on_tap`` (a tap on the field).
     """
 
     def _build_figures(self) -> None:
@@ -130,7 +131,7 @@ class BreakingFigures:
         ]
 
     def _build_char(self) -> None:
-        """The characteristics diagram of fig. 10 with the line ψ = ψ_R (dotted)."""
+        """The characteristics diagram of fig. 10 with the level of z_R, −ψ_R (dotted)."""
         self.fig_char = make_figure(
             r"characteristics in $$(\xi, \psi)$$  (fig. 10)",
             r"$$\xi$$ (dimensionless)",
@@ -147,7 +148,7 @@ class BreakingFigures:
         self.fig_char.add_layout(self.char_line)
 
     def _build_field(self) -> None:
-        """φ(x, z) of fig. 12 with its lines and points, and the paths of fig. 13; a tap launches."""
+        """φ(x, z) of fig. 12 with its lines and points and the paths of fig. 13; tap to launch."""
         self.fig_field = make_figure(
             r"$$\phi(x, z)$$ in the wave frame — tap to launch  (figs 12–13)",
             r"$$x$$ (wave frame, dimensionless)",

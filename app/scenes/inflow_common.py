@@ -511,8 +511,8 @@ class InflowScene(DragRefine, Scene):
     def _raster_shape(self) -> tuple[int, int]:
         """Full resolution, or the fast path while a slider is being dragged.
 
-        Updates arriving less than :data:`~.drag.DRAG_INTERVAL` apart (a drag) draw the (x, z) field
-        at half resolution; a timeout redraws it at full resolution once the drag pauses.
+        Updates arriving less than :data:`~.drag.DRAG_INTERVAL` apart (a drag) draw the (x, z)
+        field at half resolution; a timeout redraws it at full resolution once the drag pauses.
         Outside a server (tests, benchmarks of the full path) the full shape is always used.
         """
         full = (int(self.raster_nx), int(self.raster_nz))
