@@ -20,9 +20,9 @@ from .export import ExportBar
 from .lecture import Lecture
 from .page import PageBridge
 from .safe import escape_text
-from .serving import release_on_destroy
 from .scenes import SCENES, SceneSpec
 from .scenes.base import alert_pane
+from .serving import release_on_destroy
 from .theme_css import PAGE_CSS, TABS_CSS, ExplorerDesign
 from .urlstate import (
     ParsedQuery,
