@@ -17,12 +17,21 @@ time per process and the code runner's process-global patches never overlap.  Th
 then only switches between threads (the GIL's switch interval, 5 ms) while a session is
 being built, and stays responsive.
 
+The same worker threads apply the open sessions' patches (Bokeh 3.10 runs document-locked
+work in the loop's executor, six threads on two cores).  A build waiting for the lock on a
+worker thread would hold that thread, and a class arriving at once held all of them: a
+slider move then waited up to 19 s for a free thread (``benchmarks/bench_load.py``).  So
+queued builds wait on the loop instead, behind an asyncio lock (:func:`_build_gate`), and
+at most one worker thread per process builds a session.
+
 :func:`install` is called from the server setup script (``--setup app/security.py``).
 """
 
 from __future__ import annotations
 
+import asyncio
 import threading
+import weakref
 from collections.abc import Callable, Iterable
 from typing import Any
 
@@ -119,6 +128,21 @@ def wrap_application(application: Any) -> int:
     return n
 
 
+#: Per event loop: the asyncio lock that admits one session build at a time to a worker thread.
+_GATES: weakref.WeakKeyDictionary[asyncio.AbstractEventLoop, asyncio.Lock] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _build_gate() -> asyncio.Lock:
+    """The running loop's build gate (made on first use)."""
+    loop = asyncio.get_running_loop()
+    gate = _GATES.get(loop)
+    if gate is None:
+        gate = _GATES[loop] = asyncio.Lock()
+    return gate
+
+
 def install() -> None:
     """Wrap the application of every session that a Bokeh server of this process creates.
 
@@ -135,7 +159,8 @@ def install() -> None:
 
     async def _initialize_document_async(self: ApplicationContext, doc: Any) -> None:
         wrap_application(self.application)
-        await original(self, doc)
+        async with _build_gate():  # queued builds wait here, holding no worker thread
+            await original(self, doc)
 
     ApplicationContext._initialize_document_async = _initialize_document_async  # type: ignore[method-assign]
     ApplicationContext._off_loop_sessions = original  # type: ignore[attr-defined]

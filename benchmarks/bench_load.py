@@ -382,7 +382,9 @@ async def _quiet_light(url: str, moves: int) -> list[float]:
 
 async def _classroom_light(url: str, sessions: int, window: float, moves: int,
                            duration: float) -> dict[str, Any]:  # fmt: skip
-    out: dict[str, Any] = {"first_render": [], "latency": [], "errors": [], "clients": []}
+    out: dict[str, Any] = {"first_render": [], "latency": [], "errors": [], "clients": [],
+                           "timeline": []}  # fmt: skip
+    start = time.perf_counter()
 
     async def student(i: int) -> None:
         await asyncio.sleep(window * i / max(sessions - 1, 1))
@@ -404,6 +406,7 @@ async def _classroom_light(url: str, sessions: int, window: float, moves: int,
                 out["errors"].append("move: no answer within 60 s")
             else:
                 out["latency"].append(dt)
+                out["timeline"].append((round(time.perf_counter() - start - dt, 3), round(dt, 4)))
 
     await asyncio.gather(*(student(i) for i in range(sessions)))
     return out
@@ -569,6 +572,7 @@ def _report(a: argparse.Namespace, m: dict[str, Any], server_errs: list[str]) ->
             "cycles": a.cycles,
         },  # fmt: skip
         "errors": room["errors"] + m["cycle_errors"],
+        "moves_timeline": sorted(room.get("timeline", [])),
         "server_log_errors": server_errs,
     }
     res["update_p95_vs_quiet_p95"] = res["update_s"]["p95"] / res["quiet_update_s"]["p95"]
