@@ -22,7 +22,9 @@ work in the loop's executor, six threads on two cores).  A build waiting for the
 worker thread would hold that thread, and a class arriving at once held all of them: a
 slider move then waited up to 19 s for a free thread (``benchmarks/bench_load.py``).  So
 queued builds wait on the loop instead, behind an asyncio lock (:func:`_build_gate`), and
-at most one worker thread per process builds a session.
+at most one worker thread per process builds a session.  The GIL's switch interval is
+lowered to 1 ms (:func:`switch_interval`), so that those steps wait less for the building
+thread.
 
 :func:`install` is called from the server setup script (``--setup app/security.py``).
 """
@@ -30,6 +32,8 @@ at most one worker thread per process builds a session.
 from __future__ import annotations
 
 import asyncio
+import os
+import sys
 import threading
 import weakref
 from collections.abc import Callable, Iterable
@@ -47,6 +51,7 @@ __all__ = [
     "uninstall",
     "release_js_callbacks",
     "release_on_destroy",
+    "switch_interval",
 ]
 
 #: One session build at a time per server process (the code runner patches process globals).
@@ -128,6 +133,40 @@ def wrap_application(application: Any) -> int:
     return n
 
 
+#: The GIL switch interval of a server process (ms): default, lowest, highest.
+SWITCH_MS = (1.0, 0.1, 100.0)
+
+
+def switch_interval(env: dict[str, str] | None = None) -> float:
+    """``SEGCORE_EXPLORER_SWITCH_MS``: how long (ms) a thread may hold the GIL when another waits.
+
+    CPython's default is 5 ms.  While a session is built on a worker thread, every step of
+    an open session's update (the loop reading the message, the executor applying the patch
+    and serialising the reply) waits up to that long for the GIL, several times per update.
+    With 1 ms the classroom benchmark's p95 update fell from 0.21 to 0.13 s and the first
+    render's median from 11 to 3.6 s (docs/hosting.md).
+
+    Raises
+    ------
+    ValueError
+        When the variable is set to anything but a number in [0.1, 100].
+    """
+    default, lo, hi = SWITCH_MS
+    raw = (os.environ if env is None else env).get("SEGCORE_EXPLORER_SWITCH_MS", "").strip()
+    if not raw:
+        return default
+    try:
+        value = float(raw)
+    except ValueError:
+        value = float("nan")
+    if not lo <= value <= hi:  # also NaN
+        raise ValueError(
+            f"SEGCORE_EXPLORER_SWITCH_MS must be a number of milliseconds in [{lo:g}, {hi:g}],"
+            f" got {raw!r}"
+        )
+    return value
+
+
 #: Per event loop: the asyncio lock that admits one session build at a time to a worker thread.
 _GATES: weakref.WeakKeyDictionary[asyncio.AbstractEventLoop, asyncio.Lock] = (
     weakref.WeakKeyDictionary()
@@ -143,6 +182,10 @@ def _build_gate() -> asyncio.Lock:
     return gate
 
 
+#: The switch interval before :func:`install` (restored by :func:`uninstall`).
+_PREVIOUS_SWITCH: dict[str, float] = {}
+
+
 def install() -> None:
     """Wrap the application of every session that a Bokeh server of this process creates.
 
@@ -153,6 +196,9 @@ def install() -> None:
     """
     from bokeh.server.contexts import ApplicationContext
 
+    ms = switch_interval()
+    _PREVIOUS_SWITCH.setdefault("s", sys.getswitchinterval())
+    sys.setswitchinterval(ms / 1000)
     if getattr(ApplicationContext, "_off_loop_sessions", False):
         return
     original = ApplicationContext._initialize_document_async
@@ -170,6 +216,8 @@ def uninstall() -> None:
     """Undo :func:`install` for sessions created from now on (tests)."""
     from bokeh.server.contexts import ApplicationContext
 
+    if "s" in _PREVIOUS_SWITCH:
+        sys.setswitchinterval(_PREVIOUS_SWITCH.pop("s"))
     original = getattr(ApplicationContext, "_off_loop_sessions", None)
     if original:
         ApplicationContext._initialize_document_async = original  # type: ignore[method-assign]

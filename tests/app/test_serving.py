@@ -9,7 +9,9 @@ applications on the event loop's thread (checked too, so the test sees the diffe
 from __future__ import annotations
 
 import asyncio
+import sys
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -101,3 +103,52 @@ def test_wrapper_delegates(tmp_path):
     assert h.static_path() == inner.static_path() == str(tmp_path / "static")
     assert h.url_path() == inner.url_path()
     assert (h.failed, h.error, h.safe_to_fork) == (inner.failed, inner.error, inner.safe_to_fork)
+
+
+def test_queued_builds_hold_no_worker_thread(tmp_path, uninstalled):
+    """Five sessions at once on a two-thread executor: other work still gets a thread.
+
+    Bokeh runs the open sessions' patches on the loop's executor.  Builds that waited for
+    the build lock on executor threads held them all, so a patch waited for every queued
+    build (``app.serving``, :func:`_build_gate`).
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    serving.install()
+    ctx = _context(tmp_path)
+
+    async def main():
+        loop = asyncio.get_running_loop()
+        loop.set_default_executor(ThreadPoolExecutor(2))
+        ctx._loop = loop
+
+        async def probe() -> float:
+            await asyncio.sleep(0.05)  # the builds are queued by now
+            return await loop.run_in_executor(None, time.monotonic)
+
+        sessions, answered = await asyncio.gather(
+            asyncio.gather(*(ctx.create_session_if_needed(f"s{i}") for i in range(5))), probe()
+        )
+        starts = sorted(float(s.document.title.split()[1]) for s in sessions)
+        return starts, answered
+
+    out: list = []
+    t = threading.Thread(target=lambda: out.append(asyncio.run(main())))
+    t.start()
+    t.join()
+    starts, answered = out[0]
+    # one build at a time (0.2 s each): the probe ran while the second build at the latest ran
+    assert answered < starts[2], (answered, starts)
+
+
+def test_switch_interval_setting(uninstalled):
+    assert serving.switch_interval({}) == 1.0
+    assert serving.switch_interval({"SEGCORE_EXPLORER_SWITCH_MS": " 2.5 "}) == 2.5
+    for bad in ("0", "nan", "inf", "-1", "1e3", "fast", "True"):
+        with pytest.raises(ValueError, match=r"SEGCORE_EXPLORER_SWITCH_MS must be .*\[0\.1, 100\]"):
+            serving.switch_interval({"SEGCORE_EXPLORER_SWITCH_MS": bad})
+    before = sys.getswitchinterval()
+    serving.install()
+    assert sys.getswitchinterval() == pytest.approx(0.001)
+    serving.uninstall()
+    assert sys.getswitchinterval() == before
