@@ -44,12 +44,11 @@ RUN python -m segcore.numerics.warm
 USER explorer
 EXPOSE 5006
 
-# Sized from benchmarks/bench_load.py (README, "Classroom load"): sessions are built off the
-# event loop (app/serving.py, installed by the --setup script), and /liveness answered within
-# 1.05 s at most (p95 0.41 s) while 8 sessions opened at once at load ≈ 14 on 2 cores (27 s
-# before), and within 5.5 s at most in the full 30-session run at load ≈ 10; the timeout of
-# 10 s covers that, the --warm start took 35 s at load ≈ 20, and three misses in a row mean a
-# dead loop.
+# Sized from benchmarks/bench_load.py (README, "Classroom load"): /liveness answered within
+# 19 ms at most (p95 7 ms) while 30 sessions opened within 10 s on a quiet 2-core machine,
+# and within 0.42 s during 100 open/close cycles; on a machine loaded by other jobs (load
+# ≈ 10, an older server) it took up to 5.5 s. The timeout of 10 s covers that, the --warm
+# start took 35 s at load ≈ 20, and three misses in a row mean a dead loop.
 HEALTHCHECK --interval=30s --timeout=10s --start-period=90s --retries=3 \
     CMD ["python", "-c", "import sys, urllib.request; sys.exit(0 if urllib.request.urlopen('http://127.0.0.1:5006/liveness', timeout=9).status == 200 else 1)"]
 

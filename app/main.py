@@ -26,6 +26,7 @@ import contextlib
 import panel as pn
 
 from .pool import SESSIONS, env_int, get_pool, session_owner
+from .serving import switch_interval
 from .shell import Explorer
 from .tuning import install_paint_fix
 
@@ -46,6 +47,7 @@ def _admit() -> str | None:
     try:
         cap = env_int("SEGCORE_EXPLORER_MAX_SESSIONS")
         get_pool()  # validates SEGCORE_EXPLORER_WORKERS and SEGCORE_EXPLORER_JOB_SECONDS
+        switch_interval()  # validates SEGCORE_EXPLORER_SWITCH_MS (set by the setup script)
     except ValueError as exc:
         return f"## The explorer is misconfigured\n\n{exc}."
     key = session_owner()

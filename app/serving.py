@@ -32,6 +32,7 @@ thread.
 from __future__ import annotations
 
 import asyncio
+import logging
 import os
 import sys
 import threading
@@ -53,6 +54,8 @@ __all__ = [
     "release_on_destroy",
     "switch_interval",
 ]
+
+log = logging.getLogger(__name__)
 
 #: One session build at a time per server process (the code runner patches process globals).
 BUILD_LOCK = threading.RLock()
@@ -196,9 +199,13 @@ def install() -> None:
     """
     from bokeh.server.contexts import ApplicationContext
 
-    ms = switch_interval()
-    _PREVIOUS_SWITCH.setdefault("s", sys.getswitchinterval())
-    sys.setswitchinterval(ms / 1000)
+    try:
+        ms = switch_interval()
+    except ValueError as exc:  # every page of this process names the setting (app/main.py)
+        log.error("%s; keeping the switch interval %g ms", exc, 1000 * sys.getswitchinterval())
+    else:
+        _PREVIOUS_SWITCH.setdefault("s", sys.getswitchinterval())
+        sys.setswitchinterval(ms / 1000)
     if getattr(ApplicationContext, "_off_loop_sessions", False):
         return
     original = ApplicationContext._initialize_document_async

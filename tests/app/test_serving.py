@@ -152,3 +152,11 @@ def test_switch_interval_setting(uninstalled):
     assert sys.getswitchinterval() == pytest.approx(0.001)
     serving.uninstall()
     assert sys.getswitchinterval() == before
+
+
+def test_a_bad_switch_interval_is_logged_and_left(uninstalled, monkeypatch, caplog):
+    monkeypatch.setenv("SEGCORE_EXPLORER_SWITCH_MS", "nan")
+    before = sys.getswitchinterval()
+    serving.install()
+    assert sys.getswitchinterval() == before
+    assert "SEGCORE_EXPLORER_SWITCH_MS must be" in caplog.text
