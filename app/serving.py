@@ -14,7 +14,7 @@ Bokeh hands the initialization of any other kind of application to a worker thre
 explorer's sessions qualify: it delegates everything to the wrapped handler and runs its
 ``modify_document`` under one process-wide lock, so that at most one session is built at a
 time per process and the code runner's process-global patches never overlap.  The loop
-then only switches between threads (the GIL's switch interval, 5 ms) while a session is
+then only switches between threads (at the GIL's switch interval, 1 ms here) while a session is
 being built, and stays responsive.
 
 The same worker threads apply the open sessions' patches (Bokeh 3.10 runs document-locked
