@@ -12,17 +12,24 @@ Both apps are served in the same run (``panel serve``) and driven by headless ch
    the end is taken by a message posted from our callback, which runs once the frame's
    rendering is done).  The start of that frame is reported too ("frame").
 
+Every slider of every live scene (:data:`LIVE_SCENES`; the solver scenes start a background
+run on a change instead) is measured, in the order of the page's handles; the labels are read
+from the scenes themselves.  In each round a slider takes as many steps right as back left, so
+it ends where it began and the next slider of the page starts from the same state.  A step
+that redraws nothing (β while the profile is linear, a slider at the end of its range) is
+counted as "no redraw", not as a trial.
+
 Trials are 450 ms apart, longer than the scenes' drag interval, so every trial takes the full
-resolution path (the worst case).  The targets are measured in interleaved rounds so that the
-load of the shared machine hits all of them alike.  The goal is a scene median within 1.3× of
-the baseline median measured in the same run.  A second reference, the same one-curve app with
-the explorer's slider (no debounce before the watcher runs, :class:`app.scenes.base.
-PromptFloatSlider`), shows what the scenes cost beyond their slider ("ratio to prompt
-baseline").
+resolution path (the worst case).  The pages are measured in interleaved rounds so that the
+load of the shared machine hits all of them alike.  The goal: every slider's p95 within 1.3×
+of the baseline's p95 measured in the same run.  A second reference, the same one-curve app
+with the explorer's slider (no debounce before the watcher runs, :class:`app.tuning.
+PromptFloatSlider`), shows what the scenes cost beyond their slider.
 
 Usage::
 
-    python benchmarks/bench_browser.py [--trials 30] [--json results.json] [--only flux,graded]
+    python benchmarks/bench_browser.py [--trials 24] [--json results.json]
+        [--scenes flux,graded] [--sliders first]   # a subset
         [--compare DIR]   # DIR/app: an earlier version, measured in the same rounds
         [--ablate-prefetch]   # the same explorer without the neighbour prefetch
         [--ablate-paint-fix]  # the same explorer with BokehJS unpatched (tuning.PAINT_FIX_JS)
@@ -121,6 +128,41 @@ TRIAL_JS = """async ([index, key, quiet]) => {
 }"""
 
 
+#: The scenes whose sliders redraw live (the others start a background run on a change).
+LIVE_SCENES = ("flux", "homogeneous", "graded", "breaking", "cone")
+
+#: Run in a subprocess: the labels of each scene's sliders, in the order of their handles.
+ENUMERATE = """
+import json, sys
+import panel as pn
+from app.scenes import SCENES
+from app.shell import Explorer
+from app.tuning import LiveSlider
+kinds = (LiveSlider, pn.widgets.EditableFloatSlider, pn.widgets.EditableIntSlider,
+         pn.widgets.FloatSlider, pn.widgets.IntSlider)
+out = {}
+for spec in SCENES:
+    if spec.slug not in sys.argv[1:]:
+        continue
+    ex = Explorer()
+    scene = ex.ensure(spec.slug)
+    # an editable slider's own slider and text box are unnamed; one handle per named slider
+    found = pn.Column(*scene.sidebar()).select(lambda w: isinstance(w, kinds) and bool(w.name))
+    out[spec.slug] = [w.name for w in found]
+print(json.dumps(out))
+"""
+
+
+def slider_labels(slugs: list[str], root: Path = ROOT) -> dict[str, list[str]]:
+    """``{scene: [slider label, ...]}`` in the order of the page's slider handles."""
+    env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    out = subprocess.run(
+        [sys.executable, "-c", ENUMERATE, *slugs],
+        cwd=root, env=env, check=True, capture_output=True, text=True,
+    ).stdout  # fmt: skip
+    return json.loads(out.strip().splitlines()[-1])
+
+
 def serve(
     target: str, port: int, root: Path = ROOT, extra_env: dict[str, str] | None = None
 ) -> subprocess.Popen[bytes]:
@@ -161,29 +203,100 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def measure(page: Any, url: str, index: int, trials: int, gap_ms: int) -> list[dict[str, float]]:
+def open_page(page: Any, url: str) -> None:
+    """Load ``url`` and wait until its Bokeh document has settled."""
     page.goto(url, wait_until="networkidle")
     page.wait_for_function("() => window.Bokeh && window.Bokeh.documents.length > 0")
     page.wait_for_timeout(1500)
-    out = []
+
+
+def measure(page: Any, index: int, trials: int, gap_ms: int) -> tuple[list[dict[str, float]], int]:
+    """``trials`` steps of handle ``index`` (half right, then as many left: the slider ends
+    where it began, so the next slider of the page is measured from the same state); the
+    trials and how many steps redrew nothing (at the end of the range, say)."""
+    out, silent = [], 0
     for i in range(trials):
-        key = "ArrowRight" if (i // 10) % 2 == 0 else "ArrowLeft"
+        key = "ArrowRight" if i < (trials + 1) // 2 else "ArrowLeft"
         r = page.evaluate(TRIAL_JS, [index, key, 150])
-        if r is not None:
+        if r is None:
+            silent += 1
+        else:
             out.append({k: float(v) for k, v in r.items()})
         page.wait_for_timeout(gap_ms)
-    return out
+    return out, silent
+
+
+#: One page of the benchmark: (label prefix, URL, [(slider label, handle index), ...]).
+Page = tuple[str, str, list[tuple[str, int]]]
+
+
+def _summary(a: list[dict[str, float]], silent: int, base: dict[str, float]) -> dict[str, float]:
+    lat = np.asarray([r["latency"] for r in a]) if a else np.asarray([np.nan])
+    med, p95 = float(np.median(lat)), float(np.percentile(lat, 95))
+    return {
+        "median_ms": med,
+        "p90_ms": float(np.percentile(lat, 90)),
+        "p95_ms": p95,
+        "n": len(a),
+        "silent": silent,
+        "ratio_to_baseline": med / base["median"],
+        "p95_ratio_to_baseline": p95 / base["p95"],
+        "ratio_to_prompt_baseline": med / base["prompt"],
+        # where the time goes: key press → first source change (widget, websocket, server
+        # update, message), first → last change (the message's models applied), last change →
+        # frame (the redraw) → rendered
+        **{
+            f"{k}_ms": float(np.median([r[k] for r in a])) if a else float("nan")
+            for k in ("first_change", "last_change", "frame")
+        },
+        "changes": float(np.median([r["changes"] for r in a])) if a else float("nan"),
+    }
+
+
+def _pages(args: argparse.Namespace, pa: int) -> list[Page]:
+    """The explorer's pages to measure: every slider of every chosen scene."""
+    slugs = [s.strip() for s in args.scenes.split(",") if s.strip()]
+    labels = slider_labels(slugs)
+    pages = []
+    for slug in slugs:
+        sliders = [(lab, i) for i, lab in enumerate(labels.get(slug, []))]
+        if args.sliders == "first":
+            sliders = sliders[:1]
+        if sliders:
+            pages.append((slug, f"http://127.0.0.1:{pa}/app?scene={slug}", sliders))
+    return pages
+
+
+def _table(results: dict[str, dict[str, float]]) -> str:
+    rows = [
+        "| app | slider | median (ms) | p95 (ms) | trials | no redraw | median / baseline "
+        "| p95 / baseline p95 | p95 goal (≤ 1.3×) | first change (ms) | last change (ms) "
+        "| frame starts (ms) | source changes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for label, r in results.items():
+        app, _, slider = label.partition(" · ")
+        met = "yes" if r["p95_ratio_to_baseline"] <= 1.3 else "**no**"
+        rows.append(
+            f"| {app} | {slider} | {r['median_ms']:.0f} | {r['p95_ms']:.0f} | {r['n']} "
+            f"| {r['silent']} | {r['ratio_to_baseline']:.2f} | {r['p95_ratio_to_baseline']:.2f} "
+            f"| {met} | {r['first_change_ms']:.0f} | {r['last_change_ms']:.0f} "
+            f"| {r['frame_ms']:.0f} | {r['changes']:.0f} |"
+        )
+    return "\n".join(rows)
 
 
 def main(argv: list[str] | None = None) -> None:
     from playwright.sync_api import sync_playwright
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--trials", type=int, default=30)
+    ap.add_argument("--trials", type=int, default=24, help="steps per slider (all rounds)")
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument(
-        "--only", default="", help="comma-separated subset of baseline,flux,homogeneous,graded"
-    )
+        "--scenes", default=",".join(LIVE_SCENES),
+        help=f"comma-separated scene slugs (default: the live ones, {','.join(LIVE_SCENES)})",
+    )  # fmt: skip
+    ap.add_argument("--sliders", choices=("all", "first"), default="all")
     ap.add_argument(
         "--compare",
         type=Path,
@@ -208,92 +321,72 @@ def main(argv: list[str] | None = None) -> None:
     tmp = Path(tempfile.mkdtemp())
     (tmp / "baseline.py").write_text(BASELINE)
     (tmp / "baseline_prompt.py").write_text(BASELINE_PROMPT)
-    pb, pa = free_port(), free_port()
+    pb, pa, pp = free_port(), free_port(), free_port()
     procs = [serve(str(tmp / "baseline.py"), pb), serve("app", pa)]
-    pp = free_port()
     procs.append(serve(str(tmp / "baseline_prompt.py"), pp))
-    # (label, url, slider handle index in the sidebar)
-    targets = [
-        ("baseline (one slider, one curve)", f"http://127.0.0.1:{pb}/baseline", 0),
-        ("baseline, prompt slider", f"http://127.0.0.1:{pp}/baseline_prompt", 0),
-        ("flux (γ)", f"http://127.0.0.1:{pa}/app?scene=flux", 0),
-        ("homogeneous (φ₀)", f"http://127.0.0.1:{pa}/app?scene=homogeneous", 1),
-        ("graded (ψ_A)", f"http://127.0.0.1:{pa}/app?scene=graded", 1),
+    pages: list[Page] = [
+        ("baseline (one slider, one curve)", f"http://127.0.0.1:{pb}/baseline", [("k", 0)]),
+        ("baseline, prompt slider", f"http://127.0.0.1:{pp}/baseline_prompt", [("k", 0)]),
     ]
-    if args.only:
-        keep = {k.strip() for k in args.only.split(",")} | {"baseline", "baseline,"}
-        targets = [t for t in targets if t[0].split()[0] in keep]
-    scenes = targets[2:]  # (label, url, handle) of the explorer's scenes
+    scenes = _pages(args, pa)
+    pages += scenes
 
     def variant(prefix: str, keep: Any, **serve_kw: Any) -> None:
         """Serve another explorer and measure ``keep``-selected scenes in the same rounds."""
         port = free_port()
         procs.append(serve("app", port, **serve_kw))
-        targets.extend(
-            (f"{prefix}: {label}", url.replace(f":{pa}/", f":{port}/"), idx)
-            for label, url, idx in scenes
-            if keep(label)
+        pages.extend(
+            (f"{prefix}: {slug}", url.replace(f":{pa}/", f":{port}/"), sl)
+            for slug, url, sl in scenes
+            if keep(slug)
         )
 
     if args.compare is not None:
-        variant("before", lambda label: True, root=args.compare.resolve())
+        variant("before", lambda slug: True, root=args.compare.resolve())
     if args.ablate_prefetch:  # the flux scene has no prefetch
-        variant(
-            "no prefetch",
-            lambda label: not label.startswith("flux"),
-            extra_env={"SEGCORE_EXPLORER_PREFETCH": "0"},
-        )
+        variant("no prefetch", lambda slug: slug != "flux",
+                extra_env={"SEGCORE_EXPLORER_PREFETCH": "0"})  # fmt: skip
     if args.ablate_paint_fix:
-        variant("no paint fix", lambda label: True, extra_env={"SEGCORE_EXPLORER_PAINT_FIX": "0"})
-    results: dict[str, dict[str, float]] = {}
+        variant("no paint fix", lambda slug: True, extra_env={"SEGCORE_EXPLORER_PAINT_FIX": "0"})
+    load = [os.getloadavg()[0]]
+    samples: dict[str, list[dict[str, float]]] = {}
+    silent: dict[str, int] = {}
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
             page = browser.new_page(viewport={"width": 1400, "height": 1000})
-            # interleave the targets round by round so that machine load hits all of them alike
-            samples: dict[str, list[dict[str, float]]] = {t[0]: [] for t in targets}
+            # interleave the pages round by round so that machine load hits all of them alike;
+            # in each round every slider of a page takes an even number of steps (right, then
+            # back left), so each slider starts from the page's initial state
             rounds = 3
+            per_round = max(2, 2 * round(args.trials / rounds / 2))
             for _ in range(rounds):
-                for label, url, idx in targets:
-                    samples[label] += measure(page, url, idx, max(args.trials // rounds, 3), 450)
+                for prefix, url, sliders in pages:
+                    open_page(page, url)
+                    for name, idx in sliders:
+                        label = f"{prefix} · {name}"
+                        got, quiet = measure(page, idx, per_round, 450)
+                        samples.setdefault(label, []).extend(got)
+                        silent[label] = silent.get(label, 0) + quiet
+                load.append(os.getloadavg()[0])
             browser.close()
-        base = float(np.median([r["latency"] for r in samples[targets[0][0]]]))
-        prompt = float(np.median([r["latency"] for r in samples[targets[1][0]]]))
-        for label, _, _ in targets:
-            a = np.asarray([r["latency"] for r in samples[label]])
-            results[label] = {
-                "median_ms": float(np.median(a)),
-                "p90_ms": float(np.percentile(a, 90)),
-                "n": int(a.size),
-                "ratio_to_baseline": float(np.median(a)) / base,
-                "ratio_to_prompt_baseline": float(np.median(a)) / prompt,
-                # where the time goes: key press → first source change (widget, websocket,
-                # server update, message), first → last change (the message's models applied),
-                # last change → frame (the redraw) → rendered
-                "first_change_ms": float(np.median([r["first_change"] for r in samples[label]])),
-                "last_change_ms": float(np.median([r["last_change"] for r in samples[label]])),
-                "frame_ms": float(np.median([r["frame"] for r in samples[label]])),
-                "changes": float(np.median([r["changes"] for r in samples[label]])),
-            }
     finally:
         for pr in procs:
             pr.terminate()
             pr.wait(timeout=20)
-    print("\n### Browser slider-to-redraw latency (goal: within 1.3× of the baseline, same run)\n")
-    print(
-        "| app | median (ms) | p90 (ms) | trials | ratio to baseline | ratio to prompt baseline "
-        "| first change (ms) | last change (ms) | frame starts (ms) | source changes |"
-    )
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    for label, r in results.items():
-        print(
-            f"| {label} | {r['median_ms']:.0f} | {r['p90_ms']:.0f} | {r['n']} "
-            f"| {r['ratio_to_baseline']:.2f} | {r['ratio_to_prompt_baseline']:.2f} "
-            f"| {r['first_change_ms']:.0f} "
-            f"| {r['last_change_ms']:.0f} | {r['frame_ms']:.0f} | {r['changes']:.0f} |"
-        )
+    b = [r["latency"] for r in samples[f"{pages[0][0]} · k"]]
+    base = {
+        "median": float(np.median(b)),
+        "p95": float(np.percentile(b, 95)),
+        "prompt": float(np.median([r["latency"] for r in samples[f"{pages[1][0]} · k"]])),
+    }
+    results = {label: _summary(a, silent[label], base) for label, a in samples.items()}
+    print("\n### Browser slider-to-redraw latency: every slider, p95 against the baseline's p95\n")
+    print(f"load average (1 min) over the rounds: {', '.join(f'{x:.2f}' for x in load)}\n")
+    print(_table(results))
     if args.json:
-        args.json.write_text(json.dumps(results, indent=1))
+        args.json.write_text(json.dumps({"load": load, "baseline": base, "results": results},
+                                        indent=1))  # fmt: skip
 
 
 if __name__ == "__main__":
