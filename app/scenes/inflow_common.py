@@ -4,13 +4,14 @@ Both scenes show the same pair of solution plots — the (ξ, ψ) characteristic
 (figs 7 and 10 of part 2) and the physical (x, z) concentration field for the chosen velocity
 profile (fig. 13, via the inverse of the map (4.2)) — next to a problem-specific parameter
 diagram and a problem-specific curve.  The solutions, their plotted lines and their rasters
-are memoised in bounded LRU caches keyed by rounded parameters.
+are memoised in bounded LRU caches keyed by rounded parameters (:mod:`.inflow_cache`); the
+figure helpers are in :mod:`.inflow_figures`, the CSV downloads and pins in
+:mod:`.inflow_export`, the arrow-key prefetch in :mod:`.inflow_prefetch`.  Their public names
+are importable from here as well.
 """
 
 from __future__ import annotations
 
-import os
-from functools import lru_cache, partial
 from typing import Any, ClassVar
 
 import numpy as np
@@ -21,7 +22,6 @@ from bokeh.models import ColumnDataSource
 from segcore.params import PARAMETERS
 from segcore.solution import Solution
 
-from .. import plots
 from ..controls import profile_spec
 from ..figures import (
     FieldLayer,
@@ -33,187 +33,61 @@ from ..figures import (
     figure_grid,
     legend_above,
     live,
-    make_figure,
     set_data,
 )
-from ..theme import fmt
 from .base import Scene, pin_buttons, profile_sliders, selector, slider
-from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, rounded
+from .cache import cached_profile, rounded
 from .drag import DragRefine
+from .inflow_cache import (
+    CHAR_POINTS,
+    FEATURE_POINTS,
+    LINE_TOLERANCE,
+    SOLVERS,
+    XI_FRAME,
+    XI_HEADROOM,
+    XI_KEEP,
+    _copy,
+    cached_characteristics,
+    cached_solution,
+    cached_xi_plot,
+    cached_xz_plot,
+)
 from .inflow_diffusion import DiffusionLayer
+from .inflow_export import InflowExport
+from .inflow_figures import (
+    REGION_COLOURS,
+    curve_figure,
+    diagram_figure,
+    mark_paper_cases,
+    shade_regions,
+    solution_figure,
+)
+from .inflow_prefetch import PREFETCH, PREFETCH_DELAY_MS, InflowPrefetch
 
-__all__ = ["InflowScene", "cached_solution", "cached_xi_plot", "cached_xz_plot", "SOLVERS"]
-
-
-#: Nodes kept per drawn characteristic (graded inflow gives up to 400): about one per 6 px
-#: of a 600 px plot, each an exact node of the curve.
-CHAR_POINTS = 96
-#: Nodes kept per drawn shock, semi-shock or fan edge (graded inflow integrates up to ~650):
-#: exact nodes of the curve, a few px apart on a 600 px plot.
-FEATURE_POINTS = 160
-#: Largest distance of a dropped node from the drawn chord, as a fraction of each axis span
-#: (:func:`app.plots.simplify_lines`): a third of a pixel on a 1000 px plot.  Straight
-#: (ξ, ψ) characteristics keep their two ends; a graded (ξ, ψ) diagram goes from ~5600 to
-#: ~160 nodes, its (x, z) plot from ~7600 to ~800, each an exact node of its curve.
-LINE_TOLERANCE = 1.0 / 3000.0
-
-
-#: Milliseconds after a full-resolution update at which the neighbouring slider steps are
-#: precomputed into the caches (one neighbour per event-loop turn).
-PREFETCH_DELAY_MS = 60
-#: ``SEGCORE_EXPLORER_PREFETCH=0`` switches the prefetch off (for A/B measurements).
-PREFETCH = os.environ.get("SEGCORE_EXPLORER_PREFETCH", "1") != "0"
-
-#: The drawn ξ window is the solution's own domain end times this (room to move) …
-XI_HEADROOM = 1.15
-#: … and is kept while that end stays between this fraction of it and the window's end.
-XI_KEEP = 0.7
-#: After a preset or a change of structure the window is refitted to the domain end times
-#: this: the figure is framed as in the paper (the solution fills the ξ axis).
-XI_FRAME = 1.04
-
-
-def _solve_homogeneous(x: float, Sr: float, flux: Any, xi_end: float | None = None) -> Solution:
-    from segcore.inflow.homogeneous import homogeneous
-
-    return homogeneous(x, Sr, flux=flux, xi_end=xi_end)
+__all__ = [
+    "InflowScene",
+    "cached_solution",
+    "cached_xi_plot",
+    "cached_xz_plot",
+    "SOLVERS",
+    "CHAR_POINTS",
+    "FEATURE_POINTS",
+    "LINE_TOLERANCE",
+    "PREFETCH",
+    "PREFETCH_DELAY_MS",
+    "REGION_COLOURS",
+    "XI_FRAME",
+    "XI_HEADROOM",
+    "XI_KEEP",
+    "cached_characteristics",
+    "curve_figure",
+    "diagram_figure",
+    "mark_paper_cases",
+    "shade_regions",
+]
 
 
-def _solve_graded(x: float, Sr: float, flux: Any, xi_end: float | None = None) -> Solution:
-    from segcore.inflow.graded import graded
-
-    return graded(x, Sr, flux=flux, xi_end=xi_end)
-
-
-#: problem name → solver(x, Sr, flux, xi_end) (x is φ₀ or ψ_A).
-SOLVERS = {"homogeneous": _solve_homogeneous, "graded": _solve_graded}
-
-
-@lru_cache(maxsize=MAXSIZE)
-def cached_solution(
-    problem: str, x: float, Sr: float, family: str, gamma: float, xi_end: float | None = None
-) -> Solution:
-    """The exact solution of ``problem`` (memoised; parameters already rounded).
-
-    ``xi_end`` extends the domain to the drawn ξ window (``None``: the solution's own).
-    """
-    return SOLVERS[problem](x, Sr, cached_flux(family, gamma), xi_end)
-
-
-@lru_cache(maxsize=MAXSIZE)
-def cached_characteristics(
-    problem: str, x: float, Sr: float, family: str, gamma: float, xi_end: float | None, n: int
-) -> tuple[Any, ...]:
-    """The solution's family of about ``n`` characteristics (Feature objects)."""
-    sol = cached_solution(problem, x, Sr, family, gamma, xi_end)
-    return tuple(sol.characteristics(n)) if n > 0 else ()
-
-
-@lru_cache(maxsize=MAXSIZE)
-def cached_xi_plot(
-    problem: str, x: float, Sr: float, family: str, gamma: float, xi_end: float | None, n: int
-) -> dict[str, Any]:
-    """Lines, points and a coarse raster of the (ξ, ψ) diagram."""
-    sol = cached_solution(problem, x, Sr, family, gamma, xi_end)
-    lines = plots.feature_lines(sol, max_points=FEATURE_POINTS)
-    chars = cached_characteristics(problem, x, Sr, family, gamma, xi_end, n)
-    lines["characteristic"] = plots.lines_of(chars, None, max_points=CHAR_POINTS)
-    return {
-        "lines": _simplified(lines, sol, xi_end),
-        "points": plots.point_labels(sol),
-        "raster": plots.field_raster(sol, None, 240, 120),
-    }
-
-
-@lru_cache(maxsize=48)
-def cached_xz_plot(
-    problem: str,
-    x: float,
-    Sr: float,
-    family: str,
-    gamma: float,
-    xi_end: float | None,
-    n: int,
-    spec: str,
-    nx: int,
-    nz: int,
-) -> dict[str, Any]:
-    """Lines, points, raster and iso-lines of the physical (x, z) plot."""
-    sol = cached_solution(problem, x, Sr, family, gamma, xi_end)
-    prof = cached_profile(spec)
-    draw = cached_drawing_profile(spec)  # tabulated inverse of (4.2) for the curves
-    lines = plots.feature_lines(sol, draw, max_points=FEATURE_POINTS)
-    chars = cached_characteristics(problem, x, Sr, family, gamma, xi_end, n)
-    lines["characteristic"] = plots.lines_of(chars, draw, max_points=CHAR_POINTS)
-    raster = plots.field_raster(sol, prof, nx, nz)
-    img = raster["image"][0]
-    # iso-lines from every other raster node: smooth enough, four times cheaper; drawn by
-    # the figure's merged line layer (packed with the features: no frames of their own)
-    lines["iso-line"] = (
-        plots.contour_lines(raster["xs"][::2], raster["zs"][::2], img[::2, ::2])
-        if np.ptp(img) > 0
-        else plots.empty_lines()
-    )
-    return {
-        "lines": _simplified(lines, sol, xi_end),
-        "points": plots.point_labels(sol, prof),
-        "raster": raster,
-    }
-
-
-def _simplified(lines: dict[str, Any], sol: Solution, xi_end: float | None) -> dict[str, Any]:
-    """The drawn lines within :data:`LINE_TOLERANCE` of the plot's axis spans (ψ, z ∈ [0, 1])."""
-    span = float(xi_end if xi_end is not None else sol.domain[1] - sol.domain[0])
-    return plots.simplify_lines(lines, LINE_TOLERANCE * span, LINE_TOLERANCE)
-
-
-#: ψ and z axes: the unit interval and a margin for the points on the walls.
-_UNIT_RANGE = (-0.03, 1.03)
-
-
-def _solution_figure(title: str, xlabel: str, ylabel: str) -> Any:
-    """A solution plot: ψ or z over the unit interval, ξ or x over the window (set later)."""
-    return make_figure(title, xlabel, ylabel, x_range=(0.0, 1.0), y_range=_UNIT_RANGE)
-
-
-#: Fill colours of the three regions of a parameter diagram (figs 8 and 11 of part 2).
-REGION_COLOURS = ("#fde9d2", "#f6c08a", "#e38b4a")
-
-
-def diagram_figure(title: str, ylabel: str) -> Any:
-    """A parameter diagram over γ ∈ [0, 1] and an inflow parameter ∈ [0, 1]; a tap picks."""
-    return make_figure(
-        title,
-        r"$$\gamma$$ (flux asymmetry, dimensionless)",
-        ylabel,
-        tools="tap,pan,wheel_zoom,reset,save",
-        x_range=(-0.01, 1.01),
-        y_range=(-0.01, 1.01),
-    )
-
-
-def shade_regions(fig: Any, source: ColumnDataSource, bands: Any) -> None:
-    """Fill the regions of a parameter diagram: ``bands`` holds (bottom, top, label) columns."""
-    for (bottom, top, label), colour in zip(bands, REGION_COLOURS, strict=True):
-        fig.varea("gamma", bottom, top, source=source, fill_color=colour, legend_label=label)
-
-
-def mark_paper_cases(fig: Any, x: list[float], y: list[float], label: str) -> None:
-    """Black crosses at the parameters of the paper's figures of the solutions."""
-    fig.scatter(x, y, marker="x", size=12, line_width=2.5, color="#111111", legend_label=label)
-
-
-def curve_figure(title: str, xlabel: str, ylabel: str, **kwargs: Any) -> Any:
-    """A curve against γ or the inflow parameter ∈ [0, 1]; its y axis is fitted later."""
-    return make_figure(title, xlabel, ylabel, x_range=(-0.02, 1.02), y_range=(0.0, 1.0), **kwargs)
-
-
-def _copy(d: dict[str, Any]) -> dict[str, Any]:
-    """Shallow copies of the columns, so cached values are never aliased by a source."""
-    return {k: (list(v) if isinstance(v, list) else v) for k, v in d.items()}
-
-
-class InflowScene(DragRefine, Scene):
+class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
     """Common base of the homogeneous and normally graded scenes."""
 
     problem: ClassVar[str] = ""
@@ -306,7 +180,7 @@ class InflowScene(DragRefine, Scene):
     def _build(self) -> None:
         self._build_extra()
         # ψ and z span [0, 1]; the ξ axis is the steady window of :meth:`_window`
-        fxi = _solution_figure(
+        fxi = solution_figure(
             r"$$(\xi, \psi)$$: characteristics, shocks, fans",
             r"$$\xi$$ (downstream, dimensionless)",
             r"$$\psi$$ (streamfunction, dimensionless)",
@@ -316,7 +190,7 @@ class InflowScene(DragRefine, Scene):
         kinds = ("shock", "semi-shock", "fan-edge", "characteristic", "boundary")
         self.feat_xi = MergedFeatureLayer(fxi, kinds=kinds)
         self.pts_xi = PointLayer(fxi)
-        fxz = _solution_figure(
+        fxz = solution_figure(
             r"Physical $$(x, z)$$: concentration $$\phi$$",
             r"$$x$$ (downstream, dimensionless)",
             r"$$z$$ (height, dimensionless)",
@@ -355,41 +229,6 @@ class InflowScene(DragRefine, Scene):
 
     def extra_downloads(self) -> list[Any]:
         return []
-
-    # -- pins (compare states) -------------------------------------------------------------
-    #: the kinds of lines that a pin keeps (the structure; not the characteristics)
-    PIN_KINDS = ("shock", "semi-shock", "fan-edge")
-
-    def pin_label(self) -> str:
-        """The parameters of the current state, as a pin's label."""
-        c = self.controls
-        sym = {"phi0": "φ₀", "psiA": "ψ_A"}.get(self.inflow_param, self.inflow_param)
-        return (
-            f"γ = {fmt(c.gamma, 3)}, {sym} = {fmt(getattr(c, self.inflow_param), 3)}, "
-            f"S_r = {fmt(c.Sr, 3)}"
-        )
-
-    def pin(self) -> None:
-        """Keep the current structure lines (both plots) and the scene's curve, labelled."""
-        label = self.pin_label()
-        for layer, feat in ((self.pins_xi, self.feat_xi), (self.pins_xz, self.feat_xz)):
-            lines = feat.lines_by_kind()
-            xs = [x for k in self.PIN_KINDS for x in lines[k]["xs"]]
-            ys = [y for k in self.PIN_KINDS for y in lines[k]["ys"]]
-            names = [n for k in self.PIN_KINDS for n in lines[k]["name"]]
-            layer.add(label, xs, ys, names)
-        self.pin_extra(label)
-
-    def pin_extra(self, label: str) -> None:
-        """Pin the scene's own curve (ξ_F, ξ_C/ξ_B)."""
-
-    def clear_pins(self) -> None:
-        """Remove every pin of every figure."""
-        for layer in self.pin_layers():
-            layer.clear()
-
-    def pin_layers(self) -> list[PinLayer]:
-        return [self.pins_xi, self.pins_xz]
 
     # -- updates -------------------------------------------------------------------------
     def update(self, changed: set[str]) -> None:
@@ -448,66 +287,6 @@ class InflowScene(DragRefine, Scene):
             return
         self.diffusion_result = self.diffusion.update(key, Dr, spec, rounded(self.station), full)
 
-    # -- prefetch ------------------------------------------------------------------------
-    #: key position of each slider that the prefetch follows
-    _KEY_INDEX: ClassVar[dict[str, int]] = {"Sr": 2, "gamma": 4}
-
-    def _schedule_prefetch(self, changed: set[str], full: bool) -> None:
-        """After a one-slider step, precompute the next step either way into the caches.
-
-        A teacher stepping a slider with the arrow keys then gets each step from the
-        caches (the solution, lines and rasters of both plots; ~1–2 ms instead of ~9–14 ms
-        on the server).  Only the visible scene prefetches, only after a full-resolution
-        update (not during a mouse drag, whose updates come faster than the delay), at most
-        two neighbours, each in its own event-loop turn, and a newer update cancels it.
-        """
-        self._prefetch_token = token = object()
-        doc = pn.state.curdoc
-        if not (PREFETCH and full and doc is not None and doc.session_context is not None):
-            return
-        names = [n for n in (self.inflow_param, *self._KEY_INDEX) if n in changed]
-        if len(names) != 1:
-            return
-        name = names[0]
-        value = float(getattr(self.controls, name))
-        step = float(self.controls.param[name].step or 0.0)
-        prev = self._prefetch_prev.get(name, value)
-        self._prefetch_prev = {name: value}
-        if step <= 0.0:
-            return
-        ahead = step if value >= prev else -step
-        queue = [(name, value + ahead), (name, value - ahead)]
-        doc.add_timeout_callback(partial(self._prefetch, token, doc, queue), PREFETCH_DELAY_MS)
-
-    def _prefetch(self, token: object, doc: Any, queue: list[tuple[str, float]]) -> None:
-        """Timeout callback: warm the caches for one queued neighbour, then the next."""
-        if token is not self._prefetch_token or not self.active or not queue:
-            return
-        name, value = queue.pop(0)
-        lo, hi = self.controls.param[name].softbounds or (None, None)
-        if (lo is None or value >= lo) and (hi is None or value <= hi):
-            try:
-                self._warm(name, value)
-            except ValueError:
-                pass  # out of the physical range: nothing to show, nothing to cache
-        if queue:
-            doc.add_timeout_callback(partial(self._prefetch, token, doc, queue), 1)
-
-    def _warm(self, name: str, value: float) -> None:
-        """Compute into the caches what an update to ``name = value`` would draw."""
-        key = list(self.key())
-        key[1 if name == self.inflow_param else self._KEY_INDEX[name]] = rounded(value)
-        W = self._xi_end
-        sol = cached_solution(*key, W)
-        end = float(sol.default_xi_end or sol.domain[1])
-        if W is None or not (XI_KEEP * W <= end <= W):
-            W = rounded(end * XI_HEADROOM)
-        c = self.controls
-        spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
-        n = int(self.n_characteristics)
-        cached_xi_plot(*key, W, n)
-        cached_xz_plot(*key, W, n, spec, int(self.raster_nx), int(self.raster_nz))
-
     def _raster_shape(self) -> tuple[int, int]:
         """Full resolution, or the fast path while a slider is being dragged.
 
@@ -534,53 +313,6 @@ class InflowScene(DragRefine, Scene):
         rows = self.values_rows(sol)
         table = "| quantity | value |\n|---|---|\n" + "\n".join(f"| {a} | {b} |" for a, b in rows)
         return f'#### Structure: {label}\n\n`structure = "{sol.structure}"`\n\n{table}'
-
-    # -- CSV -----------------------------------------------------------------------------
-    def _header(self) -> str:
-        c = self.controls
-        return (
-            f"{self.problem} inflow, {self.inflow_param} = {getattr(c, self.inflow_param)}, "
-            f"Sr = {c.Sr}, flux {c.family} gamma = {c.gamma}, profile "
-            f"{profile_spec(c.profile, c.alpha, c.beta)}"
-        )
-
-    def _csv_xi(self) -> str:
-        """The (ξ, ψ) curves at every node the solution has (the plot draws a subset)."""
-        cols: dict[str, list[Any]] = {"group": [], "curve": [], "name": [], "x": [], "y": []}
-        lines = plots.feature_lines(self.solution())
-        chars = cached_characteristics(*self.key(), self._xi_end, int(self.n_characteristics))
-        lines["characteristic"] = plots.lines_of(chars, None)
-        for kind, data in lines.items():
-            part = plots.multiline_to_columns(data, kind)
-            for k in cols:
-                cols[k].extend(part[k])
-        cols["xi"] = cols.pop("x")
-        cols["psi"] = cols.pop("y")
-        return plots.columns_to_csv(cols, header=self._header())
-
-    def _csv_xz(self) -> str:
-        d = dict(self.field_xz.source.data)
-        sol = self.solution()
-        prof = cached_profile(
-            profile_spec(
-                self.controls.profile, rounded(self.controls.alpha), rounded(self.controls.beta)
-            )
-        )
-        raster = plots.field_raster(sol, prof, int(self.raster_nx), int(self.raster_nz))
-        del d
-        return plots.columns_to_csv(plots.raster_to_columns(raster), header=self._header())
-
-    def _csv_points(self) -> str:
-        sol = self.solution()
-        c = self.controls
-        prof = cached_profile(profile_spec(c.profile, rounded(c.alpha), rounded(c.beta)))
-        names = sorted(sol.points)
-        xi = [float(sol.points[k][0]) for k in names]
-        psi = [float(sol.points[k][1]) for k in names]
-        z = [float(v) for v in prof.z_of_psi(np.asarray(psi))] if names else []
-        return plots.columns_to_csv(
-            {"point": names, "xi": xi, "psi": psi, "x": xi, "z": z}, header=self._header()
-        )
 
     # -- layout --------------------------------------------------------------------------
     def common_sidebar(self) -> list[Any]:

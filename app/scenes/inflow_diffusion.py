@@ -36,6 +36,7 @@ from segcore.numerics.reference import cell_mean, l1_error
 from .. import plots
 from ..theme import CURRENT
 from .cache import cached_drawing_profile, cached_flux
+from .inflow_cache import cached_solution
 
 __all__ = [
     "SCHEME",
@@ -161,8 +162,6 @@ def cached_station(
     ξ explicitly, so this is the march from the inflow).  Returns ``psi`` (cell centres),
     ``phi`` (D_r cell averages), ``phi_exact`` (exact D_r = 0 cell averages) and ``l1``.
     """
-    from .inflow_common import cached_solution
-
     d = cached_march(problem, x, Sr, family, gamma, Dr, xi_end, n)
     flux = cached_flux(family, gamma)
     k = int(np.searchsorted(d["xi"], station, side="right")) - 1
@@ -184,8 +183,6 @@ def cached_station(
 
 def _station_profile(problem: str, key: tuple[Any, ...], station: float) -> dict[str, Any]:
     """The exact D_r = 0 profile at ``station`` on :data:`FINE_POINTS` points of ψ."""
-    from .inflow_common import cached_solution
-
     sol = cached_solution(*key)
     psi = np.linspace(0.0, 1.0, FINE_POINTS)
     return {"psi": psi, "phi": sol.phi(np.full_like(psi, station), psi)}
