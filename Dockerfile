@@ -44,7 +44,7 @@ RUN python -m segcore.numerics.warm
 USER explorer
 EXPOSE 5006
 
-# Sized from benchmarks/bench_load.py (README, "Classroom load"): /liveness answered within
+# Sized from benchmarks/bench_load.py (docs/benchmarks.md, "Classroom load"): /liveness answered within
 # 19 ms at most (p95 7 ms) while 30 sessions opened within 10 s on a quiet 2-core machine,
 # and within 0.42 s during 100 open/close cycles; on a machine loaded by other jobs (load
 # ≈ 10, an older server) it took up to 5.5 s. The timeout of 10 s covers that, the --warm

@@ -1,4 +1,4 @@
-"""Screenshots of the explorer at three sizes, for the README (``static/screenshot-*.png``).
+"""Screenshots of the explorer at three sizes, for docs/explorer.md (``static/screenshot-*.png``).
 
 The explorer shows the exact solutions of Gajjar & Gray (2014), *J. Fluid Mech.* 757 and
 Gajjar *et al.* (2016), *J. Fluid Mech.* 794.  This script serves it with
