@@ -12,7 +12,20 @@ from typing import Any
 
 import panel as pn
 
-__all__ = ["Debounce"]
+__all__ = ["Debounce", "in_session"]
+
+
+def in_session(doc: Any, fn: Callable[..., Any], *args: Any) -> Any:
+    """``fn(*args)`` with ``doc`` as Panel's current document; its result.
+
+    A timeout or next-tick callback of a session runs outside Panel's handling of that
+    session's messages: with ``doc`` set, ``pn.io.hold()`` and Panel see the right session
+    (the changes then reach the browser in one message).
+    """
+    from panel.io.state import set_curdoc
+
+    with set_curdoc(doc):
+        return fn(*args)
 
 
 class Debounce:
@@ -42,13 +55,10 @@ class Debounce:
 
     def _on_timeout(self) -> None:
         """Timeout callback: ``action`` now, or later if a poke came meanwhile."""
-        from panel.io.state import set_curdoc
-
         doc = self._doc
         wait = self._due - time.monotonic()
         if wait > 0.005:  # the calls go on (a slider is still dragged)
             doc.add_timeout_callback(self._on_timeout, int(wait * 1e3) + 1)
             return
         self._doc = None
-        with set_curdoc(doc):
-            self.action()
+        in_session(doc, self.action)

@@ -122,9 +122,15 @@ class MergedFeatureLayer:
     """
 
     def __init__(
-        self, fig: figure, kinds: Sequence[str] = FEATURE_KINDS, legend: bool = True
+        self,
+        fig: figure,
+        kinds: Sequence[str] = FEATURE_KINDS,
+        legend: bool = True,
+        styles: Mapping[str, Mapping[str, Any]] | None = None,
     ) -> None:
         self.kinds = tuple(kinds)
+        #: line style of each kind: :data:`KIND_STYLE`, with ``styles`` replacing some kinds'
+        self.styles = {**KIND_STYLE, **(styles or {})}
         self.scale = 1.0
         self.source = ColumnDataSource(self._columns({}))
         # row 0 of ``xs`` holds every kind's line, x then y, packed; each row's [start, stop)
@@ -152,7 +158,7 @@ class MergedFeatureLayer:
             for kind in self.kinds:
                 if kind == "boundary":
                     continue
-                style = dict(KIND_STYLE.get(kind, {}))
+                style = dict(self.styles.get(kind, {}))
                 # one NaN point: nothing is drawn, but the legend shows the style
                 fig.line([np.nan], [np.nan], legend_label=KIND_LABEL.get(kind, kind), **style)
             if fig.legend:
@@ -183,7 +189,7 @@ class MergedFeatureLayer:
             data = lines.get(kind)
             if not data:
                 continue
-            st = KIND_STYLE.get(kind, {})
+            st = self.styles.get(kind, {})
             if not len(data.get("xs", [])):
                 continue
             # one NaN-separated entry per kind: one binary array per column on the wire

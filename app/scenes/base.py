@@ -30,7 +30,7 @@ import param
 from segcore.params import Param, Problem
 
 from ..controls import Controls
-from ..debounce import Debounce
+from ..debounce import Debounce, in_session
 from ..figures import caption, legends_outside, style_figures
 from ..params import APP_PARAMETERS
 from ..safe import escape_text
@@ -238,12 +238,9 @@ class Scene(pn.viewable.Viewer):
         return True
 
     def _deferred_refresh(self) -> None:
-        from panel.io.state import set_curdoc
-
         doc, self._refresh_doc = self._refresh_doc, None
         if self.active and self.stale:
-            with set_curdoc(doc):
-                self.refresh(self.stale)
+            in_session(doc, self.refresh, self.stale)
 
     def refresh(self, changed: Iterable[str] | None = None) -> bool:
         """Recompute and push new data; show an alert instead of raising on bad input.

@@ -9,6 +9,7 @@ recirculation-time curve of fig. 16, and a γ strip with the three structures (�
 from __future__ import annotations
 
 from collections import Counter
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -16,25 +17,34 @@ import panel as pn
 import param
 
 from segcore.params import PARAMETERS
-from segcore.waves.breaking import breaking_wave
-from segcore.waves.paths import default_x_start, entry_range, particle_path, recirculation_times
+from segcore.waves.paths import entry_range
 
 from ..controls import profile_spec
-from ..figures import _DASH, csv_download, figure_grid
+from ..debounce import in_session
+from ..figures import csv_download, figure_grid, set_data
 from ..params import scene_problem, widget_param
 from ..plots import columns_to_csv
-from ..theme import SPECIES_STYLE
 from .base import Scene, profile_sliders, slider
+from .breaking_data import (
+    cached_curve,
+    cached_field,
+    cached_lines,
+    cached_paths,
+    cached_wave,
+    default_heights,
+    warm_tasks,
+    wave_xlim,
+)
 from .breaking_figures import (
     FIG16_GAMMAS,
-    STRUCTURE_LABEL,
     BreakingFigures,
     entry_heights,
     fig16_curves,
     unfold,
 )
-from .cache import cached_flux, cached_profile, rounded
+from .cache import rounded
 from .drag import DragRefine
+from .inflow_common import PREFETCH, PREFETCH_DELAY_MS
 
 __all__ = ["FIG16_GAMMAS", "BreakingScene", "entry_heights", "fig16_curves", "unfold"]
 
@@ -56,28 +66,10 @@ _OWN = scene_problem("breaking")
 
 #: The parameters of figs 12, 13 and 16 of part 4 besides the flux (linear profile α = 0.5).
 _FIG12 = {"alpha": 0.5, "Hup": 0.9, "Hdown": 0.1, "Sr": 1.0, "profile": "linear"}
-
-
-def _arrow_at_middle(x: np.ndarray, z: np.ndarray) -> tuple[float, float, float, float] | None:
-    """(x0, z0, x1, z1) of an arrow halfway along a path (in arc length), pointing onwards.
-
-    The path is ordered in time (segcore's particle paths run from the start line back to
-    it); the arrow spans 2 % of the path's length, so its direction is well defined.
-    """
-    ok = np.isfinite(x) & np.isfinite(z)
-    x, z = x[ok], z[ok]
-    if x.size < 2:
-        return None
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(z)))])
-    if s[-1] <= 0.0:
-        return None
-    a, b = 0.5 * s[-1], 0.52 * s[-1]
-    return (
-        float(np.interp(a, s, x)),
-        float(np.interp(a, s, z)),
-        float(np.interp(b, s, x)),
-        float(np.interp(b, s, z)),
-    )
+#: The sliders that the neighbour prefetch follows (the scene's own: H_up, H_down).
+_PREFETCHED = ("gamma", "Sr", "alpha", "beta", "Hup", "Hdown")
+#: Raster φ(x, z) of the field: on release, and while a slider is dragged.
+FULL_SHAPE, DRAG_SHAPE = (240, 120), (120, 60)
 
 
 class BreakingScene(BreakingFigures, DragRefine, Scene):
@@ -111,47 +103,42 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
         },
     }
 
-    n_paths = 5
-    n_curve = 40
-
     def _build(self) -> None:
         self._build_figures()
         self.sol = None
-        #: what each output was last drawn from (an output is recomputed only if its key moved)
-        self._drawn: dict[str, Any] = {}
-        #: how many times each output was computed (field, lines, paths, curve, wave)
+        #: what each output was last drawn from (an output is redrawn only if its key moved)
+        self._last: dict[str, Any] = {}
+        #: how many times each output was drawn anew (field, lines, paths, curve, wave), from
+        #: the shared caches or computed
         self.compute_counts: Counter[str] = Counter()
+        self._prefetch_token: object = None
+        self._prefetch_prev: dict[str, float] = {}
         self._init_drag()
 
     # -- computation ---------------------------------------------------------------------
-    def _wave_key(self) -> tuple[Any, ...]:
+    def _wave_key(self, **moved: float) -> tuple[Any, ...]:
+        """The rounded key of the wave; ``moved`` replaces some values (the prefetch's)."""
         c = self.controls
+        v = {"gamma": c.gamma, "alpha": c.alpha, "beta": c.beta, "Sr": c.Sr,
+             "Hup": self.Hup, "Hdown": self.Hdown, **moved}  # fmt: skip
         return (
             c.family,
-            rounded(c.gamma),
-            profile_spec(c.profile, rounded(c.alpha), rounded(c.beta)),
-            rounded(self.Hup),
-            rounded(self.Hdown),
-            rounded(c.Sr),
-        )
-
-    def _wave(self):
-        c = self.controls
-        prof = cached_profile(profile_spec(c.profile, c.alpha, c.beta))
-        return breaking_wave(
-            flux=cached_flux(c.family, c.gamma),
-            profile=prof,
-            Hup=self.Hup,
-            Hdown=self.Hdown,
-            Sr=c.Sr,
+            rounded(v["gamma"]),
+            profile_spec(c.profile, rounded(v["alpha"]), rounded(v["beta"])),
+            rounded(v["Hup"]),
+            rounded(v["Hdown"]),
+            rounded(v["Sr"]),
         )
 
     def default_heights(self, sol, species: str) -> np.ndarray:
-        lo, hi = entry_range(sol, species)
-        return lo + (hi - lo) * np.linspace(0.1, 0.9, self.n_paths)
+        """The entry heights of the default paths (:func:`~.breaking_data.default_heights`)."""
+        return default_heights(sol, species)
+
+    def _paths_key(self) -> tuple[str, tuple[tuple[str, float], ...]]:
+        return self.species, tuple((s, float(z)) for s, z in self.launched)
 
     def update(self, changed: set[str]) -> None:
-        """Recompute only the outputs whose inputs moved.
+        """Redraw only the outputs whose inputs moved, from the shared caches.
 
         The wave and everything drawn from it (field, lines, points, characteristics, γ
         strip) depend on the wave key; the paths on the wave, the species and the launched
@@ -161,32 +148,38 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
         """
         drag = self._drag_update()  # schedules the full redraw for when the drag pauses
         wkey = self._wave_key()
-        if self.sol is None or self._drawn.get("wave") != wkey:
-            self.sol = self._wave()  # raises ValueError naming the parameter on bad input
+        sol = cached_wave(*wkey)  # raises ValueError naming the parameter on bad input
+        # a preset or a new structure frames the figures anew
+        reframe = self.reframe or (self.sol is not None and sol.structure != self.sol.structure)
+        self.sol = sol
+        if self._last.get("wave") != wkey:
             self.compute_counts["wave"] += 1
-            self._drawn = {"wave": wkey}
-            self._draw_lines()
-        shape = (120, 60) if drag else (240, 120)
-        if self._drawn.get("field") != shape:
-            self._draw_field(*shape)
-            self._drawn["field"] = shape
+            self._last = {"wave": wkey, "fig16": self._last.get("fig16")}  # fig. 16 is fixed
+            self._draw_lines(wkey, reframe)
+        shape = DRAG_SHAPE if drag else FULL_SHAPE
+        if self._last.get("field") != shape:
+            self.field.update(dict(cached_field(wkey, *shape)))
+            self._last["field"] = shape
+            self.compute_counts["field"] += 1
         self._update_diffusion(wkey, not drag)
-        pkey = (self.species, tuple((s, float(z)) for s, z in self.launched))
-        if self._drawn.get("paths") != pkey:
-            self._draw_paths()
-            self._drawn["paths"] = pkey
-        if self._drawn.get("fig16") != self.fig16:
+        pkey = self._paths_key()
+        if self._last.get("paths") != pkey:
+            self._draw_paths(wkey, pkey)
+            self._last["paths"] = pkey
+        if self._last.get("fig16") != self.fig16:
             self._draw_fig16()
-            self._drawn["fig16"] = self.fig16
-        if self._drawn.get("curve") != self.species:
+            self._fit_time(force=True)  # fig. 16's curves shown or hidden
+            self._last["fig16"] = self.fig16
+        if self._last.get("curve") != self.species:
             if drag:
                 self.fig_time.title.text = (
                     f"recirculation time of {self.species} particles  (fig. 16) — "
                     "redrawn when the slider is released"
                 )
             else:
-                self._draw_curve()
-                self._drawn["curve"] = self.species
+                self._draw_curve(wkey, reframe)
+                self._last["curve"] = self.species
+        self._schedule_prefetch(changed, not drag)
 
     def _update_diffusion(self, wkey: tuple[Any, ...], full: bool) -> None:
         """The D_r > 0 overlay (nothing computed or drawn at D_r = 0); coarser while dragging."""
@@ -199,109 +192,84 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
 
     def _refined(self, doc: Any) -> None:
         """The drag has paused: full-resolution field and the fig. 16 curve."""
-        from panel.io.state import set_curdoc
-
         self._last_update_time = 0.0  # the next update is not part of a drag
         if self.active:
-            with set_curdoc(doc):  # so that pn.io.hold() and Panel see this session
-                self.refresh({"refine"})
+            in_session(doc, self.refresh, {"refine"})
         else:  # hidden meanwhile: draw the full picture when the tab is shown again
             self.stale.add("refine")
 
+    # -- prefetch ------------------------------------------------------------------------
+    def _schedule_prefetch(self, changed: set[str], full: bool) -> None:
+        """After a one-slider step, compute the next step either way into the caches.
+
+        As in :meth:`.inflow_common.InflowScene._schedule_prefetch`: only in a server, after
+        a full-resolution update, the step ahead (in the direction of motion) first, one
+        short call per event-loop turn (:func:`~.breaking_data.warm_tasks`); a newer update
+        cancels it.
+        """
+        self._prefetch_token = token = object()
+        doc = pn.state.curdoc
+        if not (PREFETCH and full and doc is not None and doc.session_context is not None):
+            return
+        names = [n for n in _PREFETCHED if n in changed]
+        if len(names) != 1:
+            return
+        name = names[0]
+        owner = self if name in self.param else self.controls
+        value, step = float(getattr(owner, name)), float(owner.param[name].step or 0.0)
+        prev = self._prefetch_prev.get(name, value)
+        self._prefetch_prev = {name: value}
+        lo, hi = owner.param[name].get_soft_bounds()
+        tasks: list[tuple[Any, ...]] = []
+        for v in (value + step, value - step) if value >= prev else (value - step, value + step):
+            if step > 0.0 and (lo is None or v >= lo) and (hi is None or v <= hi):
+                tasks += warm_tasks(self._wave_key(**{name: v}), *self._paths_key(), FULL_SHAPE)
+        if tasks:
+            doc.add_timeout_callback(partial(self._prefetch, token, doc, tasks), PREFETCH_DELAY_MS)
+
+    def _prefetch(self, token: object, doc: Any, tasks: list[tuple[Any, ...]]) -> None:
+        """Timeout callback: one queued call into the caches, then the next."""
+        if token is not self._prefetch_token or not self.active or not tasks:
+            return
+        fn, key, *args = tasks.pop(0)
+        try:
+            fn(key, *args)
+        except ValueError:  # out of the physical range: nothing to show, nothing to cache
+            tasks = [t for t in tasks if t[1] != key]
+        if tasks:
+            doc.add_timeout_callback(partial(self._prefetch, token, doc, tasks), 1)
+
+    # -- drawing -------------------------------------------------------------------------
     def _xlim(self) -> tuple[float, float]:
         """The x extent of the drawn field (the lens and, for a lens-tail, its tail)."""
-        sol = self.sol
-        x0, x1 = sol.x_range(0.1)
-        if not np.isfinite(x0):
-            x0 = sol.frame.x_of_xi(sol.struct.xi_A) - 1.5 * sol.values["lens_length"]
-        return float(x0), float(x1)
+        return wave_xlim(self.sol)
 
-    def _draw_field(self, nx: int, nz: int) -> None:
-        sol = self.sol
-        x0, x1 = self._xlim()
-        x, z, phi = sol.raster(nx, nz, xlim=(x0, x1))
-        self.field.update({"image": [phi], "x": [x0], "y": [0.0], "dw": [x1 - x0], "dh": [1.0]})
-        self.compute_counts["field"] += 1
-
-    def _draw_lines(self) -> None:
-        sol = self.sol
-        fr = sol.frame
-        phys = sol.to_physical()
-        lines: dict[str, dict[str, list]] = {}
-        clines: dict[str, dict[str, list]] = {}
-        for ft_p, ft in zip(phys.features, sol.features, strict=True):
-            ok = np.isfinite(ft_p.xi)
-            d = lines.setdefault(ft.kind, {"xs": [], "ys": [], "name": []})
-            (
-                d["xs"].append(list(ft_p.xi[ok])),
-                d["ys"].append(list(ft_p.psi[ok])),
-                d["name"].append(ft.name),
-            )
-            c = clines.setdefault(ft.kind, {"xs": [], "ys": [], "name": []})
-            up = sol.branch.get(ft.name, False)
-            (
-                c["xs"].append(list(ft.xi[ok])),
-                c["ys"].append(list(unfold(sol, ft.psi[ok], up))),
-                c["name"].append(ft.name),
-            )
-        self.field_features.update(lines)
-        self.char_features.update(clines)
-        pts = {k: v for k, v in phys.points.items() if np.isfinite(v[0])}
-        self.points.update(
-            {
-                "x": [v[0] for v in pts.values()],
-                "y": [v[1] for v in pts.values()],
-                "label": list(pts),
-            },
-            xlim=self._xlim(),
-            ylim=(0.0, 1.0),
-        )
-        chars = sol.characteristics(24)
-        self.char_src.data = {
-            "xs": [list(c.xi) for c in chars],
-            "ys": [list(unfold(sol, c.psi, sol.branch.get(c.name, False))) for c in chars],
-        }
-        self.char_line.location = -fr.psi_R
-        if self.strip_marker.data["x"] != [self.controls.gamma]:
-            self.strip_marker.data = self._strip_columns()
-        v = sol.values
-        wl = v["wave_length"]
-        self.structure_label.object = (
-            f"**Structure:** {STRUCTURE_LABEL[sol.structure]} — lens length {v['lens_length']:.4g}, "
-            f"wave length {'∞' if not np.isfinite(wl) else f'{wl:.4g}'}, u_wave = {v['u_wave']:.4g}, "
-            f"z_R = {v['z_R']:.4g}"
-        )
+    def _draw_lines(self, wkey: tuple[Any, ...], reframe: bool) -> None:
+        d = cached_lines(wkey)
+        self.field_features.update(d["field"])
+        self.char_features.update(d["char"])
+        x0, x1, y0, y1 = d["char_extent"]
+        self.char_ranges[0].fit(x0, x1, force=reframe)
+        self.char_ranges[1].fit(y0, y1, force=reframe)
+        self.field_range.fit(*d["xlim"], force=reframe)
+        pts = {k: list(v) for k, v in d["points"].items()}  # never alias a cached list
+        self.points.update(pts, xlim=d["xlim"], ylim=(0.0, 1.0))
+        self.char_line.location = -d["psi_R"]
+        set_data(self.strip_marker, self._strip_columns())
+        self.set_text(self.structure_label, d["summary"])
         self.compute_counts["lines"] += 1
 
-    def _draw_paths(self) -> None:
-        sol = self.sol
-        items = [(self.species, float(z)) for z in self.default_heights(sol, self.species)]
-        items += [(s, float(z)) for s, z in self.launched]
-        xs, ys, sp, col, dash = [], [], [], [], []
-        arrows = {k: {"x0": [], "y0": [], "x1": [], "y1": []} for k in SPECIES_STYLE}
-        for s, z in items:
-            lo, hi = entry_range(sol, s)
-            if not lo < z < hi:
-                continue
-            p = particle_path(sol, s, z, n=60)
-            xs.append(list(p.x)), ys.append(list(p.z)), sp.append(s)
-            col.append(SPECIES_STYLE[s]["color"])
-            dash.append(list(_DASH[SPECIES_STYLE[s]["dash"]]))
-            head = _arrow_at_middle(np.asarray(p.x, float), np.asarray(p.z, float))
-            if head is not None:  # halfway along the path, in the direction of motion
-                for key, v in zip(("x0", "y0", "x1", "y1"), head, strict=True):
-                    arrows[s][key].append(v)
-        self.path_src.data = {"xs": xs, "ys": ys, "species": sp, "color": col, "dash": dash}
+    def _draw_paths(self, wkey: tuple[Any, ...], pkey: tuple[Any, ...]) -> None:
+        d = cached_paths(wkey, *pkey)
+        set_data(self.path_src, {k: list(v) for k, v in d["paths"].items()})
         for k, src in self.arrow_src.items():
-            src.data = arrows[k]
+            set_data(src, {c: list(v) for c, v in d["arrows"][k].items()})
         self.compute_counts["paths"] += 1
 
-    def _draw_curve(self) -> None:
-        sol = self.sol
-        zz = entry_heights(sol, self.species, self.n_curve)
-        t, ze = recirculation_times(sol, self.species, zz, default_x_start(sol, self.species), n=30)
-        self.time_src.data = {"z": zz, "t": t, "z_exit": ze}
+    def _draw_curve(self, wkey: tuple[Any, ...], reframe: bool) -> None:
+        set_data(self.time_src, cached_curve(wkey, self.species))
         self.fig_time.title.text = f"recirculation time of {self.species} particles  (fig. 16)"
+        self._fit_time(reframe)
         self.compute_counts["curve"] += 1
 
     def launch(self, z: float) -> None:
@@ -337,9 +305,9 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
 
     # -- export --------------------------------------------------------------------------
     def csv_field(self) -> str:
-        """The plotted φ(x, z) raster in long form."""
+        """The plotted φ(x, z) raster in long form (φ as computed; the plot gets its colours)."""
         d = self.field.source.data
-        img = np.asarray(d["image"][0], dtype=float)
+        img = np.asarray(self.field.values, dtype=float)
         nz, nx = img.shape
         x = d["x"][0] + d["dw"][0] * np.linspace(0.0, 1.0, nx)
         z = np.linspace(0.0, 1.0, nz)

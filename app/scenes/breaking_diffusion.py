@@ -80,9 +80,12 @@ def _t_max(sol: Any, chunks: int) -> float:
     return chunks * wave_time_scale(sol, x0, x1)
 
 
-@lru_cache(maxsize=16)
+@lru_cache(maxsize=64)
 def cached_wave(family: str, gamma: float, spec: str, Hup: float, Hdown: float, Sr: float):
-    """The exact D_r = 0 wave of part 4 §2 for the scene's rounded parameters."""
+    """The exact D_r = 0 wave of part 4 §2 for the scene's rounded parameters.
+
+    Shared by every session (a solution is immutable) and by everything the scene draws.
+    """
     return breaking_wave(flux=cached_flux(family, gamma), profile=cached_profile(spec),
                          Hup=Hup, Hdown=Hdown, Sr=Sr)  # fmt: skip
 

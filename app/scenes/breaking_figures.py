@@ -25,7 +25,15 @@ from segcore.waves.paths import (
     recirculation_times,
 )
 
-from ..figures import FeatureLayer, FieldLayer, PointLayer, make_figure, set_data
+from ..figures import (
+    FieldLayer,
+    FittedRange,
+    MergedFeatureLayer,
+    PointLayer,
+    live,
+    make_figure,
+    set_data,
+)
 from ..theme import ACCENT, GREY, INK, SPECIES_STYLE, fmt
 from .breaking_diffusion import WaveDiffusionLayer
 
@@ -103,12 +111,28 @@ def fig16_curves(species: str = "large") -> dict[float, dict[str, np.ndarray]]:
     return out
 
 
+#: The 24 characteristics of the (ξ, ψ) diagram: thin grey lines under the features.
+CHAR_STYLE = {"line_width": 0.8, "line_dash": "solid", "line_color": "#777777", "line_alpha": 1.0}
+#: Axes of the unit interval (z of the field, the structure strip) with a margin.
+_UNIT = (-0.02, 1.02)
+
+
+def _finite_span(*arrays: Any) -> tuple[float, float]:
+    """(min, max) of the finite values of ``arrays`` ((nan, nan) if there are none)."""
+    v = np.concatenate([np.asarray(a, dtype=float).ravel() for a in arrays])
+    v = v[np.isfinite(v)]
+    return (float(v.min()), float(v.max())) if v.size else (np.nan, np.nan)
+
+
 class BreakingFigures:
     """The figures of :class:`~.breaking.BreakingScene`, built once (a mixin).
 
-    The scene draws the current wave into them; this class shows or hides the reference
-    curves of fig. 16.  The scene provides ``controls`` (γ), ``fig16`` (show fig. 16) and
-    ``_on_tap`` (a tap on the field).
+    What a slider moves is drawn live (:func:`~app.figures.live`) over fixed axes that the
+    server fits to the data (:class:`~app.figures.FittedRange`); the feature lines of each
+    plot are one source (:class:`~app.figures.MergedFeatureLayer`).  The scene draws the
+    current wave into them; this class shows or hides the reference curves of fig. 16 and
+    fits the axes of the recirculation-time plots.  The scene provides ``controls`` (γ),
+    ``fig16`` (show fig. 16), ``reframe`` and ``_on_tap`` (a tap on the field).
     """
 
     def _build_figures(self) -> None:
@@ -136,16 +160,25 @@ class BreakingFigures:
             r"characteristics in $$(\xi, \psi)$$  (fig. 10)",
             r"$$\xi$$ (dimensionless)",
             r"$$-\psi$$ (lower), $$\psi - 2\psi_R$$ (upper) (dimensionless)",
+            x_range=(0.0, 1.0),
+            y_range=(0.0, 1.0),
         )
-        self.char_src = ColumnDataSource({"xs": [], "ys": []})
-        self.fig_char.multi_line(
-            "xs", "ys", source=self.char_src, line_color="#777777", line_width=0.8
-        )
-        self.char_features = FeatureLayer(self.fig_char, legend=False)
+        # the characteristics ("characteristic") first: drawn under the features
+        kinds = ("characteristic", "shock", "semi-shock", "fan-edge", "compression-edge")
+        self.char_features = MergedFeatureLayer(
+            self.fig_char, kinds=(*kinds, "boundary"), legend=False,
+            styles={"characteristic": CHAR_STYLE},
+        )  # fmt: skip
+        self.char_features.make_live()
         self.char_line = Span(
             location=0.0, dimension="width", line_dash="dotted", line_color="#444444"
         )
         self.fig_char.add_layout(self.char_line)
+        live(self.char_line)
+        self.char_ranges = (
+            FittedRange(self.fig_char.x_range, pad=0.02),
+            FittedRange(self.fig_char.y_range, pad=0.02),
+        )
 
     def _build_field(self) -> None:
         """φ(x, z) of fig. 12 with its lines and points and the paths of fig. 13; tap to launch."""
@@ -154,10 +187,15 @@ class BreakingFigures:
             r"$$x$$ (wave frame, dimensionless)",
             r"$$z$$ (dimensionless)",
             tools="tap,pan,wheel_zoom,box_zoom,reset,save",
+            x_range=(0.0, 1.0),
+            y_range=_UNIT,
         )
-        self.field = FieldLayer(self.fig_field, contours=False)
-        self.field_features = FeatureLayer(self.fig_field)
+        self.field = FieldLayer(self.fig_field, contours=False, codes=True)
+        self.field_features = MergedFeatureLayer(self.fig_field)
         self.points = PointLayer(self.fig_field)
+        for layer in (self.field, self.field_features, self.points):
+            layer.make_live()
+        self.field_range = FittedRange(self.fig_field.x_range, pad=0.02)
         self._build_paths()
         self.fig_field.on_event(Tap, self._on_tap)
 
@@ -166,25 +204,27 @@ class BreakingFigures:
         self.path_src = ColumnDataSource(
             {"xs": [], "ys": [], "species": [], "color": [], "dash": []}
         )
-        self.fig_field.multi_line(
-            "xs", "ys", source=self.path_src, line_color="color", line_dash="dash", line_width=2
+        live(
+            self.fig_field.multi_line(
+                "xs", "ys", source=self.path_src, line_color="color", line_dash="dash", line_width=2
+            )
         )
         self.arrow_src = {
             k: ColumnDataSource({"x0": [], "y0": [], "x1": [], "y1": []}) for k in SPECIES_STYLE
         }
         for k, st in SPECIES_STYLE.items():
             head = VeeHead(size=11, fill_color=st["color"], line_color=st["color"])
-            self.fig_field.add_layout(
-                Arrow(
-                    end=head,
-                    source=self.arrow_src[k],
-                    x_start="x0",
-                    y_start="y0",
-                    x_end="x1",
-                    y_end="y1",
-                    line_alpha=0.0,
-                )
+            arrow = Arrow(
+                end=head,
+                source=self.arrow_src[k],
+                x_start="x0",
+                y_start="y0",
+                x_end="x1",
+                y_end="y1",
+                line_alpha=0.0,
             )
+            self.fig_field.add_layout(arrow)
+            live(arrow)
 
     def _build_time(self) -> None:
         """The recirculation time against the entry height at the current parameters."""
@@ -192,16 +232,15 @@ class BreakingFigures:
             "recirculation time  (fig. 16)",
             r"$$z^l_{enter}$$ (dimensionless)",
             r"$$t$$ (dimensionless)",
+            x_range=(0.0, 1.0),
+            y_range=(0.0, 1.0),
         )
         self.time_src = ColumnDataSource({"z": [], "t": [], "z_exit": []})
-        self.fig_time.line(
-            "z",
-            "t",
-            source=self.time_src,
-            line_width=2.5,
-            color=ACCENT,
-            legend_label="current parameters",
-        )
+        style = {"line_width": 2.5, "color": ACCENT}
+        live(self.fig_time.line("z", "t", source=self.time_src, **style))
+        # the legend shows a static twin (a legend entry of the live curve repaints it)
+        self.fig_time.line([np.nan], [np.nan], legend_label="current parameters", **style)
+        self.time_ranges = (FittedRange(self.fig_time.x_range), FittedRange(self.fig_time.y_range))
 
     def _build_strip(self) -> None:
         """The structures against γ (§2: γ = 1/2, Γ) with the current γ marked."""
@@ -210,6 +249,8 @@ class BreakingFigures:
             r"$$\gamma$$ (flux asymmetry, dimensionless)",
             "",
             height=150,
+            x_range=_UNIT,
+            y_range=_UNIT,
         )
         self.fig_strip.yaxis.visible = False
         bands = {
@@ -229,7 +270,7 @@ class BreakingFigures:
             legend_field="label",
         )
         self.strip_marker = ColumnDataSource(self._strip_columns())
-        self.fig_strip.scatter(
+        marker = self.fig_strip.scatter(
             "x", "y", source=self.strip_marker, size=14, marker="inverted_triangle", color="#111111"
         )
         # the current γ, named beside its marker (left of it when near γ = 1)
@@ -245,6 +286,7 @@ class BreakingFigures:
             text_font_style="bold",
         )
         self.fig_strip.add_layout(self.strip_label)
+        live(marker, self.strip_label)
         for v in (0.5, GAMMA_TAIL):
             self.fig_strip.add_layout(
                 Span(location=v, dimension="height", line_color="#111111", line_width=2)
@@ -273,7 +315,9 @@ class BreakingFigures:
             r"$$t$$ (dimensionless)",
             height=240,
             x_range=(0.1 - 0.04 * FIG16_INSET, 0.1 + FIG16_INSET),
+            y_range=(0.0, 1.0),
         )
+        self.inset_range = FittedRange(self.fig_time_inset.y_range)
         self.fig_time_inset.visible = False
         self.fig16_src: dict[float, ColumnDataSource] = {}
         self.fig16_inset_src: dict[float, ColumnDataSource] = {}
@@ -319,3 +363,13 @@ class BreakingFigures:
         zc = curves[FIG16_GAMMAS[-1][0]]["Z_A"][0]
         if np.isfinite(zc):
             self.fig16_zc.location = float(zc)
+        near = [s.data["t"] for s in self.fig16_inset_src.values()]
+        self.inset_range.fit(*_finite_span(*near), force=True)
+
+    def _fit_time(self, force: bool = False) -> None:
+        """Fit the axes of the recirculation-time plot to its curves (fig. 16's if shown);
+        ``force``: frame them exactly (a preset, a new structure)."""
+        srcs = [self.time_src, *(self.fig16_src.values() if self.fig16 else ())]
+        spans = [_finite_span(*(s.data[c] for s in srcs)) for c in ("z", "t")]
+        for rng, span in zip(self.time_ranges, spans, strict=True):
+            rng.fit(*span, force=force)

@@ -23,6 +23,7 @@ from segcore.solution import Solution
 
 from .. import plots
 from ..controls import profile_spec
+from ..debounce import in_session
 from ..figures import (
     FieldLayer,
     FittedRange,
@@ -522,12 +523,9 @@ class InflowScene(DragRefine, Scene):
 
     def _refined(self, doc: Any) -> None:
         """The drag has paused (:meth:`_refine`): redraw at full resolution, if shown."""
-        from panel.io.state import set_curdoc
-
         if self.active:
             self._last_update_time = 0.0
-            with set_curdoc(doc):  # so that pn.io.hold() and Panel see this session
-                self.refresh({"raster"})
+            in_session(doc, self.refresh, {"raster"})
 
     def _summary(self, sol: Solution) -> str:
         label = self.structure_names.get(sol.structure, sol.structure)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from app.controls import Controls
+from app.figures import colour_codes
 from app.scenes import scene_spec
 from app.scenes.breaking import BreakingScene, unfold
 from segcore.waves.breaking import GAMMA_TAIL, breaking_wave
@@ -31,8 +32,10 @@ def test_field_and_features_match_segcore(scene):
     img = scene.field.source.data
     x0, dw = img["x"][0], img["dw"][0]
     x, z, phi = sol.raster(240, 120, xlim=(x0, x0 + dw))
-    np.testing.assert_array_equal(img["image"][0], phi)
-    shocks = scene.field_features.sources["shock"].data
+    np.testing.assert_array_equal(scene.field.values, phi)
+    np.testing.assert_array_equal(img["image"][0], colour_codes(phi))  # what the plot colours
+    # the drawn lines (float32 in the browser: within 2⁻²⁴ relative, below rtol = 1e-7)
+    shocks = scene.field_features.lines_by_kind()["shock"]
     phys = sol.to_physical()
     ag = next(f for f in phys.features if f.name == "AG")
     i = shocks["name"].index("AG")
@@ -41,7 +44,7 @@ def test_field_and_features_match_segcore(scene):
     labels = scene.points.source.data["label"]
     assert set(labels) == set("ABCDEFG")
     # the characteristics diagram uses the unfolded ψ: the upper shock BC lies above −ψ_R
-    cs = scene.char_features.sources["shock"].data
+    cs = scene.char_features.lines_by_kind()["shock"]
     j = cs["name"].index("BC")
     assert min(cs["ys"][j]) >= -sol.frame.psi_R - 1e-12
     np.testing.assert_allclose(cs["ys"][j], unfold(sol, sol.feature("BC").psi, True))
