@@ -144,13 +144,18 @@ class FittedRange:
     The range changes only when the data leave it or fill less than ``shrink`` of it, so a
     slider step normally leaves the axes (and the primary canvas) untouched.  Once the user
     has panned or zoomed (the browser changed ``start``/``end``), the range is left alone
-    until *reset* brings back the last fitted values.
+    until *reset* brings back the last fitted values.  ``headroom`` (a fraction of the data's
+    span, on each side) is added on a refit that is not forced, so data that keep growing
+    with the slider (a lengthening wave) stay inside for the next steps.
     """
 
-    def __init__(self, rng: Range1d, pad: float = 0.04, shrink: float = 0.55) -> None:
+    def __init__(
+        self, rng: Range1d, pad: float = 0.04, shrink: float = 0.55, headroom: float = 0.0
+    ) -> None:
         self.range = rng
         self.pad = float(pad)
         self.shrink = float(shrink)
+        self.headroom = float(headroom)
         self._set = (float(rng.start), float(rng.end))
 
     @property
@@ -171,7 +176,8 @@ class FittedRange:
         a, b = self._set
         if not force and a <= lo and hi <= b and span >= self.shrink * (b - a):
             return False
-        a, b = lo - self.pad * span, hi + self.pad * span
+        margin = (self.pad + (0.0 if force else self.headroom)) * span
+        a, b = lo - margin, hi + margin
         if (a, b) == self._set and not self.zoomed:
             return False
         self._set = (a, b)

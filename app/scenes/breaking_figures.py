@@ -113,6 +113,10 @@ def fig16_curves(species: str = "large") -> dict[float, dict[str, np.ndarray]]:
 
 #: The 24 characteristics of the (ξ, ψ) diagram: thin grey lines under the features.
 CHAR_STYLE = {"line_width": 0.8, "line_dash": "solid", "line_color": "#777777", "line_alpha": 1.0}
+#: Room added on each side (a fraction of the data's span) when a slider step refits an axis:
+#: a wave that lengthens with γ stays inside it for several steps (the axes are then not
+#: repainted); a preset or a new structure frames the data tightly.
+HEADROOM = 0.15
 #: Axes of the unit interval (z of the field, the structure strip) with a margin.
 _UNIT = (-0.02, 1.02)
 
@@ -176,8 +180,8 @@ class BreakingFigures:
         self.fig_char.add_layout(self.char_line)
         live(self.char_line)
         self.char_ranges = (
-            FittedRange(self.fig_char.x_range, pad=0.02),
-            FittedRange(self.fig_char.y_range, pad=0.02),
+            FittedRange(self.fig_char.x_range, pad=0.02, headroom=HEADROOM),
+            FittedRange(self.fig_char.y_range, pad=0.02, headroom=HEADROOM),
         )
 
     def _build_field(self) -> None:
@@ -195,7 +199,7 @@ class BreakingFigures:
         self.points = PointLayer(self.fig_field)
         for layer in (self.field, self.field_features, self.points):
             layer.make_live()
-        self.field_range = FittedRange(self.fig_field.x_range, pad=0.02)
+        self.field_range = FittedRange(self.fig_field.x_range, pad=0.02, headroom=HEADROOM)
         self._build_paths()
         self.fig_field.on_event(Tap, self._on_tap)
 
@@ -240,7 +244,10 @@ class BreakingFigures:
         live(self.fig_time.line("z", "t", source=self.time_src, **style))
         # the legend shows a static twin (a legend entry of the live curve repaints it)
         self.fig_time.line([np.nan], [np.nan], legend_label="current parameters", **style)
-        self.time_ranges = (FittedRange(self.fig_time.x_range), FittedRange(self.fig_time.y_range))
+        self.time_ranges = tuple(
+            FittedRange(r, headroom=HEADROOM)
+            for r in (self.fig_time.x_range, self.fig_time.y_range)
+        )
 
     def _build_strip(self) -> None:
         """The structures against γ (§2: γ = 1/2, Γ) with the current γ marked."""

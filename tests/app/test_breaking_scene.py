@@ -203,3 +203,102 @@ def test_refine_callback_draws_full_picture_after_the_drag_pauses():
         sol, "large", np.asarray(s.time_src.data["z"]), default_x_start(sol, "large"), n=30
     )
     np.testing.assert_allclose(s.time_src.data["t"], ref)
+
+
+def test_characteristics_diagram_draws_24_characteristics_unfolded(scene):
+    scene.controls.param.update(family="cubic", gamma=0.65, alpha=0.5, Sr=1.0, profile="linear")
+    scene.param.update(Hup=0.9, Hdown=0.1)
+    sol = breaking_wave(0.65, 0.5, 0.9, 0.1, 1.0)
+    drawn = scene.char_features.lines_by_kind()["characteristic"]
+    chars = sol.characteristics(24)
+    assert len(drawn["xs"]) == len(chars) > 10
+    for xs, ys, c in zip(drawn["xs"], drawn["ys"], chars, strict=True):
+        np.testing.assert_allclose(xs, c.xi)
+        np.testing.assert_allclose(ys, unfold(sol, c.psi, sol.branch.get(c.name, False)))
+
+
+def _source_changes(scene, step):
+    """The data sources (and ranges) of the scene's figures that one call of ``step`` changes."""
+    from bokeh.document import Document
+    from bokeh.document.events import ColumnDataChangedEvent, ColumnsPatchedEvent
+
+    doc = Document()
+    for f in scene.figures:
+        doc.add_root(f)
+    seen = []
+    doc.on_change(seen.append)
+    step()
+    for f in scene.figures:
+        doc.remove_root(f)
+    kinds = (ColumnDataChangedEvent, ColumnsPatchedEvent)
+    return {id(e.model) for e in seen if isinstance(e, kinds)}, seen
+
+
+def test_a_gamma_step_changes_one_source_per_drawn_layer():
+    """One γ step: the field, the lines of each plot (one merged source each), the points,
+    the γ marker, the paths, their arrows and the fig. 16 curve; nothing else."""
+    s = BreakingScene(Controls(gamma=0.65, alpha=0.5, Sr=1.0, profile="linear"))
+    s.activate()
+    changed, _ = _source_changes(s, lambda: setattr(s.controls, "gamma", 0.655))
+    layers = [s.field.source, s.field_features.source, s.char_features.source,
+              s.points.source, s.strip_marker, s.path_src, s.arrow_src["large"], s.time_src]  # fmt: skip
+    assert changed == {id(src) for src in layers}
+
+
+def _count_computations(monkeypatch) -> list[str]:
+    """Record every wave, particle path and raster computed from now on (in place)."""
+    import segcore.waves.paths as paths
+    from app.scenes import breaking_data, breaking_diffusion
+    from segcore.waves.breaking import BreakingWaveSolution
+
+    calls: list[str] = []
+    for owner, name in ((breaking_diffusion, "breaking_wave"), (paths, "particle_path"),
+                        (breaking_data, "particle_path"), (BreakingWaveSolution, "raster")):  # fmt: skip
+        real = getattr(owner, name)
+        monkeypatch.setattr(
+            owner, name, lambda *a, real=real, name=name, **k: calls.append(name) or real(*a, **k)
+        )
+    return calls
+
+
+def test_sessions_share_the_wave_and_what_is_drawn_from_it(monkeypatch):
+    a = BreakingScene(Controls(gamma=0.755, alpha=0.5, Sr=1.0, profile="linear"))
+    a.activate()
+    calls = _count_computations(monkeypatch)
+    b = BreakingScene(Controls(gamma=0.755, alpha=0.5, Sr=1.0, profile="linear"))
+    b.activate()
+    assert not calls  # the second session computed nothing
+    assert b.sol is a.sol
+    np.testing.assert_array_equal(b.field.values, a.field.values)
+    np.testing.assert_array_equal(b.time_src.data["t"], a.time_src.data["t"])
+
+
+def test_prefetch_computes_the_next_gamma_step_in_short_turns(monkeypatch):
+    """In a server, after a γ step the next step ahead is computed into the caches (one call
+    per event-loop turn); that step then computes nothing and draws what a cold step draws."""
+    from panel.io.state import set_curdoc
+
+    from tests.app.fakes import FakeServerDoc
+
+    s = BreakingScene(Controls(gamma=0.805, alpha=0.5, Sr=1.0, profile="linear"))
+    s.activate()
+    doc = FakeServerDoc()
+    with set_curdoc(doc):
+        s._last_update_time = 0.0  # not a drag
+        s.controls.gamma = 0.81
+        turns = 0
+        while doc.timeouts:  # the event loop: run each queued turn
+            doc.timeouts.pop(0)()
+            turns += 1
+        assert turns >= 8  # lines, field, paths, four parts of the curve, for each side
+        calls = _count_computations(monkeypatch)
+        s._last_update_time = 0.0
+        s.controls.gamma = 0.815
+    assert not calls and not s.alert.visible
+    sol = breaking_wave(0.815, 0.5, 0.9, 0.1, 1.0)
+    np.testing.assert_array_equal(s.field.values, sol.raster(240, 120, xlim=s._xlim())[2])
+    t = s.time_src.data
+    ref, _ = recirculation_times(
+        sol, "large", np.asarray(t["z"]), default_x_start(sol, "large"), n=30
+    )
+    np.testing.assert_allclose(t["t"], ref)

@@ -3,9 +3,9 @@
 BokehJS repaints a figure's primary canvas (grid, axes, title, legend, static curves) when
 a primary-level renderer or an axis range changes, and only the overlay canvas when only
 overlay-level renderers changed.  These tests step each measured slider of the first three
-scenes and check, on the plotted models, that (1) every data source that changed feeds an
-overlay-level renderer, (2) no axis range moved, and (3) the plotted data still follow the
-step (so nothing was simply frozen).  They also check :class:`FittedRange`'s rules.
+scenes (and γ and S_r of the breaking wave) and check, on the plotted models, that (1) every
+data source that changed feeds an overlay-level renderer, (2) no axis range moved, and (3)
+the plotted data still follow the step (so nothing was simply frozen).  They also check :class:`FittedRange`'s rules.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from bokeh.models import ColumnDataSource, GlyphRenderer, LabelSet, Range1d
 
 from app.controls import Controls
 from app.figures import FittedRange
+from app.scenes.breaking import BreakingScene
 from app.scenes.flux import FluxScene
 from app.scenes.graded import GradedScene
 from app.scenes.homogeneous import HomogeneousScene
@@ -59,6 +60,9 @@ CASES = [
     (HomogeneousScene, {"gamma": 0.9, "phi0": 0.05, "Sr": 0.5}, "phi0", 0.005),
     (GradedScene, {"gamma": 0.9, "psiA": 0.5, "Sr": 0.5}, "psiA", 0.005),
     (GradedScene, {"gamma": 0.35, "psiA": 0.5, "Sr": 0.5}, "psiA", 0.005),
+    (BreakingScene, {"gamma": 0.65, "alpha": 0.5, "Sr": 1.0, "profile": "linear"}, "gamma", 0.005),
+    (BreakingScene, {"gamma": 0.35, "alpha": 0.5, "Sr": 1.0, "profile": "linear"}, "gamma", 0.005),
+    (BreakingScene, {"gamma": 0.9, "Sr": 0.5}, "Sr", 0.005),
 ]
 
 
@@ -238,3 +242,11 @@ def test_the_rule_sees_a_live_legend_entry_and_a_shared_mapper():
     assert len(bad) == 2 and bad[1].startswith("colour bar")
     live(*fig.legend)  # a legend on the overlay level is repainted with the live curves
     assert len(_primary_painters_of_live_data(fig)) == 1
+
+
+def test_fitted_range_headroom_on_a_refit_only():
+    r = Range1d(0.0, 1.0)
+    f = FittedRange(r, pad=0.0, headroom=0.25)
+    assert f.fit(0.0, 2.0) and (r.start, r.end) == (-0.5, 2.5)  # room for growing data
+    assert not f.fit(0.0, 2.4)  # still inside: unchanged
+    assert f.fit(0.0, 2.0, force=True) and (r.start, r.end) == (0.0, 2.0)  # framed tightly
