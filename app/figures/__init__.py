@@ -7,7 +7,7 @@ The names are imported from here; they live in
 - :mod:`app.figures.sync`: what a slider step sends and repaints (:func:`set_data`,
   :func:`live`, :class:`FittedRange`, :func:`axis_limits`);
 - :mod:`app.figures.layers`: the live feature lines and φ fields, styled as in the papers
-  (:class:`FeatureLayer`, :class:`MergedFeatureLayer`, :class:`FieldLayer`);
+  (:class:`MergedFeatureLayer`, :class:`FieldLayer`);
 - :mod:`app.figures.labels`: legends off the data, named points and pinned curves
   (:class:`PointLayer`, :class:`PinLayer`);
 - :mod:`app.figures.build`: figure construction, projector styling, fitted texts and the
@@ -38,7 +38,6 @@ from .layers import (
     KIND_LABEL,
     KIND_STYLE,
     PALETTE,
-    FeatureLayer,
     FieldLayer,
     MergedFeatureLayer,
     colour_codes,
@@ -58,7 +57,6 @@ __all__ = [
     "legends_outside",
     "FittedRange",
     "axis_limits",
-    "FeatureLayer",
     "MergedFeatureLayer",
     "PointLayer",
     "PinLayer",

@@ -28,7 +28,6 @@ __all__ = [
     "KIND_STYLE",
     "KIND_LABEL",
     "JOINED_KINDS",
-    "FeatureLayer",
     "MergedFeatureLayer",
     "FieldLayer",
     "colour_codes",
@@ -71,44 +70,6 @@ KIND_LABEL = {
 }
 
 
-class FeatureLayer:
-    """One multi-line renderer per feature kind, styled as in the papers."""
-
-    def __init__(
-        self, fig: figure, kinds: Sequence[str] = FEATURE_KINDS, legend: bool = True
-    ) -> None:
-        self.sources: dict[str, ColumnDataSource] = {}
-        self.renderers = {}
-        for kind in kinds:
-            src = ColumnDataSource({"xs": [], "ys": [], "name": []})
-            kw: dict[str, Any] = dict(KIND_STYLE.get(kind, {}))
-            if legend and kind != "boundary":
-                kw["legend_label"] = KIND_LABEL.get(kind, kind)
-            r = fig.multi_line("xs", "ys", source=src, **kw)
-            self.sources[kind] = src
-            self.renderers[kind] = r
-        fig.add_tools(
-            HoverTool(
-                renderers=[r for k, r in self.renderers.items() if k != "characteristic"],
-                tooltips=[("curve", "@name")],
-                line_policy="nearest",
-            )
-        )
-        if legend and fig.legend:
-            fig.legend.location = "top_right"
-            fig.legend.click_policy = "hide"
-            fig.legend.background_fill_alpha = 0.7
-            fig.legend.label_text_font_size = "9.5pt"
-            fig.legend.spacing = 0
-            fig.legend.padding = 4
-
-    def update(self, lines: Mapping[str, Mapping[str, Any]]) -> None:
-        """Replace the data of each kind present in ``lines`` (others are cleared)."""
-        for kind, src in self.sources.items():
-            data = lines.get(kind)
-            set_data(src, data if data is not None else {"xs": [], "ys": [], "name": []})
-
-
 #: Numeric dash patterns for per-line (vectorised) styles.
 _DASH = {"solid": [], "dashed": [6, 4], "dotted": [2, 4], "dashdot": [6, 4, 2, 4]}
 
@@ -116,9 +77,9 @@ _DASH = {"solid": [], "dashed": [6, 4], "dotted": [2, 4], "dashdot": [6, 4, 2, 4
 class MergedFeatureLayer:
     """All feature kinds of a figure in ONE multi-line source, styled per line.
 
-    Same look as :class:`FeatureLayer` (styles of :data:`KIND_STYLE`), but an update is one
-    source change instead of one per kind, which is what the browser pays for.  The legend
-    uses static, empty proxy glyphs.  ``lines_by_kind()`` returns the per-kind columns.
+    Each kind is drawn in its style of :data:`KIND_STYLE` (or of ``styles``); an update is one
+    source change whatever the number of kinds, which is what the browser pays for.  The
+    legend uses static, empty proxy glyphs.  ``lines_by_kind()`` returns the per-kind columns.
     """
 
     def __init__(
