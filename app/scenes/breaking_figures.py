@@ -149,6 +149,8 @@ class BreakingFigures:
         self.structure_label = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
         # D_r > 0: dashed diffusive contours over φ(x, z) and a station's profile
         self.diffusion = WaveDiffusionLayer(self.fig_field)
+        # the merged lines scale their per-line widths themselves (projector mode)
+        self.line_layers = [self.field_features, self.char_features]
         self.figures = [
             self.fig_field,
             self.diffusion.figure,

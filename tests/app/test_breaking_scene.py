@@ -302,3 +302,14 @@ def test_prefetch_computes_the_next_gamma_step_in_short_turns(monkeypatch):
         sol, "large", np.asarray(t["z"]), default_x_start(sol, "large"), n=30
     )
     np.testing.assert_allclose(t["t"], ref)
+
+
+def test_projector_mode_thickens_the_feature_lines():
+    s = BreakingScene(Controls(gamma=0.65, alpha=0.5, Sr=1.0, profile="linear"))
+    s.activate()
+    thin = [list(layer.source.data["line_width"]) for layer in (s.field_features, s.char_features)]
+    s.controls.projector = True
+    thick = [list(layer.source.data["line_width"]) for layer in (s.field_features, s.char_features)]
+    for a, b in zip(thin, thick, strict=True):
+        assert len(a) == len(b) > 0
+        np.testing.assert_allclose(b, 1.35 * np.asarray(a))
