@@ -45,10 +45,16 @@ CURVE_PARTS = 4
 
 
 def wave_xlim(sol: Any) -> tuple[float, float]:
-    """The x extent of the drawn field (the lens and, for a lens-tail, its tail)."""
+    """The x extent of the drawn field (the lens and, for a lens-tail, its tail).
+
+    At γ = 1 the tail has no upstream end (ξ_F = −∞): the field then starts 1.5 lens
+    lengths upstream of A.
+    """
     x0, x1 = sol.x_range(0.1)
-    if not np.isfinite(x0):
+    if not (np.isfinite(x0) and np.isfinite(x1)):
         x0 = sol.frame.x_of_xi(sol.struct.xi_A) - 1.5 * sol.values["lens_length"]
+        end = sol.frame.x_of_xi(sol.domain[1])
+        x1 = end + 0.1 * (end - x0)
     return float(x0), float(x1)
 
 

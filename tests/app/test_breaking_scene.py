@@ -313,3 +313,18 @@ def test_projector_mode_thickens_the_feature_lines():
     for a, b in zip(thin, thick, strict=True):
         assert len(a) == len(b) > 0
         np.testing.assert_allclose(b, 1.35 * np.asarray(a))
+
+
+def test_gamma_one_draws_the_lens_and_the_start_of_an_endless_tail():
+    """At γ = 1, ξ_F = −∞ (§2.3 of part 4): the field shows 1.5 lens lengths of the tail."""
+    s = BreakingScene(Controls(gamma=0.995, alpha=0.5, Sr=1.0, profile="linear"))
+    s.activate()
+    s.controls.gamma = 1.0
+    assert not s.alert.visible, s.alert.object
+    sol = breaking_wave(1.0, 0.5, 0.9, 0.1, 1.0)
+    assert sol.domain[0] == -np.inf
+    x0, x1 = s._xlim()
+    assert x0 == pytest.approx(sol.frame.x_of_xi(sol.struct.xi_A) - 1.5 * sol.values["lens_length"])
+    assert sol.frame.x_of_xi(sol.domain[1]) < x1 < np.inf
+    np.testing.assert_array_equal(s.field.values, sol.raster(240, 120, xlim=(x0, x1))[2])
+    assert s.fig_field.x_range.start < x0 and x1 < s.fig_field.x_range.end
