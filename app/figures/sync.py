@@ -144,19 +144,29 @@ class FittedRange:
     The range changes only when the data leave it or fill less than ``shrink`` of it, so a
     slider step normally leaves the axes (and the primary canvas) untouched.  Once the user
     has panned or zoomed (the browser changed ``start``/``end``), the range is left alone
-    until *reset* brings back the last fitted values.  ``headroom`` (a fraction of the data's
-    span, on each side) is added on a refit that is not forced, so data that keep growing
-    with the slider (a lengthening wave) stay inside for the next steps.
+    until *reset* brings back the last fitted values.
+
+    On a refit that is not forced, room is left for data that keep growing with the slider
+    (a lengthening wave): ``headroom`` (a fraction of the data's span) on each side, and on
+    each side that moved outwards since the previous call, ``lookahead`` times that move
+    (the data then stay inside for about ``lookahead`` more steps of the same size).
     """
 
     def __init__(
-        self, rng: Range1d, pad: float = 0.04, shrink: float = 0.55, headroom: float = 0.0
+        self,
+        rng: Range1d,
+        pad: float = 0.04,
+        shrink: float = 0.55,
+        headroom: float = 0.0,
+        lookahead: float = 0.0,
     ) -> None:
         self.range = rng
         self.pad = float(pad)
         self.shrink = float(shrink)
         self.headroom = float(headroom)
+        self.lookahead = float(lookahead)
         self._set = (float(rng.start), float(rng.end))
+        self._data: tuple[float, float] | None = None  # the data of the previous call
 
     @property
     def zoomed(self) -> bool:
@@ -170,14 +180,19 @@ class FittedRange:
         the hysteresis or the user's zoom: the figure is then framed as in the paper.
         """
         lo, hi = float(lo), float(hi)
-        if not (np.isfinite(lo) and np.isfinite(hi)) or (self.zoomed and not force):
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            return False
+        prev, self._data = self._data, (lo, hi)
+        if self.zoomed and not force:
             return False
         span = max(hi - lo, 1e-12)
         a, b = self._set
         if not force and a <= lo and hi <= b and span >= self.shrink * (b - a):
             return False
-        margin = (self.pad + (0.0 if force else self.headroom)) * span
-        a, b = lo - margin, hi + margin
+        a, b = lo - self.pad * span, hi + self.pad * span
+        if not force:
+            a -= self.headroom * span + self.lookahead * max(prev[0] - lo if prev else 0.0, 0.0)
+            b += self.headroom * span + self.lookahead * max(hi - prev[1] if prev else 0.0, 0.0)
         if (a, b) == self._set and not self.zoomed:
             return False
         self._set = (a, b)

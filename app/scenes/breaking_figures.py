@@ -113,10 +113,11 @@ def fig16_curves(species: str = "large") -> dict[float, dict[str, np.ndarray]]:
 
 #: The 24 characteristics of the (ξ, ψ) diagram: thin grey lines under the features.
 CHAR_STYLE = {"line_width": 0.8, "line_dash": "solid", "line_color": "#777777", "line_alpha": 1.0}
-#: Room added on each side (a fraction of the data's span) when a slider step refits an axis:
-#: a wave that lengthens with γ stays inside it for several steps (the axes are then not
+#: Room left when a slider step refits an axis (:class:`~app.figures.FittedRange`): a tenth of
+#: the data's span on each side, and six times the last step's growth on a side that grew, so
+#: a wave that lengthens with γ stays inside for about six more steps (the axes are then not
 #: repainted); a preset or a new structure frames the data tightly.
-HEADROOM = 0.15
+HEADROOM, LOOKAHEAD = 0.1, 6.0
 #: Axes of the unit interval (z of the field, the structure strip) with a margin.
 _UNIT = (-0.02, 1.02)
 
@@ -182,8 +183,8 @@ class BreakingFigures:
         self.fig_char.add_layout(self.char_line)
         live(self.char_line)
         self.char_ranges = (
-            FittedRange(self.fig_char.x_range, pad=0.02, headroom=HEADROOM),
-            FittedRange(self.fig_char.y_range, pad=0.02, headroom=HEADROOM),
+            FittedRange(self.fig_char.x_range, pad=0.02, headroom=HEADROOM, lookahead=LOOKAHEAD),
+            FittedRange(self.fig_char.y_range, pad=0.02, headroom=HEADROOM, lookahead=LOOKAHEAD),
         )
 
     def _build_field(self) -> None:
@@ -201,7 +202,9 @@ class BreakingFigures:
         self.points = PointLayer(self.fig_field)
         for layer in (self.field, self.field_features, self.points):
             layer.make_live()
-        self.field_range = FittedRange(self.fig_field.x_range, pad=0.02, headroom=HEADROOM)
+        self.field_range = FittedRange(
+            self.fig_field.x_range, pad=0.02, headroom=HEADROOM, lookahead=LOOKAHEAD
+        )
         self._build_paths()
         self.fig_field.on_event(Tap, self._on_tap)
 
@@ -247,7 +250,7 @@ class BreakingFigures:
         # the legend shows a static twin (a legend entry of the live curve repaints it)
         self.fig_time.line([np.nan], [np.nan], legend_label="current parameters", **style)
         self.time_ranges = tuple(
-            FittedRange(r, headroom=HEADROOM)
+            FittedRange(r, headroom=HEADROOM, lookahead=LOOKAHEAD)
             for r in (self.fig_time.x_range, self.fig_time.y_range)
         )
 

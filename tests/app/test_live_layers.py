@@ -250,3 +250,14 @@ def test_fitted_range_headroom_on_a_refit_only():
     assert f.fit(0.0, 2.0) and (r.start, r.end) == (-0.5, 2.5)  # room for growing data
     assert not f.fit(0.0, 2.4)  # still inside: unchanged
     assert f.fit(0.0, 2.0, force=True) and (r.start, r.end) == (0.0, 2.0)  # framed tightly
+
+
+def test_fitted_range_lookahead_leaves_room_for_steps_of_the_same_growth():
+    r = Range1d(0.0, 1.0)
+    f = FittedRange(r, pad=0.0, lookahead=4.0)
+    assert not f.fit(0.0, 1.0)  # inside: the data are only recorded
+    assert f.fit(-0.5, 1.0) and (r.start, r.end) == (-2.5, 1.0)  # grew left by 0.5: 4 × 0.5
+    for lo in (-1.0, -1.5, -2.0, -2.5):  # four more steps of the same growth stay inside
+        assert not f.fit(lo, 1.0)
+    assert f.fit(-3.0, 1.0) and r.start == -5.0
+    assert f.fit(-3.0, 1.0, force=True) and (r.start, r.end) == (-3.0, 1.0)  # framed tightly
