@@ -186,8 +186,9 @@ class WaveDiffusionLayer:
     def __init__(self, fxz: Any) -> None:
         from ..figures import live
 
-        _, r1, r2 = build_station_overlay(self, fxz, "φ(x, z) plot")
-        live(r1, r2, self.label)
+        # live like the field under them: a D_r step repaints only the overlays
+        lines, r1, r2 = build_station_overlay(self, fxz, "φ(x, z) plot")
+        live(lines, self.span, r1, r2, self.label)
         self._prev: dict[str, Any] | None = None
         self._rkey: Any = None
         self._last: Any = None

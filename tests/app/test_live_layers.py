@@ -63,6 +63,7 @@ CASES = [
     (BreakingScene, {"gamma": 0.65, "alpha": 0.5, "Sr": 1.0, "profile": "linear"}, "gamma", 0.005),
     (BreakingScene, {"gamma": 0.35, "alpha": 0.5, "Sr": 1.0, "profile": "linear"}, "gamma", 0.005),
     (BreakingScene, {"gamma": 0.9, "Sr": 0.5}, "Sr", 0.005),
+    (BreakingScene, {"gamma": 0.65, "Dr": 0.01}, "Dr", 0.0005),  # the D_r overlay
 ]
 
 
