@@ -15,9 +15,12 @@ Both apps are served in the same run (``panel serve``) and driven by headless ch
 Every slider of every live scene (:data:`LIVE_SCENES`; the solver scenes start a background
 run on a change instead) is measured, in the order of the page's handles; the labels are read
 from the scenes themselves.  In each round a slider takes as many steps right as back left, so
-it ends where it began and the next slider of the page starts from the same state.  A step
-that redraws nothing (β while the profile is linear, a slider at the end of its range) is
-counted as "no redraw", not as a trial.
+it ends where it began and the next slider of the page starts from the same state.  Sliders
+that act only in another state are measured there (:data:`CONDITIONS`: α with the linear
+profile, β with the exponential one, the profile station with D_r > 0).  A step
+that redraws nothing (a slider at the end of its range, a cone slider that only starts a
+background run) is
+counted as "no redraw" (nothing changed within :data:`FIRST_CHANGE_MS`), not as a trial.
 
 Trials are 450 ms apart, longer than the scenes' drag interval, so every trial takes the full
 resolution path (the worst case).  The pages are measured in interleaved rounds so that the
@@ -29,7 +32,7 @@ PromptFloatSlider`), shows what the scenes cost beyond their slider.
 Usage::
 
     python benchmarks/bench_browser.py [--trials 24] [--json results.json]
-        [--scenes flux,graded] [--sliders first]   # a subset
+        [--scenes flux,graded] [--sliders first] [--match γ]   # a subset
         [--compare DIR]   # DIR/app: an earlier version, measured in the same rounds
         [--ablate-prefetch]   # the same explorer without the neighbour prefetch
         [--ablate-paint-fix]  # the same explorer with BokehJS unpatched (tuning.PAINT_FIX_JS)
@@ -88,7 +91,7 @@ BASELINE_PROMPT = BASELINE.replace(
 )
 
 #: Inside the page: one slider step and the time until the last redraw it causes.
-TRIAL_JS = """async ([index, key, quiet]) => {
+TRIAL_JS = """async ([index, key, quiet, wait]) => {
   function deep(root, sel, acc) {
     for (const el of root.querySelectorAll(sel)) acc.push(el);
     for (const el of root.querySelectorAll('*')) if (el.shadowRoot) deep(el.shadowRoot, sel, acc);
@@ -120,6 +123,7 @@ TRIAL_JS = """async ([index, key, quiet]) => {
   while (performance.now() < deadline) {
     await new Promise(r => setTimeout(r, 10));
     if (last !== null && performance.now() - last > quiet) break;
+    if (last === null && performance.now() - t0 > wait) break;  // nothing redrawn
   }
   for (const s of srcs) s.change.disconnect(mark);
   if (last === null || frame === null || painted === null) return null;
@@ -203,6 +207,10 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
+#: A step with no source change this long after the key press redrew nothing (ms).
+FIRST_CHANGE_MS = 2500
+
+
 def open_page(page: Any, url: str) -> None:
     """Load ``url`` and wait until its Bokeh document has settled."""
     page.goto(url, wait_until="networkidle")
@@ -217,7 +225,7 @@ def measure(page: Any, index: int, trials: int, gap_ms: int) -> tuple[list[dict[
     out, silent = [], 0
     for i in range(trials):
         key = "ArrowRight" if i < (trials + 1) // 2 else "ArrowLeft"
-        r = page.evaluate(TRIAL_JS, [index, key, 150])
+        r = page.evaluate(TRIAL_JS, [index, key, 150, FIRST_CHANGE_MS])
         if r is None:
             silent += 1
         else:
@@ -253,8 +261,21 @@ def _summary(a: list[dict[str, float]], silent: int, base: dict[str, float]) -> 
     }
 
 
+#: Sliders that act only in another state of the scene, and the query that puts it there.
+CONDITIONS = (
+    ("α (linear profile", "profile=linear"),
+    ("β (exponential profile", "profile=exponential"),
+    ("profile station x", "Dr=0.005"),
+)
+
+
+def _query_of(label: str) -> str:
+    return next((q for prefix, q in CONDITIONS if label.startswith(prefix)), "")
+
+
 def _pages(args: argparse.Namespace, pa: int) -> list[Page]:
-    """The explorer's pages to measure: every slider of every chosen scene."""
+    """The explorer's pages to measure: every slider of every chosen scene, each in a state
+    where it acts (α with the linear profile, the station with D_r > 0, ...)."""
     slugs = [s.strip() for s in args.scenes.split(",") if s.strip()]
     labels = slider_labels(slugs)
     pages = []
@@ -262,8 +283,12 @@ def _pages(args: argparse.Namespace, pa: int) -> list[Page]:
         sliders = [(lab, i) for i, lab in enumerate(labels.get(slug, []))]
         if args.sliders == "first":
             sliders = sliders[:1]
-        if sliders:
-            pages.append((slug, f"http://127.0.0.1:{pa}/app?scene={slug}", sliders))
+        if args.match:
+            sliders = [(lab, i) for lab, i in sliders if args.match in lab]
+        for query in dict.fromkeys(_query_of(lab) for lab, _ in sliders):
+            chosen = [(lab, i) for lab, i in sliders if _query_of(lab) == query]
+            url = f"http://127.0.0.1:{pa}/app?scene={slug}" + (f"&{query}" if query else "")
+            pages.append((slug + (f" ({query})" if query else ""), url, chosen))
     return pages
 
 
@@ -297,6 +322,7 @@ def main(argv: list[str] | None = None) -> None:
         help=f"comma-separated scene slugs (default: the live ones, {','.join(LIVE_SCENES)})",
     )  # fmt: skip
     ap.add_argument("--sliders", choices=("all", "first"), default="all")
+    ap.add_argument("--match", default="", help="only the sliders whose label contains this")
     ap.add_argument(
         "--compare",
         type=Path,
@@ -338,7 +364,7 @@ def main(argv: list[str] | None = None) -> None:
         pages.extend(
             (f"{prefix}: {slug}", url.replace(f":{pa}/", f":{port}/"), sl)
             for slug, url, sl in scenes
-            if keep(slug)
+            if keep(slug.split()[0])
         )
 
     if args.compare is not None:
