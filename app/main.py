@@ -16,7 +16,9 @@ Admission control: a process holds at most ``SEGCORE_EXPLORER_MAX_SESSIONS`` ses
 stalled server.  A bad serving setting in the environment gives a page naming it.
 
 The session is built on a worker thread, not on the server's event loop (:mod:`app.serving`,
-installed by the setup script), with the document's model graph recomputed once.
+installed by the setup script), with the document's model graph recomputed once.  Bokeh
+then runs this script a second time for the same document, on the loop: it returns at once
+(:func:`app.serving.first_build`).
 """
 
 from __future__ import annotations
@@ -26,12 +28,9 @@ import contextlib
 import panel as pn
 
 from .pool import SESSIONS, env_int, get_pool, session_owner
-from .serving import switch_interval
+from .serving import first_build, switch_interval
 from .shell import Explorer
 from .tuning import install_paint_fix
-
-# "mathjax": the figures' TeX labels (Bokeh math text) in every scene, also those built later
-pn.extension("katex", "mathjax", sizing_mode="stretch_width", notifications=False)
 
 #: The page shown when the process is full (fixed text: nothing from the request).
 BUSY = """
@@ -57,15 +56,23 @@ def _admit() -> str | None:
     return None
 
 
-_refused = _admit()
-if _refused is not None:
-    pn.pane.Markdown(_refused, disable_math=True, sizing_mode="stretch_width").servable(
-        title="segcore explorer · busy"
-    )
-else:
-    _doc = pn.state.curdoc
-    install_paint_fix(_doc)
+def _build() -> None:
+    """The session's page: the explorer, or the page saying why it cannot open."""
+    # "mathjax": the figures' TeX labels (Bokeh math text) in every scene, also those built later
+    pn.extension("katex", "mathjax", sizing_mode="stretch_width", notifications=False)
+    refused = _admit()
+    if refused is not None:
+        pn.pane.Markdown(refused, disable_math=True, sizing_mode="stretch_width").servable(
+            title="segcore explorer · busy"
+        )
+        return
+    doc = pn.state.curdoc
+    install_paint_fix(doc)
     # One recomputation of the document's model graph instead of one per root and per
     # JS callback attached while the page is laid out (seconds each: docs/hosting.md)
-    with _doc.models.freeze() if _doc is not None else contextlib.nullcontext():
+    with doc.models.freeze() if doc is not None else contextlib.nullcontext():
         Explorer().template().servable(title="segcore explorer")
+
+
+if first_build(pn.state.curdoc):
+    _build()

@@ -1,4 +1,4 @@
-"""Sessions of the explorer are built off the server's event loop.
+"""Sessions of the explorer are built off the server's event loop, with Bokeh's public hooks.
 
 The explorer (Gajjar & Gray 2014, *J. Fluid Mech.* 757; Gajjar *et al.* 2016,
 *J. Fluid Mech.* 794) is served by ``panel serve app``, a Bokeh *directory* application.
@@ -8,25 +8,44 @@ new session of the explorer takes seconds of Python to build (figures, widgets, 
 Bokeh models).  While one builds, the loop answers nothing: not ``/liveness``, not the
 slider updates of the sessions already open.
 
-Bokeh hands the initialization of any other kind of application to a worker thread
-(``asyncio.to_thread``, the loop's bounded default executor, Panel's pool under
-``--num-threads``).  :class:`OffLoopHandler` wraps the directory handler so that the
-explorer's sessions qualify: it delegates everything to the wrapped handler and runs its
-``modify_document`` under one process-wide lock, so that at most one session is built at a
-time per process and the code runner's process-global patches never overlap.  The loop
-then only switches between threads (at the GIL's switch interval, 1 ms here) while a session is
-being built, and stays responsive.
+Bokeh 3.10 creates a session in this order (``ApplicationContext.create_session_if_needed``):
+it makes an empty ``Document``, then awaits ``Application.on_session_created`` on the loop
+(Panel's ``pn.state.on_session_created`` callbacks first, then each handler's
+``on_session_created``, in order), and only then initializes the document (each handler's
+``modify_document``).  :class:`OffLoopBuilder` uses that order:
+
+- :func:`install` (called from the server setup script, ``--setup app/security.py``)
+  registers a ``pn.state.on_session_created`` callback that adds one
+  :class:`OffLoopBuilder` to the session's ``Application`` (``Application.add``; Bokeh's
+  ``Application.handlers`` is a copy, so no handler is replaced);
+- its ``on_session_created`` waits for the process's build gate (an asyncio lock,
+  :func:`_build_gate`) on the loop, then runs the application's own script handlers'
+  ``modify_document`` on a worker thread (``asyncio.to_thread``, the loop's default
+  executor): the page is built there, at most one at a time per process;
+- Bokeh then initializes the document on the loop as usual: ``app/main.py`` runs a second
+  time for that document, finds it built (:func:`first_build`) and returns at once.  Bokeh's
+  document validation after it (0.2 s for the explorer's page) is turned off with Bokeh's
+  public setting (``settings.perform_document_validation.set_value(False)``) and done by
+  the builder on its worker thread instead, so nothing of the build is left on the loop.
+  (Documents of other applications of the process, e.g. Panel's admin page, are then not
+  validated; the explorer serves none.)
 
 The same worker threads apply the open sessions' patches (Bokeh 3.10 runs document-locked
-work in the loop's executor, six threads on two cores).  A build waiting for the lock on a
-worker thread would hold that thread, and a class arriving at once held all of them: a
-slider move then waited up to 19 s for a free thread (``benchmarks/bench_load.py``).  So
-queued builds wait on the loop instead, behind an asyncio lock (:func:`_build_gate`), and
-at most one worker thread per process builds a session.  The GIL's switch interval is
-lowered to 1 ms (:func:`switch_interval`), so that those steps wait less for the building
-thread.
+work in the loop's executor, six threads on two cores).  A build waiting on a worker thread
+would hold that thread, and a class arriving at once held all of them: a slider move then
+waited up to 19 s for a free thread (``benchmarks/bench_load.py``).  So queued builds wait
+on the loop, behind the gate, and at most one worker thread per process builds a session.
+The gate is released as ``on_session_created`` returns, and Bokeh initializes that session's
+document before the loop runs anything else (no ``await`` in between), so the code runner's
+process-wide lock, which the loop takes for that second, short run, is never held by a
+worker then.  The GIL's switch interval is lowered to 1 ms (:func:`switch_interval`), so
+that the open sessions' steps wait less for the building thread.
 
-:func:`install` is called from the server setup script (``--setup app/security.py``).
+Everything here is public Panel and Bokeh API (``pn.state.on_session_created``,
+``SessionContext.server_context``, ``ServerContext.application_context``,
+``Application.handlers``/``add``, ``Handler``, ``SessionContext.document``,
+``bokeh.settings``); nothing is version-gated.  Without :func:`install` (``bokeh serve``, tests, ``--warm``) the script
+builds the page on the loop, as Bokeh does by default.
 """
 
 from __future__ import annotations
@@ -43,11 +62,13 @@ from typing import Any
 from bokeh.application.handlers.code import CodeHandler
 from bokeh.application.handlers.directory import DirectoryHandler
 from bokeh.application.handlers.handler import Handler
+from bokeh.settings import settings
 
 __all__ = [
-    "OffLoopHandler",
+    "OffLoopBuilder",
     "BUILD_LOCK",
-    "wrap_application",
+    "add_builder",
+    "first_build",
     "install",
     "uninstall",
     "release_js_callbacks",
@@ -61,79 +82,90 @@ log = logging.getLogger(__name__)
 BUILD_LOCK = threading.RLock()
 
 
-class OffLoopHandler(Handler):
-    """A directory or script handler whose documents Bokeh may build on a worker thread.
+class OffLoopBuilder(Handler):
+    """A handler that builds its application's document on a worker thread, one at a time.
 
-    Parameters
-    ----------
-    inner
-        The handler made by ``panel serve`` (a ``DirectoryHandler`` or ``CodeHandler``).
+    Added last to an ``Application`` by :func:`add_builder`.  While Bokeh creates a session
+    it awaits :meth:`on_session_created`, which runs the application's script handlers
+    (``DirectoryHandler``, ``CodeHandler``) on a worker thread; Bokeh's own, later call of
+    their ``modify_document`` on the loop then finds the page built (:func:`first_build`).
     """
 
-    def __init__(self, inner: Handler) -> None:
-        super().__init__()
-        self.inner = inner
-
     def modify_document(self, doc: Any) -> None:
-        """Build the session's document with the wrapped handler (one build at a time)."""
-        with BUILD_LOCK:
-            self.inner.modify_document(doc)
-
-    # everything else is the wrapped handler's ------------------------------------------
-    @property
-    def error(self) -> str | None:
-        return self.inner.error
-
-    @property
-    def error_detail(self) -> str | None:
-        return self.inner.error_detail
-
-    @property
-    def failed(self) -> bool:
-        return self.inner.failed
-
-    @property
-    def safe_to_fork(self) -> bool:
-        return self.inner.safe_to_fork
-
-    def on_server_loaded(self, server_context: Any) -> None:
-        return self.inner.on_server_loaded(server_context)
-
-    def on_server_unloaded(self, server_context: Any) -> None:
-        return self.inner.on_server_unloaded(server_context)
+        """Nothing: the document was built in :meth:`on_session_created`."""
 
     async def on_session_created(self, session_context: Any) -> None:
-        return await self.inner.on_session_created(session_context)
+        """Wait for the build gate on the loop, then build the document on a worker thread."""
+        if not _INSTALLED:
+            return
+        app_context = session_context.server_context.application_context
+        if app_context is None:
+            return
+        handlers = _script_handlers(app_context.application)
+        if not handlers:
+            return
+        doc = session_context.document
+        async with _build_gate():  # queued builds wait here, holding no worker thread
+            worker = asyncio.ensure_future(asyncio.to_thread(_build, handlers, doc))
+            try:
+                await asyncio.shield(worker)
+            except asyncio.CancelledError:
+                # a running thread cannot be stopped: keep the gate until it has finished
+                await asyncio.gather(worker, return_exceptions=True)
+                raise
 
-    async def on_session_destroyed(self, session_context: Any) -> None:
-        return await self.inner.on_session_destroyed(session_context)
 
-    def process_request(self, request: Any) -> dict[str, Any]:
-        return self.inner.process_request(request)
-
-    def static_path(self) -> str | None:
-        return self.inner.static_path()
-
-    def url_path(self) -> str | None:
-        return self.inner.url_path()
-
-    def __getattr__(self, name: str) -> Any:  # e.g. _runner, _package of the wrapped one
-        if name == "inner":
-            raise AttributeError(name)
-        return getattr(self.inner, name)
+def _script_handlers(application: Any) -> list[Handler]:
+    return [h for h in application.handlers if isinstance(h, (CodeHandler, DirectoryHandler))]
 
 
-def wrap_application(application: Any) -> int:
-    """Wrap the code/directory handlers of a Bokeh ``Application``; returns how many."""
-    handlers = getattr(application, "_handlers", None)
-    if handlers is None:
-        return 0
-    n = 0
-    for i, h in enumerate(handlers):
-        if isinstance(h, (CodeHandler, DirectoryHandler)):
-            handlers[i] = OffLoopHandler(h)
-            n += 1
-    return n
+def _build(handlers: list[Handler], doc: Any) -> None:
+    """Run the script handlers on ``doc``, then validate it, as Bokeh's ``initialize_document`` does.
+
+    On a worker thread, one build at a time per process.  The validation (0.2 s of Python
+    for the explorer's page) is done here, not on the loop (:func:`install`).
+    """
+    with BUILD_LOCK:
+        for h in handlers:
+            h.modify_document(doc)
+            if h.failed:  # as Bokeh's Application.initialize_document reports it
+                log.error("Error running application handler %r: %s %s", h, h.error, h.error_detail)
+        if _VALIDATE.get("on", False):
+            doc.validate()
+
+
+def add_builder(application: Any) -> bool:
+    """Add one :class:`OffLoopBuilder` to a Bokeh ``Application`` with script handlers.
+
+    Returns whether one was added (not twice, not to an application without a directory or
+    script handler, e.g. Panel's admin page).
+    """
+    handlers = application.handlers
+    if any(isinstance(h, OffLoopBuilder) for h in handlers) or not _script_handlers(application):
+        return False
+    application.add(OffLoopBuilder())
+    return True
+
+
+#: Documents whose page the application script has built (:func:`first_build`).
+_BUILT: weakref.WeakSet[Any] = weakref.WeakSet()
+_BUILT_LOCK = threading.Lock()
+
+
+def first_build(doc: Any) -> bool:
+    """True the first time it is asked for ``doc`` (or without a document), False after.
+
+    The application script asks before building its page: with :func:`install`, Bokeh runs
+    the script twice for each session (on a worker thread by :class:`OffLoopBuilder`, then
+    on the loop), and the second run must leave the built document alone.
+    """
+    if doc is None:
+        return True
+    with _BUILT_LOCK:
+        if doc in _BUILT:
+            return False
+        _BUILT.add(doc)
+        return True
 
 
 #: The GIL switch interval of a server process (ms): default, lowest, highest.
@@ -187,17 +219,34 @@ def _build_gate() -> asyncio.Lock:
 
 #: The switch interval before :func:`install` (restored by :func:`uninstall`).
 _PREVIOUS_SWITCH: dict[str, float] = {}
+#: Whether :func:`install` is in force (:func:`uninstall` turns it off) / has registered.
+_INSTALLED = False
+_REGISTERED = False
+#: Bokeh's document validation setting before :func:`install` ("on"), done by :func:`_build`.
+_VALIDATE: dict[str, bool] = {}
+
+
+def _on_session_created(session_context: Any) -> None:
+    """``pn.state.on_session_created`` callback: give the session's application a builder."""
+    if not _INSTALLED:
+        return
+    server_context = session_context.server_context
+    app_context = server_context.application_context if server_context is not None else None
+    if app_context is not None:
+        add_builder(app_context.application)
 
 
 def install() -> None:
-    """Wrap the application of every session that a Bokeh server of this process creates.
+    """Build the sessions of every application that a Panel server of this process serves off its loop.
 
-    Idempotent.  The wrapping happens when a session's document is about to be initialized
-    (``ApplicationContext._initialize_document_async``), so it reaches applications created
-    before this ran too: with ``--num-procs`` > 1, Panel runs the setup script in each forked
-    process after its server exists.
+    Idempotent.  Registers a ``pn.state.on_session_created`` callback, which Panel runs on
+    the loop before the session's handlers (:class:`OffLoopBuilder`), so it reaches
+    applications created before this ran too: with ``--num-procs`` > 1, Panel runs the setup
+    script in each forked process after its server exists.  Also sets the GIL's switch
+    interval (:func:`switch_interval`).
     """
-    from bokeh.server.contexts import ApplicationContext
+    global _INSTALLED, _REGISTERED
+    import panel as pn
 
     try:
         ms = switch_interval()
@@ -206,29 +255,23 @@ def install() -> None:
     else:
         _PREVIOUS_SWITCH.setdefault("s", sys.getswitchinterval())
         sys.setswitchinterval(ms / 1000)
-    if getattr(ApplicationContext, "_off_loop_sessions", False):
-        return
-    original = ApplicationContext._initialize_document_async
-
-    async def _initialize_document_async(self: ApplicationContext, doc: Any) -> None:
-        wrap_application(self.application)
-        async with _build_gate():  # queued builds wait here, holding no worker thread
-            await original(self, doc)
-
-    ApplicationContext._initialize_document_async = _initialize_document_async  # type: ignore[method-assign]
-    ApplicationContext._off_loop_sessions = original  # type: ignore[attr-defined]
+    _INSTALLED = True
+    if "on" not in _VALIDATE:  # validated off the loop by the builder (_build)
+        _VALIDATE["on"] = bool(settings.perform_document_validation())
+        settings.perform_document_validation.set_value(False)
+    if not _REGISTERED:
+        pn.state.on_session_created(_on_session_created)
+        _REGISTERED = True
 
 
 def uninstall() -> None:
     """Undo :func:`install` for sessions created from now on (tests)."""
-    from bokeh.server.contexts import ApplicationContext
-
+    global _INSTALLED
     if "s" in _PREVIOUS_SWITCH:
         sys.setswitchinterval(_PREVIOUS_SWITCH.pop("s"))
-    original = getattr(ApplicationContext, "_off_loop_sessions", None)
-    if original:
-        ApplicationContext._initialize_document_async = original  # type: ignore[method-assign]
-        del ApplicationContext._off_loop_sessions
+    if _VALIDATE.pop("on", None) is not None:
+        settings.perform_document_validation.unset_value()
+    _INSTALLED = False
 
 
 def release_js_callbacks(roots: Iterable[Any]) -> int:

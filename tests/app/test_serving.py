@@ -4,6 +4,8 @@ A small directory application (written into ``tmp_path``) records the thread tha
 each session's document and when; the Bokeh ``ApplicationContext`` that ``panel serve``
 uses creates the sessions.  Without :func:`app.serving.install`, Bokeh builds directory
 applications on the event loop's thread (checked too, so the test sees the difference).
+Like ``app/main.py``, the script builds its page only once per document
+(:func:`app.serving.first_build`): with the install, Bokeh runs it a second time on the loop.
 """
 
 from __future__ import annotations
@@ -22,10 +24,12 @@ MAIN = """
 import threading, time
 from bokeh.io import curdoc
 from bokeh.models import Div
-t0 = time.monotonic()
-time.sleep(0.2)
-curdoc().add_root(Div(text="x"))
-curdoc().title = "%d %r %r" % (threading.get_ident(), t0, time.monotonic())
+from app.serving import first_build
+if first_build(curdoc()):
+    t0 = time.monotonic()
+    time.sleep(0.2)
+    curdoc().add_root(Div(text="x"))
+    curdoc().title = "%d %r %r" % (threading.get_ident(), t0, time.monotonic())
 """
 
 
@@ -38,20 +42,36 @@ def _context(tmp_path: Path):
     return ApplicationContext(application, url="/t")
 
 
-async def _sessions(ctx, n: int) -> list[tuple[int, float, float]]:
+async def _sessions(ctx, n: int) -> tuple[list[tuple[int, float, float]], float]:
+    """Create ``n`` sessions at once; their (thread, start, end) and the loop's longest stall."""
     loop = asyncio.get_running_loop()
     ctx._loop = loop  # as the server's ApplicationContext has
+    stall = [0.0]
+
+    async def ticks(done: asyncio.Event) -> None:
+        last = time.monotonic()
+        while not done.is_set():
+            await asyncio.sleep(0.005)
+            now = time.monotonic()
+            stall[0] = max(stall[0], now - last)
+            last = now
+
+    done = asyncio.Event()
+    ticker = asyncio.ensure_future(ticks(done))
     sessions = await asyncio.gather(*(ctx.create_session_if_needed(f"s{i}") for i in range(n)))
+    done.set()
+    await ticker
     out = []
     for s in sessions:
+        assert len(s.document.roots) == 1  # built once, not again by the second run
         ident, t0, t1 = s.document.title.split()
         out.append((int(ident), float(t0), float(t1)))
-    return out
+    return out, stall[0]
 
 
-def _run(ctx, n: int) -> tuple[int, list[tuple[int, float, float]]]:
+def _run(ctx, n: int) -> tuple[int, list[tuple[int, float, float]], float]:
     async def main():
-        return threading.get_ident(), await _sessions(ctx, n)
+        return threading.get_ident(), *await _sessions(ctx, n)
 
     # on a thread of its own: a playwright test in the same worker leaves a loop running here
     out: list = []
@@ -71,38 +91,70 @@ def uninstalled():
 
 
 def test_without_install_the_loop_builds(tmp_path, uninstalled):
-    loop_thread, built = _run(_context(tmp_path), 1)
+    loop_thread, built, stall = _run(_context(tmp_path), 1)
     assert built[0][0] == loop_thread
+    assert stall >= 0.2  # the loop stood still for the whole build (0.2 s)
 
 
 def test_install_builds_off_loop_one_at_a_time(tmp_path, uninstalled):
     serving.install()
-    serving.install()  # idempotent: wrapped once
+    serving.install()  # idempotent: one builder
     ctx = _context(tmp_path)
-    loop_thread, built = _run(ctx, 3)
+    loop_thread, built, stall = _run(ctx, 3)
     assert all(ident != loop_thread for ident, _, _ in built)
     spans = sorted((t0, t1) for _, t0, t1 in built)
     assert all(a[1] <= b[0] for a, b in zip(spans[:-1], spans[1:], strict=True)), (
         spans
     )  # never overlapping
+    # the loop never waited for a build (0.2 s each), not even in the script's second run
+    assert stall < 0.2, stall
     handlers = ctx.application.handlers
-    assert sum(isinstance(h, serving.OffLoopHandler) for h in handlers) == 1
-    assert not any(
-        isinstance(h.inner, serving.OffLoopHandler) for h in handlers if hasattr(h, "inner")
-    )
-    assert ctx._can_initialize_document_in_worker()
+    assert sum(isinstance(h, serving.OffLoopBuilder) for h in handlers) == 1
 
 
-def test_wrapper_delegates(tmp_path):
-    from bokeh.application.handlers.directory import DirectoryHandler
+def test_validated_on_the_builder_thread(tmp_path, uninstalled, monkeypatch):
+    """Bokeh's document validation (0.2 s for the explorer) runs on the worker, not the loop."""
+    from bokeh.document import Document
+    from bokeh.settings import settings
+
+    threads: list[int] = []
+    validate = Document.validate
+
+    def recorded(self):
+        threads.append(threading.get_ident())
+        return validate(self)
+
+    monkeypatch.setattr(Document, "validate", recorded)
+    assert settings.perform_document_validation()  # Bokeh's default
+    serving.install()
+    loop_thread, built, _ = _run(_context(tmp_path), 2)
+    assert len(threads) == 2 and loop_thread not in threads
+    assert set(threads) == {ident for ident, _, _ in built}  # the thread that built it
+    serving.uninstall()
+    assert settings.perform_document_validation()  # restored
+
+
+def test_builder_only_for_script_applications(tmp_path):
+    from bokeh.application import Application
+    from bokeh.application.handlers.function import FunctionHandler
 
     (tmp_path / "main.py").write_text(MAIN)
-    (tmp_path / "static").mkdir()
-    inner = DirectoryHandler(filename=str(tmp_path))
-    h = serving.OffLoopHandler(inner)
-    assert h.static_path() == inner.static_path() == str(tmp_path / "static")
-    assert h.url_path() == inner.url_path()
-    assert (h.failed, h.error, h.safe_to_fork) == (inner.failed, inner.error, inner.safe_to_fork)
+    from panel.io.application import build_single_handler_application
+
+    app = build_single_handler_application(str(tmp_path))
+    assert serving.add_builder(app) is True
+    assert serving.add_builder(app) is False  # once
+    assert sum(isinstance(h, serving.OffLoopBuilder) for h in app.handlers) == 1
+    assert serving.add_builder(Application(FunctionHandler(lambda doc: None))) is False
+
+
+def test_first_build_once_per_document():
+    from bokeh.document import Document
+
+    a, b = Document(), Document()
+    assert serving.first_build(a) and serving.first_build(b)
+    assert not serving.first_build(a) and not serving.first_build(b)
+    assert serving.first_build(None)  # no document (a script run outside a server)
 
 
 def test_queued_builds_hold_no_worker_thread(tmp_path, uninstalled):
