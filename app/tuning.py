@@ -160,6 +160,13 @@ def _prompt_slider() -> type[pn.widgets.FloatSlider]:
         1.9) before the watchers run; on a slider step that wait is a third of the whole
         redraw.  Changes arriving while an update runs are still merged into one (Panel
         collects them until the pending callback has run), so a fast drag does not queue.
+
+        No public way: the wait is the class attribute ``Syncable._debounce``
+        (``panel/reactive.py``: ``_debounce = 20``, used as
+        ``doc.add_timeout_callback(cb, self._debounce)`` in ``_server_change``); no Panel
+        widget overrides it, no widget parameter or ``pn.config`` setting sets it
+        (``pn.config.throttled`` only waits for the mouse release), and ``value_throttled``
+        goes through the same wait.
         """
 
         _debounce = 0
@@ -176,7 +183,16 @@ def _live_slider() -> type[pn.widgets.EditableFloatSlider]:
         return pn.widgets.EditableFloatSlider
 
     class LiveSlider(pn.widgets.EditableFloatSlider):
-        """``EditableFloatSlider`` (slider + text box) built on :class:`PromptFloatSlider`."""
+        """``EditableFloatSlider`` (slider + text box) built on :class:`PromptFloatSlider`.
+
+        No public way: ``EditableFloatSlider`` makes its slider from the class attribute
+        ``_slider_widget`` (``panel/widgets/slider.py``, ``_EditableContinuousSlider``).  A
+        ``pn.viewable.Viewer`` of a public ``FloatSlider`` and ``FloatInput`` would still wait
+        the 20 ms (:class:`PromptFloatSlider`), and would re-implement what Panel's composite
+        does (the text box widening the slider's range in the browser, ``fixed_start``/
+        ``fixed_end``, ``editable``, the label and the two-way syncing of ``value`` and
+        ``value_throttled``).
+        """
 
         _slider_widget = PromptFloatSlider
 

@@ -57,6 +57,19 @@ def test_sliders_are_panel_sliders_with_the_debounce_removed():
     assert tuning.LiveSlider._slider_widget is tuning.PromptFloatSlider
 
 
+def test_outside_the_range_the_sliders_are_panels_own(monkeypatch, caplog):
+    """Outside TESTED (Panel), the explorer's sliders are Panel's public ones, logged once."""
+    monkeypatch.setitem(tuning.TESTED, "panel", ((0, 1), (0, 2)))
+    monkeypatch.setattr(tuning, "_reported", set())
+    caplog.set_level(logging.WARNING, logger="app.tuning")
+    assert tuning._prompt_slider() is pn.widgets.FloatSlider
+    assert tuning._prompt_slider() is pn.widgets.FloatSlider
+    monkeypatch.setattr(tuning, "PromptFloatSlider", pn.widgets.FloatSlider)
+    assert tuning._live_slider() is pn.widgets.EditableFloatSlider
+    lines = [r for r in caplog.records if "outside the tested range" in r.getMessage()]
+    assert len(lines) == 1 and "panel" in lines[0].getMessage()
+
+
 def test_main_edits_no_sys_path():
     src = (ROOT / "app" / "main.py").read_text()
     assert "import sys" not in src and "sys.path.insert" not in src
