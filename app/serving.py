@@ -96,14 +96,10 @@ class OffLoopBuilder(Handler):
 
     async def on_session_created(self, session_context: Any) -> None:
         """Wait for the build gate on the loop, then build the document on a worker thread."""
-        if not _INSTALLED:
-            return
-        app_context = session_context.server_context.application_context
-        if app_context is None:
-            return
-        handlers = _script_handlers(app_context.application)
+        app_context = _application_context(session_context) if _INSTALLED else None
+        handlers = _script_handlers(app_context.application) if app_context is not None else []
         if not handlers:
-            return
+            return  # e.g. after uninstall(): Bokeh builds on the loop
         doc = session_context.document
         async with _build_gate():  # queued builds wait here, holding no worker thread
             worker = asyncio.ensure_future(asyncio.to_thread(_build, handlers, doc))
@@ -113,6 +109,12 @@ class OffLoopBuilder(Handler):
                 # a running thread cannot be stopped: keep the gate until it has finished
                 await asyncio.gather(worker, return_exceptions=True)
                 raise
+
+
+def _application_context(session_context: Any) -> Any:
+    """The session's Bokeh ``ApplicationContext`` (None outside a server, e.g. ``--warm``)."""
+    server_context = session_context.server_context
+    return server_context.application_context if server_context is not None else None
 
 
 def _script_handlers(application: Any) -> list[Handler]:
@@ -228,10 +230,7 @@ _VALIDATE: dict[str, bool] = {}
 
 def _on_session_created(session_context: Any) -> None:
     """``pn.state.on_session_created`` callback: give the session's application a builder."""
-    if not _INSTALLED:
-        return
-    server_context = session_context.server_context
-    app_context = server_context.application_context if server_context is not None else None
+    app_context = _application_context(session_context) if _INSTALLED else None
     if app_context is not None:
         add_builder(app_context.application)
 
