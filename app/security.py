@@ -85,14 +85,16 @@ def _install_serving() -> None:
     """Build sessions off the event loop (:mod:`app.serving`, loaded from beside this file).
 
     Panel runs this script as a plain module (not as part of the ``app`` package), so the
-    sibling module is loaded by its path.
+    sibling module is loaded by its path; imported as ``app.security`` (tests), it is the
+    package's own ``app.serving``, so that one :func:`app.serving.uninstall` undoes it.
     """
+    import importlib
     import importlib.util
     import sys
     from pathlib import Path
 
-    name = "segcore_explorer_serving"
-    module = sys.modules.get(name)
+    name = f"{__package__}.serving" if __package__ else "segcore_explorer_serving"
+    module = importlib.import_module(name) if __package__ else sys.modules.get(name)
     if module is None:
         path = Path(__file__).resolve().with_name("serving.py")
         spec = importlib.util.spec_from_file_location(name, path)
