@@ -12,6 +12,7 @@ from functools import lru_cache
 from typing import Any
 
 import numpy as np
+import param
 from bokeh.models import ColumnDataSource, Label
 
 from segcore.flux import takes_gamma
@@ -117,6 +118,9 @@ class HomogeneousScene(InflowScene):
     inflow_param = "phi0"
     watch = ("gamma", "phi0", "Sr", "Dr", "profile", "alpha", "beta", "family")
     station = widget_param(scene_problem("homogeneous")["station"])
+    # segcore draws n // 4 characteristics from each of the four families of fig. 7
+    # (homogeneous_characteristics.py): the slider steps by 4, so every step draws anew
+    n_characteristics = param.Integer(24, bounds=(0, 80), step=4, label="characteristics drawn")
     own_params = scene_problem("homogeneous")
     explanation = _EXPLANATION
     structure_names = {

@@ -328,7 +328,9 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
             self.profile_widgets["beta"],
             selector(c, "family"),
             pn.widgets.IntSlider.from_param(
-                self.param.n_characteristics, sizing_mode="stretch_width"
+                self.param.n_characteristics,
+                step=self.param.n_characteristics.step or 1,
+                sizing_mode="stretch_width",
             ),
             pin_buttons(self),
         ]

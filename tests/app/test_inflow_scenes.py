@@ -13,6 +13,7 @@ import html
 import io
 
 import numpy as np
+import panel as pn
 import pytest
 from scipy import optimize
 
@@ -518,3 +519,25 @@ def test_colour_codes_give_the_pixels_of_the_float_map():
     k = colour_codes(phi)
     assert k.dtype == np.uint8
     np.testing.assert_array_equal(bokeh_index(k, 0.0, 256.0), bokeh_index(phi, 0.0, 1.0))
+
+
+@pytest.mark.parametrize("cls", [HomogeneousScene, GradedScene])
+def test_every_step_of_the_characteristics_slider_draws_anew(cls):
+    """One step of the "characteristics drawn" slider changes the characteristics drawn.
+
+    segcore's homogeneous solution draws n // 4 lines per family of fig. 7, so its slider
+    steps by 4; a step of 1 there would leave the picture (and the browser) unchanged.
+    """
+    scene = cls(Controls())
+    scene.activate()
+    step = int(scene.param.n_characteristics.step or 1)
+    widget = next(
+        w for w in pn.Column(*scene.sidebar()).select(pn.widgets.IntSlider)
+        if w.name == "characteristics drawn"
+    )  # fmt: skip
+    assert widget.step == step
+    counts = []
+    for n in range(12, 12 + 4 * step, step):
+        scene.n_characteristics = n
+        counts.append(len(scene.feat_xi.lines_by_kind()["characteristic"]["xs"]))
+    assert all(b > a for a, b in zip(counts, counts[1:])), counts
