@@ -540,4 +540,4 @@ def test_every_step_of_the_characteristics_slider_draws_anew(cls):
     for n in range(12, 12 + 4 * step, step):
         scene.n_characteristics = n
         counts.append(len(scene.feat_xi.lines_by_kind()["characteristic"]["xs"]))
-    assert all(b > a for a, b in zip(counts, counts[1:])), counts
+    assert all(np.diff(counts) > 0), counts
