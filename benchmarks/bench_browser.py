@@ -13,13 +13,13 @@ Both apps are served in the same run (``panel serve``) and driven by headless ch
    rendering is done).  The start of that frame is reported too ("frame").
 
 Every slider of every live scene (:data:`LIVE_SCENES`; the solver scenes start a background
-run on a change instead) is measured, in the order of the page's handles; the labels are read
+run on a change instead, as do the cone's simulation sliders: ``ConeScene.live_sliders``) is
+measured, in the order of the page's handles; the labels are read
 from the scenes themselves.  In each round a slider takes as many steps right as back left, so
 it ends where it began and the next slider of the page starts from the same state.  Sliders
 that act only in another state are measured there (:data:`CONDITIONS`: α with the linear
 profile, β with the exponential one, the profile station with D_r > 0).  A step
-that redraws nothing (a slider at the end of its range, a cone slider that only starts a
-background run) is
+that redraws nothing (a slider at the end of its range) is
 counted as "no redraw" (nothing changed within :data:`FIRST_CHANGE_MS`), not as a trial.
 
 Trials are 450 ms apart, longer than the scenes' drag interval, so every trial takes the full
@@ -103,6 +103,7 @@ TRIAL_JS = """async ([index, key, quiet, wait]) => {
     for (const m of doc._all_models.values())
       if (m.data !== undefined && m.change !== undefined && m.selected !== undefined) srcs.push(m);
   let last = null, frame = null, painted = null, first = null, n = 0;
+  const channels = [];
   const mark = () => {
     last = performance.now();
     n += 1;
@@ -112,6 +113,7 @@ TRIAL_JS = """async ([index, key, quiet, wait]) => {
       frame = performance.now();
       // a task posted now runs after this frame's rendering (BokehJS paints in it too)
       const ch = new MessageChannel();
+      channels.push(ch);  // kept until the trial ends
       ch.port1.onmessage = () => { painted = performance.now(); };
       ch.port2.postMessage(0);
     });
@@ -122,7 +124,9 @@ TRIAL_JS = """async ([index, key, quiet, wait]) => {
   const deadline = t0 + 8000;
   while (performance.now() < deadline) {
     await new Promise(r => setTimeout(r, 10));
-    if (last !== null && performance.now() - last > quiet) break;
+    // quiet for a while, and the frame showing the last change rendered (on a heavy page
+    // that frame can come later than the quiet spell)
+    if (last !== null && performance.now() - last > quiet && painted !== null) break;
     if (last === null && performance.now() - t0 > wait) break;  // nothing redrawn
   }
   for (const s of srcs) s.change.disconnect(mark);
@@ -152,13 +156,16 @@ for spec in SCENES:
     scene = ex.ensure(spec.slug)
     # an editable slider's own slider and text box are unnamed; one handle per named slider
     found = pn.Column(*scene.sidebar()).select(lambda w: isinstance(w, kinds) and bool(w.name))
-    out[spec.slug] = [w.name for w in found]
+    # a scene may name the sliders that redraw at once (the others feed a background run)
+    live = getattr(scene, "live_sliders", None)
+    live = None if live is None else {scene.param[n].label for n in live}
+    out[spec.slug] = [[w.name, live is None or w.name in live] for w in found]
 print(json.dumps(out))
 """
 
 
-def slider_labels(slugs: list[str], root: Path = ROOT) -> dict[str, list[str]]:
-    """``{scene: [slider label, ...]}`` in the order of the page's slider handles."""
+def slider_labels(slugs: list[str], root: Path = ROOT) -> dict[str, list[tuple[str, bool]]]:
+    """``{scene: [(slider label, redraws at once), ...]}`` in the order of the page's handles."""
     env = dict(os.environ, PYTHONPATH=str(root) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     out = subprocess.run(
         [sys.executable, "-c", ENUMERATE, *slugs],
@@ -280,7 +287,7 @@ def _pages(args: argparse.Namespace, pa: int) -> list[Page]:
     labels = slider_labels(slugs)
     pages = []
     for slug in slugs:
-        sliders = [(lab, i) for i, lab in enumerate(labels.get(slug, []))]
+        sliders = [(lab, i) for i, (lab, live) in enumerate(labels.get(slug, [])) if live]
         if args.sliders == "first":
             sliders = sliders[:1]
         if args.match:

@@ -66,6 +66,8 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
     _material_names = ("zeta", "zeta1", "zeta2", "zeta3", "L_mm", "d_mm", "beta_f", "nu")
     _sim_names = ("Q", "r0_mm", "sim_T", "sim_n", *_material_names)
     local_watch = (*_sim_names, "frame", *ConeOpenViews._open_names)
+    #: The sliders that redraw at once (the steady theory); the others only feed a run
+    live_sliders = ("Q", *_material_names)
     explanation = _EXPLANATION
     presets = {
         "Fig. 5.10: run 64 (Q = 28.1 cm³/s), Table A": {"Q": 28.1},
