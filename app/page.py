@@ -6,6 +6,9 @@ itself, and :class:`PageBridge` (an invisible ``JSComponent``) does them:
 
 - projector mode: it sets the class :data:`app.theme_css.PROJECTOR_CLASS` on ``<html>``
   while ``projector`` is true (the page CSS of :mod:`app.theme_css` keys on it);
+- the BokehJS paint fixes of :data:`app.tuning.PAINT_FIX_JS` (``paint_fix``), run when the
+  bridge renders, at page load: Bokeh's ``DocumentReady`` waits for every view, and a figure
+  in a collapsed card never finishes;
 - lecture keys: while ``keys`` is true, ← and → (and Page Up / Page Down, what a
   presenter's remote sends) are reported to Python as ``{"step": -1 | 1}`` messages, unless
   the focus is in a text box, a select, a slider or an editable element (there the arrow
@@ -21,6 +24,7 @@ import panel as pn
 import param
 
 from .theme_css import PROJECTOR_CLASS
+from .tuning import PAINT_FIX_JS
 
 __all__ = ["PageBridge", "KEY_STEPS"]
 
@@ -41,7 +45,12 @@ function typing(e) {
   return role === "slider" || role === "spinbutton" || role === "textbox" || role === "listbox";
 }
 
+function paint_fix() {
+%(paint_fix)s
+}
+
 export function render({ model }) {
+  if (model.paint_fix) paint_fix();
   const apply = () => document.documentElement.classList.toggle(CLASS, !!model.projector);
   apply();
   model.on("projector", apply);
@@ -69,10 +78,12 @@ class PageBridge(pn.custom.JSComponent):
 
     projector = param.Boolean(False, doc="Set the projector class on <html>.")
     keys = param.Boolean(False, doc="Report ←/→ key presses (lecture mode).")
+    paint_fix = param.Boolean(False, constant=True, doc="Run the BokehJS paint fixes on render.")
 
     _esm = _ESM % {
         "steps": repr(KEY_STEPS).replace("'", '"'),
         "cls": repr(PROJECTOR_CLASS).replace("'", '"'),
+        "paint_fix": PAINT_FIX_JS,
     }
 
     def __init__(self, **params: Any) -> None:

@@ -24,6 +24,7 @@ from .scenes import SCENES, SceneSpec
 from .scenes.base import alert_pane
 from .serving import release_on_destroy
 from .theme_css import PAGE_CSS, TABS_CSS, ExplorerDesign
+from .tuning import paint_fix_enabled
 from .urlstate import (
     ParsedQuery,
     UrlWriter,
@@ -285,7 +286,7 @@ class Explorer(param.Parameterized):
             agent = str(pn.state.headers.get("User-Agent", "")) if pn.state.curdoc else ""
         except Exception:  # no request (tests, scripts)
             agent = ""
-        self.bridge = PageBridge(projector=self.controls.projector)
+        self.bridge = PageBridge(projector=self.controls.projector, paint_fix=paint_fix_enabled())
         self.controls.param.watch(self._on_projector, "projector")
         self.export_bar = ExportBar(self)
         self.lecture = Lecture(self, self.bridge)

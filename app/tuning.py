@@ -35,6 +35,7 @@ __all__ = [
     "tuning_applies",
     "PAINT_FIX_JS",
     "install_paint_fix",
+    "paint_fix_enabled",
     "PromptFloatSlider",
     "LiveSlider",
     "UNPACK_JS",
@@ -131,19 +132,27 @@ if (vp && vp._get_css_value && !vp._segcore_no_css_values) {
 """
 
 
-def install_paint_fix(doc: Any) -> bool:
-    """Run :data:`PAINT_FIX_JS` in the browser once ``doc`` is ready.
+def paint_fix_enabled() -> bool:
+    """Whether the page runs :data:`PAINT_FIX_JS`: not when ``SEGCORE_EXPLORER_PAINT_FIX=0``
+    (A/B measurements and the pixel comparison test), and not on a Bokeh version outside
+    :data:`TESTED` (logged once)."""
+    if os.environ.get("SEGCORE_EXPLORER_PAINT_FIX", "1") == "0":
+        return False
+    return tuning_applies("bokeh")
 
-    Returns whether it was installed: not without a document, not when
-    ``SEGCORE_EXPLORER_PAINT_FIX=0`` (A/B measurements and the pixel comparison test), and
-    not on a Bokeh version outside :data:`TESTED` (logged once).
+
+def install_paint_fix(doc: Any) -> bool:
+    """Run :data:`PAINT_FIX_JS` in the browser once ``doc`` is ready; whether it will.
+
+    Bokeh's ``DocumentReady`` waits until every view of the page has finished rendering; a
+    figure in a collapsed card never does (the cone scene has several), so the explorer's
+    page also runs the fixes as soon as its :class:`~app.page.PageBridge` renders
+    (``paint_fix``).  The code guards itself, so whichever comes first installs it once.
     """
     from bokeh.events import DocumentReady
     from bokeh.models import CustomJS
 
-    if os.environ.get("SEGCORE_EXPLORER_PAINT_FIX", "1") == "0" or doc is None:
-        return False
-    if not tuning_applies("bokeh"):
+    if doc is None or not paint_fix_enabled():
         return False
     doc.js_on_event(DocumentReady, CustomJS(code=PAINT_FIX_JS))
     return True

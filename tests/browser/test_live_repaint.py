@@ -189,3 +189,20 @@ def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query
     assert len(fixed_shots) >= 3 and set(fixed_shots) == set(plain_shots)
     for key, png in fixed_shots.items():
         assert png == plain_shots[key], key
+
+
+@pytest.mark.parametrize("scene", ["cone", "flux"])
+def test_paint_fixes_are_installed_on_pages_that_never_finish_rendering(page, explorer_url, scene):
+    """The fixes reach every scene, also the cone's, whose collapsed cards hold figures that
+    never finish rendering (so Bokeh's ``DocumentReady`` never fires there): the page's
+    bridge installs them when it renders.  Before, the cone page ran unfixed all along."""
+    page.set_viewport_size({"width": 1400, "height": 1000})
+    page.goto(f"{explorer_url}?scene={scene}", wait_until="load", timeout=PAGE_LOAD_MS)
+    wait_for_bokeh(page)
+    seen = []
+    for _ in range(20):  # within 5 s of the document's first render
+        seen.append(page.evaluate(FIXED_JS))
+        if seen[-1] == [True, True]:
+            break
+        page.wait_for_timeout(250)
+    assert seen[-1] == [True, True], seen
