@@ -22,11 +22,13 @@ INSTRUMENT_JS = """() => {
   const PV = Bokeh.require("models/plots/plot").PlotView;
   window.__paints = {};
   window.__last_primary = performance.now();
+  window.__last_paint = performance.now();
   const count = (kind) => function (...a) {
     const key = (this.model.title && this.model.title.text) || this.model.id;
     const c = (window.__paints[key] = window.__paints[key] || {primary: 0, overlays: 0});
     c[kind] += 1;
     if (kind === "primary") window.__last_primary = performance.now();
+    window.__last_paint = performance.now();
     return this["__orig_" + kind].apply(this, a);
   };
   if (!PV.prototype.__orig_primary) {
@@ -46,6 +48,15 @@ SETTLED_JS = """(quiet) => {
     if (v instanceof PV && !v.has_finished()) return false;
   }
   return performance.now() - window.__last_primary > quiet;
+}"""
+
+#: True once no figure has painted (primary or overlay canvas) for ``quiet`` ms.
+PAINTED_JS = """(quiet) => {
+  const PV = Bokeh.require("models/plots/plot").PlotView;
+  for (const v of Bokeh.index.all_views()) {
+    if (v instanceof PV && !v.has_finished()) return false;
+  }
+  return performance.now() - window.__last_paint > quiet;
 }"""
 
 STEP_JS = """async ([index, key]) => {
@@ -180,10 +191,13 @@ def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query
         wait_for_bokeh(page)
         page.wait_for_timeout(6000)  # MathJax has typeset the TeX labels
         assert page.evaluate(FIXED_JS) == fixed
+        page.evaluate(INSTRUMENT_JS)
         for _ in range(3):
             page.evaluate(STEP_JS, [handle, "ArrowRight"])
             page.wait_for_timeout(500)
-        page.wait_for_timeout(500)
+        # every figure has painted the last step, and nothing has painted for a second
+        # (on a busy machine a step's redraw, or a deferred text, can come later than 500 ms)
+        page.wait_for_function(PAINTED_JS, arg=1000, timeout=PAGE_LOAD_MS, polling=250)
         shots.append(page.evaluate(PIXELS_JS))
     fixed_shots, plain_shots = shots
     assert len(fixed_shots) >= 3 and set(fixed_shots) == set(plain_shots)
