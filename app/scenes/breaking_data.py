@@ -17,7 +17,6 @@ solutions are immutable, the cached arrays read-only):
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -28,7 +27,7 @@ from ..figures import _DASH
 from ..theme import SPECIES_STYLE
 from .breaking_diffusion import cached_wave
 from .breaking_figures import STRUCTURE_LABEL, entry_heights, unfold
-from .cache import MAXSIZE
+from .cache import MAXSIZE, shared_cache
 
 __all__ = ["CURVE_PARTS", "N_CHARACTERISTICS", "cached_wave", "wave_xlim", "cached_lines",
            "cached_field", "default_heights", "cached_paths", "curve_part", "cached_curve",
@@ -77,7 +76,7 @@ def _summary(sol: Any) -> str:
     )
 
 
-@lru_cache(maxsize=MAXSIZE)
+@shared_cache(MAXSIZE)
 def cached_lines(wkey: tuple[Any, ...]) -> dict[str, Any]:
     """Lines of both plots, the named points, the diagram's extent and the summary text.
 
@@ -118,7 +117,7 @@ def cached_lines(wkey: tuple[Any, ...]) -> dict[str, Any]:
     }
 
 
-@lru_cache(maxsize=48)
+@shared_cache(48)
 def cached_field(wkey: tuple[Any, ...], nx: int, nz: int) -> dict[str, Any]:
     """The raster φ(x, z) of fig. 12 on ``nx`` × ``nz`` points over the drawn x extent."""
     sol = cached_wave(*wkey)
@@ -156,7 +155,7 @@ def arrow_at_middle(x: np.ndarray, z: np.ndarray) -> tuple[float, float, float, 
     )
 
 
-@lru_cache(maxsize=MAXSIZE)
+@shared_cache(MAXSIZE)
 def cached_paths(
     wkey: tuple[Any, ...], species: str, launched: tuple[tuple[str, float], ...]
 ) -> dict[str, Any]:
@@ -186,7 +185,7 @@ def cached_paths(
     return {"paths": paths, "arrows": arrows}
 
 
-@lru_cache(maxsize=MAXSIZE)
+@shared_cache(MAXSIZE)
 def curve_part(wkey: tuple[Any, ...], species: str, k: int) -> tuple[np.ndarray, ...]:
     """Part ``k`` of :func:`cached_curve`: every :data:`CURVE_PARTS`-th entry height."""
     sol = cached_wave(*wkey)

@@ -20,7 +20,6 @@ Every march is estimated by :func:`segcore.numerics.wave_diffusion.estimate_diff
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -35,7 +34,7 @@ from segcore.numerics.wave_diffusion import (
 from segcore.waves.breaking import breaking_wave
 
 from .. import plots
-from .cache import cached_flux, cached_profile
+from .cache import cached_flux, cached_profile, shared_cache
 from .inflow_diffusion import FINE_POINTS, LEVELS, build_station_overlay, clear_station_overlay
 
 __all__ = ["GRID_COMPILED", "GRID_NUMPY", "MAX_WORK", "DRAG_CHUNKS", "grid", "check_work",
@@ -80,7 +79,7 @@ def _t_max(sol: Any, chunks: int) -> float:
     return chunks * wave_time_scale(sol, x0, x1)
 
 
-@lru_cache(maxsize=64)
+@shared_cache(64)
 def cached_wave(family: str, gamma: float, spec: str, Hup: float, Hdown: float, Sr: float):
     """The exact D_r = 0 wave of part 4 §2 for the scene's rounded parameters.
 
@@ -90,7 +89,7 @@ def cached_wave(family: str, gamma: float, spec: str, Hup: float, Hdown: float, 
                          Hup=Hup, Hdown=Hdown, Sr=Sr)  # fmt: skip
 
 
-@lru_cache(maxsize=32)
+@shared_cache(32)
 def cached_relaxed(wkey: tuple[Any, ...], Dr: float, nx: int, nz: int):
     """The steady diffusive wave of ``wkey`` (:meth:`BreakingScene._wave_key`) from the exact one."""
     from segcore.numerics.wave_diffusion import CHUNKS

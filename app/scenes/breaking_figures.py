@@ -9,7 +9,6 @@ of the three structures (γ = 1/2, Γ).
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -36,6 +35,7 @@ from ..figures import (
 )
 from ..theme import ACCENT, GREY, INK, SPECIES_STYLE, fmt
 from .breaking_diffusion import WaveDiffusionLayer
+from .cache import shared_cache
 
 __all__ = [
     "FIG16_GAMMAS",
@@ -94,7 +94,7 @@ def entry_heights(sol, species: str, n: int = 40) -> np.ndarray:
     return np.unique(z)
 
 
-@lru_cache(maxsize=2)
+@shared_cache(2)
 def fig16_curves(species: str = "large") -> dict[float, dict[str, np.ndarray]]:
     """Recirculation time against entry height for the three structures of fig. 16.
 

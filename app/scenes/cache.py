@@ -8,6 +8,7 @@ so memory stays bounded however long the server runs.  Parameters are rounded to
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import lru_cache
 from typing import Any
 
@@ -19,6 +20,9 @@ from ..controls import Controls, flux_kwargs, profile_spec
 __all__ = [
     "DIGITS",
     "MAXSIZE",
+    "CACHES",
+    "shared_cache",
+    "cache_sizes",
     "rounded",
     "cached_flux",
     "cached_profile",
@@ -34,6 +38,24 @@ DIGITS = 6
 MAXSIZE = 256
 
 
+#: Every cache shared by the sessions of a process, by ``module.function`` (:func:`shared_cache`).
+CACHES: dict[str, Any] = {}
+
+
+def shared_cache(maxsize: int = MAXSIZE) -> Callable[[Callable[..., Any]], Any]:
+    """``functools.lru_cache(maxsize)``, registered in :data:`CACHES` so that its fill is
+    observable (:func:`cache_sizes`).  Every memo cache of the explorer is made with it."""
+    if not 1 <= int(maxsize) <= 4096:
+        raise ValueError(f"maxsize must be in [1, 4096], got {maxsize}")
+
+    def wrap(fn: Callable[..., Any]) -> Any:
+        cached = lru_cache(maxsize=int(maxsize))(fn)
+        CACHES[f"{fn.__module__.rsplit('.', 1)[-1]}.{fn.__name__}"] = cached
+        return cached
+
+    return wrap
+
+
 def rounded(x: float) -> float:
     """``x`` rounded for use as a cache key (non-numbers pass through for validation)."""
     try:
@@ -42,13 +64,13 @@ def rounded(x: float) -> float:
         return x  # type: ignore[return-value]
 
 
-@lru_cache(maxsize=64)
+@shared_cache(64)
 def cached_flux(family: str, gamma: float) -> Flux:
     """The flux of ``family`` at γ (γ ignored by families without it)."""
     return make_flux(family, **flux_kwargs(family, gamma))
 
 
-@lru_cache(maxsize=64)
+@shared_cache(64)
 def cached_profile(spec: str) -> VelocityProfile:
     """A parsed velocity profile."""
     return parse_profile(spec)
@@ -81,7 +103,7 @@ class TabulatedInverse:
         return self.profile.spec()
 
 
-@lru_cache(maxsize=64)
+@shared_cache(64)
 def cached_drawing_profile(spec: str) -> TabulatedInverse:
     """The profile ``spec`` with a tabulated inverse, for mapping curves to (x, z)."""
     return TabulatedInverse(cached_profile(spec))
@@ -97,9 +119,10 @@ def profile_of(c: Controls) -> VelocityProfile:
     return cached_profile(profile_spec(c.profile, rounded(c.alpha), rounded(c.beta)))
 
 
-def cache_sizes() -> dict[str, Any]:
-    """Current fill of the shared caches (for tests and diagnostics)."""
-    return {
-        "flux": cached_flux.cache_info().currsize,
-        "profile": cached_profile.cache_info().currsize,
-    }
+def cache_sizes() -> dict[str, tuple[int, int]]:
+    """``{name: (entries, bound)}`` of every shared cache (for tests and diagnostics)."""
+    out = {}
+    for name, cached in sorted(CACHES.items()):
+        info = cached.cache_info()
+        out[name] = (int(info.currsize), int(info.maxsize))
+    return out

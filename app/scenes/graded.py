@@ -8,7 +8,6 @@ profile, and the ratio ξ_C/ξ_B of (6.28)–(6.29) with the estimator of γ fro
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -32,7 +31,7 @@ from ..figures import (
 from ..params import APP_PARAMETERS, scene_problem, widget_param
 from ..theme import errata_note
 from .base import slider
-from .cache import cached_flux, rounded
+from .cache import cached_flux, rounded, shared_cache
 from .inflow_common import (
     InflowScene,
     curve_figure,
@@ -63,7 +62,7 @@ with a non-centred fan appears (fig. 10c). **Click the diagram** to pick (γ, ψ
 """
 
 
-@lru_cache(maxsize=16)
+@shared_cache(16)
 def transition_diagram(family: str, n: int = 201) -> dict[str, Any]:
     """The fig. 11 boundary ψ_A(γ): (6.26) for the cubic, φ_F = φ_D otherwise."""
     from segcore.inflow.graded import transition_curve, transition_psiA
@@ -90,7 +89,7 @@ def transition_diagram(family: str, n: int = 201) -> dict[str, Any]:
     }
 
 
-@lru_cache(maxsize=8)
+@shared_cache(8)
 def _normalised_ratio(family: str, n: int) -> np.ndarray:
     """−F′(0)/F′(1 or φ_C) against γ: (6.28)/(6.29) at ψ_A = 1/2, where (1−ψ_A)/ψ_A = 1."""
     from segcore.inflow.graded import ratio_xiC_xiB
@@ -101,7 +100,7 @@ def _normalised_ratio(family: str, n: int) -> np.ndarray:
     return out
 
 
-@lru_cache(maxsize=64)
+@shared_cache(64)
 def ratio_curve(family: str, psiA: float, n: int = 201) -> dict[str, Any]:
     """ξ_C/ξ_B of (6.28)/(6.29) against γ at fixed ψ_A (closed form through F′).
 

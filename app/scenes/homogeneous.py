@@ -8,7 +8,6 @@ for the chosen velocity profile, and the complete-segregation distance ξ_F(φ�
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -21,7 +20,7 @@ from segcore.solution import Solution
 from .. import plots
 from ..figures import FittedRange, PinLayer, csv_download, live, set_data
 from ..params import scene_problem, widget_param
-from .cache import cached_flux, rounded
+from .cache import cached_flux, rounded, shared_cache
 from .inflow_common import (
     InflowScene,
     curve_figure,
@@ -53,7 +52,7 @@ fan (fig. 7b); for φ₀ ≥ φ_inf it is a pure fan (fig. 7c). **Click the phas
 """
 
 
-@lru_cache(maxsize=16)
+@shared_cache(16)
 def phase_diagram(family: str, n: int = 201) -> dict[str, Any]:
     """Fig. 8 boundaries φ_D(γ), φ_inf(γ) (from segcore), with region bands for shading."""
     from segcore.inflow.homogeneous_curves import phase_diagram_curves
@@ -75,7 +74,7 @@ def phase_diagram(family: str, n: int = 201) -> dict[str, Any]:
     }
 
 
-@lru_cache(maxsize=64)
+@shared_cache(64)
 def xi_F_family(family: str, gamma: float, Sr: float, n: int = 201) -> dict[str, Any]:
     """ξ_F(φ₀) and ξ_E(φ₀) of fig. 9 for one flux (from segcore.inflow.homogeneous_curves)."""
     from segcore.inflow.homogeneous_curves import xi_F_curve

@@ -9,7 +9,6 @@ drawn lines keep exact nodes of each curve within :data:`LINE_TOLERANCE` of the 
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -17,7 +16,7 @@ import numpy as np
 from segcore.solution import Solution
 
 from .. import plots
-from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile
+from .cache import MAXSIZE, cached_drawing_profile, cached_flux, cached_profile, shared_cache
 
 __all__ = [
     "CHAR_POINTS",
@@ -71,7 +70,7 @@ def _solve_graded(x: float, Sr: float, flux: Any, xi_end: float | None = None) -
 SOLVERS = {"homogeneous": _solve_homogeneous, "graded": _solve_graded}
 
 
-@lru_cache(maxsize=MAXSIZE)
+@shared_cache(MAXSIZE)
 def cached_solution(
     problem: str, x: float, Sr: float, family: str, gamma: float, xi_end: float | None = None
 ) -> Solution:
@@ -82,7 +81,7 @@ def cached_solution(
     return SOLVERS[problem](x, Sr, cached_flux(family, gamma), xi_end)
 
 
-@lru_cache(maxsize=MAXSIZE)
+@shared_cache(MAXSIZE)
 def cached_characteristics(
     problem: str, x: float, Sr: float, family: str, gamma: float, xi_end: float | None, n: int
 ) -> tuple[Any, ...]:
@@ -91,7 +90,7 @@ def cached_characteristics(
     return tuple(sol.characteristics(n)) if n > 0 else ()
 
 
-@lru_cache(maxsize=MAXSIZE)
+@shared_cache(MAXSIZE)
 def cached_xi_plot(
     problem: str, x: float, Sr: float, family: str, gamma: float, xi_end: float | None, n: int
 ) -> dict[str, Any]:
@@ -107,7 +106,7 @@ def cached_xi_plot(
     }
 
 
-@lru_cache(maxsize=48)
+@shared_cache(48)
 def cached_xz_plot(
     problem: str,
     x: float,

@@ -23,7 +23,6 @@ rounded parameters; the arrays are read-only.
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -35,7 +34,7 @@ from segcore.numerics.reference import cell_mean, l1_error
 
 from .. import plots
 from ..theme import CURRENT
-from .cache import cached_drawing_profile, cached_flux
+from .cache import cached_drawing_profile, cached_flux, shared_cache
 from .inflow_cache import cached_solution
 
 __all__ = [
@@ -100,7 +99,7 @@ def _frozen(a: Any) -> np.ndarray:
     return out
 
 
-@lru_cache(maxsize=32)
+@shared_cache(32)
 def cached_march(
     problem: str, x: float, Sr: float, family: str, gamma: float, Dr: float, xi_end: float, n: int
 ) -> dict[str, Any]:
@@ -121,7 +120,7 @@ def cached_march(
     }
 
 
-@lru_cache(maxsize=32)
+@shared_cache(32)
 def cached_contours(
     problem: str,
     x: float,
@@ -144,7 +143,7 @@ def cached_contours(
     return plots.contour_lines(d["xi"], z, field.T, LEVELS)
 
 
-@lru_cache(maxsize=64)
+@shared_cache(64)
 def cached_station(
     problem: str,
     x: float,
