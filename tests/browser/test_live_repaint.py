@@ -41,22 +41,14 @@ INSTRUMENT_JS = """() => {
 }"""
 
 #: True once every figure has finished its first paints (its TeX labels typeset and loaded:
-#: each one a late full paint) and no primary canvas was painted for ``quiet`` ms.
-SETTLED_JS = """(quiet) => {
+#: each one a late full paint) and nothing was painted for ``quiet`` ms: no primary canvas
+#: (``mark`` "__last_primary") or no canvas at all (``mark`` "__last_paint").
+SETTLED_JS = """([quiet, mark]) => {
   const PV = Bokeh.require("models/plots/plot").PlotView;
   for (const v of Bokeh.index.all_views()) {
     if (v instanceof PV && !v.has_finished()) return false;
   }
-  return performance.now() - window.__last_primary > quiet;
-}"""
-
-#: True once no figure has painted (primary or overlay canvas) for ``quiet`` ms.
-PAINTED_JS = """(quiet) => {
-  const PV = Bokeh.require("models/plots/plot").PlotView;
-  for (const v of Bokeh.index.all_views()) {
-    if (v instanceof PV && !v.has_finished()) return false;
-  }
-  return performance.now() - window.__last_paint > quiet;
+  return performance.now() - window[mark] > quiet;
 }"""
 
 STEP_JS = """async ([index, key]) => {
@@ -88,7 +80,9 @@ def test_slider_steps_repaint_only_overlays(page, explorer_url, query, handle, n
     # the first paints, deferred text, the URL and MathJax's typesetting of the TeX labels
     # (a late full paint of each figure: seconds later on a busy machine) have settled
     page.wait_for_timeout(3000)
-    page.wait_for_function(SETTLED_JS, arg=1500, timeout=PAGE_LOAD_MS, polling=250)
+    page.wait_for_function(
+        SETTLED_JS, arg=[1500, "__last_primary"], timeout=PAGE_LOAD_MS, polling=250
+    )
     page.evaluate("() => { window.__paints = {}; }")
     for _ in range(4):  # steps 500 ms apart: each one takes the full-resolution path
         page.evaluate(STEP_JS, [handle, "ArrowRight"])
@@ -197,7 +191,9 @@ def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query
             page.wait_for_timeout(500)
         # every figure has painted the last step, and nothing has painted for a second
         # (on a busy machine a step's redraw, or a deferred text, can come later than 500 ms)
-        page.wait_for_function(PAINTED_JS, arg=1000, timeout=PAGE_LOAD_MS, polling=250)
+        page.wait_for_function(
+            SETTLED_JS, arg=[1000, "__last_paint"], timeout=PAGE_LOAD_MS, polling=250
+        )
         shots.append(page.evaluate(PIXELS_JS))
     fixed_shots, plain_shots = shots
     assert len(fixed_shots) >= 3 and set(fixed_shots) == set(plain_shots)
