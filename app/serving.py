@@ -39,7 +39,10 @@ The gate is released as ``on_session_created`` returns, and Bokeh initializes th
 document before the loop runs anything else (no ``await`` in between), so the code runner's
 process-wide lock, which the loop takes for that second, short run, is never held by a
 worker then.  The GIL's switch interval is lowered to 1 ms (:func:`switch_interval`), so
-that the open sessions' steps wait less for the building thread.
+that the open sessions' steps wait less for the building thread.  Each built page is taken
+out of the garbage collector's traversals, and an ended session's objects are released by
+one deferred full collection (:mod:`app.heap`): no full collection of every session's
+objects falls in the middle of a slider step.
 
 Everything here is public Panel and Bokeh API (``pn.state.on_session_created``,
 ``SessionContext.server_context``, ``ServerContext.application_context``,
@@ -63,6 +66,19 @@ from bokeh.application.handlers.code import CodeHandler
 from bokeh.application.handlers.directory import DirectoryHandler
 from bokeh.application.handlers.handler import Handler
 from bokeh.settings import settings
+
+if __package__:
+    from . import heap
+else:  # loaded by its path from the setup script (app/security.py): no package
+    import importlib.util
+
+    _spec = importlib.util.spec_from_file_location(
+        "segcore_explorer_heap", os.path.join(os.path.dirname(os.path.abspath(__file__)), "heap.py")
+    )
+    assert _spec is not None and _spec.loader is not None
+    heap = importlib.util.module_from_spec(_spec)
+    sys.modules[_spec.name] = heap
+    _spec.loader.exec_module(heap)
 
 __all__ = [
     "OffLoopBuilder",
@@ -110,6 +126,10 @@ class OffLoopBuilder(Handler):
                 await asyncio.gather(worker, return_exceptions=True)
                 raise
 
+    async def on_session_destroyed(self, session_context: Any) -> None:
+        """The session's objects are released by one deferred full collection (:mod:`.heap`)."""
+        heap.session_ended()
+
 
 def _application_context(session_context: Any) -> Any:
     """The session's Bokeh ``ApplicationContext`` (None outside a server, e.g. ``--warm``)."""
@@ -134,6 +154,7 @@ def _build(handlers: list[Handler], doc: Any) -> None:
                 log.error("Error running application handler %r: %s %s", h, h.error, h.error_detail)
         if _VALIDATE.get("on", False):
             doc.validate()
+        heap.after_build()  # the page's objects leave the collector's traversals
 
 
 def add_builder(application: Any) -> bool:
@@ -255,6 +276,7 @@ def install() -> None:
         _PREVIOUS_SWITCH.setdefault("s", sys.getswitchinterval())
         sys.setswitchinterval(ms / 1000)
     _INSTALLED = True
+    heap.install()
     if "on" not in _VALIDATE:  # validated off the loop by the builder (_build)
         _VALIDATE["on"] = bool(settings.perform_document_validation())
         settings.perform_document_validation.set_value(False)
@@ -270,6 +292,7 @@ def uninstall() -> None:
         sys.setswitchinterval(_PREVIOUS_SWITCH.pop("s"))
     if _VALIDATE.pop("on", None) is not None:
         settings.perform_document_validation.unset_value()
+    heap.uninstall()
     _INSTALLED = False
 
 

@@ -22,7 +22,8 @@ profile, β with the exponential one, the profile station with D_r > 0).  A step
 that redraws nothing (a slider at the end of its range) is
 counted as "no redraw" (nothing changed within :data:`FIRST_CHANGE_MS`), not as a trial.
 
-Trials are 450 ms apart, longer than the scenes' drag interval, so every trial takes the full
+The explorer is served as the Docker image serves it (``--setup app/security.py``: off-loop
+builds, the garbage-collection policy of ``app/heap.py``), one process.  Trials are 450 ms apart, longer than the scenes' drag interval, so every trial takes the full
 resolution path (the worst case).  The pages are measured in interleaved rounds so that the
 load of the shared machine hits all of them alike.  The goal: every slider's p95 within 1.3×
 of the baseline's p95 measured in the same run.  A second reference, the same one-curve app
@@ -194,6 +195,8 @@ def serve(
         "--allow-websocket-origin",
         f"127.0.0.1:{port}",
     ]
+    if target == "app" and (root / "app" / "security.py").exists():
+        argv += ["--setup", "app/security.py"]  # served as the Docker image serves it
     proc = subprocess.Popen(
         argv, cwd=root, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
     )
