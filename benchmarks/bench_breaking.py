@@ -116,7 +116,6 @@ def bench_served(values: dict[str, Any], rounds: int = 3) -> dict[str, Any]:
         g = s.controls.gamma
         for k in range(20 * rounds):
             g = round(g + (STEP if k % 20 < 10 else -STEP), 6)
-            s._last_update_time = 0.0  # steps 450 ms apart: not a drag
             t0, c0 = time.perf_counter(), time.thread_time()
             s.controls.gamma = g
             cpu.append((time.thread_time() - c0) * 1e3)

@@ -79,13 +79,14 @@ def _fresh(lo: float, hi: float, n: int, step: float) -> list[float]:
 def _drag(scene: Any, target: Any, name: str, values: list[float]) -> dict[str, Any]:
     """Median wall/CPU ms of drag updates setting ``target.name`` to each of ``values``."""
     wall, cpu = [], []
+    scene.force_drag = True  # every step is a drag step (the slider's value_throttled lags)
     for v in values:
-        scene._last_update_time = time.monotonic()  # the previous drag step was just now
         t0, c0 = time.perf_counter(), time.thread_time()
         setattr(target, name, v)
         cpu.append((time.thread_time() - c0) * 1e3)
         wall.append((time.perf_counter() - t0) * 1e3)
         assert not scene.alert.visible, scene.alert.object
+    scene.force_drag = None
     return {"wall_ms": float(np.median(wall)), "cpu_ms": float(np.median(cpu)), "n": len(wall)}
 
 
@@ -93,10 +94,9 @@ def _release(scene: Any, repeats: int, changed: str = "raster") -> dict[str, Any
     """Median wall/CPU ms of the full-resolution redraw after a drag (fresh states)."""
     wall, cpu = [], []
     for v in _fresh(0.001, 0.02, repeats, 0.0005):
-        scene._last_update_time = time.monotonic()
+        scene.force_drag = True
         scene.controls.Dr = v + 0.00025  # off the grid of the drag sweep: a fresh state
-        scene._refine_pending = False
-        scene._last_update_time = 0.0
+        scene.force_drag = None  # released
         t0, c0 = time.perf_counter(), time.thread_time()
         scene.refresh({changed})
         cpu.append((time.thread_time() - c0) * 1e3)

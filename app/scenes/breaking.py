@@ -144,9 +144,9 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
         strip) depend on the wave key; the paths on the wave, the species and the launched
         particles; the recirculation curve (fig. 16) on the wave and the species only.  While
         a slider is dragged the field is drawn at half resolution and the curve is left for
-        the release (a timeout redraws both once the drag pauses).
+        the release, which redraws both (:mod:`.drag`).
         """
-        drag = self._drag_update()  # schedules the full redraw for when the drag pauses
+        drag = self._drag_update()
         wkey = self._wave_key()
         sol = cached_wave(*wkey)  # raises ValueError naming the parameter on bad input
         # a preset or a new structure frames the figures anew
@@ -191,8 +191,7 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
         self.diffusion.update(self.sol, wkey, Dr, rounded(self.station), full, self._xlim())
 
     def _refined(self, doc: Any) -> None:
-        """The drag has paused: full-resolution field and the fig. 16 curve."""
-        self._last_update_time = 0.0  # the next update is not part of a drag
+        """The slider was released after a drag: full-resolution field and the fig. 16 curve."""
         if self.active:
             in_session(doc, self.refresh, {"refine"})
         else:  # hidden meanwhile: draw the full picture when the tab is shown again
@@ -289,19 +288,23 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
     def sidebar(self) -> list[Any]:
         c = self.controls
         self.profile_widgets = profile_sliders(c)  # α, β only for their profile
-        return [
-            self.preset,
-            slider(c, "gamma"),
-            self.profile_widgets["alpha"],
-            slider(c, "Sr"),
-            *(slider(self, k) for k in ("Hup", "Hdown")),
-            slider(c, "Dr", format="0[.]0000"),
-            slider(self, "station"),
-            pn.widgets.Select.from_param(c.param.profile, sizing_mode="stretch_width"),
-            self.profile_widgets["beta"],
-            pn.widgets.Select.from_param(c.param.family, sizing_mode="stretch_width"),
-            pn.widgets.RadioButtonGroup.from_param(self.param.species, sizing_mode="stretch_width"),
-        ]
+        return self.drag_sliders(
+            [
+                self.preset,
+                slider(c, "gamma"),
+                self.profile_widgets["alpha"],
+                slider(c, "Sr"),
+                *(slider(self, k) for k in ("Hup", "Hdown")),
+                slider(c, "Dr", format="0[.]0000"),
+                slider(self, "station"),
+                pn.widgets.Select.from_param(c.param.profile, sizing_mode="stretch_width"),
+                self.profile_widgets["beta"],
+                pn.widgets.Select.from_param(c.param.family, sizing_mode="stretch_width"),
+                pn.widgets.RadioButtonGroup.from_param(
+                    self.param.species, sizing_mode="stretch_width"
+                ),
+            ]
+        )
 
     # -- export --------------------------------------------------------------------------
     def csv_field(self) -> str:

@@ -289,11 +289,10 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         self.diffusion_result = self.diffusion.update(key, Dr, spec, rounded(self.station), full)
 
     def _raster_shape(self) -> tuple[int, int]:
-        """Full resolution, or the fast path while a slider is being dragged.
+        """Full resolution, or half of it while a slider is being dragged (:mod:`.drag`).
 
-        Updates arriving less than :data:`~.drag.DRAG_INTERVAL` apart (a drag) draw the (x, z)
-        field at half resolution; a timeout redraws it at full resolution once the drag pauses.
-        Outside a server (tests, benchmarks of the full path) the full shape is always used.
+        The release of the slider redraws at full resolution (:meth:`_refined`).  Outside a
+        server (tests, benchmarks of the full path) the full shape is always used.
         """
         full = (int(self.raster_nx), int(self.raster_nz))
         if not self._drag_update():
@@ -301,9 +300,8 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         return max(full[0] // 2, 20), max(full[1] // 2, 10)
 
     def _refined(self, doc: Any) -> None:
-        """The drag has paused (:meth:`_refine`): redraw at full resolution, if shown."""
+        """The slider was released after a drag: redraw at full resolution, if shown."""
         if self.active:
-            self._last_update_time = 0.0
             in_session(doc, self.refresh, {"raster"})
 
     def _summary(self, sol: Solution) -> str:
@@ -316,24 +314,26 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
     def common_sidebar(self) -> list[Any]:
         c = self.controls
         self.profile_widgets = profile_sliders(c)  # α, β only for their profile
-        return [
-            self.preset,
-            slider(c, "gamma"),
-            slider(c, self.inflow_param),
-            slider(c, "Sr"),
-            slider(c, "Dr", format="0[.]0000"),
-            slider(self, "station"),
-            selector(c, "profile"),
-            self.profile_widgets["alpha"],
-            self.profile_widgets["beta"],
-            selector(c, "family"),
-            pn.widgets.IntSlider.from_param(
-                self.param.n_characteristics,
-                step=self.param.n_characteristics.step or 1,
-                sizing_mode="stretch_width",
-            ),
-            pin_buttons(self),
-        ]
+        return self.drag_sliders(
+            [
+                self.preset,
+                slider(c, "gamma"),
+                slider(c, self.inflow_param),
+                slider(c, "Sr"),
+                slider(c, "Dr", format="0[.]0000"),
+                slider(self, "station"),
+                selector(c, "profile"),
+                self.profile_widgets["alpha"],
+                self.profile_widgets["beta"],
+                selector(c, "family"),
+                pn.widgets.IntSlider.from_param(
+                    self.param.n_characteristics,
+                    step=self.param.n_characteristics.step or 1,
+                    sizing_mode="stretch_width",
+                ),
+                pin_buttons(self),
+            ]
+        )
 
     def sidebar(self) -> list[Any]:
         return self.common_sidebar()

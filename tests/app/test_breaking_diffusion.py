@@ -9,7 +9,6 @@ midpoint rule of this file, and the limit D_r → 0.
 from __future__ import annotations
 
 import re
-import time
 from typing import Any
 
 import numpy as np
@@ -20,7 +19,7 @@ from app.scenes import breaking_diffusion as bd
 from app.scenes.breaking import BreakingScene
 from segcore.numerics import diffusive_wave
 from segcore.waves.breaking import breaking_wave
-from tests.app.fakes import FakeServerDoc
+from tests.app.fakes import FakeServerDoc, browser_drag, browser_release, run_loop, slider_of
 
 #: The scene's state of these tests: fig. 12c of part 4 (lens-tail), S_r = 1.
 WAVE = {"family": "cubic", "gamma": 0.9, "alpha": 0.5, "Sr": 1.0, "profile": "linear"}
@@ -138,15 +137,19 @@ def test_coarse_and_warm_while_dragging_refined_on_release(monkeypatch):
     monkeypatch.setattr(bd, "diffusive_wave", spy)
     doc = FakeServerDoc()
     with set_curdoc(doc):
+        w = slider_of(s, s.controls, "Dr")
+        browser_drag(w, 0.0102)  # the drag's first move (or an arrow key): in full
+        run_loop(doc)
+        assert _shown(s)[1:] == full[1:]
+        starts.clear()
         for Dr in (0.0105, 0.011):
-            s._last_update_time = time.monotonic()  # the previous drag step was just now
-            s.controls.Dr = Dr
+            browser_drag(w, Dr)
+            run_loop(doc)
             assert _shown(s)[1:] == (32, 16)
-        assert starts == [True, True]  # warm starts: from the release state, then the drag's
-        refine = [cb for cb in doc.timeouts if getattr(cb, "__name__", "") == "_refine"]
-        assert refine
-        s._last_update_time = time.monotonic() - 10.0  # the slider was released
-        refine[0]()
+        assert starts == [True, True]  # warm starts: from the full state, then the drag's
+        browser_release(w)
+        assert [cb for cb in doc.timeouts if getattr(cb, "func", None) == s._refined]
+        run_loop(doc)
     assert _shown(s)[1:] == full[1:] == (64, 32)
     key = s._wave_key()
     w = bd.cached_relaxed(key, 0.011, 64, 32)
@@ -195,6 +198,10 @@ def test_numpy_kernels_relax_on_release_only(monkeypatch):
     monkeypatch.setattr(bd, "diffusive_wave", lambda *a, **k: calls.append(1) or real(*a, **k))
     doc = FakeServerDoc()
     with set_curdoc(doc):
-        s._last_update_time = time.monotonic()
-        s.controls.Dr = 0.0105
+        w = slider_of(s, s.controls, "Dr")
+        browser_drag(w, 0.0102)  # the drag's first move: relaxed in full
+        run_loop(doc)
+        calls.clear()
+        browser_drag(w, 0.0105)
+        run_loop(doc)
     assert not calls and s.diffusion.label.text.endswith("redrawn when the slider is released")

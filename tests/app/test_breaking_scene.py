@@ -175,15 +175,7 @@ def test_drag_recomputes_only_what_moved():
 
 
 def test_refine_callback_draws_full_picture_after_the_drag_pauses():
-    """The release timeout: full field and curve if shown, else on the next activation."""
-
-    class Doc:  # stands in for the session's document (only the timeout is used)
-        def __init__(self):
-            self.callbacks = []
-
-        def add_timeout_callback(self, fn, ms):
-            self.callbacks.append(fn)
-
+    """The release's redraw: full field and curve if shown, else on the next activation."""
     s = BreakingScene(Controls())
     s.controls.param.update(family="cubic", gamma=0.9, alpha=0.5, Sr=1.0, profile="linear")
     s.activate()
@@ -191,9 +183,8 @@ def test_refine_callback_draws_full_picture_after_the_drag_pauses():
     s.controls.gamma = 0.85
     s.force_drag = None
     n = s.compute_counts["curve"]
-    s._refine_doc, s._last_update_time = Doc(), 0.0
     s.deactivate()
-    s._refine()
+    s._refined(None)
     assert s.compute_counts["curve"] == n and "refine" in s.stale
     s.activate()
     assert s.compute_counts["curve"] == n + 1
@@ -284,7 +275,6 @@ def test_prefetch_computes_the_next_gamma_step_in_short_turns(monkeypatch):
     s.activate()
     doc = FakeServerDoc()
     with set_curdoc(doc):
-        s._last_update_time = 0.0  # not a drag
         s.controls.gamma = 0.81
         turns = 0
         while doc.timeouts:  # the event loop: run each queued turn
@@ -292,7 +282,6 @@ def test_prefetch_computes_the_next_gamma_step_in_short_turns(monkeypatch):
             turns += 1
         assert turns >= 8  # lines, field, paths, four parts of the curve, for each side
         calls = _count_computations(monkeypatch)
-        s._last_update_time = 0.0
         s.controls.gamma = 0.815
     assert not calls and not s.alert.visible
     sol = breaking_wave(0.815, 0.5, 0.9, 0.1, 1.0)

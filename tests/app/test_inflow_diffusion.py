@@ -10,7 +10,6 @@ and the limit D_r → 0.
 from __future__ import annotations
 
 import re
-import time
 from typing import Any
 
 import numpy as np
@@ -24,7 +23,7 @@ from segcore.flux import make_flux
 from segcore.inflow.graded import graded
 from segcore.inflow.homogeneous import homogeneous
 from segcore.numerics import inflow_cells, march_xi
-from tests.app.fakes import FakeServerDoc
+from tests.app.fakes import FakeServerDoc, browser_drag, browser_release, run_loop, slider_of
 
 CASES = [
     pytest.param(HomogeneousScene, "homogeneous", "phi0", homogeneous, id="homogeneous"),
@@ -152,14 +151,19 @@ def test_coarser_while_dragging_refined_on_release():
     full = _shown_l1(s)[1]
     doc = FakeServerDoc()
     with set_curdoc(doc):
-        s._last_update_time = time.monotonic()  # the previous drag step was just now
-        s.controls.Dr = 0.0025
+        w = slider_of(s, s.controls, "Dr")
+        browser_drag(w, 0.0022)  # the drag's first move: could be an arrow key, in full
+        run_loop(doc)
+        assert _shown_l1(s)[1] == full
+        browser_drag(w, 0.0025)  # the drag goes on
+        run_loop(doc)
         drag = _shown_l1(s)[1]
         assert drag < full
-        refine = [cb for cb in doc.timeouts if getattr(cb, "__name__", "") == "_refine"]
-        assert refine
-        s._last_update_time = time.monotonic() - 10.0  # the slider was released
-        refine[0]()
+        refines = lambda: [cb for cb in doc.timeouts if getattr(cb, "func", None) == s._refined]  # noqa: E731
+        assert not refines()  # nothing waits for a pause: the release says when
+        browser_release(w)
+        assert refines()
+        run_loop(doc)
     assert _shown_l1(s)[1] == full
     # the refined overlay is the full-resolution one of the same state
     assert _shown_l1(s)[0] == pytest.approx(

@@ -454,7 +454,6 @@ def test_prefetch_serves_the_next_arrow_key_step_from_the_caches(cls, name, star
     scene = request.getfixturevalue(cls)
     scene.controls.param.update(gamma=0.9, Sr=0.5, **{name: start})
     doc = FakeServerDoc()
-    scene._last_update_time = 0.0  # an arrow-key step, not a fast drag
     with set_curdoc(doc):
         scene.controls.param.update(**{name: start + 0.005})  # a step to the right
         pre = [cb for cb in doc.timeouts if getattr(cb, "func", None) == scene._prefetch]
@@ -484,10 +483,8 @@ def test_prefetch_is_cancelled_by_a_newer_update(hom):
 
     doc = FakeServerDoc()
     with set_curdoc(doc):
-        hom._last_update_time = 0.0
         hom.controls.param.update(phi0=0.3)
         (stale,) = [cb for cb in doc.timeouts if getattr(cb, "func", None) == hom._prefetch]
-        hom._last_update_time = 0.0
         hom.controls.param.update(phi0=0.6)  # a newer update before the prefetch ran
     misses = ic.cached_solution.cache_info().misses
     stale()  # the old prefetch does nothing

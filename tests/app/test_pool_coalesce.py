@@ -39,7 +39,7 @@ class _LoopDoc(Document):
 
     def run(self, limit: int = 10_000, seconds: float = 10.0) -> int:
         """Run queued callbacks (at most ``limit``), 1 ms apart: timeouts that re-arm
-        themselves until the drag has paused (the refinement) get real time to pass."""
+        themselves (the deferred texts) get real time to pass."""
         n, t0 = 0, time.monotonic()
         while self.pending and n < limit and time.monotonic() - t0 < seconds:
             self.pending.pop(0)()
@@ -59,7 +59,8 @@ def _slider_widget(scene: Any, name: str) -> Any:
 
 
 def _burst(scene: Any, widget: Any, values: np.ndarray, doc: _LoopDoc, run_every: int) -> None:
-    """Browser messages; the loop gets a turn every ``run_every`` messages (they queue up)."""
+    """Browser messages of a drag, then its release (``value_throttled``, as Bokeh's slider
+    sends it); the loop gets a turn every ``run_every`` messages (they queue up)."""
     from panel.io.state import set_curdoc
 
     with set_curdoc(doc):
@@ -67,6 +68,7 @@ def _burst(scene: Any, widget: Any, values: np.ndarray, doc: _LoopDoc, run_every
             widget._process_events({"value": float(v)})
             if (i + 1) % run_every == 0:
                 doc.run(limit=1)  # one callback per turn: the backlog keeps growing
+        widget._process_events({"value_throttled": float(values[-1])})  # the release
         doc.run()
 
 
