@@ -239,5 +239,5 @@ class WaveDiffusionLayer:
                                "z": np.column_stack([edges[:-1], edges[1:]]).ravel()})  # fmt: skip
         self.label.text = l1_text(st, w)
         self.span.location = st["x"]
-        self.span.visible = self.pane.visible = True
+        self.span.visible = self.figure.visible = True
         self.result = {**st, "wave": w, "n": w.phi.shape}

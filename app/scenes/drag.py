@@ -91,8 +91,15 @@ class DragRefine:
         self._coarse_doc = doc
         return True
 
-    def _released(self, _event: Any) -> None:
-        """A slider's ``value_throttled`` changed: the full picture if the last was coarse."""
+    def _released(self, event: Any) -> None:
+        """A slider's ``value_throttled`` changed: the full picture if the last was coarse.
+
+        Only the sliders of the sidebar on the page count: those of an earlier build of it
+        still follow the parameters (their ``value_throttled`` follows every value set from
+        Python), and a drag of the slider on the page changes them too.
+        """
+        if not any(event.obj is w for w in self._drag_widgets):
+            return
         self._gesture = False
         doc, self._coarse_doc = self._coarse_doc, None
         if doc is not None:

@@ -192,7 +192,7 @@ def build_station_overlay(layer: Any, fxz: Any, plot: str) -> tuple[Any, Any, An
 
     On ``fxz`` (the scene's φ(x, z) plot): the dashed iso-lines of the diffusive field
     (``src_lines``) and the station's vertical line (``span``, hidden).  The station's profile
-    figure (``figure``, in the Column ``pane``, hidden): the exact D_r = 0 profile (``src_exact``), the
+    figure (``figure``, hidden, in ``pane``): the exact D_r = 0 profile (``src_exact``), the
     diffusive cell averages (``src_dr``), a text label (``label``), and a legend of static
     twins above the frame (live lines never repaint a legend), ``plot`` naming ``fxz`` in it.
     Returns the renderers of the iso-lines, the exact and the diffusive profile.
@@ -227,12 +227,12 @@ def build_station_overlay(layer: Any, fxz: Any, plot: str) -> tuple[Any, Any, An
                         background_fill_color="white", background_fill_alpha=0.8)  # fmt: skip
     f.add_layout(layer.label)
     layer.figure = f
-    # shown and hidden as a Column: a rendered Bokeh pane whose ``visible`` changes copies
-    # the figure's properties into its own, and Panel 1.11 then fails on the figure's
-    # stylesheets (InlineStyleSheet models, where the pane's parameter takes strings)
-    layer.pane = pn.Column(
-        pn.pane.Bokeh(f, sizing_mode="stretch_width"), sizing_mode="stretch_width", visible=False
-    )
+    # shown and hidden by the figure's own ``visible``: a rendered Bokeh pane whose
+    # ``visible`` changes copies the figure's properties into its own parameters, and Panel
+    # 1.11 then fails on the figure's stylesheets (InlineStyleSheet models, where the pane's
+    # parameter takes strings); the pane's model is the figure itself
+    f.visible = False
+    layer.pane = pn.pane.Bokeh(f, sizing_mode="stretch_width")
     return lines, r1, r2
 
 
@@ -244,7 +244,7 @@ def clear_station_overlay(layer: Any) -> None:
     for src in (layer.src_exact, layer.src_dr):
         set_data(src, {"phi": [], "z": []})
     layer.label.text = ""
-    layer.span.visible = layer.pane.visible = False
+    layer.span.visible = layer.figure.visible = False
 
 
 class DiffusionLayer:
@@ -294,7 +294,7 @@ class DiffusionLayer:
         self.label.text = l1_text(st["l1"], station, n)
         self.span.location = float(station)
         self.span.visible = True
-        self.pane.visible = True
+        self.figure.visible = True
         self._last = (dkey, spec, station)
         return {**st, "n": n}
 

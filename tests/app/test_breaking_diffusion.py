@@ -54,14 +54,14 @@ def test_no_overlay_and_no_relaxation_at_Dr_zero(monkeypatch):
     monkeypatch.setattr(bd, "diffusive_wave", lambda *a, **k: calls.append(1) or real(*a, **k))
     s = _scene()
     s.controls.gamma = 0.65  # an ordinary update at D_r = 0
-    assert not s.diffusion.pane.visible and not s.diffusion.span.visible
+    assert not s.diffusion.figure.visible and not s.diffusion.span.visible
     assert len(s.diffusion.src_lines.data["xs"]) == 0 and s.diffusion.label.text == ""
     assert not calls  # nothing was relaxed
     s.controls.Dr = 0.01
-    assert s.diffusion.pane.visible and s.diffusion.span.visible
+    assert s.diffusion.figure.visible and s.diffusion.span.visible
     assert len(s.diffusion.src_lines.data["xs"][0]) > 10  # the dashed contours
     s.controls.Dr = 0.0
-    assert not s.diffusion.pane.visible and len(s.diffusion.src_lines.data["xs"]) == 0
+    assert not s.diffusion.figure.visible and len(s.diffusion.src_lines.data["xs"]) == 0
 
 
 @pytest.mark.parametrize("station", [0.0, -0.3])
@@ -184,7 +184,7 @@ def test_over_budget_is_an_alert_not_a_traceback(monkeypatch):
     s = _scene()
     s.controls.Dr = 0.013
     assert s.alert.visible and "Dr" in s.alert.object and "limit" in s.alert.object
-    assert not s.diffusion.pane.visible
+    assert not s.diffusion.figure.visible
 
 
 def test_numpy_kernels_relax_on_release_only(monkeypatch):

@@ -89,3 +89,23 @@ def test_outside_a_server_every_picture_is_full() -> None:
     for v in (0.51, 0.52, 0.53):
         browser_drag(w, v)
         assert _shape(s) == full
+
+
+def test_sliders_of_an_earlier_sidebar_do_not_end_the_drag() -> None:
+    """The sidebar is built anew each time the scene is shown; the old sliders still follow
+    the parameters (their value_throttled too), which must not count as a release."""
+    s = _scene()
+    full = _shape(s)
+    s.sidebar()
+    s.sidebar()  # shown three times: two stale copies of every slider
+    doc = FakeServerDoc()
+    with set_curdoc(doc):
+        w = slider_of(s, s.controls, "phi0")
+        for v in (0.51, 0.52, 0.53):
+            browser_drag(w, v)
+            run_loop(doc)
+        assert _shape(s) == (full[0] // 2, full[1] // 2)
+        assert not _refines(s, doc)
+        browser_release(w)
+        run_loop(doc)
+    assert _shape(s) == full

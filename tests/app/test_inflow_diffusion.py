@@ -57,15 +57,15 @@ def test_no_overlay_and_no_march_at_Dr_zero(cls, problem, name, exact):
     misses = idf.cached_march.cache_info().misses
     s.controls.gamma = 0.65  # an ordinary update at D_r = 0
     assert s.controls.Dr == 0.0
-    assert not s.diffusion.pane.visible and not s.diffusion.span.visible
+    assert not s.diffusion.figure.visible and not s.diffusion.span.visible
     assert len(s.diffusion.src_lines.data["xs"]) == 0
     assert len(s.diffusion.src_dr.data["phi"]) == 0 and s.diffusion.label.text == ""
     assert idf.cached_march.cache_info().misses == misses  # nothing was marched
     s.controls.Dr = 0.003
-    assert s.diffusion.pane.visible and s.diffusion.span.visible
+    assert s.diffusion.figure.visible and s.diffusion.span.visible
     assert len(s.diffusion.src_lines.data["xs"][0]) > 10  # the dashed contours
     s.controls.Dr = 0.0  # back: exactly the D_r = 0 view again
-    assert not s.diffusion.pane.visible and len(s.diffusion.src_lines.data["xs"]) == 0
+    assert not s.diffusion.figure.visible and len(s.diffusion.src_lines.data["xs"]) == 0
 
 
 @pytest.mark.parametrize("station", [1.3, 4.0])
@@ -203,7 +203,7 @@ def test_url_round_trip_of_Dr_and_station():
     assert not ex.url_alert.visible, ex.url_alert.object
     sc = ex.scenes["graded"]
     assert ex.controls.Dr == 0.0035 and sc.station == 3.5
-    assert sc.diffusion.pane.visible
+    assert sc.diffusion.figure.visible
     text, lines = sc.diffusion.label.text, np.asarray(sc.diffusion.src_lines.data["xs"][0])
     query = ex.url.search
     assert "Dr=0.0035" in query and "graded.station=3.5" in query

@@ -4,7 +4,8 @@ Once the page is rendered into a served document, Panel has put stylesheet model
 figure; a Bokeh pane whose ``visible`` then changes copies the figure's properties into its
 own parameters and failed on them ("internal error (TypeError): List parameter
 'Bokeh.stylesheets' ..." in the scene's alert on the first step of D_r away from 0).  The
-page is rendered here as the server renders it (``Template.server_doc``).
+figure's own ``visible`` is toggled instead.  The page is rendered here as the server
+renders it (``Template.server_doc``).
 """
 
 from __future__ import annotations
@@ -39,11 +40,10 @@ def test_station_figure_toggles_with_Dr_on_a_rendered_page(scene: str) -> None:
         ex = Explorer(query=f"scene={scene}")
         ex.template().server_doc(doc)
         sc = ex.scenes[scene]
-        pane = sc.diffusion.pane
-        assert not pane.visible
+        fig = sc.diffusion.figure
+        assert not fig.visible
         for Dr, shown in ((0.001, True), (0.0, False), (0.001, True), (0.002, True)):
             sc.controls.Dr = Dr
             assert not sc.alert.visible, sc.alert.object
-            assert pane.visible is shown and sc.diffusion.span.visible is shown, Dr
-        # the figure in it is the one the overlay draws on
-        assert sc.diffusion.figure in [o.object for o in pane.objects]
+            assert fig.visible is shown and sc.diffusion.span.visible is shown, Dr
+        assert sc.diffusion.pane.visible and sc.diffusion.pane.object is fig

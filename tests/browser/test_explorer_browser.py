@@ -72,7 +72,7 @@ def test_slider_drag_redraws_in_place(page, explorer_url):
     handle = handles.nth(1)  # γ, then φ₀ in the sidebar
     handle.focus()
     for _ in range(10):
-        page.keyboard.press("ArrowRight")  # 10 steps of 0.005 while "dragging"
+        page.keyboard.press("ArrowRight")  # 10 steps of 0.005
     page.wait_for_function(
         "(js) => { const f = eval(js); return f(['gamma', 'phi0']).some(d => d.phi0.length === 1 && Math.abs(d.phi0[0] - 0.55) < 1e-9); }",
         arg=FIND_SOURCES_JS,
@@ -80,7 +80,7 @@ def test_slider_drag_redraws_in_place(page, explorer_url):
     )
     g, p0 = marker(page, "gamma", "phi0")
     assert g == 0.9 and p0 == pytest.approx(0.55, abs=1e-9)
-    # the drag drew the (x, z) field at half resolution; full resolution follows the pause
+    # each arrow-key step sends its release too (value_throttled): the field is full resolution
     page.wait_for_function(
         "([js, s0]) => eval(js)().some(([id, n, s]) => n === 80000 && Math.abs(s - s0) > 1)",
         arg=[IMAGE_SUMS_JS, full_before],
@@ -97,6 +97,29 @@ def test_slider_drag_redraws_in_place(page, explorer_url):
     assert now[0]["xi"][0] == pytest.approx(0.55 / (0.5 * A * 0.1), rel=2e-3)
     page.wait_for_function("() => location.search.includes('phi0=0.55')", timeout=15000)
     assert "phi0=0.55" in page.url
+    assert not con.errors, con.errors
+
+
+def test_a_mouse_drag_is_coarse_until_the_handle_is_let_go(page, explorer_url):
+    """Bokeh's slider sends ``value`` while the handle moves, ``value_throttled`` on release
+    (``app/scenes/drag.py``): the (x, z) field is half resolution (200 × 100) during the
+    drag and full resolution (400 × 200) once the mouse button is up."""
+    con = open_scene(page, explorer_url, "scene=homogeneous&gamma=0.9&phi0=0.5&Sr=0.5")
+    handle = page.locator(".noUi-handle").nth(1)  # φ₀
+    box = handle.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for dx in range(4, 60, 4):
+        page.mouse.move(x + dx, y)
+        page.wait_for_timeout(60)
+    has = "([js, n]) => eval(js)().some(([id, m, s]) => m === n)"
+    page.wait_for_function(has, arg=[IMAGE_SUMS_JS, 200 * 100], timeout=15000)
+    page.wait_for_timeout(800)  # held still, the button down: no refinement yet
+    assert page.evaluate(has, [IMAGE_SUMS_JS, 200 * 100])
+    assert not page.evaluate(has, [IMAGE_SUMS_JS, 400 * 200])
+    page.mouse.up()
+    page.wait_for_function(has, arg=[IMAGE_SUMS_JS, 400 * 200], timeout=15000)
     assert not con.errors, con.errors
 
 
