@@ -275,7 +275,8 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
             ("fit kQ + e at this Q", f"{float(fit.r_crit(self.Q)):.1f} mm"),
             ("r where h = h_stop (Fr = β)", f"{rs:.1f} mm"),
         ]
-        self.summary.object = (
+        self.set_text(  # in its own message after the plots (a table relays the page out)
+            self.summary,
             quantity_table(rows)
             + "\n\n"
             + errata_note(
