@@ -53,9 +53,9 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 #: Seconds after the last open session has ended at which the full collection runs.
-COLLECT_DELAY_S = 2.0
+COLLECT_DELAY_S = 0.5
 #: Ended sessions after which the full collection runs even with sessions open.
-COLLECT_AFTER_ENDED = 24
+COLLECT_AFTER_ENDED = 8
 
 _LOCK = threading.Lock()
 _STATE: dict[str, Any] = {
