@@ -24,7 +24,9 @@ The policy, installed by :func:`app.serving.install` (the server's setup script)
   as soon as :data:`COLLECT_AFTER_ENDED` sessions have ended since the last one.  That
   bounds the memory held by ended sessions (a few MB each) and keeps the pause (the
   100–380 ms above) out of the steps of a class at work, but for one in
-  :data:`COLLECT_AFTER_ENDED` session ends.
+  :data:`COLLECT_AFTER_ENDED` session ends.  (A larger bound holds more memory: with 24,
+  ``benchmarks/bench_load.py`` ended its 100 open/close cycles at 1.14× the RSS, as the
+  freed memory of many sessions stays with the process; with 8, at 1.01×.)
 
 :func:`uninstall` gives the frozen objects back and stops the policy (tests).
 """

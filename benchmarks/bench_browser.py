@@ -23,12 +23,14 @@ that redraws nothing (a slider at the end of its range) is
 counted as "no redraw" (nothing changed within :data:`FIRST_CHANGE_MS`), not as a trial.
 
 The explorer is served as the Docker image serves it (``--setup app/security.py``: off-loop
-builds, the garbage-collection policy of ``app/heap.py``), one process.  Trials are 450 ms apart, longer than the scenes' drag interval, so every trial takes the full
-resolution path (the worst case).  The pages are measured in interleaved rounds so that the
-load of the shared machine hits all of them alike.  The goal: every slider's p95 within 1.3×
-of the baseline's p95 measured in the same run.  A second reference, the same one-curve app
-with the explorer's slider (no debounce before the watcher runs, :class:`app.tuning.
-PromptFloatSlider`), shows what the scenes cost beyond their slider.
+builds, the garbage-collection policy of ``app/heap.py``), one process. Trials are 450 ms
+apart. An arrow key sends the slider's release (``value_throttled``) right after its value,
+so every trial takes the full-resolution path (``app/scenes/drag.py``; the worst case). The
+pages are measured in interleaved rounds so that the load of the shared machine hits all of
+them alike. The goal: every slider's p95 within 1.3× of the baseline's p95 measured in the
+same run. A second reference, the same one-curve app with the explorer's slider (no debounce
+before the watcher runs, :class:`app.tuning.PromptFloatSlider`), shows what the scenes cost
+beyond their slider.
 
 Usage::
 
