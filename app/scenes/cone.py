@@ -282,7 +282,7 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
             + errata_note(
                 f"h_crit = {fmt(hc * 1e3, 4)} mm differs from the thesis: (5.64) is printed "
                 "as (2πkU₀)^{2/5} with 1.10 mm; (5.63) gives the exponent −2/5 (erratum 1)"
-            )
+            ),
         )
 
     # -- layout ------------------------------------------------------------------------
