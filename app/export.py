@@ -2,12 +2,14 @@
 
 The plots are the exact solutions of Gajjar & Gray (2014), *J. Fluid Mech.* 757 and
 Gajjar *et al.* (2016), *J. Fluid Mech.* 794.  Bokeh's save tool hides in a toolbar's
-overflow menu; these are plain buttons.  Each one runs in the browser only: it finds the
-figure's ``PlotView`` and calls ``PlotView.export("png" | "svg")`` (BokehJS paints the
-figure into a fresh canvas or SVG context at the plot's size times ``devicePixelRatio``),
-then clicks a temporary ``<a download>`` link.  Nothing is computed on the server and
-nothing the visitor sent is rendered: the file names are fixed slugs, the labels are the
-scenes' own static titles (escaped anyway).
+overflow menu; these are plain buttons.  A click first brings the scene's figures up to
+date on the server (a figure scrolled out of view keeps its last picture until it comes
+back: :meth:`app.scenes.base.Scene.draw_all`), then asks the page
+(:class:`~app.page.PageBridge`, ``export_request``) to find the figure's ``PlotView`` and call
+``PlotView.export("png" | "svg")`` (:data:`EXPORT_JS`: BokehJS paints the figure into a fresh
+canvas or SVG context at the plot's size times ``devicePixelRatio``), then click a temporary
+``<a download>`` link.  Nothing the visitor sent is rendered: the file names are fixed
+slugs, the labels are the scenes' own static titles (escaped anyway).
 
 "Copy link" writes ``window.location.href`` (which always holds the current parameters,
 see :mod:`app.shell`) to the clipboard.
@@ -22,6 +24,7 @@ from __future__ import annotations
 import html
 import re
 from collections.abc import Mapping
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -44,19 +47,10 @@ __all__ = [
 #: At most this many CSV rows per plot (a bounded cost known before the click).
 MAX_CSV_ROWS = 400_000
 
-#: BokehJS: export ``fig`` as ``kind`` ("png" | "svg") and download it as ``name``.
+#: BokehJS: export the figure of model id ``id`` as ``kind`` ("png" | "svg") and download it
+#: as ``name`` (run by the page bridge, :mod:`app.page`).
 EXPORT_JS = """
-const find = (view) => {
-  if (view == null) return null;
-  if (view.model === fig) return view;
-  for (const child of (view.children_views ? view.children_views() : [])) {
-    const found = find(child);
-    if (found != null) return found;
-  }
-  return null;
-};
-let view = null;
-for (const root of Bokeh.index) { view = find(root); if (view != null) break; }
+const view = (window.Bokeh && Bokeh.index) ? Bokeh.index.find_one_by_id(id) : null;
 if (view == null || view.export == null) { console.warn("segcore export: plot not on screen"); return; }
 view.export(kind).to_blob().then((blob) => {
   const a = document.createElement("a");
@@ -184,8 +178,13 @@ def _cell(v: Any) -> Any:
     return "" if v is None else str(v)
 
 
-def export_buttons(fig: Any, basename: str) -> tuple[pn.widgets.Button, pn.widgets.Button]:
-    """The "PNG" and "SVG" buttons of one Bokeh figure (downloads ``basename.png|svg``)."""
+def export_buttons(
+    fig: Any, basename: str, on_export: Any
+) -> tuple[pn.widgets.Button, pn.widgets.Button]:
+    """The "PNG" and "SVG" buttons of one Bokeh figure (downloads ``basename.png|svg``).
+
+    A click calls ``on_export(fig, kind, filename)`` on the server (:meth:`ExportBar.export`).
+    """
     out = []
     for kind in ("png", "svg"):
         b = pn.widgets.Button(
@@ -196,7 +195,7 @@ def export_buttons(fig: Any, basename: str) -> tuple[pn.widgets.Button, pn.widge
             css_classes=[f"segcore-export-{kind}"],
             description=f"Download this plot as {kind.upper()}",
         )
-        b.js_on_click(args={"fig": fig, "kind": kind, "name": f"{basename}.{kind}"}, code=EXPORT_JS)
+        b.on_click(lambda _e, kind=kind: on_export(fig, kind, f"{basename}.{kind}"))
         out.append(b)
     return out[0], out[1]
 
@@ -210,6 +209,7 @@ class ExportBar:
 
     def __init__(self, explorer: Any) -> None:
         self.explorer = explorer
+        self._requests = 0
         self.copy_link = pn.widgets.Button(
             **caption(pn.widgets.Button, "Copy link to this view"),
             sizing_mode="stretch_width",
@@ -244,11 +244,12 @@ class ExportBar:
         for i, fig in enumerate(getattr(scene, "figures", [])):
             label = figure_label(fig, i)
             base = f"segcore-{slug(slug_)}-{i + 1}"
-            png, svg = export_buttons(fig, base)
+            png, svg = export_buttons(fig, base, partial(self.export, scene))
             data = csv_download(
                 lambda fig=fig, label=label: figure_csv(fig, self.header(slug_, scene, label)),
                 f"{base}.csv",
                 "CSV",
+                before=getattr(scene, "draw_all", None),
                 width=58,
                 margin=(2, 3),
                 css_classes=["segcore-export-csv"],
@@ -263,6 +264,15 @@ class ExportBar:
             rows.append(pn.Column(text, buttons, sizing_mode="stretch_width", margin=(0, 0, 4, 0)))
         self._built[slug_] = rows
         return rows
+
+    def export(self, scene: Any, fig: Any, kind: str, name: str) -> None:
+        """Bring ``scene``'s figures up to date, then have the page download ``fig``."""
+        if hasattr(scene, "draw_all"):
+            scene.draw_all()
+        bridge = getattr(self.explorer, "bridge", None)
+        if bridge is not None:
+            self._requests += 1
+            bridge.export_request = [fig.id, kind, name, str(self._requests)]
 
     def header(self, slug_: str, scene: Any, label: str) -> str:
         """The CSV header: scene, plot, and every parameter value it depends on."""

@@ -9,6 +9,13 @@ itself, and :class:`PageBridge` (an invisible ``JSComponent``) does them:
 - the BokehJS paint fixes of :data:`app.tuning.PAINT_FIX_JS` (``paint_fix``), run when the
   bridge renders, at page load: Bokeh's ``DocumentReady`` waits for every view, and a figure
   in a collapsed card never finishes;
+- figures in view: it watches the figures named by ``figures`` (Bokeh model ids) with an
+  ``IntersectionObserver`` and reports which of them meet the window (within
+  :data:`VIEW_MARGIN_PX`) as ``{"in_view": [id, ...]}`` whenever that set changes, so that
+  a scene draws only what can be seen (:meth:`app.scenes.base.Scene.set_in_view`);
+- exports: a PNG or SVG asked for by the export bar (``export_request``, set by
+  :meth:`app.export.ExportBar.export` once the figures are up to date) is painted and
+  downloaded here (:data:`app.export.EXPORT_JS`);
 - lecture keys: while ``keys`` is true, ← and → (and Page Up / Page Down, what a
   presenter's remote sends) are reported to Python as ``{"step": -1 | 1}`` messages, unless
   the focus is in a text box, a select, a slider or an editable element (there the arrow
@@ -24,16 +31,27 @@ import panel as pn
 import param
 
 from .theme_css import PROJECTOR_CLASS
+from .export import EXPORT_JS
 from .tuning import PAINT_FIX_JS
 
-__all__ = ["PageBridge", "KEY_STEPS"]
+__all__ = ["PageBridge", "KEY_STEPS", "VIEW_MARGIN_PX", "MAX_WATCHED"]
 
 #: Keys that step the lecture, and by how much.
 KEY_STEPS = {"ArrowRight": 1, "ArrowLeft": -1, "PageDown": 1, "PageUp": -1}
 
+#: A figure counts as in view this many pixels before it enters the window (above and
+#: below), so that a figure scrolled into view is usually redrawn before it is seen.
+VIEW_MARGIN_PX = 120
+
+#: At most this many figures are watched, and an ``in_view`` report longer than this, or
+#: with an id longer than 64 characters, is ignored (a message is bounded whatever it holds).
+MAX_WATCHED = 64
+
 _ESM = """
 const STEPS = %(steps)s;
 const CLASS = %(cls)s;
+const MARGIN = %(margin)d;
+const MAX_WATCHED = %(max_watched)d;
 
 function typing(e) {
   const t = (e.composedPath && e.composedPath()[0]) || e.target;
@@ -43,6 +61,50 @@ function typing(e) {
   if (t.isContentEditable) return true;
   const role = t.getAttribute && t.getAttribute("role");
   return role === "slider" || role === "spinbutton" || role === "textbox" || role === "listbox";
+}
+
+// the watched figures that meet the window; reported when the set changes
+function watch_view(model) {
+  let observer = null, shown = new Set(), timer = null, sent = null, tries = 0;
+  const report = () => {
+    timer = null;
+    const ids = [...shown].sort();
+    const key = ids.join(",");
+    if (key !== sent) { sent = key; model.send_msg({ in_view: ids }); }
+  };
+  const attach = (ids) => {
+    const left = [];
+    for (const id of ids) {
+      const view = window.Bokeh && Bokeh.index ? Bokeh.index.find_one_by_id(id) : null;
+      if (view && view.el) { view.el.dataset.segcoreFigure = id; observer.observe(view.el); }
+      else left.push(id);
+    }
+    // a figure not rendered yet (a collapsed card, a busy page): look again, for a while
+    if (left.length && tries++ < 150) setTimeout(() => attach(left), 200);
+  };
+  const start = () => {
+    if (observer) observer.disconnect();
+    shown = new Set(); sent = null; tries = 0;
+    const ids = (model.figures || []).slice(0, MAX_WATCHED);
+    if (!ids.length || !window.IntersectionObserver) return;
+    observer = new IntersectionObserver((entries) => {
+      for (const e of entries) {
+        const id = e.target.dataset.segcoreFigure;
+        if (e.isIntersecting) shown.add(id); else shown.delete(id);
+      }
+      if (timer === null) timer = setTimeout(report, 20);
+    }, { rootMargin: MARGIN + "px 0px " + MARGIN + "px 0px" });
+    attach(ids);
+  };
+  model.on("figures", start);
+  start();
+  return () => { if (observer) observer.disconnect(); };
+}
+
+function export_figure(req) {
+  if (!Array.isArray(req) || req.length < 3) return;
+  const id = req[0], kind = req[1] === "svg" ? "svg" : "png", name = String(req[2]);
+%(export)s
 }
 
 function paint_fix() {
@@ -62,7 +124,10 @@ export function render({ model }) {
     model.send_msg({ step: step });
   };
   document.addEventListener("keydown", onkey);
+  const unwatch = watch_view(model);
+  model.on("export_request", () => export_figure(model.export_request));
   model.on("remove", () => {
+    unwatch();
     document.removeEventListener("keydown", onkey);
     document.documentElement.classList.remove(CLASS);
   });
@@ -79,11 +144,18 @@ class PageBridge(pn.custom.JSComponent):
     projector = param.Boolean(False, doc="Set the projector class on <html>.")
     keys = param.Boolean(False, doc="Report ←/→ key presses (lecture mode).")
     paint_fix = param.Boolean(False, constant=True, doc="Run the BokehJS paint fixes on render.")
+    figures = param.List(default=[], item_type=str, doc="Ids of the figures to watch.")
+    export_request = param.List(
+        default=[], item_type=str, doc="[figure id, 'png' | 'svg', file name, serial]: download it."
+    )
 
     _esm = _ESM % {
         "steps": repr(KEY_STEPS).replace("'", '"'),
         "cls": repr(PROJECTOR_CLASS).replace("'", '"'),
         "paint_fix": PAINT_FIX_JS,
+        "export": EXPORT_JS,
+        "margin": VIEW_MARGIN_PX,
+        "max_watched": MAX_WATCHED,
     }
 
     def __init__(self, **params: Any) -> None:
@@ -92,14 +164,35 @@ class PageBridge(pn.custom.JSComponent):
         params.setdefault("margin", 0)
         super().__init__(**params)
         self._on_step: list[Callable[[int], None]] = []
+        self._on_view: list[Callable[[frozenset[str]], None]] = []
 
     def on_step(self, callback: Callable[[int], None]) -> None:
         """Call ``callback(+1 | -1)`` when a lecture key is pressed in the browser."""
         self._on_step.append(callback)
 
+    def on_view(self, callback: Callable[[frozenset[str]], None]) -> None:
+        """Call ``callback(ids)`` with the watched figures in view whenever that set changes."""
+        self._on_view.append(callback)
+
     def _handle_msg(self, data: Any) -> None:
-        """A key message from the browser; anything but ``{"step": ±1}`` is ignored."""
+        """A message from the browser: ``{"step": ±1}`` or ``{"in_view": [id, ...]}``.
+
+        Anything else, and an ``in_view`` list that is not a short list of short strings
+        naming watched figures, is ignored.
+        """
         if not isinstance(data, dict):
+            return
+        if "in_view" in data:
+            ids = data["in_view"]
+            watched = set(self.figures)
+            if (
+                isinstance(ids, list)
+                and len(ids) <= MAX_WATCHED
+                and all(isinstance(i, str) and len(i) <= 64 for i in ids)
+            ):
+                shown = frozenset(i for i in ids if i in watched)
+                for view_cb in self._on_view:
+                    view_cb(shown)
             return
         step = data.get("step")
         if isinstance(step, bool) or step not in (1, -1):

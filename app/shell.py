@@ -262,9 +262,28 @@ class Explorer(param.Parameterized):
         side = list(scene.sidebar()) if scene is not None and hasattr(scene, "sidebar") else []
         self.sidebar_box.objects = side
         if scene is not None and hasattr(scene, "activate"):
+            if hasattr(scene, "set_in_view"):
+                scene.set_in_view(None)  # every figure drawn until the page reports its view
             scene.activate()
+        self._watch_figures(scene)
         if self.scene != slug:
             self.scene = slug
+
+    def _watch_figures(self, scene: Any) -> None:
+        """Have the page report which of ``scene``'s figures are in view (if it gates)."""
+        bridge = getattr(self, "bridge", None)
+        if bridge is None:
+            return
+        gates = scene is not None and getattr(scene, "gates_view", False)
+        ids = [f.id for f in scene.figures] if gates else []
+        if bridge.figures != ids:
+            bridge.figures = ids
+
+    def _on_view(self, ids: frozenset[str]) -> None:
+        """The page's report of the figures in view, for the shown scene."""
+        scene = self.scenes.get(self._current) if self._current else None
+        if scene is not None and getattr(scene, "gates_view", False):
+            scene.set_in_view(ids)
 
     def _on_tab(self, event: param.parameterized.Event) -> None:
         self.show(self.specs[event.new].slug)
@@ -287,6 +306,8 @@ class Explorer(param.Parameterized):
         except Exception:  # no request (tests, scripts)
             agent = ""
         self.bridge = PageBridge(projector=self.controls.projector, paint_fix=paint_fix_enabled())
+        self.bridge.on_view(self._on_view)
+        self._watch_figures(self.scenes.get(self._current) if self._current else None)
         self.controls.param.watch(self._on_projector, "projector")
         self.export_bar = ExportBar(self)
         self.lecture = Lecture(self, self.bridge)

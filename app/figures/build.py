@@ -166,11 +166,22 @@ def style_figures(figs: Iterable[figure], *, projector: bool = False, svg: bool 
 
 
 def csv_download(
-    make_text: Callable[[], str], filename: str, label: str = "CSV", **kwargs: Any
+    make_text: Callable[[], str],
+    filename: str,
+    label: str = "CSV",
+    *,
+    before: Callable[[], None] | None = None,
+    **kwargs: Any,
 ) -> pn.widgets.FileDownload:
-    """A download button whose CSV text is produced on click (never embedded up front)."""
+    """A download button whose CSV text is produced on click (never embedded up front).
+
+    ``before`` runs first (a scene's ``draw_all``: figures out of view are brought up to
+    date, so the file holds what the parameters give, not a figure's last picture).
+    """
 
     def _callback() -> StringIO:
+        if before is not None:
+            before()
         return StringIO(make_text())
 
     style = (

@@ -11,7 +11,9 @@ A :class:`Scene` is a ``pn.viewable.Viewer`` built once per session from the sha
 - ``sidebar()`` and ``main()``: the widgets for the sidebar and the scene body.
 
 The base class gates computation on visibility (a hidden scene only records that it is
-stale, and refreshes when it is shown again), turns any ``ValueError`` raised by
+stale, and refreshes when it is shown again; within the shown scene, a figure scrolled out
+of the window is not redrawn until it comes back: :meth:`Scene.set_in_view`,
+:meth:`Scene.shows`, :meth:`Scene.gate`), turns any ``ValueError`` raised by
 ``segcore`` into a visible alert naming the parameter and its range (the previous plots stay
 on screen and the session keeps its state), and times every update.
 """
@@ -150,6 +152,9 @@ class Scene(pn.viewable.Viewer):
     presets: ClassVar[dict[str, dict[str, Any]]] = {}
     #: Markdown (with $$…$$ mathematics) shown above the plots.
     explanation: ClassVar[str] = ""
+    #: Whether the scene redraws only the figures in view (:meth:`gate`, :meth:`shows`);
+    #: the page then reports them (:meth:`set_in_view`).
+    gates_view: ClassVar[bool] = False
 
     def __init__(self, controls: Controls | None = None, **params: Any) -> None:
         super().__init__(**params)
@@ -174,6 +179,10 @@ class Scene(pn.viewable.Viewer):
         self.reframe = True
         self._text_pending: dict[int, tuple[Any, str]] = {}
         self._text_later = Debounce(self._flush_text, TEXT_DELAY_MS)
+        #: ids of the figures in the browser's window; None: not known (draw every figure)
+        self.in_view: frozenset[str] | None = None
+        #: per group of figures, the changes it has not drawn while out of view (:meth:`gate`)
+        self._missed: dict[str, set[str]] = {}
         self._build()
         legends_outside(self.figures)  # no legend inside a frame, over the data
         self._on_style()
@@ -208,6 +217,56 @@ class Scene(pn.viewable.Viewer):
     def deactivate(self) -> None:
         """Called by the shell when the scene's tab is hidden."""
         self.active = False
+
+    # -- figures in view -------------------------------------------------------------------
+    def shows(self, *figures: Any) -> bool:
+        """Whether any of ``figures`` is in the browser's window (True when not known).
+
+        The page reports the figures in view (:class:`~app.page.PageBridge`); outside a
+        browser (tests, scripts, exports) every figure counts as shown.
+        """
+        return self.in_view is None or any(f.id in self.in_view for f in figures)
+
+    def gate(self, group: str, figures: Iterable[Any], changed: set[str]) -> set[str]:
+        """The changes the figures of ``group`` must draw now: empty while none is in view.
+
+        ``changed`` is kept for the group while it is out of view and returned, with every
+        other change it missed, once it is shown again.
+        """
+        missed = self._missed.setdefault(group, set())
+        missed |= changed
+        if not self.shows(*figures):
+            return set()
+        out, self._missed[group] = set(missed), set()
+        return out
+
+    def set_in_view(self, ids: frozenset[str] | None) -> None:
+        """The browser's window now shows the figures ``ids`` (None: assume all of them).
+
+        A figure that comes into view is brought up to date at once (one update, with
+        ``"view"`` in its changes); one that leaves it is simply no longer redrawn.
+        """
+        old, self.in_view = self.in_view, ids
+        if ids is None or old is None:
+            appeared = bool(ids is None and old is not None)
+        else:
+            appeared = bool(ids - old)
+        if appeared and self.active and self.gates_view:
+            self._on_view_change()
+
+    def _on_view_change(self) -> None:
+        self.stale.add("view")
+        if not self._holding:
+            self.refresh(self.stale)
+
+    def draw_all(self) -> None:
+        """Bring every figure up to date, in view or not (before an export or a pin)."""
+        ids, self.in_view = self.in_view, None
+        try:
+            if ids is not None and self.active:
+                self.refresh(self.stale | {"view"})
+        finally:
+            self.in_view = ids
 
     def _on_change(self, *events: param.parameterized.Event) -> None:
         names = {e.name for e in events}

@@ -90,6 +90,7 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
     url_parameters = ("Hup", "Hdown", "species", "station")
     own_params = _OWN
     explanation = _EXPLANATION
+    gates_view = True
     presets = {
         "Fig. 12a / 13a: convex lens, γ = 0.35": {"family": "cubic", "gamma": 0.35, **_FIG12},
         "Fig. 12b / 13b: non-convex lens, γ = 0.65": {"family": "cubic", "gamma": 0.65, **_FIG12},
@@ -156,21 +157,22 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
             self.compute_counts["wave"] += 1
             self._last = {"wave": wkey, "fig16": self._last.get("fig16")}  # fig. 16 is fixed
             self._draw_lines(wkey, reframe)
+        self._draw_shown_lines(wkey)
         shape = DRAG_SHAPE if drag else FULL_SHAPE
-        if self._last.get("field") != shape:
+        if self._last.get("field") != shape and self.shows(self.fig_field):
             self.field.update(dict(cached_field(wkey, *shape)))
             self._last["field"] = shape
             self.compute_counts["field"] += 1
         self._update_diffusion(wkey, not drag)
         pkey = self._paths_key()
-        if self._last.get("paths") != pkey:
+        if self._last.get("paths") != pkey and self.shows(self.fig_field):
             self._draw_paths(wkey, pkey)
             self._last["paths"] = pkey
         if self._last.get("fig16") != self.fig16:
             self._draw_fig16()
             self._fit_time(force=True)  # fig. 16's curves shown or hidden
             self._last["fig16"] = self.fig16
-        if self._last.get("curve") != self.species:
+        if self._last.get("curve") != self.species and self.shows(self.fig_time):
             if drag:
                 self.fig_time.title.text = (
                     f"recirculation time of {self.species} particles  (fig. 16) — "
@@ -187,6 +189,8 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
         if Dr == 0.0:
             self.diffusion.clear()
             return
+        if not self.shows(self.fig_field, self.diffusion.figure):
+            return  # drawn when φ(x, z) comes into view
         # the station was checked against its declaration by check_own
         self.diffusion.update(self.sol, wkey, Dr, rounded(self.station), full, self._xlim())
 
@@ -244,19 +248,30 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
         return wave_xlim(self.sol)
 
     def _draw_lines(self, wkey: tuple[Any, ...], reframe: bool) -> None:
+        """A new wave: the ranges and the summary at once; its lines in each figure in view."""
         d = cached_lines(wkey)
-        self.field_features.update(d["field"])
-        self.char_features.update(d["char"])
         x0, x1, y0, y1 = d["char_extent"]
         self.char_ranges[0].fit(x0, x1, force=reframe)
         self.char_ranges[1].fit(y0, y1, force=reframe)
         self.field_range.fit(*d["xlim"], force=reframe)
-        pts = {k: list(v) for k, v in d["points"].items()}  # never alias a cached list
-        self.points.update(pts, xlim=d["xlim"], ylim=(0.0, 1.0))
-        self.char_line.location = -d["psi_R"]
-        set_data(self.strip_marker, self._strip_columns())
         self.set_text(self.structure_label, d["summary"])
         self.compute_counts["lines"] += 1
+
+    def _draw_shown_lines(self, wkey: tuple[Any, ...]) -> None:
+        """The wave's lines and points in the figures in view (the others keep theirs and
+        are drawn when they come back: their keys stay behind)."""
+        d = cached_lines(wkey)
+        if self._last.get("field_lines") != wkey and self.shows(self.fig_field):
+            self.field_features.update(d["field"])
+            pts = {k: list(v) for k, v in d["points"].items()}  # never alias a cached list
+            self.points.update(pts, xlim=d["xlim"], ylim=(0.0, 1.0))
+            self._last["field_lines"] = wkey
+        if self._last.get("char_lines") != wkey and self.shows(self.fig_char):
+            self.char_features.update(d["char"])
+            self.char_line.location = -d["psi_R"]
+            self._last["char_lines"] = wkey
+        if self.shows(self.fig_strip):
+            set_data(self.strip_marker, self._strip_columns())
 
     def _draw_paths(self, wkey: tuple[Any, ...], pkey: tuple[Any, ...]) -> None:
         d = cached_paths(wkey, *pkey)
@@ -336,9 +351,15 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
 
     def main(self) -> Any:
         downloads = pn.Row(
-            csv_download(self.csv_field, "breaking_wave_field.csv", "φ(x, z) (CSV)"),
-            csv_download(self.csv_paths, "breaking_wave_paths.csv", "paths (CSV)"),
-            csv_download(self.csv_times, "recirculation_times.csv", "fig. 16 (CSV)"),
+            csv_download(
+                self.csv_field, "breaking_wave_field.csv", "φ(x, z) (CSV)", before=self.draw_all
+            ),
+            csv_download(
+                self.csv_paths, "breaking_wave_paths.csv", "paths (CSV)", before=self.draw_all
+            ),
+            csv_download(
+                self.csv_times, "recirculation_times.csv", "fig. 16 (CSV)", before=self.draw_all
+            ),
         )
         return pn.Column(
             self.alert,

@@ -68,6 +68,7 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
     local_watch = (*_sim_names, "frame", *ConeOpenViews._open_names)
     #: The sliders that redraw at once (the steady theory); the others only feed a run
     live_sliders = ("Q", *_material_names)
+    gates_view = True
     explanation = _EXPLANATION
     presets = {
         "Fig. 5.10: run 64 (Q = 28.1 cm³/s), Table A": {"Q": 28.1},
@@ -228,40 +229,50 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
         m = self.material()
         if not (np.isfinite(self.Q) and self.Q > 0):
             raise ValueError(f"Q must be a positive flux in (0, inf) cm³/s, got {self.Q}")
-        if changed & set(self._material_names):
+        material = set(self._material_names)
+        # each group of figures draws the changes it missed once it is in view (Scene.gate)
+        if self.gate("fit", [self.fig_rc, self.fig_fingers], changed) & material:
             fit = self.fit(m)
             lines = cp.fit_lines(fit, m)
             self.src_fit.data = lines["fit"]
             self.src_th_start.data = lines["theory_start"]
             self.src_th_crit.data = lines["theory_crit"]
             self.src_fingers.data = cp.fingers_columns(fit)
+        if changed & material:
             self.span_stop.location = m.h_stop * 1e3
             self.span_start.location = m.h_start * 1e3
             self.span_beta.location = m.beta
-        if changed & ({"Q"} | set(self._material_names)):
-            self._update_steady(m)
+        if changed & ({"Q", "view"} | material):
+            self._update_steady(m, changed)
         if changed & {"frame"} and self.result is not None:
             self._show_frame(self.result, self.frame)
         if changed & set(self._sim_names) and (self.auto_run or self.runner.running):
             self.run_simulation()
         self._update_open(changed)
 
-    def _update_steady(self, m: Material) -> None:
+    def _update_steady(self, m: Material, changed: set[str] | None = None) -> None:
+        """The steady theory at Q in the figures in view, and the summary table."""
+        changed = {"Q"} if changed is None else changed
+        moved = {"Q", *self._material_names}
         s = SteadyCone(self.Q * 1e-6, m)
-        self.src_steady.data = cp.steady_columns(self.Q, m)
         rc, rs = s.r_crit() * 1e3, s.r_stop() * 1e3
-        self.src_hmarks.data = {
-            "r": [rc, rs],
-            "h": [m.h_start * 1e3, m.h_stop * 1e3],
-            "label": ["r_crit", "r_stop"],
-        }
+        if self.gate("steady", [self.fig_h, self.fig_u, self.fig_Fr], changed) & moved:
+            self.src_steady.data = cp.steady_columns(self.Q, m)
+        if self.gate("hmarks", [self.fig_h], changed) & moved:
+            self.src_hmarks.data = {
+                "r": [rc, rs],
+                "h": [m.h_start * 1e3, m.h_stop * 1e3],
+                "label": ["r_crit", "r_stop"],
+            }
         fit = self.fit(m)
-        self.src_Qnow.data = {"Q": [self.Q], "r": [rc]}
-        if self.result is None:
-            r = np.linspace(self.r0_mm, min(rs, PLAN_RIM_MM), 200)
-            self._plan(r, np.asarray(s.h(r * 1e-3)) * 1e3, m)
-        else:
-            self._circles(m)
+        if self.gate("Qnow", [self.fig_rc], changed) & moved:
+            self.src_Qnow.data = {"Q": [self.Q], "r": [rc]}
+        if self.gate("plan", [self.fig_plan], changed) & moved:
+            if self.result is None:
+                r = np.linspace(self.r0_mm, min(rs, PLAN_RIM_MM), 200)
+                self._plan(r, np.asarray(s.h(r * 1e-3)) * 1e3, m)
+            else:
+                self._circles(m)
         hc = fit.h_crit
         rows = [
             ("U₀ (5.57)", f"{m.U0:.1f} m^-1/2 s^-1"),

@@ -287,11 +287,16 @@ class GradedScene(InflowScene):
         from segcore.inflow.graded import gamma_from_ratio
 
         c = self.controls
-        if "family" in changed or "*" in changed:
+        if self.gate("diag", [self.fig_diag], changed) & {"family", "*"}:
             set_data(self.src_diag, transition_diagram(c.family))
         pa = rounded(c.psiA)
         xb, xc = sol.values.get("xi_B"), sol.values.get("xi_C")
-        if 0.0 < pa < 1.0:
+        # the ratio figure out of view keeps its picture (redrawn when it comes back: the
+        # same comparisons then); the estimator's text below follows every change
+        shown = self.shows(self.fig_ratio)
+        if not shown:
+            scale = (1.0 - pa) / pa if 0.0 < pa < 1.0 else None
+        elif 0.0 < pa < 1.0:
             d = ratio_curve(c.family, pa)
             set_data(self.src_ratio, d)
             scale = (1.0 - pa) / pa
@@ -305,13 +310,14 @@ class GradedScene(InflowScene):
             set_data(self.src_ratio, {"gamma": [], "ratio": [], "normalised": []})
             scale = None
         ok = xb is not None and xc is not None and xb > 0
-        set_data(
-            self.src_ratio_now,
-            {
-                "gamma": [float(c.gamma)] if ok else [],
-                "ratio": [float(xc / xb)] if ok else [],
-            },
-        )
+        if shown:
+            set_data(
+                self.src_ratio_now,
+                {
+                    "gamma": [float(c.gamma)] if ok else [],
+                    "ratio": [float(xc / xb)] if ok else [],
+                },
+            )
         # the estimator (§6.3): errors here concern only the estimator, not the solution
         self._estimate = None
         if scale is None:
@@ -363,8 +369,15 @@ class GradedScene(InflowScene):
     # -- CSV and layout --------------------------------------------------------------------
     def extra_downloads(self) -> list[Any]:
         return [
-            csv_download(self._csv_diag, "graded_transition_curve.csv", "fig. 11 curve (CSV)"),
-            csv_download(self._csv_ratio, "graded_ratio.csv", "ξ_C/ξ_B (CSV)"),
+            csv_download(
+                self._csv_diag,
+                "graded_transition_curve.csv",
+                "fig. 11 curve (CSV)",
+                before=self.draw_all,
+            ),
+            csv_download(
+                self._csv_ratio, "graded_ratio.csv", "ξ_C/ξ_B (CSV)", before=self.draw_all
+            ),
         ]
 
     def _csv_diag(self) -> str:

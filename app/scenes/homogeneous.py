@@ -255,23 +255,18 @@ class HomogeneousScene(InflowScene):
 
     def _update_extra(self, sol: Solution, changed: set[str]) -> None:
         c = self.controls
-        if "family" in changed or "*" in changed:
+        phase = self.gate("phase", [self.fig_phase], changed)
+        if phase & {"family", "*"}:
             d = phase_diagram(c.family)
             set_data(self.src_phase, {k: v for k, v in d.items() if k != "family"})
+        # fig. 9 and its inset share the reference curves; the current ones are fig. 9's;
+        # a figure out of view is drawn when it comes back
         Sr = rounded(c.Sr)
-        if changed & {"Sr", "family", "*"} or len(self.src_ref[0.0].data["phi0"]) == 0:
-            fam = c.family if takes_gamma(c.family) else "cubic"
-            circles: dict[str, list[float]] = {"phi0": [], "xi_F": []}
-            for gam, src in self.src_ref.items():
-                d = xi_F_family("quadratic" if gam == 0.0 else fam, gam, Sr)
-                set_data(src, {"phi0": d["phi0"], "xi_F": d["xi_F"], "xi_E": d["xi_E"]})
-                if d["phi_D"] is not None and d["xi_F_at_phi_D"] is not None:
-                    circles["phi0"].append(float(d["phi_D"]))
-                    circles["xi_F"].append(float(d["xi_F_at_phi_D"]))
-            set_data(self.src_ref_circles, circles)
-            e = np.concatenate([np.asarray(v.data["xi_E"], float) for v in self.src_ref.values()])
-            e = e[np.isfinite(e)]  # the quadratic has no point E
-            self.xiE_range.fit(0.0, float(e.max()) if e.size else 1.0, force=self.reframe)
+        ref = self.gate("xiF_ref", [self.fig_xiF, self.fig_xiE], changed)
+        if ref & {"Sr", "family", "*"} or (ref and len(self.src_ref[0.0].data["phi0"]) == 0):
+            self._update_reference_curves(Sr)
+        if not self.shows(self.fig_xiF):
+            return
         cur = xi_F_family(c.family, rounded(c.gamma), Sr)
         set_data(self.src_cur, {"phi0": cur["phi0"], "xi_F": cur["xi_F"], "xi_E": cur["xi_E"]})
         top = [
@@ -297,6 +292,22 @@ class HomogeneousScene(InflowScene):
             },
         )
 
+    def _update_reference_curves(self, Sr: float) -> None:
+        """ξ_F and ξ_E (5.8) of the paper's fluxes at ``Sr``, with the circles φ₀ = φ_D."""
+        c = self.controls
+        fam = c.family if takes_gamma(c.family) else "cubic"
+        circles: dict[str, list[float]] = {"phi0": [], "xi_F": []}
+        for gam, src in self.src_ref.items():
+            d = xi_F_family("quadratic" if gam == 0.0 else fam, gam, Sr)
+            set_data(src, {"phi0": d["phi0"], "xi_F": d["xi_F"], "xi_E": d["xi_E"]})
+            if d["phi_D"] is not None and d["xi_F_at_phi_D"] is not None:
+                circles["phi0"].append(float(d["phi_D"]))
+                circles["xi_F"].append(float(d["xi_F_at_phi_D"]))
+        set_data(self.src_ref_circles, circles)
+        e = np.concatenate([np.asarray(v.data["xi_E"], float) for v in self.src_ref.values()])
+        e = e[np.isfinite(e)]  # the quadratic has no point E
+        self.xiE_range.fit(0.0, float(e.max()) if e.size else 1.0, force=self.reframe)
+
     def values_rows(self, sol: Solution) -> list[tuple[str, str]]:
         v = sol.values
 
@@ -321,8 +332,18 @@ class HomogeneousScene(InflowScene):
     # -- CSV -------------------------------------------------------------------------------
     def extra_downloads(self) -> list[Any]:
         return [
-            csv_download(self._csv_phase, "homogeneous_phase_diagram.csv", "phase diagram (CSV)"),
-            csv_download(self._csv_xiF, "homogeneous_xi_F.csv", "ξ_F(φ₀) curves (CSV)"),
+            csv_download(
+                self._csv_phase,
+                "homogeneous_phase_diagram.csv",
+                "phase diagram (CSV)",
+                before=self.draw_all,
+            ),
+            csv_download(
+                self._csv_xiF,
+                "homogeneous_xi_F.csv",
+                "ξ_F(φ₀) curves (CSV)",
+                before=self.draw_all,
+            ),
         ]
 
     def _csv_phase(self) -> str:

@@ -102,6 +102,7 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
 
     local_watch = ("n_characteristics", "station")
     url_parameters = ("station",)
+    gates_view = True
 
     # -- problem hooks -------------------------------------------------------------------
     def _build_extra(self) -> None:
@@ -128,6 +129,7 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         self.src_marker = ColumnDataSource({"gamma": [c.gamma], y: [getattr(c, y)]})
         style = dict(size=16, fill_color="#1f4e9c", line_color="white", line_width=2)
         live(fig.scatter("gamma", y, source=self.src_marker, **style))
+        self.fig_marker = fig
         fig.scatter([np.nan], [np.nan], legend_label="current", **style)
         fig.add_layout(fig.legend[0], "right")
         fig.on_event(Tap, self._on_tap)
@@ -142,6 +144,8 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         )
 
     def _update_current_point(self) -> None:
+        if not self.shows(self.fig_marker):
+            return  # set when the diagram comes into view (the same comparison then)
         c, y = self.controls, self.inflow_param
         set_data(self.src_marker, {"gamma": [float(c.gamma)], y: [float(getattr(c, y))]})
 
@@ -222,9 +226,15 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         self._init_drag()
         stem = self.problem
         self.downloads = pn.FlexBox(
-            csv_download(self._csv_xi, f"{stem}_xi_psi_lines.csv", "(ξ, ψ) lines (CSV)"),
-            csv_download(self._csv_xz, f"{stem}_x_z_field.csv", "(x, z) field φ (CSV)"),
-            csv_download(self._csv_points, f"{stem}_points.csv", "named points (CSV)"),
+            csv_download(
+                self._csv_xi, f"{stem}_xi_psi_lines.csv", "(ξ, ψ) lines (CSV)", before=self.draw_all
+            ),
+            csv_download(
+                self._csv_xz, f"{stem}_x_z_field.csv", "(x, z) field φ (CSV)", before=self.draw_all
+            ),
+            csv_download(
+                self._csv_points, f"{stem}_points.csv", "named points (CSV)", before=self.draw_all
+            ),
             *self.extra_downloads(),
         )
 
@@ -251,7 +261,9 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
         n = int(self.n_characteristics)
         xi_key = (*key, n)
-        if self._last.get("xi") != xi_key:
+        # a figure out of the browser's window keeps its last picture (its key stays behind,
+        # so it is redrawn when it comes into view: Scene.set_in_view)
+        if self._last.get("xi") != xi_key and self.shows(self.fig_xi):
             d = cached_xi_plot(*xi_key)
             self.feat_xi.update(d["lines"])
             self.pts_xi.update(_copy(d["points"]))
@@ -259,8 +271,8 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
             self._last["xi"] = xi_key
         nx, nz = self._raster_shape()
         xz_key = (*key, n, spec, nx, nz)
-        if self._last.get("xz") != xz_key:
-            cached_profile(spec)  # validates α/β before anything is drawn
+        cached_profile(spec)  # validates α/β before anything is drawn
+        if self._last.get("xz") != xz_key and self.shows(self.fig_xz):
             d = cached_xz_plot(*xz_key)
             self.feat_xz.update(d["lines"])
             self.pts_xz.update(_copy(d["points"]))
@@ -286,6 +298,8 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         if Dr == 0.0:
             self.diffusion.clear()
             return
+        if not self.shows(self.fig_xz, self.diffusion.figure):
+            return  # drawn when the (x, z) figure comes into view
         self.diffusion_result = self.diffusion.update(key, Dr, spec, rounded(self.station), full)
 
     def _raster_shape(self) -> tuple[int, int]:

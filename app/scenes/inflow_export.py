@@ -54,6 +54,7 @@ class InflowExport:
 
     def pin(self) -> None:
         """Keep the current structure lines (both plots) and the scene's curve, labelled."""
+        self.draw_all()  # a figure out of view holds its last picture: pin the current one
         label = self.pin_label()
         for layer, feat in ((self.pins_xi, self.feat_xi), (self.pins_xz, self.feat_xz)):
             lines = feat.lines_by_kind()

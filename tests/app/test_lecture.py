@@ -156,6 +156,7 @@ def test_arrow_key_message_steps_the_lecture_only_while_it_runs(explorer):
 
 
 def test_export_bar_has_png_and_svg_for_every_plot_of_the_scene(explorer):
+    explorer.template()  # the page bridge, which downloads what the bar asks for
     bar = ExportBar(explorer)
     for slug_ in ("flux", "homogeneous"):
         explorer.show(slug_)
@@ -169,9 +170,11 @@ def test_export_bar_has_png_and_svg_for_every_plot_of_the_scene(explorer):
             assert text == ["PNG", "SVG", "CSV"]
             assert data.filename == f"segcore-{slug_}-{i + 1}.csv"
             for b, kind in ((png, "png"), (svg, "svg")):
-                cb = b.get_root().js_event_callbacks["button_click"][0]
-                assert cb.args["fig"] is fig and cb.args["kind"] == kind
-                assert cb.args["name"] == f"segcore-{slug_}-{i + 1}.{kind}"
+                before = list(explorer.bridge.export_request)
+                b.clicks += 1  # a click: the figures are brought up to date, then the page asks
+                req = explorer.bridge.export_request
+                assert req != before
+                assert req[:3] == [fig.id, kind, f"segcore-{slug_}-{i + 1}.{kind}"]
 
 
 def test_export_labels_are_escaped_and_names_are_safe():
