@@ -30,8 +30,8 @@ from typing import Any
 import panel as pn
 import param
 
-from .theme_css import PROJECTOR_CLASS
 from .export import EXPORT_JS
+from .theme_css import PROJECTOR_CLASS
 from .tuning import PAINT_FIX_JS
 
 __all__ = ["PageBridge", "KEY_STEPS", "VIEW_MARGIN_PX", "MAX_WATCHED"]
