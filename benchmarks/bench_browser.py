@@ -12,6 +12,11 @@ Both apps are served in the same run (``panel serve``) and driven by headless ch
    the end is taken by a message posted from our callback, which runs once the frame's
    rendering is done).  The start of that frame is reported too ("frame").
 
+The explorer draws only the figures in the browser's window (``app.page.PageBridge``), so
+every slider is measured at each scroll stop of its page (:func:`scroll_stops`: the top, then
+one window further each time, to the bottom), the steps of a round shared among the stops;
+at a stop where the slider changes nothing in view its steps count as "no redraw".
+
 Every slider of every live scene (:data:`LIVE_SCENES`; the solver scenes start a background
 run on a change instead, as do the cone's simulation sliders: ``ConeScene.live_sliders``) is
 measured, in the order of the page's handles; the labels are read
@@ -230,6 +235,36 @@ def open_page(page: Any, url: str) -> None:
     page.wait_for_timeout(1500)
 
 
+#: Inside the page: the scroll offsets that together show the whole page, one window apart
+#: (the template's main column scrolls, not the document).
+SCROLL_STOPS_JS = """() => {
+  const m = document.querySelector('#main') || document.scrollingElement;
+  const h = m.clientHeight, top = Math.max(0, m.scrollHeight - h), out = [];
+  for (let y = 0; y < top; y += h) out.push(y);
+  if (!out.length || top - out[out.length - 1] > h / 2) out.push(top);
+  return out;
+}"""
+
+#: Inside the page: scroll the main column to ``y``.
+SCROLL_TO_JS = """(y) => {
+  const m = document.querySelector('#main') || document.scrollingElement;
+  m.scrollTop = y;
+  return m.scrollTop;
+}"""
+
+
+def scroll_stops(page: Any) -> list[int]:
+    """The scroll offsets of :data:`SCROLL_STOPS_JS` (the first is the top of the page)."""
+    return [int(y) for y in page.evaluate(SCROLL_STOPS_JS)]
+
+
+def scroll_to(page: Any, y: int) -> None:
+    """Scroll to ``y`` and let the figures that came into view be drawn (the explorer draws
+    only the figures in the window: ``app.page.PageBridge``)."""
+    page.evaluate(SCROLL_TO_JS, y)
+    page.wait_for_timeout(900)
+
+
 def measure(page: Any, index: int, trials: int, gap_ms: int) -> tuple[list[dict[str, float]], int]:
     """``trials`` steps of handle ``index`` (half right, then as many left: the slider ends
     where it began, so the next slider of the page is measured from the same state); the
@@ -401,11 +436,19 @@ def main(argv: list[str] | None = None) -> None:
             for _ in range(rounds):
                 for prefix, url, sliders in pages:
                     open_page(page, url)
-                    for name, idx in sliders:
-                        label = f"{prefix} · {name}"
-                        got, quiet = measure(page, idx, per_round, 450)
-                        samples.setdefault(label, []).extend(got)
-                        silent[label] = silent.get(label, 0) + quiet
+                    # every slider at each scroll stop (the top of the page first): a scene
+                    # draws only the figures in view, so each figure is measured where it
+                    # is seen; the steps of a round are shared among the stops
+                    stops = scroll_stops(page)
+                    steps = max(2, 2 * round(per_round / len(stops) / 2))
+                    for y in stops:
+                        if y:
+                            scroll_to(page, y)
+                        for name, idx in sliders:
+                            label = f"{prefix} · {name}"
+                            got, quiet = measure(page, idx, steps, 450)
+                            samples.setdefault(label, []).extend({**r, "scroll": y} for r in got)
+                            silent[label] = silent.get(label, 0) + quiet
                 load.append(os.getloadavg()[0])
             browser.close()
     finally:

@@ -22,7 +22,7 @@ from segcore.cone.material import Material, table_a_material
 from segcore.cone.simulation import ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
-from ..figures import make_figure
+from ..figures import FittedRange, live, make_figure
 from ..theme import errata_note, fmt
 from . import cone_plots as cp
 from .base import Scene, slider
@@ -56,6 +56,17 @@ r_{crit}$$ (5.63); the fitted slope k of Table B gives $$h_{crit} = (2\pi k U_0)
 reports where the layer first thins below h_start. Radii are read as plan-view radii, as the
 printed (5.58) implies and as the overhead photographs of Table B measure.
 """
+
+
+def _fit_extent(rng: FittedRange, parts: list[np.ndarray], force: bool) -> None:
+    """Fit ``rng`` to the finite values of ``parts`` (nothing to fit: left as it is)."""
+    v = np.concatenate([p.ravel() for p in parts]) if parts else np.zeros(0)
+    v = v[np.isfinite(v)]
+    if v.size:
+        lo, hi = float(v.min()), float(v.max())
+        if hi - lo < 1e-12:
+            lo, hi = lo - 0.5, hi + 0.5
+        rng.fit(lo, hi, force=force)
 
 
 class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"), Scene):
@@ -103,10 +114,16 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
         self.summary = pn.pane.Markdown("", sizing_mode="stretch_width", margin=(0, 10))
 
     def _build_steady(self) -> None:
+        """h, ū and Fr of the steady theory (5.59)–(5.60): live lines over fitted axes.
+
+        What moves with a slider is drawn on the overlay level over axes the server fits
+        with hysteresis (:class:`~app.figures.FittedRange`), so a step repaints only the
+        overlay; each legend entry is a static twin of its live glyph.
+        """
         self.src_steady = ColumnDataSource({"r": [], "h": [], "u": [], "Fr": []})
-        f = make_figure(r"Thickness $$h(r)$$  (5.59a)", r"$$r$$ from the apex (mm)", r"$$h$$ (mm)")
-        add_glyphs(
-            f, self.src_steady, ("line", "r", "h", _THEORY | {"legend_label": "steady theory"})
+        fitted = {"x_range": (0.0, 1.0), "y_range": (0.0, 1.0)}
+        f = make_figure(
+            r"Thickness $$h(r)$$  (5.59a)", r"$$r$$ from the apex (mm)", r"$$h$$ (mm)", **fitted
         )
         self.span_stop = Span(
             location=_A.h_stop * 1e3, dimension="width", line_dash="dashed", line_color="#c0392b"
@@ -116,56 +133,81 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
         f.add_layout(self.span_stop)
         f.add_layout(self.span_start)
         self.src_hmarks = ColumnDataSource({"r": [], "h": [], "label": []})
-        add_glyphs(f, self.src_hmarks, ("scatter", "r", "h", dict(
-            size=9, color="#1f4e9c", legend_label="r_crit (h_start), r_stop (h_stop)")))  # fmt: skip
+        marks = dict(size=9, color="#1f4e9c")
+        live(
+            f.line("r", "h", source=self.src_steady, **_THEORY),
+            f.scatter("r", "h", source=self.src_hmarks, **marks),
+            self.span_stop,
+            self.span_start,
+        )
+        f.line([np.nan], [np.nan], legend_label="steady theory", **_THEORY)
+        f.scatter([np.nan], [np.nan], legend_label="r_crit (h_start), r_stop (h_stop)", **marks)
         self.fig_h = f
         self.fig_u = make_figure(
-            r"Depth-averaged velocity $$\bar u(r)$$  (5.59b)", r"$$r$$ (mm)", r"$$\bar u$$ (mm/s)"
+            r"Depth-averaged velocity $$\bar u(r)$$  (5.59b)",
+            r"$$r$$ (mm)",
+            r"$$\bar u$$ (mm/s)",
+            **fitted,
         )
-        self.fig_u.line("r", "u", source=self.src_steady, **_THEORY)
+        live(self.fig_u.line("r", "u", source=self.src_steady, **_THEORY))
         self.fig_Fr = make_figure(
-            r"Froude number $$Fr(r)$$  (5.60)", r"$$r$$ (mm)", r"$$Fr$$ (dimensionless)"
+            r"Froude number $$Fr(r)$$  (5.60)", r"$$r$$ (mm)", r"$$Fr$$ (dimensionless)", **fitted
         )
-        self.fig_Fr.line("r", "Fr", source=self.src_steady, **_THEORY)
         self.span_beta = Span(
             location=_A.beta, dimension="width", line_dash="dashed", line_color="#c0392b"
         )
         self.fig_Fr.add_layout(self.span_beta)
+        live(self.fig_Fr.line("r", "Fr", source=self.src_steady, **_THEORY), self.span_beta)
+        self.steady_ranges = {
+            k: (FittedRange(g.x_range, pad=0.02), FittedRange(g.y_range, pad=0.02))
+            for k, g in (("h", f), ("u", self.fig_u), ("Fr", self.fig_Fr))
+        }
 
     def _build_rcrit(self) -> None:
+        """r_crit against Q (fig. 5.10): Table B, the fit kQ + e, the theory, the current Q."""
         self.src_tableB = ColumnDataSource(cp.table_b_columns(self.runs))
         f = make_figure(
             r"Critical radius $$r_{crit}$$ against $$Q$$  (fig. 5.10, (5.63))",
             r"$$Q$$ (cm³/s)",
             r"$$r_{crit}$$ (mm)",
+            x_range=(0.0, 1.0),
+            y_range=(0.0, 1.0),
         )
         f.add_layout(
             Whisker(source=self.src_tableB, base="Q", lower="lo", upper="hi", line_color="#777777")
         )
         add_glyphs(f, self.src_tableB, ("scatter", "Q", "r_crit", _TABLE_B))
         self.src_fit = ColumnDataSource({"Q": [], "r": [], "lo": [], "hi": []})
-        f.varea("Q", "lo", "hi", source=self.src_fit, fill_alpha=0.15, fill_color="#333333")
-        add_glyphs(f, self.src_fit, ("line", "Q", "r", _FIT | {"legend_label": "fit kQ + e"}))
         self.src_th_start = ColumnDataSource({"Q": [], "r": []})
         self.src_th_crit = ColumnDataSource({"Q": [], "r": []})
-        add_glyphs(f, self.src_th_start, ("line", "Q", "r", dict(
-            line_width=2, color="#1f4e9c", legend_label="steady theory, h_start")))  # fmt: skip
-        add_glyphs(f, self.src_th_crit, ("line", "Q", "r", dict(
-            line_width=1.5, color="#1f4e9c", line_dash="dotted",
-            legend_label="steady theory, h_crit")))  # fmt: skip
+        start = dict(line_width=2, color="#1f4e9c")
+        crit = dict(line_width=1.5, color="#1f4e9c", line_dash="dotted")
+        live(
+            f.varea("Q", "lo", "hi", source=self.src_fit, fill_alpha=0.15, fill_color="#333333"),
+            f.line("Q", "r", source=self.src_fit, **_FIT),
+            f.line("Q", "r", source=self.src_th_start, **start),
+            f.line("Q", "r", source=self.src_th_crit, **crit),
+        )
+        f.line([np.nan], [np.nan], legend_label="fit kQ + e", **_FIT)
+        f.line([np.nan], [np.nan], legend_label="steady theory, h_start", **start)
+        f.line([np.nan], [np.nan], legend_label="steady theory, h_crit", **crit)
         self.src_simpred = ColumnDataSource({"Q": [], "r": []})
         add_glyphs(f, self.src_simpred, ("scatter", "Q", "r", dict(
             size=10, marker="diamond", color="#d35400",
             legend_label="simulation r(h < h_start)")))  # fmt: skip
         self.src_Qnow = ColumnDataSource({"Q": [], "r": []})
-        f.scatter("Q", "r", source=self.src_Qnow, size=12, marker="star", color="#1f4e9c")
+        live(f.scatter("Q", "r", source=self.src_Qnow, size=12, marker="star", color="#1f4e9c"))
         f.legend.location = "top_left"
         self.fig_rc = f
         self._build_fingers()
 
     def _build_fingers(self) -> None:
         g = make_figure(
-            r"Number of fingers against $$Q$$  (fig. 5.11)", r"$$Q$$ (cm³/s)", "fingers (count)"
+            r"Number of fingers against $$Q$$  (fig. 5.11)",
+            r"$$Q$$ (cm³/s)",
+            "fingers (count)",
+            x_range=(0.0, 1.0),
+            y_range=(0.0, 1.0),
         )
         add_glyphs(g, self.src_tableB, ("scatter", "Q", "n_fingers", _TABLE_B))
         self.src_tableC = ColumnDataSource({"Q": self.widths.Q_cm3s, "n": self.widths.n_channels})
@@ -173,9 +215,38 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
             size=7, marker="triangle", color="#888888",
             legend_label="Table C developed channels")))  # fmt: skip
         self.src_fingers = ColumnDataSource({"Q": [], "n": []})
-        add_glyphs(g, self.src_fingers, ("line", "Q", "n", _FIT | {"legend_label": "fit"}))
+        live(g.line("Q", "n", source=self.src_fingers, **_FIT))
+        g.line([np.nan], [np.nan], legend_label="fit", **_FIT)
         g.legend.location = "top_left"
         self.fig_fingers = g
+        self.q_ranges = {
+            k: (FittedRange(h.x_range, pad=0.02), FittedRange(h.y_range, pad=0.02))
+            for k, h in (("rc", self.fig_rc), ("fingers", g))
+        }
+
+    def fit_q_ranges(self) -> None:
+        """Fit the axes of figs 5.10 and 5.11 to everything they draw (the points of Tables
+        B and C, the fits, the theory, the simulated radii, the current Q)."""
+        cols = {
+            "rc": [
+                (self.src_tableB, "Q", ("lo", "hi", "r_crit")),
+                (self.src_fit, "Q", ("lo", "hi", "r")),
+                (self.src_th_start, "Q", ("r",)),
+                (self.src_th_crit, "Q", ("r",)),
+                (self.src_simpred, "Q", ("r",)),
+                (self.src_Qnow, "Q", ("r",)),
+            ],
+            "fingers": [
+                (self.src_tableB, "Q", ("n_fingers",)),
+                (self.src_tableC, "Q", ("n",)),
+                (self.src_fingers, "Q", ("n",)),
+            ],
+        }
+        for name, parts in cols.items():
+            xs = [np.asarray(src.data[x], dtype=float) for src, x, _ in parts]
+            ys = [np.asarray(src.data[y], dtype=float) for src, _, ycols in parts for y in ycols]
+            _fit_extent(self.q_ranges[name][0], xs, self.reframe)
+            _fit_extent(self.q_ranges[name][1], ys, self.reframe)
 
     # -- the simulation's figures: stale while a run is not done (app.scenes.stale) ---------
     def stale_figures(self) -> list[Any]:
@@ -238,6 +309,7 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
             self.src_th_start.data = lines["theory_start"]
             self.src_th_crit.data = lines["theory_crit"]
             self.src_fingers.data = cp.fingers_columns(fit)
+            self.fit_q_ranges()
         if changed & material:
             self.span_stop.location = m.h_stop * 1e3
             self.span_start.location = m.h_start * 1e3
@@ -256,8 +328,21 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
         moved = {"Q", *self._material_names}
         s = SteadyCone(self.Q * 1e-6, m)
         rc, rs = s.r_crit() * 1e3, s.r_stop() * 1e3
-        if self.gate("steady", [self.fig_h, self.fig_u, self.fig_Fr], changed) & moved:
-            self.src_steady.data = cp.steady_columns(self.Q, m)
+        steady_figs = [self.fig_h, self.fig_u, self.fig_Fr]  # they share this source
+        cols = None
+        if self.gate("steady", steady_figs, changed) & moved:
+            cols = cp.steady_columns(self.Q, m)
+            self.src_steady.data = cols
+            r = np.asarray(cols["r"], dtype=float)
+            for name, (xr, yr) in self.steady_ranges.items():
+                y = [np.asarray(cols[name], dtype=float)]
+                if name == "h":  # the marks r_crit (h_start) and r_stop (h_stop) too
+                    y.append(np.asarray([m.h_start * 1e3, m.h_stop * 1e3]))
+                _fit_extent(xr, [r], self.reframe)
+                _fit_extent(yr, y, self.reframe)
+        if self.gate("steady_sim", [self.fig_sim], changed) & moved:  # its grey steady line
+            cols = cols or cp.steady_columns(self.Q, m)
+            self.src_steady_sim.data = {"r": cols["r"], "h": cols["h"]}
         if self.gate("hmarks", [self.fig_h], changed) & moved:
             self.src_hmarks.data = {
                 "r": [rc, rs],
@@ -267,6 +352,7 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
         fit = self.fit(m)
         if self.gate("Qnow", [self.fig_rc], changed) & moved:
             self.src_Qnow.data = {"Q": [self.Q], "r": [rc]}
+            self.fit_q_ranges()
         if self.gate("plan", [self.fig_plan], changed) & moved:
             if self.result is None:
                 r = np.linspace(self.r0_mm, min(rs, PLAN_RIM_MM), 200)

@@ -53,10 +53,15 @@ class ConeSimViews(FramePlayer, BackgroundRuns):
     r0_mm: float
     cancelled_text = "Simulation cancelled."
 
+    def fit_q_ranges(self) -> None:
+        """Refit the axes of the r_crit and fingers figures (the scene's)."""
+
     def _build_sim(self) -> None:
         self.src_frame = ColumnDataSource({"r": [], "h": [], "u": []})
         f = make_figure("Simulation h(r, t)  (§5.4, axisymmetric)", r"$$r$$ (mm)", r"$$h$$ (mm)")
-        add_glyphs(f, self.src_steady, ("line", "r", "h", dict(
+        # its own copy of the steady h(r): drawn only while this figure is in view
+        self.src_steady_sim = ColumnDataSource({"r": [], "h": []})
+        add_glyphs(f, self.src_steady_sim, ("line", "r", "h", dict(
             line_color="#999999", line_width=1.5, legend_label="steady (5.59a)")))  # fmt: skip
         add_glyphs(f, self.src_frame, ("line", "r", "h", dict(
             line_color="#d35400", line_width=3, legend_label="simulation")))  # fmt: skip
@@ -176,6 +181,7 @@ class ConeSimViews(FramePlayer, BackgroundRuns):
                 self.sim_points.pop(next(iter(self.sim_points)))
         qs = sorted(self.sim_points)
         self.src_simpred.data = {"Q": qs, "r": [self.sim_points[q] for q in qs]}
+        self.fit_q_ranges()
 
     def cancel_simulation(self) -> None:
         self.cancel_run()

@@ -116,6 +116,22 @@ def test_a_figure_out_of_view_keeps_its_picture_and_is_right_when_back(slug: str
 
 
 @pytest.mark.parametrize("slug", sorted(MOVES))
+def test_a_figure_in_view_is_always_up_to_date(slug: str) -> None:
+    """Each figure alone in view follows every step at once (its sources may be shared
+    with figures out of view)."""
+    ex, ref = _explorer(slug), _explorer(slug)
+    sc = ex.scenes[slug]
+    _, _, v1, v2 = MOVES[slug]
+    for k, fig in enumerate(sc.figures):
+        sc.set_in_view(frozenset({fig.id}))
+        for v in (v1, v2):
+            _move(ex, slug, v)
+            _move(ref, slug, v)
+            assert not sc.alert.visible, sc.alert.object
+            assert _same(_snapshot(fig), _snapshot(ref.scenes[slug].figures[k])), (slug, k, v)
+
+
+@pytest.mark.parametrize("slug", sorted(MOVES))
 def test_draw_all_brings_every_figure_up_to_date_and_keeps_the_view(slug: str) -> None:
     ex, ref = _explorer(slug), _explorer(slug)
     sc = ex.scenes[slug]
