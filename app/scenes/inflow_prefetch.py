@@ -41,6 +41,9 @@ class InflowPrefetch:
     _xi_end: float | None
     _prefetch_token: object
     _prefetch_prev: dict[str, float]
+    fig_xi: Any
+    fig_xz: Any
+    shows: Any  # the scene's Scene.shows
 
     #: key position of each slider that the prefetch follows
     _KEY_INDEX: ClassVar[dict[str, int]] = {"Sr": 2, "gamma": 4}
@@ -98,5 +101,8 @@ class InflowPrefetch:
         c = self.controls
         spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
         n = int(self.n_characteristics)
-        cached_xi_plot(*key, W, n)
-        cached_xz_plot(*key, W, n, spec, int(self.raster_nx), int(self.raster_nz))
+        # only what the next step would draw: a figure out of view is not drawn
+        if self.shows(self.fig_xi):
+            cached_xi_plot(*key, W, n)
+        if self.shows(self.fig_xz):
+            cached_xz_plot(*key, W, n, spec, int(self.raster_nx), int(self.raster_nz))
