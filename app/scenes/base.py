@@ -247,17 +247,13 @@ class Scene(pn.viewable.Viewer):
         ``"view"`` in its changes); one that leaves it is simply no longer redrawn.
         """
         old, self.in_view = self.in_view, ids
-        if ids is None or old is None:
-            appeared = bool(ids is None and old is not None)
-        else:
-            appeared = bool(ids - old)
-        if appeared and self.active and self.gates_view:
-            self._on_view_change()
-
-    def _on_view_change(self) -> None:
-        self.stale.add("view")
-        if not self._holding:
-            self.refresh(self.stale)
+        # a figure held back before is due when it comes into view (or every figure is, with
+        # no report); while the scene is hidden, it is drawn when the scene is shown again
+        appeared = old is not None and (ids is None or bool(ids - old))
+        if appeared and self.gates_view:
+            self.stale.add("view")
+            if self.active and not self._holding:
+                self.refresh(self.stale)
 
     def draw_all(self) -> None:
         """Bring every figure up to date, in view or not (before an export or a pin)."""

@@ -196,3 +196,18 @@ def test_the_bridge_accepts_only_a_short_list_of_watched_ids() -> None:
     ):
         bridge._handle_msg(bad)
     assert got == [frozenset({"p2"})]
+
+
+def test_a_figure_held_back_is_drawn_when_its_scene_is_shown_again() -> None:
+    """Leave the scene with a figure out of view, come back: every figure is drawn (the
+    page reports its view anew only after the scene is shown)."""
+    ex, ref = _explorer("homogeneous"), _explorer("homogeneous")
+    sc = ex.scenes["homogeneous"]
+    sc.set_in_view(frozenset({sc.fig_phase.id}))
+    ex.controls.phi0 = ref.controls.phi0 = 0.3
+    held = _snapshot(sc.fig_xz)
+    ex.show("flux")
+    ex.show("homogeneous")
+    want = _snapshot(ref.scenes["homogeneous"].fig_xz)
+    assert not _same(held, want)
+    assert _same(_snapshot(sc.fig_xz), want)
