@@ -12,7 +12,8 @@ itself, and :class:`PageBridge` (an invisible ``JSComponent``) does them:
 - figures in view: it watches the figures named by ``figures`` (Bokeh model ids) with an
   ``IntersectionObserver`` and reports which of them meet the window (within
   :data:`VIEW_MARGIN_PX`) as ``{"in_view": [id, ...]}`` whenever that set changes, so that
-  a scene draws only what can be seen (:meth:`app.scenes.base.Scene.set_in_view`);
+  a scene draws only what can be seen (:meth:`app.scenes.base.Scene.set_in_view`); a
+  figure that has no view yet (inside a collapsed card) counts as in view until it has one;
 - exports: a PNG or SVG asked for by the export bar (``export_request``, set by
   :meth:`app.export.ExportBar.export` once the figures are up to date) is painted and
   downloaded here (:data:`app.export.EXPORT_JS`);
@@ -63,42 +64,50 @@ function typing(e) {
   return role === "slider" || role === "spinbutton" || role === "textbox" || role === "listbox";
 }
 
-// the watched figures that meet the window; reported when the set changes
+// the watched figures that meet the window; reported when the set changes.  A figure with
+// no view yet (in a collapsed card, on a busy page) counts as in view until it has one.
 function watch_view(model) {
-  let observer = null, shown = new Set(), timer = null, sent = null, tries = 0;
+  let observer = null, shown = new Set(), pending = new Set(), timer = null, sent = null;
+  let tries = 0, generation = 0;
   const report = () => {
     timer = null;
-    const ids = [...shown].sort();
+    const ids = [...shown, ...pending].sort();
     const key = ids.join(",");
     if (key !== sent) { sent = key; model.send_msg({ in_view: ids }); }
   };
-  const attach = (ids) => {
-    const left = [];
-    for (const id of ids) {
+  const later = () => { if (timer === null) timer = setTimeout(report, 20); };
+  const attach = (gen) => {
+    if (gen !== generation) return;
+    for (const id of [...pending]) {
       const view = window.Bokeh && Bokeh.index ? Bokeh.index.find_one_by_id(id) : null;
-      if (view && view.el) { view.el.dataset.segcoreFigure = id; observer.observe(view.el); }
-      else left.push(id);
+      if (view && view.el) {
+        view.el.dataset.segcoreFigure = id;
+        pending.delete(id);
+        observer.observe(view.el);  // its first callback says whether it is in view
+      }
     }
-    // a figure not rendered yet (a collapsed card, a busy page): look again, for a while
-    if (left.length && tries++ < 150) setTimeout(() => attach(left), 200);
+    if (pending.size) setTimeout(() => attach(gen), tries++ < 50 ? 200 : 2000);
   };
   const start = () => {
     if (observer) observer.disconnect();
+    generation += 1;
     shown = new Set(); sent = null; tries = 0;
     const ids = (model.figures || []).slice(0, MAX_WATCHED);
+    pending = new Set(ids);
     if (!ids.length || !window.IntersectionObserver) return;
     observer = new IntersectionObserver((entries) => {
       for (const e of entries) {
         const id = e.target.dataset.segcoreFigure;
         if (e.isIntersecting) shown.add(id); else shown.delete(id);
       }
-      if (timer === null) timer = setTimeout(report, 20);
+      later();
     }, { rootMargin: MARGIN + "px 0px " + MARGIN + "px 0px" });
-    attach(ids);
+    attach(generation);
+    later();
   };
   model.on("figures", start);
   start();
-  return () => { if (observer) observer.disconnect(); };
+  return () => { generation += 1; if (observer) observer.disconnect(); };
 }
 
 function export_figure(req) {
