@@ -23,7 +23,8 @@ from __future__ import annotations
 import logging
 import time
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from typing import Any, ClassVar
 
 import panel as pn
@@ -255,6 +256,27 @@ class Scene(pn.viewable.Viewer):
             if self.active and not self._holding:
                 self.refresh(self.stale)
 
+    def layout_moves(self) -> bool:
+        """Whether the coming update shows or hides a figure (the page is laid out anew).
+
+        Such an update draws every figure, in view or not: which figures the new layout
+        brings into view is known only after it, and each would otherwise wait for the
+        page's next report.
+        """
+        return False
+
+    @contextmanager
+    def _drawing_all(self, on: bool) -> Iterator[None]:
+        """Within the block, every figure counts as in view (if ``on``)."""
+        ids = self.in_view
+        if on:
+            self.in_view = None
+        try:
+            yield
+        finally:
+            if on:
+                self.in_view = ids
+
     def draw_all(self) -> None:
         """Bring every figure up to date, in view or not (before an export or a pin)."""
         ids, self.in_view = self.in_view, None
@@ -309,7 +331,7 @@ class Scene(pn.viewable.Viewer):
         try:
             # one combined message to the browser per update: every source of every figure
             # changes in the same render pass instead of one pass per source
-            with pn.io.hold():
+            with pn.io.hold(), self._drawing_all(self.layout_moves()):
                 self.check_own()
                 self.update(changed)
         except ValueError as exc:

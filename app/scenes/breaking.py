@@ -183,6 +183,14 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
                 self._last["curve"] = self.species
         self._schedule_prefetch(changed, not drag)
 
+    def layout_moves(self) -> bool:
+        """D_r crosses 0: the station's profile figure is shown or hidden in this update."""
+        try:
+            on = rounded(PARAMETERS["Dr"].check(self.controls.Dr)) > 0.0
+        except ValueError:
+            return False  # the update reports it
+        return on != bool(self.diffusion.figure.visible)
+
     def _update_diffusion(self, wkey: tuple[Any, ...], full: bool) -> None:
         """The D_r > 0 overlay (nothing computed or drawn at D_r = 0); coarser while dragging."""
         Dr = rounded(PARAMETERS["Dr"].check(self.controls.Dr))  # ValueError names D_r

@@ -292,6 +292,14 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         self._sol = sol
         self._schedule_prefetch(changed, (nx, nz) == (int(self.raster_nx), int(self.raster_nz)))
 
+    def layout_moves(self) -> bool:
+        """D_r crosses 0: the station's profile figure is shown or hidden in this update."""
+        try:
+            on = rounded(PARAMETERS["Dr"].check(self.controls.Dr)) > 0.0
+        except ValueError:
+            return False  # the update reports it
+        return on != bool(self.diffusion.figure.visible)
+
     def _update_diffusion(self, key: tuple[Any, ...], spec: str, full: bool) -> None:
         """The D_r > 0 overlay (nothing computed or drawn at D_r = 0); coarser while dragging."""
         Dr = rounded(PARAMETERS["Dr"].check(self.controls.Dr))  # ValueError names D_r

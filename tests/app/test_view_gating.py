@@ -211,3 +211,21 @@ def test_a_figure_held_back_is_drawn_when_its_scene_is_shown_again() -> None:
     want = _snapshot(ref.scenes["homogeneous"].fig_xz)
     assert not _same(held, want)
     assert _same(_snapshot(sc.fig_xz), want)
+
+
+@pytest.mark.parametrize("slug", ["homogeneous", "graded", "breaking"])
+def test_a_step_that_shows_or_hides_a_figure_draws_every_figure(slug: str) -> None:
+    """D_r leaving or reaching 0 shows or hides the station's figure: the page is laid out
+    anew, and which figures then meet the window is not known yet, so every figure is drawn
+    in that update (as by an explorer drawing every figure); the report stays as it was."""
+    ex, ref = _explorer(slug), _explorer(slug)
+    sc = ex.scenes[slug]
+    first = frozenset({sc.figures[0].id})
+    sc.set_in_view(first)
+    for Dr in (0.002, 0.0):
+        ex.controls.Dr = ref.controls.Dr = Dr
+        assert not sc.alert.visible, sc.alert.object
+        assert sc.diffusion.figure.visible is (Dr > 0)
+        assert sc.in_view == first
+        for fig, want in zip(sc.figures, ref.scenes[slug].figures, strict=True):
+            assert _same(_snapshot(fig), _snapshot(want)), (slug, Dr)
