@@ -21,7 +21,9 @@ _PROFILE_JS = """([js, n]) => {
 def _open(page, url: str, query: str) -> Console:
     """As ``open_scene``, with room for a slow first page on a loaded machine."""
     con = Console(page)
-    page.set_viewport_size({"width": 1400, "height": 1000})
+    # tall enough for every figure of a scene to be in the window: the explorer redraws only
+    # the figures in view (tests/browser/test_view_gating_browser.py tests that part)
+    page.set_viewport_size({"width": 1400, "height": 4000})
     page.goto(f"{url}?{query}", wait_until="networkidle", timeout=180000)
     wait_for_bokeh(page, 120000)
     return con

@@ -40,7 +40,9 @@ def marker(page: Any, x: str, y: str) -> tuple[float, float]:
 
 def open_scene(page: Any, url: str, query: str) -> Console:
     con = Console(page)
-    page.set_viewport_size({"width": 1400, "height": 1000})
+    # tall enough for every figure of a scene to be in the window: the explorer redraws only
+    # the figures in view (tests/browser/test_view_gating_browser.py tests that part)
+    page.set_viewport_size({"width": 1400, "height": 4000})
     # "load": the page and its scripts are in (the session's document is built before the
     # page is sent, which takes long on a busy machine); then wait for the Bokeh documents
     page.goto(f"{url}?{query}", wait_until="load", timeout=PAGE_LOAD_MS)

@@ -73,7 +73,9 @@ STEP_JS = """async ([index, key]) => {
 def test_slider_steps_repaint_only_overlays(page, explorer_url, query, handle, n_figures):
     errors: list[str] = []
     page.on("pageerror", lambda e: errors.append(str(e)))
-    page.set_viewport_size({"width": 1400, "height": 1000})
+    # tall enough for every figure of a scene to be in the window: the explorer redraws only
+    # the figures in view (tests/browser/test_view_gating_browser.py tests that part)
+    page.set_viewport_size({"width": 1400, "height": 4000})
     page.goto(f"{explorer_url}?{query}", wait_until="load", timeout=PAGE_LOAD_MS)
     wait_for_bokeh(page)
     page.evaluate(INSTRUMENT_JS)
