@@ -183,6 +183,18 @@ class WaveFormationScene(
 
         return on_snapshot
 
+    def _cancelled(self, gen: int) -> None:
+        """A cancelled run: the plot shows the last finished run again, as its badge says.
+
+        The frames the cancelled run drew while it computed are replaced, and the ones still
+        queued are dropped.
+        """
+        super()._cancelled(gen)
+        if self._current(gen):
+            self._live_token = None
+            if self.result is not None:
+                self._show_frame(self.frame)
+
     def _show_live(self, token: object, t: float, phi: np.ndarray, x0: float, x1: float) -> None:
         """Draw a snapshot of the running solve (part 4 (1.1)) unless a newer run started."""
         if token is not self._live_token:
