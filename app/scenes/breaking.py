@@ -45,6 +45,7 @@ from .breaking_figures import (
 from .cache import rounded
 from .drag import DragRefine
 from .inflow_common import PREFETCH, PREFETCH_DELAY_MS
+from .inflow_diffusion import station_toggles
 
 __all__ = ["FIG16_GAMMAS", "BreakingScene", "entry_heights", "fig16_curves", "unfold"]
 
@@ -185,11 +186,7 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
 
     def layout_moves(self) -> bool:
         """D_r crosses 0: the station's profile figure is shown or hidden in this update."""
-        try:
-            on = rounded(PARAMETERS["Dr"].check(self.controls.Dr)) > 0.0
-        except ValueError:
-            return False  # the update reports it
-        return on != bool(self.diffusion.figure.visible)
+        return station_toggles(self.controls.Dr, self.diffusion)
 
     def _update_diffusion(self, wkey: tuple[Any, ...], full: bool) -> None:
         """The D_r > 0 overlay (nothing computed or drawn at D_r = 0); coarser while dragging."""

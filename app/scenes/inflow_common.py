@@ -53,7 +53,7 @@ from .inflow_cache import (
     cached_xi_plot,
     cached_xz_plot,
 )
-from .inflow_diffusion import DiffusionLayer
+from .inflow_diffusion import DiffusionLayer, station_toggles
 from .inflow_export import InflowExport
 from .inflow_figures import (
     REGION_COLOURS,
@@ -294,11 +294,7 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
 
     def layout_moves(self) -> bool:
         """D_r crosses 0: the station's profile figure is shown or hidden in this update."""
-        try:
-            on = rounded(PARAMETERS["Dr"].check(self.controls.Dr)) > 0.0
-        except ValueError:
-            return False  # the update reports it
-        return on != bool(self.diffusion.figure.visible)
+        return station_toggles(self.controls.Dr, self.diffusion)
 
     def _update_diffusion(self, key: tuple[Any, ...], spec: str, full: bool) -> None:
         """The D_r > 0 overlay (nothing computed or drawn at D_r = 0); coarser while dragging."""

@@ -31,10 +31,11 @@ from segcore.budget import estimate_march
 from segcore.numerics import inflow_cells, march_xi
 from segcore.numerics import kernels as K
 from segcore.numerics.reference import cell_mean, l1_error
+from segcore.params import PARAMETERS
 
 from .. import plots
 from ..theme import CURRENT
-from .cache import cached_drawing_profile, cached_flux, shared_cache
+from .cache import cached_drawing_profile, cached_flux, rounded, shared_cache
 from .inflow_cache import cached_solution
 
 __all__ = [
@@ -48,6 +49,7 @@ __all__ = [
     "cached_station",
     "build_station_overlay",
     "clear_station_overlay",
+    "station_toggles",
 ]
 
 #: The scheme of the overlay: second order, one step per CFL step (cheapest per ξ).
@@ -245,6 +247,18 @@ def clear_station_overlay(layer: Any) -> None:
         set_data(src, {"phi": [], "z": []})
     layer.label.text = ""
     layer.span.visible = layer.figure.visible = False
+
+
+def station_toggles(Dr: Any, layer: Any) -> bool:
+    """Whether an update at ``Dr`` shows or hides ``layer``'s station figure (D_r crossing 0).
+
+    An invalid ``Dr`` gives False: the update itself reports it.
+    """
+    try:
+        on = rounded(PARAMETERS["Dr"].check(Dr)) > 0.0
+    except ValueError:
+        return False
+    return on != bool(layer.figure.visible)
 
 
 class DiffusionLayer:
