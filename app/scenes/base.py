@@ -279,12 +279,9 @@ class Scene(pn.viewable.Viewer):
 
     def draw_all(self) -> None:
         """Bring every figure up to date, in view or not (before an export or a pin)."""
-        ids, self.in_view = self.in_view, None
-        try:
-            if ids is not None and self.active:
+        if self.in_view is not None and self.active:
+            with self._drawing_all(True):
                 self.refresh(self.stale | {"view"})
-        finally:
-            self.in_view = ids
 
     def _on_change(self, *events: param.parameterized.Event) -> None:
         names = {e.name for e in events}

@@ -302,28 +302,31 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
             raise ValueError(f"Q must be a positive flux in (0, inf) cm³/s, got {self.Q}")
         material = set(self._material_names)
         # each group of figures draws the changes it missed once it is in view (Scene.gate)
-        if self.gate("fit", [self.fig_rc, self.fig_fingers], changed) & material:
+        refit = bool(self.gate("fit", [self.fig_rc, self.fig_fingers], changed) & material)
+        if refit:
             fit = self.fit(m)
             lines = cp.fit_lines(fit, m)
             self.src_fit.data = lines["fit"]
             self.src_th_start.data = lines["theory_start"]
             self.src_th_crit.data = lines["theory_crit"]
             self.src_fingers.data = cp.fingers_columns(fit)
-            self.fit_q_ranges()
         if changed & material:
             self.span_stop.location = m.h_stop * 1e3
             self.span_start.location = m.h_start * 1e3
             self.span_beta.location = m.beta
         if changed & ({"Q", "view"} | material):
-            self._update_steady(m, changed)
+            refit |= self._update_steady(m, changed)
+        if refit:  # figs 5.10 and 5.11 drew something: their axes follow, once per update
+            self.fit_q_ranges()
         if changed & {"frame"} and self.result is not None:
             self._show_frame(self.result, self.frame)
         if changed & set(self._sim_names) and (self.auto_run or self.runner.running):
             self.run_simulation()
         self._update_open(changed)
 
-    def _update_steady(self, m: Material, changed: set[str] | None = None) -> None:
-        """The steady theory at Q in the figures in view, and the summary table."""
+    def _update_steady(self, m: Material, changed: set[str] | None = None) -> bool:
+        """The steady theory at Q in the figures in view, and the summary table; whether the
+        current Q's marker of fig. 5.10 moved."""
         changed = {"Q"} if changed is None else changed
         moved = {"Q", *self._material_names}
         s = SteadyCone(self.Q * 1e-6, m)
@@ -350,9 +353,9 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
                 "label": ["r_crit", "r_stop"],
             }
         fit = self.fit(m)
-        if self.gate("Qnow", [self.fig_rc], changed) & moved:
+        marker = bool(self.gate("Qnow", [self.fig_rc], changed) & moved)
+        if marker:
             self.src_Qnow.data = {"Q": [self.Q], "r": [rc]}
-            self.fit_q_ranges()
         if self.gate("plan", [self.fig_plan], changed) & moved:
             if self.result is None:
                 r = np.linspace(self.r0_mm, min(rs, PLAN_RIM_MM), 200)
@@ -381,6 +384,7 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
                 "as (2πkU₀)^{2/5} with 1.10 mm; (5.63) gives the exponent −2/5 (erratum 1)"
             ),
         )
+        return marker
 
     # -- layout ------------------------------------------------------------------------
     def sidebar(self) -> list[Any]:
