@@ -13,7 +13,8 @@ itself, and :class:`PageBridge` (an invisible ``JSComponent``) does them:
   ``IntersectionObserver`` and reports which of them meet the window (within
   :data:`VIEW_MARGIN_PX`) as ``{"in_view": [id, ...]}`` whenever that set changes, so that
   a scene draws only what can be seen (:meth:`app.scenes.base.Scene.set_in_view`); a
-  figure that has no view yet (inside a collapsed card) counts as in view until it has one;
+  figure that has no view yet (inside a collapsed card), or whose view the observer has not
+  measured yet, counts as in view until it is measured;
 - exports: a PNG or SVG asked for by the export bar (``export_request``, set by
   :meth:`app.export.ExportBar.export` once the figures are up to date) is painted and
   downloaded here (:data:`app.export.EXPORT_JS`);
@@ -65,13 +66,15 @@ function typing(e) {
 }
 
 // the watched figures that meet the window; reported when the set changes.  A figure with
-// no view yet (in a collapsed card, on a busy page) counts as in view until it has one.
+// no view yet (in a collapsed card, on a busy page) counts as in view until it has one, and
+// so does a figure whose view the observer has not yet measured (its first callback can
+// come frames later, or only with the next frame the page paints).
 function watch_view(model) {
-  let observer = null, shown = new Set(), pending = new Set(), timer = null, sent = null;
-  let tries = 0, generation = 0;
+  let observer = null, shown = new Set(), pending = new Set(), unmeasured = new Set();
+  let timer = null, sent = null, tries = 0, generation = 0;
   const report = () => {
     timer = null;
-    const ids = [...shown, ...pending].sort();
+    const ids = [...new Set([...shown, ...pending, ...unmeasured])].sort();
     const key = ids.join(",");
     if (key !== sent) { sent = key; model.send_msg({ in_view: ids }); }
   };
@@ -83,6 +86,7 @@ function watch_view(model) {
       if (view && view.el) {
         view.el.dataset.segcoreFigure = id;
         pending.delete(id);
+        unmeasured.add(id);
         observer.observe(view.el);  // its first callback says whether it is in view
       }
     }
@@ -91,13 +95,14 @@ function watch_view(model) {
   const start = () => {
     if (observer) observer.disconnect();
     generation += 1;
-    shown = new Set(); sent = null; tries = 0;
+    shown = new Set(); unmeasured = new Set(); sent = null; tries = 0;
     const ids = (model.figures || []).slice(0, MAX_WATCHED);
     pending = new Set(ids);
     if (!ids.length || !window.IntersectionObserver) return;
     observer = new IntersectionObserver((entries) => {
       for (const e of entries) {
         const id = e.target.dataset.segcoreFigure;
+        unmeasured.delete(id);
         if (e.isIntersecting) shown.add(id); else shown.delete(id);
       }
       later();

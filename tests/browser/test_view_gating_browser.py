@@ -90,3 +90,46 @@ def test_a_figure_below_the_window_is_drawn_when_scrolled_to(page, explorer_url,
     assert scrolled[xz] == tall[xz]
     assert scrolled[xiF] == tall[xiF]
     assert not errors, errors
+
+
+#: Before the page's scripts: an ``IntersectionObserver`` that watches but never reports (as
+#: on a busy page whose first observer callbacks come frames late).
+SILENT_OBSERVER_JS = """
+window.IntersectionObserver = class {
+  constructor(cb, opts) { this.cb = cb; }
+  observe(el) {}
+  unobserve(el) {}
+  disconnect() {}
+  takeRecords() { return []; }
+};
+"""
+
+
+def test_a_figure_not_yet_measured_counts_as_in_view(page, explorer_url, browser):
+    """Until the observer has measured a figure, the page reports it as in view.
+
+    With the observer silent, every figure is unmeasured: a γ step must redraw all of them,
+    the (x, z) figure below the window too, exactly as on a page tall enough to show them.
+    """
+    page.add_init_script(SILENT_OBSERVER_JS)
+    url = f"{explorer_url}?scene=homogeneous&gamma=0.9&phi0=0.5"
+    errors = _open(page, url)
+    before = page.evaluate(FIGURE_DATA_JS)
+    xz, xiF = _title(before, "Physical"), _title(before, "Complete-segregation")
+    page.locator(".noUi-handle").first.press("ArrowLeft")  # γ: 0.9 → 0.895
+    page.wait_for_function("() => window.location.search.includes('gamma=0.895')")
+    page.wait_for_timeout(1500)
+    stepped = page.evaluate(FIGURE_DATA_JS)
+    other = browser.new_page()
+    try:
+        _open(other, url, height=4000)
+        other.locator(".noUi-handle").first.press("ArrowLeft")
+        other.wait_for_function("() => window.location.search.includes('gamma=0.895')")
+        other.wait_for_timeout(1500)
+        tall = other.evaluate(FIGURE_DATA_JS)
+    finally:
+        other.close()
+    for title in (xz, xiF):
+        assert stepped[title] != before[title], title
+        assert stepped[title] == tall[title], title
+    assert not errors, errors
