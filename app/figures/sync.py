@@ -147,9 +147,10 @@ class FittedRange:
     until *reset* brings back the last fitted values.
 
     On a refit that is not forced, room is left for data that keep growing with the slider
-    (a lengthening wave): ``headroom`` (a fraction of the data's span) on each side, and on
-    each side that moved outwards since the previous call, ``lookahead`` times that move
-    (the data then stay inside for about ``lookahead`` more steps of the same size).
+    (a lengthening wave): ``headroom`` (a fraction of the data's span) on each side (a pair:
+    below and above), and on each side that moved outwards since the previous call,
+    ``lookahead`` times that move (the data then stay inside for about ``lookahead`` more
+    steps of the same size).  A forced fit with ``room`` leaves the same headroom.
     """
 
     def __init__(
@@ -157,13 +158,14 @@ class FittedRange:
         rng: Range1d,
         pad: float = 0.04,
         shrink: float = 0.55,
-        headroom: float = 0.0,
+        headroom: float | tuple[float, float] = 0.0,
         lookahead: float = 0.0,
     ) -> None:
         self.range = rng
         self.pad = float(pad)
         self.shrink = float(shrink)
-        self.headroom = float(headroom)
+        low, high = headroom if isinstance(headroom, tuple) else (headroom, headroom)
+        self.headroom = (float(low), float(high))
         self.lookahead = float(lookahead)
         self._set = (float(rng.start), float(rng.end))
         self._data: tuple[float, float] | None = None  # the data of the previous call
@@ -173,11 +175,13 @@ class FittedRange:
         """True if the user moved the range away from the last fitted values."""
         return (float(self.range.start), float(self.range.end)) != self._set
 
-    def fit(self, lo: float, hi: float, force: bool = False) -> bool:
+    def fit(self, lo: float, hi: float, force: bool = False, room: bool = False) -> bool:
         """Make ``[lo, hi]`` visible (with padding); True if the range changed.
 
-        ``force`` (a preset, a change of structure) frames ``[lo, hi]`` exactly, whatever
-        the hysteresis or the user's zoom: the figure is then framed as in the paper.
+        ``force`` (a page load, a preset, a change of structure) frames ``[lo, hi]`` whatever
+        the hysteresis or the user's zoom: exactly (the figure is then framed as in the
+        paper), or, with ``room`` (a page load), with the headroom of a refit (the first
+        slider steps then leave the axes where they are).
         """
         lo, hi = float(lo), float(hi)
         if not (np.isfinite(lo) and np.isfinite(hi)):
@@ -190,9 +194,12 @@ class FittedRange:
         if not force and a <= lo and hi <= b and span >= self.shrink * (b - a):
             return False
         a, b = lo - self.pad * span, hi + self.pad * span
+        if not force or room:
+            a -= self.headroom[0] * span
+            b += self.headroom[1] * span
         if not force:
-            a -= self.headroom * span + self.lookahead * max(prev[0] - lo if prev else 0.0, 0.0)
-            b += self.headroom * span + self.lookahead * max(hi - prev[1] if prev else 0.0, 0.0)
+            a -= self.lookahead * max(prev[0] - lo if prev else 0.0, 0.0)
+            b += self.lookahead * max(hi - prev[1] if prev else 0.0, 0.0)
         if (a, b) == self._set and not self.zoomed:
             return False
         self._set = (a, b)

@@ -176,8 +176,13 @@ class Scene(pn.viewable.Viewer):
         self._holding = False
         self._refresh_doc: Any = None
         self._refresh_end = 0.0
-        #: True from a preset until the next successful update: figures refit their axes
+        #: True at load and from a preset until the next successful update: figures refit
+        #: their axes (FittedRange.fit's ``force``) …
         self.reframe = True
+        #: … with room to move until the first successful update (the first slider steps
+        #: after a page load then leave the axes, and the primary canvas, alone); exactly,
+        #: as in the paper, after a preset or a change of structure
+        self.frame_room = True
         self._text_pending: dict[int, tuple[Any, str]] = {}
         self._text_later = Debounce(self._flush_text, TEXT_DELAY_MS)
         #: ids of the figures in the browser's window; None: not known (draw every figure)
@@ -344,7 +349,7 @@ class Scene(pn.viewable.Viewer):
             self.update_times_ms.append((time.perf_counter() - t0) * 1e3)
             self._refresh_end = time.monotonic()
         self.stale = set()
-        self.reframe = False
+        self.reframe = self.frame_room = False
         self.n_updates += 1
         if self.alert.visible:
             self.alert.visible = False
@@ -437,7 +442,7 @@ class Scene(pn.viewable.Viewer):
         """
         ctrl, local = self.split_preset(dict(self.presets[label]))
         self._holding = True
-        self.reframe = True
+        self.reframe, self.frame_room = True, False
         try:
             if ctrl:
                 self.controls.param.update(**ctrl)

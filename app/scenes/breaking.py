@@ -256,9 +256,10 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
         """A new wave: the ranges and the summary at once; its lines in each figure in view."""
         d = cached_lines(wkey)
         x0, x1, y0, y1 = d["char_extent"]
-        self.char_ranges[0].fit(x0, x1, force=reframe)
-        self.char_ranges[1].fit(y0, y1, force=reframe)
-        self.field_range.fit(*d["xlim"], force=reframe)
+        room = self.frame_room  # a load leaves room; a preset, a new structure frame tightly
+        self.char_ranges[0].fit(x0, x1, force=reframe, room=room)
+        self.char_ranges[1].fit(y0, y1, force=reframe, room=room)
+        self.field_range.fit(*d["xlim"], force=reframe, room=room)
         self.set_text(self.structure_label, d["summary"])
         self.compute_counts["lines"] += 1
 
@@ -288,7 +289,7 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
     def _draw_curve(self, wkey: tuple[Any, ...], reframe: bool) -> None:
         set_data(self.time_src, cached_curve(wkey, self.species))
         self.fig_time.title.text = f"recirculation time of {self.species} particles  (fig. 16)"
-        self._fit_time(reframe)
+        self._fit_time(reframe, room=self.frame_room)
         self.compute_counts["curve"] += 1
 
     def launch(self, z: float) -> None:

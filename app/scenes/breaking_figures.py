@@ -378,10 +378,11 @@ class BreakingFigures:
         near = [s.data["t"] for s in self.fig16_inset_src.values()]
         self.inset_range.fit(*_finite_span(*near), force=True)
 
-    def _fit_time(self, force: bool = False) -> None:
+    def _fit_time(self, force: bool = False, room: bool = False) -> None:
         """Fit the axes of the recirculation-time plot to its curves (fig. 16's if shown);
-        ``force``: frame them exactly (a preset, a new structure)."""
+        ``force``: frame them anew (a load, a preset, a new structure), exactly or with
+        ``room`` (:meth:`app.figures.FittedRange.fit`)."""
         srcs = [self.time_src, *(self.fig16_src.values() if self.fig16 else ())]
         spans = [_finite_span(*(s.data[c] for s in srcs)) for c in ("z", "t")]
         for rng, span in zip(self.time_ranges, spans, strict=True):
-            rng.fit(*span, force=force)
+            rng.fit(*span, force=force, room=room)

@@ -237,7 +237,8 @@ class GradedScene(InflowScene):
             r"$$\gamma$$ (dimensionless)",
             r"$$\xi_C/\xi_B$$ (dimensionless)",
         )
-        self.ratio_range = FittedRange(g.y_range, pad=0.05, shrink=0.6)
+        # room above: the curve's top rises with ψ_A (~3 % of its span per step)
+        self.ratio_range = FittedRange(g.y_range, pad=0.05, shrink=0.6, headroom=(0.0, 0.1))
         self.src_ratio = ColumnDataSource({"gamma": [], "ratio": [], "normalised": []})
         curve = dict(line_color="#111111", line_width=3)
         r_ratio = g.line("gamma", "ratio", source=self.src_ratio, **curve)

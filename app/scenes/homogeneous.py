@@ -108,6 +108,10 @@ _PHASE_REGIONS = (
 )
 #: the black circles of fig. 9 (φ₀ = φ_D)
 _CIRCLE = {"size": 9, "color": "#111111"}
+#: Headroom of the ξ_F and ξ_E axes (fig. 9 and its inset) above the curves, as a fraction
+#: of their span: ξ_F grows by ~12 % per γ step of 0.01 near γ = 0.9, so a step up from the
+#: loaded state stays inside (a refit repaints the whole figure).  None below: they start at 0.
+XI_ROOM = (0.0, 0.15)
 
 
 class HomogeneousScene(InflowScene):
@@ -207,7 +211,7 @@ class HomogeneousScene(InflowScene):
             r"$$\phi_0$$ (dimensionless)",
             r"$$\xi_F,\ \xi_E$$ (dimensionless)",
         )
-        self.xiF_range = FittedRange(g.y_range, pad=0.03, shrink=0.6)
+        self.xiF_range = FittedRange(g.y_range, pad=0.03, shrink=0.6, headroom=XI_ROOM)
         # fig. 9 inset: ξ_E(φ₀) (5.8) of the same fluxes, in the same styles
         h = curve_figure(
             r"Inset of fig. 9: intermediate distance $$\xi_E(\phi_0)$$  (5.8)",
@@ -215,7 +219,7 @@ class HomogeneousScene(InflowScene):
             r"$$\xi_E$$ (dimensionless)",
             height=360,  # its legend takes two rows: the frame keeps an aspect of ~0.4
         )
-        self.xiE_range = FittedRange(h.y_range, pad=0.03, shrink=0.6)
+        self.xiE_range = FittedRange(h.y_range, pad=0.03, shrink=0.6, headroom=XI_ROOM)
         self.src_ref = {}
         for gam, label, style in _REFERENCE_GAMMAS:
             src = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
@@ -273,7 +277,9 @@ class HomogeneousScene(InflowScene):
             np.nanmax(np.asarray(src.data["xi_F"], dtype=float), initial=0.0)
             for src in (*self.src_ref.values(), self.src_cur)
         ]
-        self.xiF_range.fit(0.0, float(max(top)) if max(top) > 0 else 1.0, force=self.reframe)
+        self.xiF_range.fit(
+            0.0, float(max(top)) if max(top) > 0 else 1.0, force=self.reframe, room=self.frame_room
+        )
         pD, xD = cur["phi_D"], cur["xi_F_at_phi_D"]
         set_data(
             self.src_circles,
@@ -306,7 +312,9 @@ class HomogeneousScene(InflowScene):
         set_data(self.src_ref_circles, circles)
         e = np.concatenate([np.asarray(v.data["xi_E"], float) for v in self.src_ref.values()])
         e = e[np.isfinite(e)]  # the quadratic has no point E
-        self.xiE_range.fit(0.0, float(e.max()) if e.size else 1.0, force=self.reframe)
+        self.xiE_range.fit(
+            0.0, float(e.max()) if e.size else 1.0, force=self.reframe, room=self.frame_room
+        )
 
     def values_rows(self, sol: Solution) -> list[tuple[str, str]]:
         v = sol.values

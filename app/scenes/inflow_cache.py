@@ -50,7 +50,8 @@ XI_HEADROOM = 1.15
 #: … and is kept while that end stays between this fraction of it and the window's end.
 XI_KEEP = 0.7
 #: After a preset or a change of structure the window is refitted to the domain end times
-#: this: the figure is framed as in the paper (the solution fills the ξ axis).
+#: this: the figure is framed as in the paper (the solution fills the ξ axis).  A page load
+#: frames it with :data:`XI_HEADROOM` (the first steps then leave the axis alone).
 XI_FRAME = 1.04
 
 

@@ -170,12 +170,13 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
 
         A slider step then leaves the ξ axis of both solution plots where it was, so the
         browser repaints only their live (overlay) content; the window is refitted when the
-        domain end leaves ``[XI_KEEP·W, W]``, and framed tightly (:data:`XI_FRAME`) on
-        ``reframe`` (a preset or a change of structure).
+        domain end leaves ``[XI_KEEP·W, W]``.  On ``reframe`` it is framed anew: at a page
+        load with the headroom of a refit, after a preset or a change of structure tightly
+        (:data:`XI_FRAME`), as in the paper.
         """
         W = self._xi_end
         if reframe:
-            W = rounded(natural_end * XI_FRAME)
+            W = rounded(natural_end * (XI_HEADROOM if self.frame_room else XI_FRAME))
         elif W is None or not (XI_KEEP * W <= natural_end <= W):
             W = rounded(natural_end * XI_HEADROOM)
         self._xi_end = W
@@ -248,7 +249,7 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         # the parameter on bad input)
         key = (*self.key(), self._xi_end)
         sol = cached_solution(*key)
-        # a preset or a new structure frames the figures as in the paper
+        # a page load, a preset or a new structure frames the figures anew (_window)
         reframe = self.reframe or sol.structure != getattr(self, "_structure", sol.structure)
         self._structure = sol.structure
         W = self._window(float(sol.default_xi_end or sol.domain[1]), reframe)
@@ -256,7 +257,7 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
             key = (*self.key(), W)
             sol = cached_solution(*key)
         for r in self.xi_ranges:
-            r.fit(0.0, W, force=reframe)
+            r.fit(0.0, W, force=reframe, room=self.frame_room)
         c = self.controls
         spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
         n = int(self.n_characteristics)

@@ -165,3 +165,62 @@ def test_axis_labels_are_typeset_and_carry_units(slug):
             assert label.rstrip().endswith(")"), (slug, label)
             n += 1
     assert n >= 2 * len(scene.figures) - 1
+
+
+def test_fitted_range_room_on_a_forced_fit_and_one_sided_headroom():
+    r = Range1d(0.0, 1.0)
+    f = FittedRange(r, pad=0.0, headroom=(0.0, 0.5))
+    assert f.fit(0.0, 2.0, force=True) and (r.start, r.end) == (0.0, 2.0)  # as in the paper
+    assert f.fit(0.0, 2.0, force=True, room=True) and (r.start, r.end) == (0.0, 3.0)
+    assert not f.fit(0.0, 2.9)  # the room above takes the growth: unchanged
+    assert f.fit(0.0, 4.0) and (r.start, r.end) == (0.0, 6.0)  # a refit leaves it too
+
+
+def _ranges(scene):
+    out = {}
+    for i, fig in enumerate(scene.figures):
+        for axis in ("x_range", "y_range"):
+            rng = getattr(fig, axis)
+            if hasattr(rng, "start") and hasattr(rng, "end"):
+                out[(i, axis)] = (rng.start, rng.end)
+    return out
+
+
+@pytest.mark.parametrize(
+    ("scene_cls", "name"),
+    [
+        (HomogeneousScene, "gamma"),
+        (HomogeneousScene, "phi0"),
+        (HomogeneousScene, "Sr"),
+        (GradedScene, "gamma"),
+        (GradedScene, "psiA"),
+        (GradedScene, "Sr"),
+        (BreakingScene, "gamma"),
+        (BreakingScene, "Sr"),
+    ],
+)
+def test_a_slider_step_after_a_load_leaves_every_axis_alone(scene_cls, name):
+    """A load frames the figures with room: one slider step either way moves no axis (a
+    moved axis repaints the whole figure, not only its live curves)."""
+    c = Controls()
+    s = scene_cls(c)
+    s.activate()
+    loaded = _ranges(s)
+    step = float(c.param[name].step)
+    v0 = float(getattr(c, name))
+    for v in (v0 + step, v0, v0 - step, v0):
+        setattr(c, name, round(v, 6))
+        assert _ranges(s) == loaded, (name, v)
+
+
+@pytest.mark.parametrize("scene_cls", [HomogeneousScene, GradedScene])
+def test_a_load_frames_the_xi_axis_with_room_and_a_preset_tightly(scene_cls):
+    from app.scenes.inflow_common import XI_FRAME, XI_HEADROOM
+
+    s = scene_cls(Controls())
+    s.activate()
+    end = float(s._sol.default_xi_end or s._sol.domain[1])
+    assert s.fig_xi.x_range.end == pytest.approx(end * XI_HEADROOM, rel=1e-3)
+    s.apply_preset(next(iter(s.presets)))
+    end = float(s._sol.default_xi_end or s._sol.domain[1])
+    assert s.fig_xi.x_range.end == pytest.approx(end * XI_FRAME, rel=1e-3)
