@@ -27,6 +27,9 @@ profile, β with the exponential one, the profile station with D_r > 0).  A step
 that redraws nothing (a slider at the end of its range) is
 counted as "no redraw" (nothing changed within :data:`FIRST_CHANGE_MS`), not as a trial.
 
+Each page is measured once it has rendered and settled (:func:`open_page`: no animation
+frame held up by more than 50 ms for a second), for the baseline as for the explorer.
+
 The explorer is served as the Docker image serves it (``--setup app/security.py``: off-loop
 builds, the garbage-collection policy of ``app/heap.py``), one process. Trials are 450 ms
 apart. An arrow key sends the slider's release (``value_throttled``) right after its value,
@@ -228,11 +231,37 @@ def free_port() -> int:
 FIRST_CHANGE_MS = 2500
 
 
-def open_page(page: Any, url: str) -> None:
-    """Load ``url`` and wait until its Bokeh document has settled."""
+#: Inside the page: resolves once the main thread has let every animation frame through
+#: within ``gap`` ms for ``quiet`` ms in a row (the page has finished rendering), or after
+#: ``limit`` ms; the milliseconds waited.
+SETTLED_JS = """([quiet, gap, limit]) => new Promise((resolve) => {
+  const t0 = performance.now();
+  let last = t0, since = t0;
+  const tick = (now) => {
+    if (now - last > gap) since = now;
+    last = now;
+    if (now - since >= quiet || now - t0 >= limit) resolve(now - t0);
+    else requestAnimationFrame(tick);
+  };
+  requestAnimationFrame(tick);
+})"""
+
+
+def open_page(page: Any, url: str) -> float:
+    """Load ``url`` and wait until its Bokeh document has rendered and settled.
+
+    A heavy page (the cone's eleven figures) goes on building views for seconds after the
+    network is idle; a step taken meanwhile would time the page's rendering, not the
+    slider.  So, for every page alike, the wait ends once no animation frame has been held
+    up by more than 50 ms for a second (at most 20 s), then 500 ms more.  Returns the
+    milliseconds the settling took.
+    """
     page.goto(url, wait_until="networkidle")
     page.wait_for_function("() => window.Bokeh && window.Bokeh.documents.length > 0")
-    page.wait_for_timeout(1500)
+    page.wait_for_timeout(500)
+    waited = float(page.evaluate(SETTLED_JS, [1000, 50, 20000]))
+    page.wait_for_timeout(500)
+    return waited
 
 
 #: Inside the page: the scroll offsets that together show the whole page, one window apart
