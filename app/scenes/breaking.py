@@ -44,8 +44,8 @@ from .breaking_figures import (
 )
 from .cache import rounded
 from .drag import DragRefine
-from .inflow_common import PREFETCH, PREFETCH_DELAY_MS
 from .inflow_diffusion import station_toggles
+from .prefetch import NeighbourPrefetch, Task
 
 __all__ = ["FIG16_GAMMAS", "BreakingScene", "entry_heights", "fig16_curves", "unfold"]
 
@@ -73,7 +73,7 @@ _PREFETCHED = ("gamma", "Sr", "alpha", "beta", "Hup", "Hdown")
 FULL_SHAPE, DRAG_SHAPE = (240, 120), (120, 60)
 
 
-class BreakingScene(BreakingFigures, DragRefine, Scene):
+class BreakingScene(BreakingFigures, NeighbourPrefetch, DragRefine, Scene):
     """Figs 10, 12, 13 and 16 of part 4, live."""
 
     # γ, S_r, the profile (α, β) and the flux family are the session's shared controls
@@ -213,39 +213,18 @@ class BreakingScene(BreakingFigures, DragRefine, Scene):
         As in :meth:`.inflow_common.InflowScene._schedule_prefetch`: only in a server, after
         a full-resolution update, the step ahead (in the direction of motion) first, one
         short call per event-loop turn (:func:`~.breaking_data.warm_tasks`); a newer update
-        cancels it.
+        cancels it (:class:`~.prefetch.NeighbourPrefetch`).
         """
-        self._prefetch_token = token = object()
-        doc = pn.state.curdoc
-        if not (PREFETCH and full and doc is not None and doc.session_context is not None):
-            return
-        names = [n for n in _PREFETCHED if n in changed]
-        if len(names) != 1:
-            return
-        name = names[0]
-        owner = self if name in self.param else self.controls
-        value, step = float(getattr(owner, name)), float(owner.param[name].step or 0.0)
-        prev = self._prefetch_prev.get(name, value)
-        self._prefetch_prev = {name: value}
-        lo, hi = owner.param[name].get_soft_bounds()
-        tasks: list[tuple[Any, ...]] = []
-        for v in (value + step, value - step) if value >= prev else (value - step, value + step):
-            if step > 0.0 and (lo is None or v >= lo) and (hi is None or v <= hi):
-                tasks += warm_tasks(self._wave_key(**{name: v}), *self._paths_key(), FULL_SHAPE)
-        if tasks:
-            doc.add_timeout_callback(partial(self._prefetch, token, doc, tasks), PREFETCH_DELAY_MS)
 
-    def _prefetch(self, token: object, doc: Any, tasks: list[tuple[Any, ...]]) -> None:
-        """Timeout callback: one queued call into the caches, then the next."""
-        if token is not self._prefetch_token or not self.active or not tasks:
-            return
-        fn, key, *args = tasks.pop(0)
-        try:
-            fn(key, *args)
-        except ValueError:  # out of the physical range: nothing to show, nothing to cache
-            tasks = [t for t in tasks if t[1] != key]
-        if tasks:
-            doc.add_timeout_callback(partial(self._prefetch, token, doc, tasks), 1)
+        def owner(name: str) -> Any:
+            return self if name in self.param else self.controls
+
+        tasks: list[Task] = []
+        for name, v in self._neighbours(changed, _PREFETCHED, owner, full):
+            wkey = self._wave_key(**{name: v})
+            for fn, *args in warm_tasks(wkey, *self._paths_key(), FULL_SHAPE):
+                tasks.append((wkey, partial(fn, *args)))
+        self._queue_prefetch(tasks)
 
     # -- drawing -------------------------------------------------------------------------
     def _xlim(self) -> tuple[float, float]:

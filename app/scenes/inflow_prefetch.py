@@ -7,26 +7,18 @@ neighbour per event-loop turn, so that the next arrow-key step is served from th
 
 from __future__ import annotations
 
-import os
 from functools import partial
 from typing import Any, ClassVar
-
-import panel as pn
 
 from ..controls import profile_spec
 from .cache import rounded
 from .inflow_cache import XI_HEADROOM, XI_KEEP, cached_solution, cached_xi_plot, cached_xz_plot
+from .prefetch import PREFETCH, PREFETCH_DELAY_MS, NeighbourPrefetch
 
 __all__ = ["PREFETCH", "PREFETCH_DELAY_MS", "InflowPrefetch"]
 
-#: Milliseconds after a full-resolution update at which the neighbouring slider steps are
-#: precomputed into the caches (one neighbour per event-loop turn).
-PREFETCH_DELAY_MS = 60
-#: ``SEGCORE_EXPLORER_PREFETCH=0`` switches the prefetch off (for A/B measurements).
-PREFETCH = os.environ.get("SEGCORE_EXPLORER_PREFETCH", "1") != "0"
 
-
-class InflowPrefetch:
+class InflowPrefetch(NeighbourPrefetch):
     """Prefetch of the neighbouring slider steps, mixed into :class:`~.inflow_common.InflowScene`.
 
     The scene provides ``controls``, ``inflow_param``, ``key()``, ``_xi_end``,
@@ -37,10 +29,7 @@ class InflowPrefetch:
 
     controls: Any
     inflow_param: ClassVar[str]
-    active: bool
     _xi_end: float | None
-    _prefetch_token: object
-    _prefetch_prev: dict[str, float]
     fig_xi: Any
     fig_xz: Any
     shows: Any  # the scene's Scene.shows
@@ -55,39 +44,12 @@ class InflowPrefetch:
         caches (the solution, lines and rasters of both plots; ~1–2 ms instead of ~9–14 ms
         on the server).  Only the visible scene prefetches, only after a full-resolution
         update (not during a mouse drag, whose updates come faster than the delay), at most
-        two neighbours, each in its own event-loop turn, and a newer update cancels it.
+        two neighbours, each in its own event-loop turn, and a newer update cancels it
+        (:class:`~.prefetch.NeighbourPrefetch`).
         """
-        self._prefetch_token = token = object()
-        doc = pn.state.curdoc
-        if not (PREFETCH and full and doc is not None and doc.session_context is not None):
-            return
-        names = [n for n in (self.inflow_param, *self._KEY_INDEX) if n in changed]
-        if len(names) != 1:
-            return
-        name = names[0]
-        value = float(getattr(self.controls, name))
-        step = float(self.controls.param[name].step or 0.0)
-        prev = self._prefetch_prev.get(name, value)
-        self._prefetch_prev = {name: value}
-        if step <= 0.0:
-            return
-        ahead = step if value >= prev else -step
-        queue = [(name, value + ahead), (name, value - ahead)]
-        doc.add_timeout_callback(partial(self._prefetch, token, doc, queue), PREFETCH_DELAY_MS)
-
-    def _prefetch(self, token: object, doc: Any, queue: list[tuple[str, float]]) -> None:
-        """Timeout callback: warm the caches for one queued neighbour, then the next."""
-        if token is not self._prefetch_token or not self.active or not queue:
-            return
-        name, value = queue.pop(0)
-        lo, hi = self.controls.param[name].softbounds or (None, None)
-        if (lo is None or value >= lo) and (hi is None or value <= hi):
-            try:
-                self._warm(name, value)
-            except ValueError:
-                pass  # out of the physical range: nothing to show, nothing to cache
-        if queue:
-            doc.add_timeout_callback(partial(self._prefetch, token, doc, queue), 1)
+        names = (self.inflow_param, *self._KEY_INDEX)
+        near = self._neighbours(changed, names, lambda _: self.controls, full)
+        self._queue_prefetch([((n, v), partial(self._warm, n, v)) for n, v in near])
 
     def _warm(self, name: str, value: float) -> None:
         """Compute into the caches what an update to ``name = value`` would draw."""

@@ -61,6 +61,20 @@ def _title(data: dict[str, str], part: str) -> str:
     return t
 
 
+def _tall_page_after_a_step(browser: Any, url: str) -> dict[str, str]:
+    """The oracle: the figures' data of a page tall enough to show every figure at once,
+    after the same γ step (0.9 → 0.895)."""
+    other = browser.new_page()
+    try:
+        _open(other, url, height=4000)
+        other.locator(".noUi-handle").first.press("ArrowLeft")
+        other.wait_for_function("() => window.location.search.includes('gamma=0.895')")
+        other.wait_for_timeout(1500)
+        return other.evaluate(FIGURE_DATA_JS)
+    finally:
+        other.close()
+
+
 def test_a_figure_below_the_window_is_drawn_when_scrolled_to(page, explorer_url, browser):
     url = f"{explorer_url}?scene=homogeneous&gamma=0.9&phi0=0.5"
     errors = _open(page, url)
@@ -77,15 +91,7 @@ def test_a_figure_below_the_window_is_drawn_when_scrolled_to(page, explorer_url,
     scrolled = page.evaluate(FIGURE_DATA_JS)
     assert scrolled[xz] != before[xz]
     # the oracle: a page showing every figure at once, through the same step
-    other = browser.new_page()
-    try:
-        _open(other, url, height=4000)
-        other.locator(".noUi-handle").first.press("ArrowLeft")
-        other.wait_for_function("() => window.location.search.includes('gamma=0.895')")
-        other.wait_for_timeout(1500)
-        tall = other.evaluate(FIGURE_DATA_JS)
-    finally:
-        other.close()
+    tall = _tall_page_after_a_step(browser, url)
     assert tall[xz] != before[xz]
     assert scrolled[xz] == tall[xz]
     assert scrolled[xiF] == tall[xiF]
@@ -120,15 +126,7 @@ def test_a_figure_not_yet_measured_counts_as_in_view(page, explorer_url, browser
     page.wait_for_function("() => window.location.search.includes('gamma=0.895')")
     page.wait_for_timeout(1500)
     stepped = page.evaluate(FIGURE_DATA_JS)
-    other = browser.new_page()
-    try:
-        _open(other, url, height=4000)
-        other.locator(".noUi-handle").first.press("ArrowLeft")
-        other.wait_for_function("() => window.location.search.includes('gamma=0.895')")
-        other.wait_for_timeout(1500)
-        tall = other.evaluate(FIGURE_DATA_JS)
-    finally:
-        other.close()
+    tall = _tall_page_after_a_step(browser, url)
     for title in (xz, xiF):
         assert stepped[title] != before[title], title
         assert stepped[title] == tall[title], title
