@@ -56,6 +56,10 @@ _NO_PRESET = "— choose a figure —"
 
 #: Milliseconds after the last update at which summary tables and text are set.
 TEXT_DELAY_MS = 120
+#: A browser change this long after the previous one (not within a drag or a held key's
+#: repeats) is drawn at once, while Panel handles its message; within a burst the refresh
+#: is deferred and merges what arrives meanwhile (:meth:`Scene._defer_refresh`).
+PROMPT_AFTER_S = 0.1
 
 
 def slider(controls: param.Parameterized, name: str, **kwargs: Any) -> pn.widgets.Widget:
@@ -176,6 +180,7 @@ class Scene(pn.viewable.Viewer):
         self._holding = False
         self._refresh_doc: Any = None
         self._refresh_end = 0.0
+        self._browser_change = 0.0  # time.monotonic() of the last change from the browser
         #: True at load and from a preset until the next successful update: figures refit
         #: their axes (FittedRange.fit's ``force``) …
         self.reframe = True
@@ -297,19 +302,26 @@ class Scene(pn.viewable.Viewer):
     def _defer_refresh(self) -> bool:
         """Coalesce changes from the browser: one refresh, later, with the newest values.
 
-        Called while Panel processes a browser message (``pn.state.busy``).  The refresh
-        runs on the next tick after a quiet spell; within a burst it waits as long as the
-        last update took, so the messages received meanwhile only record what moved and
-        are merged into it (superseded values are never computed).  False outside a
-        server session (the caller refreshes at once).
+        Called while Panel processes a browser message (``pn.state.busy``).  The first
+        change after a quiet spell (:data:`PROMPT_AFTER_S`: an arrow-key step, a drag's
+        first move) is drawn at once: False, the caller refreshes now, in the handling of
+        its message.  Within a burst the refresh is deferred: to the next tick, or as long
+        as the last update took, so the messages received meanwhile only record what
+        moved and are merged into it (superseded values are never computed).  False
+        outside a server session (the caller refreshes at once).
         """
         doc = pn.state.curdoc
         if doc is None or getattr(doc, "session_context", None) is None:
             return False
+        now = time.monotonic()
+        quiet = now - self._browser_change >= PROMPT_AFTER_S
+        self._browser_change = now
         if self._refresh_doc is None:
-            self._refresh_doc = doc
             cost = self.update_times_ms[-1] / 1e3 if self.update_times_ms else 0.0
-            wait = self._refresh_end + cost - time.monotonic()
+            wait = self._refresh_end + cost - now
+            if quiet and wait <= 0.001:
+                return False
+            self._refresh_doc = doc
             if wait > 0.001:
                 doc.add_timeout_callback(self._deferred_refresh, int(wait * 1e3) + 1)
             else:

@@ -125,3 +125,35 @@ def test_2000_slider_messages_on_a_solver_scene_submit_a_few_runs():
     doc.run()  # the finished run's callbacks
     assert scene.xi == pytest.approx(values[-1], abs=1e-12)
     assert scene.result["profile"]["xi"] == pytest.approx(values[-1], abs=1e-12)
+
+
+def _refresh_queued(doc: _LoopDoc) -> bool:
+    """Whether a deferred scene refresh waits among ``doc``'s callbacks."""
+    return any(getattr(cb, "__name__", "") == "_deferred_refresh" for cb in doc.pending)
+
+
+def test_a_lone_browser_step_is_drawn_at_once_and_a_burst_is_merged():
+    """An arrow-key step (one message after a quiet spell) is drawn while its message is
+    handled, not on a later turn of the loop; the messages right after it are merged."""
+    from panel.io.state import set_curdoc
+
+    from app.scenes.base import PROMPT_AFTER_S
+    from app.scenes.homogeneous import HomogeneousScene
+
+    scene = HomogeneousScene(Controls())
+    scene.activate()
+    widget = _slider_widget(scene, "phi0")
+    doc = _LoopDoc()
+    with set_curdoc(doc):
+        n = scene.n_updates
+        widget._process_events({"value": 0.505})
+        assert scene.n_updates == n + 1 and not _refresh_queued(doc)  # drawn at once
+        assert scene.src_marker.data["phi0"] == [0.505]
+        for v in (0.51, 0.515, 0.52):  # a burst right after: deferred, merged
+            widget._process_events({"value": v})
+        assert scene.n_updates == n + 1 and _refresh_queued(doc)
+        doc.run()
+        assert scene.n_updates == n + 2 and scene.src_marker.data["phi0"] == [0.52]
+        time.sleep(PROMPT_AFTER_S + 0.05)  # quiet again: the next step is drawn at once
+        widget._process_events({"value": 0.525})
+        assert scene.n_updates == n + 3
