@@ -110,7 +110,7 @@ _PHASE_REGIONS = (
 _CIRCLE = {"size": 9, "color": "#111111"}
 #: Headroom of the ξ_F and ξ_E axes (fig. 9 and its inset) above the curves, as a fraction
 #: of their span: ξ_F grows by ~12 % per γ step of 0.01 near γ = 0.9, so a step up from the
-#: loaded state stays inside (a refit repaints the whole figure).  None below: they start at 0.
+#: loaded state stays inside (a refit repaints the whole figure); nothing below: they start at 0.
 XI_ROOM = (0.0, 0.15)
 
 
