@@ -266,12 +266,26 @@ const pt = (s) => { const v = parseFloat(s); return String(s).endsWith('px') ? 0
 // not laid out or typeset yet: look again for up to two minutes (a busy machine)
 const later = () => { if (Date.now() - t0 < 120000) setTimeout(run, 250); };
 // the figure's view on the page (a tab shown again may leave an old, detached one behind)
-// and the views of its texts under it
-const view_of = (model, pv) => {
+// and the views of its texts under it.  A search of ``Bokeh.index`` walks every view of
+// the page (0.5 ms on the cone's); the figure's view is kept once found (while attached)
+// and a text's view is asked of the figure's own renderer views first
+const cache = (window.__segcore_fit_view ??= new WeakMap());
+const search = (model, pv) => {
   const views = [...Bokeh.index.find(model)];
   return pv == null
     ? views.find((v) => v.el != null && v.el.isConnected) ?? null
     : views.find((v) => v.plot_view === pv || v.parent === pv) ?? null;
+};
+const view_of = (model, pv) => {
+  if (pv == null) {
+    const kept = cache.get(model);
+    if (kept != null && kept.el != null && kept.el.isConnected) return kept;
+    const found = search(model, null);
+    if (found != null) cache.set(model, found);
+    return found;
+  }
+  const own = pv.renderer_views instanceof Map ? pv.renderer_views.get(model) : undefined;
+  return own ?? search(model, pv);
 };
 const run = () => {
   const pv = view_of(fig, null);

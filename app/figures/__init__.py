@@ -42,7 +42,7 @@ from .layers import (
     MergedFeatureLayer,
     colour_codes,
 )
-from .sync import FittedRange, axis_limits, live, set_data
+from .sync import FittedRange, axis_limits, fit_extent, live, set_data
 
 __all__ = [
     "PALETTE",
@@ -56,6 +56,7 @@ __all__ = [
     "legend_above",
     "legends_outside",
     "FittedRange",
+    "fit_extent",
     "axis_limits",
     "MergedFeatureLayer",
     "PointLayer",

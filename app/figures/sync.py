@@ -15,14 +15,14 @@ legends and static curves are painted once.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from bokeh.models import ColumnDataSource, DataRange1d, Range1d
 from bokeh.plotting import figure
 
-__all__ = ["set_data", "live", "FittedRange", "axis_limits"]
+__all__ = ["set_data", "live", "FittedRange", "fit_extent", "axis_limits"]
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -205,6 +205,22 @@ class FittedRange:
         self._set = (a, b)
         self.range.update(start=a, end=b, reset_start=a, reset_end=b)
         return True
+
+
+def fit_extent(rng: FittedRange, parts: Sequence[Any], force: bool, room: bool = False) -> bool:
+    """Fit ``rng`` to the finite values of ``parts`` (arrays); True if the range changed.
+
+    Nothing finite to fit: the range is left as it is.  A single value is framed ±0.5.
+    """
+    v = np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts]) if parts else []
+    v = np.asarray(v, dtype=float)
+    v = v[np.isfinite(v)]
+    if not v.size:
+        return False
+    lo, hi = float(v.min()), float(v.max())
+    if hi - lo < 1e-12:
+        lo, hi = lo - 0.5, hi + 0.5
+    return rng.fit(lo, hi, force=force, room=room)
 
 
 def axis_limits(

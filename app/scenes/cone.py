@@ -22,7 +22,7 @@ from segcore.cone.material import Material, table_a_material
 from segcore.cone.simulation import ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
-from ..figures import FittedRange, live, make_figure
+from ..figures import FittedRange, fit_extent, live, make_figure
 from ..theme import errata_note, fmt
 from . import cone_plots as cp
 from .base import Scene, slider
@@ -56,17 +56,6 @@ r_{crit}$$ (5.63); the fitted slope k of Table B gives $$h_{crit} = (2\pi k U_0)
 reports where the layer first thins below h_start. Radii are read as plan-view radii, as the
 printed (5.58) implies and as the overhead photographs of Table B measure.
 """
-
-
-def _fit_extent(rng: FittedRange, parts: list[np.ndarray], force: bool) -> None:
-    """Fit ``rng`` to the finite values of ``parts`` (nothing to fit: left as it is)."""
-    v = np.concatenate([p.ravel() for p in parts]) if parts else np.zeros(0)
-    v = v[np.isfinite(v)]
-    if v.size:
-        lo, hi = float(v.min()), float(v.max())
-        if hi - lo < 1e-12:
-            lo, hi = lo - 0.5, hi + 0.5
-        rng.fit(lo, hi, force=force)
 
 
 class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"), Scene):
@@ -245,8 +234,8 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
         for name, parts in cols.items():
             xs = [np.asarray(src.data[x], dtype=float) for src, x, _ in parts]
             ys = [np.asarray(src.data[y], dtype=float) for src, _, ycols in parts for y in ycols]
-            _fit_extent(self.q_ranges[name][0], xs, self.reframe)
-            _fit_extent(self.q_ranges[name][1], ys, self.reframe)
+            fit_extent(self.q_ranges[name][0], xs, self.reframe)
+            fit_extent(self.q_ranges[name][1], ys, self.reframe)
 
     # -- the simulation's figures: stale while a run is not done (app.scenes.stale) ---------
     def stale_figures(self) -> list[Any]:
@@ -341,11 +330,12 @@ class ConeScene(StaleMarks, ConeOpenViews, ConeSimViews, own_parameters("cone"),
                 y = [np.asarray(cols[name], dtype=float)]
                 if name == "h":  # the marks r_crit (h_start) and r_stop (h_stop) too
                     y.append(np.asarray([m.h_start * 1e3, m.h_stop * 1e3]))
-                _fit_extent(xr, [r], self.reframe)
-                _fit_extent(yr, y, self.reframe)
+                fit_extent(xr, [r], self.reframe)
+                fit_extent(yr, y, self.reframe)
         if self.gate("steady_sim", [self.fig_sim], changed) & moved:  # its grey steady line
             cols = cols or cp.steady_columns(self.Q, m)
             self.src_steady_sim.data = {"r": cols["r"], "h": cols["h"]}
+            self.fit_sim_ranges(self.reframe)
         if self.gate("hmarks", [self.fig_h], changed) & moved:
             self.src_hmarks.data = {
                 "r": [rc, rs],

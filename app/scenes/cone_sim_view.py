@@ -23,7 +23,7 @@ from segcore.cone.material import Material, table_a_material
 from segcore.cone.simulation import ConeSimConfig, ConeSimResult
 from segcore.cone.steady import SteadyCone
 
-from ..figures import make_figure
+from ..figures import FittedRange, fit_extent, live, make_figure, set_data
 from ..theme import PHI_PALETTE
 from . import cone_plots as cp
 from .cone_runner import ConeJob
@@ -58,13 +58,19 @@ class ConeSimViews(FramePlayer, BackgroundRuns):
 
     def _build_sim(self) -> None:
         self.src_frame = ColumnDataSource({"r": [], "h": [], "u": []})
-        f = make_figure("Simulation h(r, t)  (§5.4, axisymmetric)", r"$$r$$ (mm)", r"$$h$$ (mm)")
-        # its own copy of the steady h(r): drawn only while this figure is in view
+        f = make_figure("Simulation h(r, t)  (§5.4, axisymmetric)", r"$$r$$ (mm)", r"$$h$$ (mm)",
+                        x_range=(0.0, 1.0), y_range=(0.0, 1.0))  # fmt: skip
+        # its own copy of the steady h(r): drawn only while this figure is in view.  It moves
+        # with Q, so it is live over axes the server fits (a step repaints the overlay only);
+        # the legend shows static twins
         self.src_steady_sim = ColumnDataSource({"r": [], "h": []})
-        add_glyphs(f, self.src_steady_sim, ("line", "r", "h", dict(
-            line_color="#999999", line_width=1.5, legend_label="steady (5.59a)")))  # fmt: skip
-        add_glyphs(f, self.src_frame, ("line", "r", "h", dict(
-            line_color="#d35400", line_width=3, legend_label="simulation")))  # fmt: skip
+        steady = dict(line_color="#999999", line_width=1.5)
+        sim = dict(line_color="#d35400", line_width=3)
+        live(f.line("r", "h", source=self.src_steady_sim, **steady),
+             f.line("r", "h", source=self.src_frame, **sim))  # fmt: skip
+        f.line([np.nan], [np.nan], legend_label="steady (5.59a)", **steady)
+        f.line([np.nan], [np.nan], legend_label="simulation", **sim)
+        self.sim_ranges = (FittedRange(f.x_range, pad=0.02), FittedRange(f.y_range, pad=0.02))
         f.add_layout(
             Span(
                 location=_A.h_start * 1e3,
@@ -91,6 +97,13 @@ class ConeSimViews(FramePlayer, BackgroundRuns):
         self.sweep_button = button("Simulate the Table B range of Q", self.run_sweep)
         self._build_player(80, max_width=380)  # fits a phone
 
+    def fit_sim_ranges(self, force: bool = False) -> None:
+        """Fit the simulation figure's axes to the steady h(r) and the frame shown."""
+        srcs = (self.src_steady_sim, self.src_frame)
+        xr, yr = self.sim_ranges
+        fit_extent(xr, [s.data["r"] for s in srcs], force)
+        fit_extent(yr, [s.data["h"] for s in srcs] + [[_A.h_start * 1e3]], force)
+
     def _build_plan(self) -> None:
         self.cmap = LinearColorMapper(
             palette=PHI_PALETTE, low=2.5, high=0.0, nan_color=(0, 0, 0, 0)
@@ -99,12 +112,18 @@ class ConeSimViews(FramePlayer, BackgroundRuns):
             r"Plan view: the spreading disc and $$r_{crit}$$", r"$$x$$ (mm)", r"$$y$$ (mm)",
             self.cmap, colorbar=False, match_aspect=True, height=420,
         )  # fmt: skip
-        self.src_circles = ColumnDataSource(
-            {"xs": [], "ys": [], "name": [], "color": [], "dash": []}
-        )
-        f.multi_line("xs", "ys", source=self.src_circles, line_color="color", line_width=2,
-                     line_dash="dash", legend_field="name")  # fmt: skip
+        # the thickness field and the circles move with Q: live (overlay level), over data
+        # ranges whose extent does not (the raster's square and the rim), with the legend
+        # live above them and its entries drawn from static twins (changed only when the
+        # set of circles does)
+        circles = {"xs": [], "ys": [], "name": [], "color": [], "dash": []}
+        self.src_circles = ColumnDataSource(dict(circles))
+        self.src_circle_keys = ColumnDataSource(dict(circles))
+        style = dict(line_color="color", line_width=2, line_dash="dash")
+        live(f.renderers[0], f.multi_line("xs", "ys", source=self.src_circles, **style))
+        f.multi_line("xs", "ys", source=self.src_circle_keys, legend_field="name", **style)
         f.legend.location = "top_right"
+        live(*f.legend)
         self.fig_plan = f
 
     def _circles(self, m: Material, r_sim: float | None = None) -> None:
@@ -121,26 +140,28 @@ class ConeSimViews(FramePlayer, BackgroundRuns):
         if r_sim is not None:
             items.append((r_sim, "r(h < h_start), simulation", "#d35400", "dotdash"))
         xs, ys = zip(*(cp.circle(r, cz) for r, *_ in items), strict=True)
-        self.src_circles.data = {
-            "xs": list(xs),
-            "ys": list(ys),
-            "name": [i[1] for i in items],
-            "color": [i[2] for i in items],
-            "dash": [i[3] for i in items],
-        }
+        keys = {"name": [i[1] for i in items], "color": [i[2] for i in items],
+                "dash": [i[3] for i in items]}  # fmt: skip
+        self.src_circles.data = {"xs": list(xs), "ys": list(ys), **keys}
+        nan = [[np.nan]] * len(items)
+        set_data(self.src_circle_keys, {"xs": nan, "ys": nan, **keys})  # unchanged: not sent
 
     def _last_r_thin(self) -> float | None:
         res = self.result
         return None if res is None or res.r_thin is None else res.r_thin * 1e3
 
     def _plan(self, r_mm: np.ndarray, h_mm: np.ndarray, m: Material) -> None:
-        self.src_plan.data = cp.plan_image(r_mm, h_mm, 1.0, PLAN_RIM_MM * 1.02)
+        data = cp.plan_image(r_mm, h_mm, 1.0, PLAN_RIM_MM * 1.02)
+        # float32 on the wire: half the bytes of each step; 1e-7 of h is far below a colour
+        data["image"] = [np.asarray(data["image"][0], dtype=np.float32)]
+        self.src_plan.data = data
         self._circles(m)
 
     def _show_frame(self, res: ConeSimResult, k: int) -> None:
         k = int(np.clip(k, 0, res.t.size - 1))
         cols = cp.frame_columns(res, k)
         self.src_frame.data = cols
+        self.fit_sim_ranges()
         q = res.config.Q * 1e6
         self.fig_sim.title.text = (
             f"Simulation h(r, t) at t = {res.t[k]:.2f} s, Q = {q:.4g} cm³/s  (§5.4)"

@@ -230,3 +230,44 @@ def test_open_question_bad_input_names_the_parameter(scene):
     scene.open_study = "none"
     scene.open_study = "bidisperse"  # a bad Δζ reaches the alert, not a traceback
     assert scene.alert.visible and "dzeta" in scene.alert.object
+
+
+def _sources_of(scene):
+    """Every data source of the scene's figures, with the levels of the renderers using it."""
+    out: dict = {}
+    for f in scene.figures:
+        for r in f.renderers:
+            src = getattr(r, "data_source", None)
+            if src is not None:
+                out.setdefault(src, set()).add(r.level)
+    return out
+
+
+def test_a_Q_step_redraws_only_live_renderers_and_moves_no_axis(scene):
+    """A Q step sends only sources drawn on the overlay level, and no figure's fixed axis
+    moves: the browser then repaints only the figures' overlay canvases (a source of a
+    glyph-level renderer, or a moved axis, repaints the whole figure)."""
+    srcs = _sources_of(scene)
+    sent: list = []
+    for src in srcs:
+        src.on_change("data", lambda attr, old, new, src=src: sent.append(src))
+    fixed = [f for f in scene.figures if hasattr(f.y_range, "start") and f.y_range.start is not None]
+    assert scene.fig_sim in fixed  # its steady line moves with Q: its axes are the server's
+    axes = [(f.x_range.start, f.x_range.end, f.y_range.start, f.y_range.end) for f in fixed]
+    for q in (20.1, 20.0, 19.9, 20.0):
+        scene.Q = q
+    assert sent, "a Q step redraws the steady theory"
+    assert {s.name or s.id for s in sent if srcs[s] != {"overlay"}} == set()
+    assert [(f.x_range.start, f.x_range.end, f.y_range.start, f.y_range.end) for f in fixed] == axes
+    # the plan view's raster keeps its square (its data range follows the raster and the rim)
+    assert scene.src_plan.data["dw"] == [pytest.approx(2 * 1.02 * 446.4)]
+
+
+def test_the_simulation_axes_hold_the_steady_line_and_the_frame(scene):
+    for q in (5.0, 60.0, 20.0):  # far apart: the axes must follow
+        scene.Q = q
+        d = scene.src_steady_sim.data
+        x, y = scene.fig_sim.x_range, scene.fig_sim.y_range
+        assert x.start <= min(d["r"]) and max(d["r"]) <= x.end
+        assert y.start <= np.nanmin(d["h"]) and np.nanmax(d["h"]) <= y.end
+        assert y.start <= M.h_start * 1e3 <= y.end  # the h_start line stays in view

@@ -269,3 +269,35 @@ def test_phone_prose_equations_and_plot_text_fit_in_every_scene(browser, explore
         assert all(b[2] <= 390.5 for b in boxes), boxes
     finally:
         ctx.close()
+
+
+#: Init script: count the searches of the page's whole view index (``Bokeh.index.find``).
+COUNT_FINDS_JS = """() => {
+  const find = Bokeh.index.find.bind(Bokeh.index);
+  window.__finds = 0;
+  Bokeh.index.find = function* (model) { window.__finds += 1; yield* find(model); };
+}"""
+
+
+def test_text_fitting_after_a_resize_keeps_its_views_and_still_fits(browser, explorer_url):
+    """A resize refits every title and label: within the canvas, without a page-wide search.
+
+    The fitting runs on every change of a frame's size (a slider step that widens a tick
+    label too).  Walking every view of the page for each text cost 0.5 ms a search on the
+    cone's page, 60 searches a step; the figure's view is kept and its texts' views are
+    its own renderer views.
+    """
+    ctx = browser.new_context(viewport={"width": 1366, "height": 768})
+    ctx.add_init_script(script=PAINT_PROBE_JS)
+    page = ctx.new_page()
+    try:
+        goto(page, f"{explorer_url}?scene=homogeneous&projector=true")
+        wait_for_plots(page, 90000)
+        assert_text_inside_canvases(page, "homogeneous")
+        page.evaluate(COUNT_FINDS_JS)
+        page.set_viewport_size({"width": 1000, "height": 768})  # every frame narrower
+        page.wait_for_timeout(1500)
+        assert_text_inside_canvases(page, "homogeneous")
+        assert page.evaluate("window.__finds") == 0
+    finally:
+        ctx.close()
