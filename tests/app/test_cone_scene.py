@@ -251,7 +251,9 @@ def test_a_Q_step_redraws_only_live_renderers_and_moves_no_axis(scene):
     sent: list = []
     for src in srcs:
         src.on_change("data", lambda attr, old, new, src=src: sent.append(src))
-    fixed = [f for f in scene.figures if hasattr(f.y_range, "start") and f.y_range.start is not None]
+    fixed = [
+        f for f in scene.figures if hasattr(f.y_range, "start") and f.y_range.start is not None
+    ]
     assert scene.fig_sim in fixed  # its steady line moves with Q: its axes are the server's
     axes = [(f.x_range.start, f.x_range.end, f.y_range.start, f.y_range.end) for f in fixed]
     for q in (20.1, 20.0, 19.9, 20.0):
