@@ -236,3 +236,5 @@ class FluxFigures:
             self.src_wref[gam] = src
         self.pts_w = PointLayer(f3, color=INK, size=8)
         self.paper_renderers += [self.pts_w.renderer, self.pts_w.labels]
+        # the velocities scale with S_r: live, as the current ones (the legend is live too)
+        live(*[r for r in self.paper_renderers if r in f3.renderers or r is self.pts_w.labels])

@@ -220,15 +220,20 @@ class HomogeneousScene(InflowScene):
             height=360,  # its legend takes two rows: the frame keeps an aspect of ~0.4
         )
         self.xiE_range = FittedRange(h.y_range, pad=0.03, shrink=0.6, headroom=XI_ROOM)
+        # the reference curves move with S_r: live (overlay level), with static twins in
+        # the legends, so an S_r step repaints the overlays only (under fitted axes)
         self.src_ref = {}
         for gam, label, style in _REFERENCE_GAMMAS:
             src = ColumnDataSource({"phi0": [], "xi_F": [], "xi_E": []})
-            g.line("phi0", "xi_F", source=src, legend_label=label, **style)
-            h.line("phi0", "xi_E", source=src, legend_label=label, **style)
+            live(g.line("phi0", "xi_F", source=src, **style),
+                 h.line("phi0", "xi_E", source=src, **style))  # fmt: skip
+            for fig in (g, h):
+                fig.line([np.nan], [np.nan], legend_label=label, **style)
             self.src_ref[gam] = src
         # the black circles of fig. 9: where ξ_F changes form (φ₀ = φ_D, (5.14))
         self.src_ref_circles = ColumnDataSource({"phi0": [], "xi_F": []})
-        g.scatter("phi0", "xi_F", source=self.src_ref_circles, legend_label="φ₀ = φ_D", **_CIRCLE)
+        live(g.scatter("phi0", "xi_F", source=self.src_ref_circles, **_CIRCLE))
+        g.scatter([np.nan], [np.nan], legend_label="φ₀ = φ_D", **_CIRCLE)
         self.fig_xiF, self.fig_xiE = g, h
 
     def _build_current_curves(self, g: Any) -> None:

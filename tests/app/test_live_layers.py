@@ -3,7 +3,7 @@
 BokehJS repaints a figure's primary canvas (grid, axes, title, legend, static curves) when
 a primary-level renderer or an axis range changes, and only the overlay canvas when only
 overlay-level renderers changed.  These tests step each measured slider of the first three
-scenes (and γ and S_r of the breaking wave) and check, on the plotted models, that (1) every
+scenes (and γ and S_r of the breaking wave; the cone's Q in ``test_cone_scene.py``) and check, on the plotted models, that (1) every
 data source that changed feeds an overlay-level renderer, (2) no axis range moved, and (3)
 the plotted data still follow the step (so nothing was simply frozen).  They also check :class:`FittedRange`'s rules.
 """
@@ -56,6 +56,10 @@ def _ranges(figs: list[Any]) -> list[tuple[float, float]]:
 
 CASES = [
     (FluxScene, {"gamma": 0.9}, "gamma", 0.005),
+    (FluxScene, {"gamma": 0.9, "Sr": 1.0}, "Sr", 0.005),  # fig. 4's velocities scale with S_r
+    (HomogeneousScene, {"gamma": 0.9, "phi0": 0.5, "Sr": 0.5}, "Sr", 0.005),  # fig. 9's curves
+    (HomogeneousScene, {"gamma": 0.65, "phi0": 0.5, "Sr": 0.5}, "gamma", 0.005),
+    (GradedScene, {"gamma": 0.9, "psiA": 0.5, "Sr": 0.5}, "Sr", 0.005),
     (HomogeneousScene, {"gamma": 0.9, "phi0": 0.5, "Sr": 0.5}, "phi0", 0.005),
     (HomogeneousScene, {"gamma": 0.9, "phi0": 0.05, "Sr": 0.5}, "phi0", 0.005),
     (GradedScene, {"gamma": 0.9, "psiA": 0.5, "Sr": 0.5}, "psiA", 0.005),

@@ -32,15 +32,41 @@ def F_cubic(g: float, p):
     return 0.25 / (-res.fun) * p * (1 - p) * (1 - g * p)
 
 
+def _style(r):
+    g = r.glyph
+    return (g.line_color, tuple(g.line_dash), g.line_width)
+
+
+def _is_twin(r):
+    """A legend's static twin of a live line: one NaN point, drawn in the line's style."""
+    d = r.data_source.data
+    y = np.asarray(d[r.glyph.y], dtype=float)
+    return y.size == 1 and np.isnan(y).all()
+
+
 def _lines(fig):
-    """(legend label, dash pattern, x, y, colour) of every static line of ``fig``."""
+    """(legend label, dash pattern, x, y, colour) of every drawn line of ``fig``.
+
+    A legend entry names either the line itself or its static twin (a live line's legend
+    entry, :func:`app.figures.live`): the label then belongs to the live line drawn in the
+    entry's style, as a reader of the figure matches them.
+    """
     labels = {}
     for item in fig.legend[0].items:
         for r in item.renderers:
             labels[id(r)] = item.label["value"]
+    lines = [
+        r
+        for r in fig.renderers
+        if isinstance(r, GlyphRenderer) and type(r.glyph).__name__ == "Line"
+    ]
+    for twin in [r for r in lines if id(r) in labels and _is_twin(r)]:
+        same = [r for r in lines if r.level == "overlay" and _style(r) == _style(twin)]
+        assert len(same) == 1, (labels[id(twin)], len(same))  # one line per legend style
+        labels.setdefault(id(same[0]), labels[id(twin)])
     out = []
-    for r in fig.renderers:
-        if not isinstance(r, GlyphRenderer) or type(r.glyph).__name__ != "Line":
+    for r in lines:
+        if _is_twin(r):
             continue
         d = r.data_source.data
         x = np.asarray(d[r.glyph.x], dtype=float)
