@@ -23,7 +23,8 @@ measured, in the order of the page's handles; the labels are read
 from the scenes themselves.  In each round a slider takes as many steps right as back left, so
 it ends where it began and the next slider of the page starts from the same state.  Sliders
 that act only in another state are measured there (:data:`CONDITIONS`: α with the linear
-profile, β with the exponential one, the profile station with D_r > 0).  A step
+profile, β with the exponential one, the profile station with D_r > 0); D_r is measured
+both from its default 0 and from D_r > 0 (:data:`ALSO`).  A step
 that redraws nothing (a slider at the end of its range) is
 counted as "no redraw" (nothing changed within :data:`FIRST_CHANGE_MS`), not as a trial.
 
@@ -345,8 +346,18 @@ CONDITIONS = (
 )
 
 
+#: Sliders measured a second time in another state, besides their default one: D_r from
+#: D_r > 0 (its steps then stay above 0, where the default state's steps show or hide the
+#: station's profile figure each time).
+ALSO = (("D_r (diffusive remixing", "Dr=0.005"),)
+
+
 def _query_of(label: str) -> str:
     return next((q for prefix, q in CONDITIONS if label.startswith(prefix)), "")
+
+
+def _also_in(label: str, query: str) -> bool:
+    return any(label.startswith(prefix) and q == query for prefix, q in ALSO)
 
 
 def _pages(args: argparse.Namespace, pa: int) -> list[Page]:
@@ -361,8 +372,11 @@ def _pages(args: argparse.Namespace, pa: int) -> list[Page]:
             sliders = sliders[:1]
         if args.match:
             sliders = [(lab, i) for lab, i in sliders if args.match in lab]
-        for query in dict.fromkeys(_query_of(lab) for lab, _ in sliders):
-            chosen = [(lab, i) for lab, i in sliders if _query_of(lab) == query]
+        queries = [_query_of(lab) for lab, _ in sliders]
+        queries += [q for lab, _ in sliders for prefix, q in ALSO if lab.startswith(prefix)]
+        for query in dict.fromkeys(queries):
+            chosen = [(lab, i) for lab, i in sliders
+                      if _query_of(lab) == query or _also_in(lab, query)]  # fmt: skip
             url = f"http://127.0.0.1:{pa}/app?scene={slug}" + (f"&{query}" if query else "")
             pages.append((slug + (f" ({query})" if query else ""), url, chosen))
     return pages
