@@ -120,7 +120,8 @@ class ConeSimViews(FramePlayer, BackgroundRuns):
         self.src_circles = ColumnDataSource(dict(circles))
         self.src_circle_keys = ColumnDataSource(dict(circles))
         style = dict(line_color="color", line_width=2, line_dash="dash")
-        live(f.renderers[0], f.multi_line("xs", "ys", source=self.src_circles, **style))
+        field = next(r for r in f.renderers if r.data_source is self.src_plan)
+        live(field, f.multi_line("xs", "ys", source=self.src_circles, **style))
         f.multi_line("xs", "ys", source=self.src_circle_keys, legend_field="name", **style)
         f.legend.location = "top_right"
         live(*f.legend)
