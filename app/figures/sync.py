@@ -207,20 +207,19 @@ class FittedRange:
         return True
 
 
-def fit_extent(rng: FittedRange, parts: Sequence[Any], force: bool, room: bool = False) -> bool:
+def fit_extent(rng: FittedRange, parts: Sequence[Any], force: bool) -> bool:
     """Fit ``rng`` to the finite values of ``parts`` (arrays); True if the range changed.
 
     Nothing finite to fit: the range is left as it is.  A single value is framed ±0.5.
     """
-    v = np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts]) if parts else []
-    v = np.asarray(v, dtype=float)
+    v = np.concatenate([np.ravel(np.asarray(p, dtype=float)) for p in parts] or [np.zeros(0)])
     v = v[np.isfinite(v)]
     if not v.size:
         return False
     lo, hi = float(v.min()), float(v.max())
     if hi - lo < 1e-12:
         lo, hi = lo - 0.5, hi + 0.5
-    return rng.fit(lo, hi, force=force, room=room)
+    return rng.fit(lo, hi, force=force)
 
 
 def axis_limits(

@@ -266,3 +266,16 @@ def test_fitted_range_lookahead_leaves_room_for_steps_of_the_same_growth():
         assert not f.fit(lo, 1.0)
     assert f.fit(-3.0, 1.0) and r.start == -5.0
     assert f.fit(-3.0, 1.0, force=True) and (r.start, r.end) == (-3.0, 1.0)  # framed tightly
+
+
+def test_fit_extent_frames_the_finite_values_of_all_parts():
+    from app.figures import fit_extent
+
+    rng = FittedRange(Range1d(0.0, 1.0), pad=0.0)
+    assert not fit_extent(rng, [], force=True)  # nothing to fit: left as it is
+    assert not fit_extent(rng, [[np.nan, np.inf]], force=True)
+    assert (rng.range.start, rng.range.end) == (0.0, 1.0)
+    assert fit_extent(rng, [[2.0, 3.0], np.array([np.nan, 5.0])], force=True)
+    assert (rng.range.start, rng.range.end) == (2.0, 5.0)  # NaN left out, parts joined
+    assert fit_extent(rng, [[4.0]], force=True)
+    assert (rng.range.start, rng.range.end) == (3.5, 4.5)  # a single value: ±0.5
