@@ -266,15 +266,6 @@ class Scene(pn.viewable.Viewer):
             if self.active and not self._holding:
                 self.refresh(self.stale)
 
-    def layout_moves(self) -> bool:
-        """Whether the coming update shows or hides a figure (the page is laid out anew).
-
-        Such an update draws every figure, in view or not: which figures the new layout
-        brings into view is known only after it, and each would otherwise wait for the
-        page's next report.
-        """
-        return False
-
     @contextmanager
     def _drawing_all(self, on: bool) -> Iterator[None]:
         """Within the block, every figure counts as in view (if ``on``)."""
@@ -345,7 +336,7 @@ class Scene(pn.viewable.Viewer):
         try:
             # one combined message to the browser per update: every source of every figure
             # changes in the same render pass instead of one pass per source
-            with pn.io.hold(), self._drawing_all(self.layout_moves()):
+            with pn.io.hold():
                 self.check_own()
                 self.update(changed)
         except ValueError as exc:

@@ -44,7 +44,6 @@ from .breaking_figures import (
 )
 from .cache import rounded
 from .drag import DragRefine
-from .inflow_diffusion import station_toggles
 from .prefetch import NeighbourPrefetch, Task
 
 __all__ = ["FIG16_GAMMAS", "BreakingScene", "entry_heights", "fig16_curves", "unfold"]
@@ -183,10 +182,6 @@ class BreakingScene(BreakingFigures, NeighbourPrefetch, DragRefine, Scene):
                 self._draw_curve(wkey, reframe)
                 self._last["curve"] = self.species
         self._schedule_prefetch(changed, not drag)
-
-    def layout_moves(self) -> bool:
-        """D_r crosses 0: the station's profile figure is shown or hidden in this update."""
-        return station_toggles(self.controls.Dr, self.diffusion)
 
     def _update_diffusion(self, wkey: tuple[Any, ...], full: bool) -> None:
         """The D_r > 0 overlay (nothing computed or drawn at D_r = 0); coarser while dragging."""

@@ -162,15 +162,16 @@ def contours(w: Any, xlim: tuple[float, float]) -> dict[str, Any]:
 
 
 def l1_text(st: dict[str, Any], w: Any) -> str:
-    """The text of the station's L1 distance and the relaxation (plain text, no markup)."""
+    """The text of the station's L1 distance and the relaxation (plain text, no markup; short
+    lines that fit a phone's column)."""
     nz, nx = w.phi.shape
     steady = "steady" if w.converged else f"not yet steady, max|Δφ|/Δt = {w.residual:.1g}"
-    where = " (clamped to the computed domain)" if st["clamped"] else ""
-    return (f"x = {st['x']:.4g}{where}: L1 = ∫|φ_Dr − φ_exact| dz = {st['l1']:.4f}  "
-            f"({nx} × {nz} cells, t = {w.t:.3g}, {steady})")  # fmt: skip
+    where = " (clamped to the domain)" if st["clamped"] else ""
+    return (f"x = {st['x']:.4g}{where}:\nL1 = ∫|φ_Dr − φ_exact| dz = {st['l1']:.4f}\n"
+            f"({nx} × {nz} cells, t = {w.t:.3g},\n{steady})")  # fmt: skip
 
 
-_LATER = " — redrawn when the slider is released"
+_LATER = "\nredrawn when the slider is released"
 
 
 class WaveDiffusionLayer:
@@ -239,5 +240,5 @@ class WaveDiffusionLayer:
                                "z": np.column_stack([edges[:-1], edges[1:]]).ravel()})  # fmt: skip
         self.label.text = l1_text(st, w)
         self.span.location = st["x"]
-        self.span.visible = self.figure.visible = True
+        self.span.visible = True
         self.result = {**st, "wave": w, "n": w.phi.shape}

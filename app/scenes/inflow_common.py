@@ -53,7 +53,7 @@ from .inflow_cache import (
     cached_xi_plot,
     cached_xz_plot,
 )
-from .inflow_diffusion import DiffusionLayer, station_toggles
+from .inflow_diffusion import DiffusionLayer
 from .inflow_export import InflowExport
 from .inflow_figures import (
     REGION_COLOURS,
@@ -292,10 +292,6 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         self.set_text(self.structure_md, self._summary(sol))
         self._sol = sol
         self._schedule_prefetch(changed, (nx, nz) == (int(self.raster_nx), int(self.raster_nz)))
-
-    def layout_moves(self) -> bool:
-        """D_r crosses 0: the station's profile figure is shown or hidden in this update."""
-        return station_toggles(self.controls.Dr, self.diffusion)
 
     def _update_diffusion(self, key: tuple[Any, ...], spec: str, full: bool) -> None:
         """The D_r > 0 overlay (nothing computed or drawn at D_r = 0); coarser while dragging."""

@@ -31,11 +31,10 @@ from segcore.budget import estimate_march
 from segcore.numerics import inflow_cells, march_xi
 from segcore.numerics import kernels as K
 from segcore.numerics.reference import cell_mean, l1_error
-from segcore.params import PARAMETERS
 
 from .. import plots
 from ..theme import CURRENT
-from .cache import cached_drawing_profile, cached_flux, rounded, shared_cache
+from .cache import cached_drawing_profile, cached_flux, shared_cache
 from .inflow_cache import cached_solution
 
 __all__ = [
@@ -49,7 +48,7 @@ __all__ = [
     "cached_station",
     "build_station_overlay",
     "clear_station_overlay",
-    "station_toggles",
+    "NO_OVERLAY",
 ]
 
 #: The scheme of the overlay: second order, one step per CFL step (cheapest per ξ).
@@ -69,6 +68,8 @@ REFERENCE_SUB = 16
 LEVELS = (0.1, 0.3, 0.5, 0.7, 0.9)
 #: Points of the exact profile drawn at the station.
 FINE_POINTS = 401
+#: The station figure's text while no diffusive solution is drawn (D_r = 0, the default).
+NO_OVERLAY = "No remixing drawn:\nD_r > 0 marches the diffusive\nsolution and draws it here"
 #: Line style of the diffusive solution (its contours and its profile).
 DIFFUSIVE_STYLE: dict[str, Any] = {"line_color": CURRENT, "line_width": 2.2, "line_dash": "dashed"}
 
@@ -225,40 +226,27 @@ def build_station_overlay(layer: Any, fxz: Any, plot: str) -> tuple[Any, Any, An
     f.line([np.nan], [np.nan], legend_label="finite volumes, D_r > 0 (also the dashed "
            f"contours of the {plot})", **DIFFUSIVE_STYLE)  # fmt: skip
     legend_above(f, ncols=1)
-    layer.label = Label(x=0.03, y=0.97, text="", text_baseline="top", text_font_size="11pt",
-                        background_fill_color="white", background_fill_alpha=0.8)  # fmt: skip
+    layer.label = Label(x=0.03, y=0.97, text=NO_OVERLAY, text_baseline="top",
+                        text_font_size="11pt", background_fill_color="white",
+                        background_fill_alpha=0.8)  # fmt: skip
     f.add_layout(layer.label)
     layer.figure = f
-    # shown and hidden by the figure's own ``visible``: a rendered Bokeh pane whose
-    # ``visible`` changes copies the figure's properties into its own parameters, and Panel
-    # 1.11 then fails on the figure's stylesheets (InlineStyleSheet models, where the pane's
-    # parameter takes strings); the pane's model is the figure itself
-    f.visible = False
+    # always shown, empty but for :data:`NO_OVERLAY` at D_r = 0: showing or hiding a figure
+    # lays the whole page out anew, which would make every step of D_r from 0 a page's
+    # layout (and leave the figures in view unknown until the page's next report)
     layer.pane = pn.pane.Bokeh(f, sizing_mode="stretch_width")
     return lines, r1, r2
 
 
 def clear_station_overlay(layer: Any) -> None:
-    """Empty and hide what :func:`build_station_overlay` drew for ``layer``."""
+    """Empty what :func:`build_station_overlay` drew for ``layer`` (its figure stays)."""
     from ..figures import set_data
 
     set_data(layer.src_lines, {"xs": [], "ys": []})
     for src in (layer.src_exact, layer.src_dr):
         set_data(src, {"phi": [], "z": []})
-    layer.label.text = ""
-    layer.span.visible = layer.figure.visible = False
-
-
-def station_toggles(Dr: Any, layer: Any) -> bool:
-    """Whether an update at ``Dr`` shows or hides ``layer``'s station figure (D_r crossing 0).
-
-    An invalid ``Dr`` gives False: the update itself reports it.
-    """
-    try:
-        on = rounded(PARAMETERS["Dr"].check(Dr)) > 0.0
-    except ValueError:
-        return False
-    return on != bool(layer.figure.visible)
+    layer.label.text = NO_OVERLAY
+    layer.span.visible = False
 
 
 class DiffusionLayer:
@@ -308,11 +296,11 @@ class DiffusionLayer:
         self.label.text = l1_text(st["l1"], station, n)
         self.span.location = float(station)
         self.span.visible = True
-        self.figure.visible = True
         self._last = (dkey, spec, station)
         return {**st, "n": n}
 
 
 def l1_text(l1: float, station: float, n: int) -> str:
-    """The text of the L1 distance at the station (plain text, no markup)."""
-    return f"x = {station:.4g}: L1 = ∫|φ_Dr − φ_exact| dψ = {l1:.4f}  (N = {n} cells)"
+    """The text of the L1 distance at the station (plain text, no markup; short lines that
+    fit a phone's column)."""
+    return f"x = {station:.4g}:\nL1 = ∫|φ_Dr − φ_exact| dψ = {l1:.4f}\n(N = {n} cells)"

@@ -17,6 +17,7 @@ import pytest
 from app.controls import Controls
 from app.scenes import breaking_diffusion as bd
 from app.scenes.breaking import BreakingScene
+from app.scenes.inflow_diffusion import NO_OVERLAY
 from segcore.numerics import diffusive_wave
 from segcore.waves.breaking import breaking_wave
 from tests.app.fakes import FakeServerDoc, browser_drag, browser_release, run_loop, slider_of
@@ -54,14 +55,19 @@ def test_no_overlay_and_no_relaxation_at_Dr_zero(monkeypatch):
     monkeypatch.setattr(bd, "diffusive_wave", lambda *a, **k: calls.append(1) or real(*a, **k))
     s = _scene()
     s.controls.gamma = 0.65  # an ordinary update at D_r = 0
-    assert not s.diffusion.figure.visible and not s.diffusion.span.visible
-    assert len(s.diffusion.src_lines.data["xs"]) == 0 and s.diffusion.label.text == ""
+    # the station figure stays laid out, empty but for its note (see the inflow scenes)
+    assert s.diffusion.figure.visible and not s.diffusion.span.visible
+    assert len(s.diffusion.src_lines.data["xs"]) == 0 and len(s.diffusion.src_dr.data["phi"]) == 0
+    assert s.diffusion.label.text == NO_OVERLAY
     assert not calls  # nothing was relaxed
     s.controls.Dr = 0.01
     assert s.diffusion.figure.visible and s.diffusion.span.visible
     assert len(s.diffusion.src_lines.data["xs"][0]) > 10  # the dashed contours
+    assert s.diffusion.label.text.startswith("x = ")
     s.controls.Dr = 0.0
-    assert not s.diffusion.figure.visible and len(s.diffusion.src_lines.data["xs"]) == 0
+    assert s.diffusion.figure.visible and not s.diffusion.span.visible
+    assert len(s.diffusion.src_lines.data["xs"]) == 0 and len(s.diffusion.src_dr.data["phi"]) == 0
+    assert s.diffusion.label.text == NO_OVERLAY
 
 
 @pytest.mark.parametrize("station", [0.0, -0.3])
@@ -184,7 +190,8 @@ def test_over_budget_is_an_alert_not_a_traceback(monkeypatch):
     s = _scene()
     s.controls.Dr = 0.013
     assert s.alert.visible and "Dr" in s.alert.object and "limit" in s.alert.object
-    assert not s.diffusion.figure.visible
+    # nothing relaxed or drawn: the figure keeps its note, which claims no value of D_r
+    assert len(s.diffusion.src_dr.data["phi"]) == 0 and s.diffusion.label.text == NO_OVERLAY
 
 
 def test_numpy_kernels_relax_on_release_only(monkeypatch):

@@ -57,15 +57,21 @@ def test_no_overlay_and_no_march_at_Dr_zero(cls, problem, name, exact):
     misses = idf.cached_march.cache_info().misses
     s.controls.gamma = 0.65  # an ordinary update at D_r = 0
     assert s.controls.Dr == 0.0
-    assert not s.diffusion.figure.visible and not s.diffusion.span.visible
+    # the station figure stays laid out (empty, with its note): showing or hiding it would
+    # lay the page out anew on every step of D_r from 0
+    assert s.diffusion.figure.visible and not s.diffusion.span.visible
     assert len(s.diffusion.src_lines.data["xs"]) == 0
-    assert len(s.diffusion.src_dr.data["phi"]) == 0 and s.diffusion.label.text == ""
+    assert len(s.diffusion.src_dr.data["phi"]) == 0 and len(s.diffusion.src_exact.data["phi"]) == 0
+    assert s.diffusion.label.text == idf.NO_OVERLAY
     assert idf.cached_march.cache_info().misses == misses  # nothing was marched
     s.controls.Dr = 0.003
     assert s.diffusion.figure.visible and s.diffusion.span.visible
     assert len(s.diffusion.src_lines.data["xs"][0]) > 10  # the dashed contours
+    assert s.diffusion.label.text.startswith("x = ")  # the L1 distance replaces the note
     s.controls.Dr = 0.0  # back: exactly the D_r = 0 view again
-    assert not s.diffusion.figure.visible and len(s.diffusion.src_lines.data["xs"]) == 0
+    assert s.diffusion.figure.visible and not s.diffusion.span.visible
+    assert len(s.diffusion.src_lines.data["xs"]) == 0 and len(s.diffusion.src_dr.data["phi"]) == 0
+    assert s.diffusion.label.text == idf.NO_OVERLAY
 
 
 @pytest.mark.parametrize("station", [1.3, 4.0])

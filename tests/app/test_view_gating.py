@@ -214,18 +214,29 @@ def test_a_figure_held_back_is_drawn_when_its_scene_is_shown_again() -> None:
 
 
 @pytest.mark.parametrize("slug", ["homogeneous", "graded", "breaking"])
-def test_a_step_that_shows_or_hides_a_figure_draws_every_figure(slug: str) -> None:
-    """D_r leaving or reaching 0 shows or hides the station's figure: the page is laid out
-    anew, and which figures then meet the window is not known yet, so every figure is drawn
-    in that update (as by an explorer drawing every figure); the report stays as it was."""
+def test_a_step_of_Dr_from_0_moves_no_figure_and_the_station_waits_for_its_view(slug: str) -> None:
+    """D_r leaving 0 fills the station's figure, which stays laid out: no figure is shown or
+    hidden, so the page's report of what is in view stays true.  With the station figure
+    and the field under the contours out of view, the overlay is held back, and drawn once
+    the station comes into view; back at 0 every figure is as in an explorer drawing every
+    figure."""
     ex, ref = _explorer(slug), _explorer(slug)
     sc = ex.scenes[slug]
-    first = frozenset({sc.figures[0].id})
-    sc.set_in_view(first)
+    station = sc.diffusion.figure
+    field = sc.fig_field if slug == "breaking" else sc.fig_xz  # the contours are drawn on it
+    others = frozenset(f.id for f in sc.figures if f is not station and f is not field)
+    sc.set_in_view(others)
+    shown = [f.visible for f in sc.figures]  # the breaking wave's fig. 16 inset is hidden
+    assert station.visible
     for Dr in (0.002, 0.0):
         ex.controls.Dr = ref.controls.Dr = Dr
         assert not sc.alert.visible, sc.alert.object
-        assert sc.diffusion.figure.visible is (Dr > 0)
-        assert sc.in_view == first
+        assert [f.visible for f in sc.figures] == shown and sc.in_view == others
+        if Dr > 0:  # held back out of view, drawn once in view
+            assert len(sc.diffusion.src_dr.data["phi"]) == 0
+            sc.set_in_view(others | {station.id})
+            assert len(sc.diffusion.src_dr.data["phi"]) > 0
+            assert len(sc.diffusion.src_lines.data["xs"]) > 0
+            sc.set_in_view(others)
         for fig, want in zip(sc.figures, ref.scenes[slug].figures, strict=True):
             assert _same(_snapshot(fig), _snapshot(want)), (slug, Dr)

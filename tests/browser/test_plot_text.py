@@ -271,6 +271,36 @@ def test_phone_prose_equations_and_plot_text_fit_in_every_scene(browser, explore
         ctx.close()
 
 
+#: JavaScript: the first 40 characters of every text painted on a shown canvas.
+PAINTED_TEXTS_JS = """() => {
+  const out = [];
+  for (const c of window.__paintProbe.all) {
+    const r = c.getBoundingClientRect();
+    if (!c.isConnected || r.width < 50 || r.height < 50) continue;
+    for (const it of window.__paintProbe.rec.get(c)) {
+      if (it.kind.startsWith('text ')) out.push(it.kind.slice(5));
+    }
+  }
+  return out;
+}"""
+
+
+@pytest.mark.parametrize("slug", ["homogeneous", "graded", "breaking"])
+def test_phone_station_texts_fit_at_Dr_above_0(browser, explorer_url, slug):
+    """The station figure's L1 distance (D_r > 0) is painted on a phone, inside its canvas."""
+    ctx = browser.new_context(**PHONE)
+    ctx.add_init_script(script=PAINT_PROBE_JS)
+    page = ctx.new_page()
+    try:
+        goto(page, f"{explorer_url}?scene={slug}&Dr=0.004")
+        page.wait_for_timeout(1500)
+        assert_text_inside_canvases(page, slug)
+        texts = page.evaluate(PAINTED_TEXTS_JS)
+        assert any(t.startswith("L1 = ") for t in texts), texts  # the distance was drawn
+    finally:
+        ctx.close()
+
+
 #: Init script: count the searches of the page's whole view index (``Bokeh.index.find``).
 COUNT_FINDS_JS = """() => {
   const find = Bokeh.index.find.bind(Bokeh.index);
