@@ -263,7 +263,7 @@ def install() -> None:
     the loop before the session's handlers (:class:`OffLoopBuilder`), so it reaches
     applications created before this ran too: with ``--num-procs`` > 1, Panel runs the setup
     script in each forked process after its server exists.  Also sets the GIL's switch
-    interval (:func:`switch_interval`).
+    interval (:func:`switch_interval`) and loads the compiled kernels (:func:`warm_kernels`).
     """
     global _INSTALLED, _REGISTERED
     import panel as pn
@@ -277,12 +277,50 @@ def install() -> None:
         sys.setswitchinterval(ms / 1000)
     _INSTALLED = True
     heap.install()
+    warm_kernels()
     if "on" not in _VALIDATE:  # validated off the loop by the builder (_build)
         _VALIDATE["on"] = bool(settings.perform_document_validation())
         settings.perform_document_validation.set_value(False)
     if not _REGISTERED:
         pn.state.on_session_created(_on_session_created)
         _REGISTERED = True
+
+
+#: The process's kernel warm-up thread, once started (:func:`warm_kernels`).
+_WARM: dict[str, threading.Thread] = {}
+#: Seconds of the warm-up's first call of each kernel (empty on the numpy kernels).
+_WARM_TIMES: dict[str, float] = {}
+
+
+def warm_kernels() -> threading.Thread:
+    """Load the compiled finite-volume kernels into this server process, off its loop.
+
+    The first diffusive overlay of a process (D_r > 0: the ξ-march of the inflow scenes,
+    the relaxation of the breaking wave) otherwise pays for loading numba's machine code
+    from its cache: 0.3 s on the first step of D_r of the first visitor.  One daemon thread
+    per process runs :func:`segcore.numerics.warm.warm` (two tiny solves; a compilation if
+    the cache is cold, as the Docker image's build fills it) as the server starts.
+    Idempotent: returns the thread started first.
+    """
+    if "thread" not in _WARM:
+        _WARM["thread"] = threading.Thread(target=_warm, name="segcore-kernel-warm", daemon=True)
+        _WARM["thread"].start()
+    return _WARM["thread"]
+
+
+def _warm() -> None:
+    try:
+        from segcore.numerics.warm import warm
+
+        times = warm()
+    except Exception:  # the explorer runs without it: the first overlay loads the kernels
+        log.exception("the kernel warm-up failed")
+        return
+    _WARM_TIMES.update(times)
+    if times:
+        log.info(
+            "segcore kernels loaded: 1D %.2f s, 2D %.2f s", times["column_s"], times["plane_s"]
+        )
 
 
 def uninstall() -> None:

@@ -35,6 +35,7 @@ from .breaking_data import (
     warm_tasks,
     wave_xlim,
 )
+from .breaking_diffusion import prefetch_relaxed
 from .breaking_figures import (
     FIG16_GAMMAS,
     BreakingFigures,
@@ -208,18 +209,33 @@ class BreakingScene(BreakingFigures, NeighbourPrefetch, DragRefine, Scene):
         As in :meth:`.inflow_common.InflowScene._schedule_prefetch`: only in a server, after
         a full-resolution update, the step ahead (in the direction of motion) first, one
         short call per event-loop turn (:func:`~.breaking_data.warm_tasks`); a newer update
-        cancels it (:class:`~.prefetch.NeighbourPrefetch`).
+        cancels it (:class:`~.prefetch.NeighbourPrefetch`).  D_r is prefetched too: with
+        D_r > 0 and the overlay shown, each neighbour's diffusive wave is relaxed on the
+        worker pool (:meth:`_prefetch_relaxed`).
         """
 
         def owner(name: str) -> Any:
             return self if name in self.param else self.controls
 
         tasks: list[Task] = []
-        for name, v in self._neighbours(changed, _PREFETCHED, owner, full):
+        Dr, shown = rounded(self.controls.Dr), self.shows(self.fig_field, self.diffusion.figure)
+        for name, v in self._neighbours(changed, (*_PREFETCHED, "Dr"), owner, full):
+            if name == "Dr":  # the same wave, relaxed at the neighbouring D_r
+                self._prefetch_relaxed(self._wave_key(), rounded(v), shown)
+                continue
             wkey = self._wave_key(**{name: v})
             for fn, *args in warm_tasks(wkey, *self._paths_key(), FULL_SHAPE):
                 tasks.append((wkey, partial(fn, *args)))
+            self._prefetch_relaxed(wkey, Dr, shown)  # with D_r > 0 the step relaxes it too
         self._queue_prefetch(tasks)
+
+    def _prefetch_relaxed(self, wkey: tuple[Any, ...], Dr: float, shown: bool) -> None:
+        """The diffusive wave of a neighbouring step, on the worker pool (too long a call for
+        a turn of the loop); moot once a newer update came (:func:`prefetch_relaxed`)."""
+        if not shown or Dr <= 0.0:
+            return
+        token = self._prefetch_token
+        prefetch_relaxed(wkey, Dr, lambda: token is self._prefetch_token and self.active)
 
     # -- drawing -------------------------------------------------------------------------
     def _xlim(self) -> tuple[float, float]:

@@ -20,6 +20,7 @@ Every march is estimated by :func:`segcore.numerics.wave_diffusion.estimate_diff
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -38,7 +39,8 @@ from .cache import cached_flux, cached_profile, shared_cache
 from .inflow_diffusion import FINE_POINTS, LEVELS, build_station_overlay, clear_station_overlay
 
 __all__ = ["GRID_COMPILED", "GRID_NUMPY", "MAX_WORK", "DRAG_CHUNKS", "grid", "check_work",
-           "cached_wave", "cached_relaxed", "station_profile", "WaveDiffusionLayer"]  # fmt: skip
+           "cached_wave", "cached_relaxed", "prefetch_relaxed", "station_profile",
+           "WaveDiffusionLayer"]  # fmt: skip
 
 #: (nx, nz) of the relaxation (while dragging, on release) with the compiled kernels …
 GRID_COMPILED = ((32, 16), (64, 32))
@@ -97,6 +99,34 @@ def cached_relaxed(wkey: tuple[Any, ...], Dr: float, nx: int, nz: int):
     sol = cached_wave(*wkey)
     check_work(sol, nx, nz, _t_max(sol, CHUNKS))
     return _frozen(diffusive_wave(sol, Dr, nx, nz))
+
+
+def prefetch_relaxed(wkey: tuple[Any, ...], Dr: float, alive: Callable[[], bool]) -> Any:
+    """Relax ``wkey`` at ``Dr`` on the release grid into :func:`cached_relaxed`, off the loop.
+
+    The prefetch of a neighbouring slider step (:mod:`.prefetch`): a relaxation takes
+    130–230 ms, too long for a turn of the session's event loop, so it runs on the
+    server-wide worker pool (:mod:`app.pool`; the compiled kernels release the GIL), owned
+    by the session, whose end cancels it.  ``alive()`` is asked as the run starts (a newer
+    update has made it moot: nothing is computed).  Returns the pool's ticket, or None when
+    nothing is relaxed: at D_r = 0, and on the numpy kernels (they hold the GIL, so a worker
+    would slow the loop down instead).
+    """
+    from ..pool import get_pool, session_owner
+
+    if Dr <= 0.0 or K.backend(cached_flux(wkey[0], wkey[1])) != "numba":
+        return None
+    nx, nz = grid(wkey[0], wkey[1], True)  # type: ignore[misc]
+
+    def run(ticket: Any) -> None:
+        if ticket.is_set() or not alive():
+            return
+        try:
+            cached_relaxed(wkey, Dr, nx, nz)
+        except ValueError:  # an invalid neighbour, or over the budget: the step will say so
+            pass
+
+    return get_pool().submit(run, owner=session_owner())
 
 
 def _frozen(w: Any) -> Any:

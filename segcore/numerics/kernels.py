@@ -12,7 +12,9 @@ over cells for ``numba.njit(cache=True)``:
   solve per stage; the matrix is an M-matrix with unit column sums of (I − Δt D)).
 
 A kernel call takes up to ``max_steps`` CFL-adaptive steps (the ``advance`` protocol of
-:mod:`segcore.numerics.loop`), so the Python overhead is paid per chunk, not per step.
+:mod:`segcore.numerics.loop`), so the Python overhead is paid per chunk, not per step.  The
+two entry points (:func:`column_advance`, :func:`plane_advance`) release the GIL while they
+run: a solve on a worker thread leaves the calling process's other threads free.
 
 The backend is chosen by the environment variable ``SEGCORE_KERNELS`` (``numba`` or
 ``numpy``; default ``numba`` when it is importable, see :func:`backend`).  Fluxes other than
@@ -274,7 +276,7 @@ def _ssp_step(phi: FloatArray, comp: FloatArray, w: FloatArray, dt: float, lim: 
     _kahan(phi, comp, d0)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # the explorer runs it on worker threads
 def column_advance(phi: FloatArray, comp: FloatArray, w: FloatArray, state: FloatArray,
                    t: float, target: float, max_steps: int, nu: float, dz: float, lim: int,
                    rk: int, p: FloatArray, Dr: float) -> tuple[float, int]:  # fmt: skip
@@ -458,7 +460,7 @@ def _plane_step(phi: FloatArray, comp: FloatArray, w: FloatArray, rows: FloatArr
     acc[1] += flushed
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)  # the explorer runs it on worker threads
 def plane_advance(phi: FloatArray, comp: FloatArray, w: FloatArray, rows: FloatArray,
                   acc: FloatArray, t: float, target: float, max_steps: int, nu: float,
                   rk: int, geo: tuple, p: FloatArray, umax: float, Dr: float,

@@ -128,13 +128,17 @@ def test_contours_lie_in_the_drawn_window():
 
 
 def test_coarse_and_warm_while_dragging_refined_on_release(monkeypatch):
+    import threading
+
     from panel.io.state import set_curdoc
 
     starts = []
     real = bd.diffusive_wave
+    loop = threading.get_ident()
 
     def spy(*a: Any, **k: Any) -> Any:
-        starts.append(k.get("phi0") is not None)
+        if threading.get_ident() == loop:  # the prefetch's relaxations run on workers
+            starts.append(k.get("phi0") is not None)
         return real(*a, **k)
 
     s = _scene()
@@ -147,6 +151,7 @@ def test_coarse_and_warm_while_dragging_refined_on_release(monkeypatch):
         browser_drag(w, 0.0102)  # the drag's first move (or an arrow key): in full
         run_loop(doc)
         assert _shown(s)[1:] == full[1:]
+        _pool_idle()
         starts.clear()
         for Dr in (0.0105, 0.011):
             browser_drag(w, Dr)
@@ -212,3 +217,72 @@ def test_numpy_kernels_relax_on_release_only(monkeypatch):
         browser_drag(w, 0.0105)
         run_loop(doc)
     assert not calls and s.diffusion.label.text.endswith("redrawn when the slider is released")
+
+
+def _pool_idle(timeout: float = 60.0) -> None:
+    import time
+
+    from app.pool import get_pool
+
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        st = get_pool().stats()
+        if st["running"] == 0 and st["queued"] == 0:
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"the worker pool is still busy: {get_pool().stats()}")
+
+
+def test_prefetch_relaxes_the_next_Dr_step_on_the_worker_pool(monkeypatch):
+    """In a server, a D_r step relaxes the next step's diffusive wave on a worker thread (a
+    call too long for a turn of the loop); that step then relaxes nothing on the loop and
+    draws exactly the direct relaxation."""
+    import threading
+
+    from panel.io.state import set_curdoc
+
+    threads: list[tuple[float, int]] = []
+    real = bd.diffusive_wave
+
+    def recorded(sol, Dr, *a, **k):
+        threads.append((Dr, threading.get_ident()))
+        return real(sol, Dr, *a, **k)
+
+    monkeypatch.setattr(bd, "diffusive_wave", recorded)
+    bd.cached_relaxed.cache_clear()
+    s = _scene(Dr=0.0085)
+    doc = FakeServerDoc()
+    with set_curdoc(doc):
+        s.controls.Dr = 0.009
+        assert not s.alert.visible, s.alert.object
+        _pool_idle()
+        here = threading.get_ident()
+        assert (0.009, here) in threads  # the step itself, on the loop
+        ahead = [t for Dr, t in threads if Dr == 0.0095]
+        assert ahead and here not in ahead  # the step ahead, on a worker thread
+        del threads[:]
+        s.controls.Dr = 0.0095
+    assert not threads and not s.alert.visible  # served from the cache
+    wkey = s._wave_key()
+    direct = real(bd.cached_wave(*wkey), 0.0095, *bd.GRID_COMPILED[1])
+    np.testing.assert_array_equal(s.diffusion.result["wave"].phi, direct.phi)
+
+
+def test_no_relaxation_is_prefetched_at_Dr_zero_or_out_of_view(monkeypatch):
+    from panel.io.state import set_curdoc
+
+    import app.scenes.breaking as sb
+
+    calls: list[float] = []
+    monkeypatch.setattr(sb, "prefetch_relaxed", lambda *a, **k: calls.append(a[1]))
+    s = _scene()
+    doc = FakeServerDoc()
+    with set_curdoc(doc):
+        s.controls.gamma = 0.905  # D_r = 0: no diffusive wave to prefetch
+        assert not calls
+        s.controls.Dr = 0.004
+        assert calls == [0.0045, 0.0035]  # the step ahead first, then the one behind
+        calls.clear()
+        s.set_in_view(frozenset())  # neither the field nor the station figure in view
+        s.controls.Dr = 0.0045
+        assert not calls

@@ -212,3 +212,20 @@ def test_a_bad_switch_interval_is_logged_and_left(uninstalled, monkeypatch, capl
     serving.install()
     assert sys.getswitchinterval() == before
     assert "SEGCORE_EXPLORER_SWITCH_MS must be" in caplog.text
+
+
+def test_install_loads_the_compiled_kernels_off_the_loop(uninstalled):
+    """The first D_r step of a fresh server no longer loads numba's machine code."""
+    from segcore.numerics import kernels as K
+
+    serving.install()
+    thread = serving.warm_kernels()
+    assert thread is serving.warm_kernels()  # one per process
+    assert thread.daemon and thread is not threading.current_thread()
+    thread.join(timeout=120)
+    assert not thread.is_alive()
+    if K.backend() == "numba":  # the warm-up ran both kernels: each has a compiled signature
+        assert set(serving._WARM_TIMES) == {"column_s", "plane_s"}
+        assert K.column_advance.signatures and K.plane_advance.signatures
+    else:
+        assert serving._WARM_TIMES == {}
