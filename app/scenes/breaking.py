@@ -211,7 +211,8 @@ class BreakingScene(BreakingFigures, NeighbourPrefetch, DragRefine, Scene):
         short call per event-loop turn (:func:`~.breaking_data.warm_tasks`); a newer update
         cancels it (:class:`~.prefetch.NeighbourPrefetch`).  D_r is prefetched too: with
         D_r > 0 and the overlay shown, each neighbour's diffusive wave is relaxed on the
-        worker pool (:meth:`_prefetch_relaxed`).
+        worker pool (:meth:`_prefetch_relaxed`), and so are D_r's two neighbours when the
+        page opens at D_r > 0.
         """
 
         def owner(name: str) -> Any:
@@ -219,7 +220,10 @@ class BreakingScene(BreakingFigures, NeighbourPrefetch, DragRefine, Scene):
 
         tasks: list[Task] = []
         Dr, shown = rounded(self.controls.Dr), self.shows(self.fig_field, self.diffusion.figure)
-        for name, v in self._neighbours(changed, (*_PREFETCHED, "Dr"), owner, full):
+        moved = self._neighbours(changed, (*_PREFETCHED, "Dr"), owner, full)
+        if "*" in changed and not moved and Dr > 0.0:  # a page opened at D_r > 0: its D_r steps
+            moved = self._neighbours({"Dr"}, ("Dr",), owner, full)
+        for name, v in moved:
             if name == "Dr":  # the same wave, relaxed at the neighbouring D_r
                 self._prefetch_relaxed(self._wave_key(), rounded(v), shown)
                 continue

@@ -286,3 +286,29 @@ def test_no_relaxation_is_prefetched_at_Dr_zero_or_out_of_view(monkeypatch):
         s.set_in_view(frozenset())  # neither the field nor the station figure in view
         s.controls.Dr = 0.0045
         assert not calls
+
+
+def test_a_page_opened_at_Dr_above_0_prefetches_its_Dr_steps(monkeypatch):
+    """A shared link with D_r > 0: the first arrow-key step of D_r either way is ready."""
+    import threading
+
+    from panel.io.state import set_curdoc
+
+    threads: list[tuple[float, int]] = []
+    real = bd.diffusive_wave
+
+    def recorded(sol, Dr, *a, **k):
+        threads.append((Dr, threading.get_ident()))
+        return real(sol, Dr, *a, **k)
+
+    monkeypatch.setattr(bd, "diffusive_wave", recorded)
+    bd.cached_relaxed.cache_clear()
+    doc = FakeServerDoc()
+    with set_curdoc(doc):
+        s = BreakingScene(Controls())
+        s.controls.param.update(**{**WAVE, "Dr": 0.0065})
+        s.activate()  # the page's first update
+        _pool_idle()
+    here = threading.get_ident()
+    assert [Dr for Dr, t in threads if t == here] == [0.0065]
+    assert sorted(Dr for Dr, t in threads if t != here) == [0.006, 0.007]
