@@ -233,13 +233,10 @@ def _pool_idle(timeout: float = 60.0) -> None:
     raise AssertionError(f"the worker pool is still busy: {get_pool().stats()}")
 
 
-def test_prefetch_relaxes_the_next_Dr_step_on_the_worker_pool(monkeypatch):
-    """In a server, a D_r step relaxes the next step's diffusive wave on a worker thread (a
-    call too long for a turn of the loop); that step then relaxes nothing on the loop and
-    draws exactly the direct relaxation."""
+def _record_relaxations(monkeypatch) -> tuple[list[tuple[float, int]], Any]:
+    """From now on, record (D_r, thread) of every relaxation, from an empty cache; returns
+    the record and the real :func:`diffusive_wave`."""
     import threading
-
-    from panel.io.state import set_curdoc
 
     threads: list[tuple[float, int]] = []
     real = bd.diffusive_wave
@@ -250,6 +247,18 @@ def test_prefetch_relaxes_the_next_Dr_step_on_the_worker_pool(monkeypatch):
 
     monkeypatch.setattr(bd, "diffusive_wave", recorded)
     bd.cached_relaxed.cache_clear()
+    return threads, real
+
+
+def test_prefetch_relaxes_the_next_Dr_step_on_the_worker_pool(monkeypatch):
+    """In a server, a D_r step relaxes the next step's diffusive wave on a worker thread (a
+    call too long for a turn of the loop); that step then relaxes nothing on the loop and
+    draws exactly the direct relaxation."""
+    import threading
+
+    from panel.io.state import set_curdoc
+
+    threads, real = _record_relaxations(monkeypatch)
     s = _scene(Dr=0.0085)
     doc = FakeServerDoc()
     with set_curdoc(doc):
@@ -294,15 +303,7 @@ def test_a_page_opened_at_Dr_above_0_prefetches_its_Dr_steps(monkeypatch):
 
     from panel.io.state import set_curdoc
 
-    threads: list[tuple[float, int]] = []
-    real = bd.diffusive_wave
-
-    def recorded(sol, Dr, *a, **k):
-        threads.append((Dr, threading.get_ident()))
-        return real(sol, Dr, *a, **k)
-
-    monkeypatch.setattr(bd, "diffusive_wave", recorded)
-    bd.cached_relaxed.cache_clear()
+    threads, _ = _record_relaxations(monkeypatch)
     doc = FakeServerDoc()
     with set_curdoc(doc):
         s = BreakingScene(Controls())
