@@ -267,21 +267,18 @@ class Scene(pn.viewable.Viewer):
                 self.refresh(self.stale)
 
     @contextmanager
-    def _drawing_all(self, on: bool) -> Iterator[None]:
-        """Within the block, every figure counts as in view (if ``on``)."""
-        ids = self.in_view
-        if on:
-            self.in_view = None
+    def _drawing_all(self) -> Iterator[None]:
+        """Within the block, every figure counts as in view."""
+        ids, self.in_view = self.in_view, None
         try:
             yield
         finally:
-            if on:
-                self.in_view = ids
+            self.in_view = ids
 
     def draw_all(self) -> None:
         """Bring every figure up to date, in view or not (before an export or a pin)."""
         if self.in_view is not None and self.active:
-            with self._drawing_all(True):
+            with self._drawing_all():
                 self.refresh(self.stale | {"view"})
 
     def _on_change(self, *events: param.parameterized.Event) -> None:

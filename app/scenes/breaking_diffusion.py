@@ -116,7 +116,7 @@ def prefetch_relaxed(wkey: tuple[Any, ...], Dr: float, alive: Callable[[], bool]
 
     if Dr <= 0.0 or K.backend(cached_flux(wkey[0], wkey[1])) != "numba":
         return None
-    nx, nz = grid(wkey[0], wkey[1], True)  # type: ignore[misc]
+    nx, nz = GRID_COMPILED[1]  # the release grid of the compiled kernels
 
     def run(ticket: Any) -> None:
         if ticket.is_set() or not alive():
