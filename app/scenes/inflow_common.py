@@ -218,7 +218,7 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
         self._prefetch_token: object = None
         self._prefetch_prev: dict[str, float] = {}
         self.fig_xi, self.fig_xz = fxi, fxz
-        # D_r > 0: diffusive contours over (x, z) and a station's profile (hidden at D_r = 0)
+        # D_r > 0: diffusive contours over (x, z) and a station's profile (empty at D_r = 0)
         self.diffusion = DiffusionLayer(fxz)
         self.figures.extend([fxi, fxz, self.diffusion.figure])
         self.line_layers = [self.feat_xi, self.feat_xz]

@@ -195,8 +195,9 @@ def build_station_overlay(layer: Any, fxz: Any, plot: str) -> tuple[Any, Any, An
 
     On ``fxz`` (the scene's φ(x, z) plot): the dashed iso-lines of the diffusive field
     (``src_lines``) and the station's vertical line (``span``, hidden).  The station's profile
-    figure (``figure``, hidden, in ``pane``): the exact D_r = 0 profile (``src_exact``), the
-    diffusive cell averages (``src_dr``), a text label (``label``), and a legend of static
+    figure (``figure``, in ``pane``, always laid out): the exact D_r = 0 profile
+    (``src_exact``), the diffusive cell averages (``src_dr``), a text label (``label``, the
+    note :data:`NO_OVERLAY` while nothing is drawn), and a legend of static
     twins above the frame (live lines never repaint a legend), ``plot`` naming ``fxz`` in it.
     Returns the renderers of the iso-lines, the exact and the diffusive profile.
     """
