@@ -65,6 +65,9 @@ from .inflow_figures import (
 )
 from .inflow_prefetch import PREFETCH, PREFETCH_DELAY_MS, InflowPrefetch
 
+#: How the (x, z) figure's title names a velocity profile (the others by their code name).
+_PROFILE_NAMES = {"bagnold": "Bagnold", "plug": "plug-flow"}
+
 __all__ = [
     "InflowScene",
     "cached_solution",
@@ -278,13 +281,14 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
             self.feat_xz.update(d["lines"])
             self.pts_xz.update(_copy(d["points"]))
             self.field_xz.update(d["raster"])
-            if self._last.get("xz_spec") != spec:
-                # a TeX title becomes a new model on every assignment (and repaints the whole
-                # figure): set it only when the profile changed
+            if self._last.get("xz_profile") != c.profile:
+                # a new title is typeset anew (TeX) and repaints the whole figure: it names
+                # the profile's kind, set when the kind changes; its α or β is on its slider
+                name = _PROFILE_NAMES.get(c.profile, c.profile)
                 self.fig_xz.title.text = (
-                    rf"Physical $$(x, z)$$: $$\phi$$ for the {spec} velocity profile"
+                    rf"Physical $$(x, z)$$: $$\phi$$ for the {name} velocity profile"
                 )
-                self._last["xz_spec"] = spec
+                self._last["xz_profile"] = c.profile
             self._last["xz"] = xz_key
         self._update_diffusion(key, spec, (nx, nz) == (int(self.raster_nx), int(self.raster_nz)))
         self._update_current_point()

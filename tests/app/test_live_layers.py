@@ -4,7 +4,7 @@ BokehJS repaints a figure's primary canvas (grid, axes, title, legend, static cu
 a primary-level renderer or an axis range changes, and only the overlay canvas when only
 overlay-level renderers changed.  These tests step each measured slider of the first three
 scenes (and γ and S_r of the breaking wave; the cone's Q in ``test_cone_scene.py``) and check, on the plotted models, that (1) every
-data source that changed feeds an overlay-level renderer, (2) no axis range moved, and (3)
+data source that changed feeds an overlay-level renderer, (2) no axis range moved, (3) no title changed, and (4)
 the plotted data still follow the step (so nothing was simply frozen).  They also check :class:`FittedRange`'s rules.
 """
 
@@ -50,6 +50,12 @@ def _levels(figs: list[Any]) -> dict[int, set[str]]:
     return out
 
 
+def _titles(figs: list[Any]) -> list[str]:
+    """The figures' titles: a new title text repaints the whole figure (a TeX title is
+    typeset anew as well)."""
+    return [f.title.text if f.title is not None else "" for f in figs]
+
+
 def _ranges(figs: list[Any]) -> list[tuple[float, float]]:
     return [(f.x_range.start, f.x_range.end, f.y_range.start, f.y_range.end) for f in figs]
 
@@ -68,6 +74,13 @@ CASES = [
     (BreakingScene, {"gamma": 0.35, "alpha": 0.5, "Sr": 1.0, "profile": "linear"}, "gamma", 0.005),
     (BreakingScene, {"gamma": 0.9, "Sr": 0.5}, "Sr", 0.005),
     (BreakingScene, {"gamma": 0.65, "Dr": 0.01}, "Dr", 0.0005),  # the D_r overlay
+    # the velocity profile's parameter: the (x, z) figure only, its title unchanged
+    (HomogeneousScene, {"gamma": 0.9, "profile": "linear", "alpha": 0.5}, "alpha", 0.005),
+    (HomogeneousScene, {"gamma": 0.9, "profile": "exponential", "beta": 3.3}, "beta", 0.01),
+    (GradedScene, {"gamma": 0.9, "profile": "linear", "alpha": 0.5}, "alpha", 0.005),
+    (GradedScene, {"gamma": 0.9, "profile": "exponential", "beta": 3.3}, "beta", 0.01),
+    (BreakingScene, {"gamma": 0.65, "profile": "linear", "alpha": 0.5}, "alpha", 0.005),
+    (BreakingScene, {"gamma": 0.65, "profile": "exponential", "beta": 3.3}, "beta", 0.01),
 ]
 
 
@@ -80,7 +93,7 @@ def test_slider_step_changes_only_live_layers(cls, start, name, step):
     assert all(isinstance(f.x_range, Range1d) and isinstance(f.y_range, Range1d) for f in figs)
     levels = _levels(figs)
     for k in range(1, 4):  # a few steps of a drag
-        before, ranges = _snapshot(figs), _ranges(figs)
+        before, ranges, titles = _snapshot(figs), _ranges(figs), _titles(figs)
         scene.controls.param.update(**{name: start[name] + k * step})
         after = _snapshot(figs)
         changed = [i for i in after if _moved(before[i], after[i])]
@@ -88,6 +101,7 @@ def test_slider_step_changes_only_live_layers(cls, start, name, step):
         for i in changed:
             assert levels.get(i, {"overlay"}) == {"overlay"}, (cls.__name__, name, levels.get(i))
         assert _ranges(figs) == ranges
+        assert _titles(figs) == titles
 
 
 def test_live_fields_follow_the_step():

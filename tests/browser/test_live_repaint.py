@@ -68,6 +68,8 @@ STEP_JS = """async ([index, key]) => {
         ("scene=flux&gamma=0.9", 0, 3),  # γ
         ("scene=homogeneous&gamma=0.9&phi0=0.5&Sr=0.5", 1, 4),  # φ₀
         ("scene=graded&gamma=0.9&psiA=0.5&Sr=0.5", 1, 4),  # ψ_A
+        # β moves only the (x, z) figure; its title names the profile, not β's value
+        ("scene=graded&gamma=0.9&profile=exponential", 6, 1),
     ],
 )
 def test_slider_steps_repaint_only_overlays(page, explorer_url, query, handle, n_figures):
