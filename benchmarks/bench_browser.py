@@ -3,7 +3,9 @@
 Both apps are served in the same run (``panel serve``) and driven by headless chromium
 (/usr/bin/chromium).  One trial, entirely inside the page:
 
-1. every ``ColumnDataSource`` of the document gets a change listener;
+1. every ``ColumnDataSource`` of the document gets a change listener, and so does every
+   figure annotation (``Span``, ``Label``): a step that changes no source (graded's measured
+   ratio moves two spans) is timed on those (``timed_on_marks`` counts such trials);
 2. t₀ = ``performance.now()``; an ``ArrowRight``/``ArrowLeft`` key event is dispatched on the
    slider handle (one slider step, as a user's arrow key);
 3. the page waits until the sources have stopped changing for 150 ms; the latency is the time
@@ -110,41 +112,56 @@ TRIAL_JS = """async ([index, key, quiet, wait]) => {
     return acc;
   }
   const handle = deep(document, '.noUi-handle', [])[index];
-  const srcs = [];
+  // what a step redraws: the data sources; a step that changes none of them (graded's
+  // measured ratio moves two spans) is timed on the figures' annotations instead (texts
+  // beside the figures are set after the drag, Scene.set_text, for every slider alike)
+  const srcs = [], marks = [];
   for (const doc of window.Bokeh.documents)
-    for (const m of doc._all_models.values())
-      if (m.data !== undefined && m.change !== undefined && m.selected !== undefined) srcs.push(m);
-  let last = null, frame = null, painted = null, first = null, n = 0;
+    for (const m of doc._all_models.values()) {
+      if (m.change === undefined) continue;
+      if (m.data !== undefined && m.selected !== undefined) srcs.push(m);
+      else if (m.type === 'Span' || m.type === 'Label') marks.push(m);
+    }
   const channels = [];
-  const mark = () => {
-    last = performance.now();
-    n += 1;
-    if (first === null) first = last;
-    painted = null;
-    requestAnimationFrame(() => {
-      frame = performance.now();
-      // a task posted now runs after this frame's rendering (BokehJS paints in it too)
-      const ch = new MessageChannel();
-      channels.push(ch);  // kept until the trial ends
-      ch.port1.onmessage = () => { painted = performance.now(); };
-      ch.port2.postMessage(0);
-    });
+  const track = () => {
+    const st = {last: null, frame: null, painted: null, first: null, n: 0};
+    st.mark = () => {
+      st.last = performance.now();
+      st.n += 1;
+      if (st.first === null) st.first = st.last;
+      st.painted = null;
+      requestAnimationFrame(() => {
+        st.frame = performance.now();
+        // a task posted now runs after this frame's rendering (BokehJS paints in it too)
+        const ch = new MessageChannel();
+        channels.push(ch);  // kept until the trial ends
+        ch.port1.onmessage = () => { st.painted = performance.now(); };
+        ch.port2.postMessage(0);
+      });
+    };
+    return st;
   };
-  for (const s of srcs) s.change.connect(mark);
+  const bySrc = track(), byMark = track();
+  for (const s of srcs) s.change.connect(bySrc.mark);
+  for (const m of marks) m.change.connect(byMark.mark);
   const t0 = performance.now();
   handle.dispatchEvent(new KeyboardEvent('keydown', {key: key, bubbles: true}));
   const deadline = t0 + 8000;
+  const st = () => (bySrc.last !== null ? bySrc : byMark);
   while (performance.now() < deadline) {
     await new Promise(r => setTimeout(r, 10));
+    const c = st();
     // quiet for a while, and the frame showing the last change rendered (on a heavy page
     // that frame can come later than the quiet spell)
-    if (last !== null && performance.now() - last > quiet && painted !== null) break;
-    if (last === null && performance.now() - t0 > wait) break;  // nothing redrawn
+    if (c.last !== null && performance.now() - c.last > quiet && c.painted !== null) break;
+    if (c.last === null && performance.now() - t0 > wait) break;  // nothing redrawn
   }
-  for (const s of srcs) s.change.disconnect(mark);
-  if (last === null || frame === null || painted === null) return null;
-  return { latency: painted - t0, frame: frame - t0, first_change: first - t0,
-           last_change: last - t0, changes: n };
+  for (const s of srcs) s.change.disconnect(bySrc.mark);
+  for (const m of marks) m.change.disconnect(byMark.mark);
+  const c = st();
+  if (c.last === null || c.frame === null || c.painted === null) return null;
+  return { latency: c.painted - t0, frame: c.frame - t0, first_change: c.first - t0,
+           last_change: c.last - t0, changes: c.n, sources: c === bySrc ? 1 : 0 };
 }"""
 
 
@@ -335,6 +352,8 @@ def _summary(a: list[dict[str, float]], silent: int, base: dict[str, float]) -> 
             for k in ("first_change", "last_change", "frame")
         },
         "changes": float(np.median([r["changes"] for r in a])) if a else float("nan"),
+        # steps that changed no data source, timed on the annotations and texts they moved
+        "timed_on_marks": int(sum(1 for r in a if not r.get("sources", 1))),
     }
 
 
