@@ -1,6 +1,6 @@
 """Arrow-key prefetch of the two inflow scenes (Gajjar & Gray 2014, part 2 §§5–6).
 
-After a one-slider step of φ₀ or ψ_A, S_r or γ, the exact solution and the drawn data of
+After a one-slider step of φ₀ or ψ_A, S_r, γ or the number of characteristics drawn, the exact solution and the drawn data of
 the next step either way are computed into the shared caches (:mod:`.inflow_cache`), one
 neighbour per event-loop turn, so that the next arrow-key step is served from them.
 """
@@ -16,6 +16,10 @@ from .inflow_cache import XI_HEADROOM, XI_KEEP, cached_solution, cached_xi_plot,
 from .prefetch import PREFETCH, PREFETCH_DELAY_MS, NeighbourPrefetch
 
 __all__ = ["PREFETCH", "PREFETCH_DELAY_MS", "InflowPrefetch"]
+
+#: The scene's own slider whose steps are prefetched too: the same solution, its
+#: characteristics recomputed and both plots' lines redrawn (the costliest part of a step).
+_COUNT = "n_characteristics"
 
 
 class InflowPrefetch(NeighbourPrefetch):
@@ -47,14 +51,16 @@ class InflowPrefetch(NeighbourPrefetch):
         two neighbours, each in its own event-loop turn, and a newer update cancels it
         (:class:`~.prefetch.NeighbourPrefetch`).
         """
-        names = (self.inflow_param, *self._KEY_INDEX)
-        near = self._neighbours(changed, names, lambda _: self.controls, full)
+        names = (self.inflow_param, *self._KEY_INDEX, _COUNT)
+        owner = lambda name: self if name == _COUNT else self.controls  # noqa: E731
+        near = self._neighbours(changed, names, owner, full)
         self._queue_prefetch([((n, v), partial(self._warm, n, v)) for n, v in near])
 
     def _warm(self, name: str, value: float) -> None:
         """Compute into the caches what an update to ``name = value`` would draw."""
         key = list(self.key())
-        key[1 if name == self.inflow_param else self._KEY_INDEX[name]] = rounded(value)
+        if name != _COUNT:
+            key[1 if name == self.inflow_param else self._KEY_INDEX[name]] = rounded(value)
         W = self._xi_end
         sol = cached_solution(*key, W)
         end = float(sol.default_xi_end or sol.domain[1])
@@ -62,7 +68,7 @@ class InflowPrefetch(NeighbourPrefetch):
             W = rounded(end * XI_HEADROOM)
         c = self.controls
         spec = profile_spec(c.profile, rounded(c.alpha), rounded(c.beta))
-        n = int(self.n_characteristics)
+        n = int(value) if name == _COUNT else int(self.n_characteristics)
         # only what the next step would draw: a figure out of view is not drawn
         if self.shows(self.fig_xi):
             cached_xi_plot(*key, W, n)

@@ -17,6 +17,7 @@ from functools import partial
 from typing import Any
 
 import panel as pn
+import param
 
 __all__ = ["PREFETCH", "PREFETCH_DELAY_MS", "NeighbourPrefetch", "Task"]
 
@@ -62,12 +63,15 @@ class NeighbourPrefetch:
             return []
         (name,) = moved
         obj = owner(name)
-        value, step = float(getattr(obj, name)), float(obj.param[name].step or 0.0)
+        p = obj.param[name]
+        # an integer parameter's slider steps by one unless it declares a step
+        value = float(getattr(obj, name))
+        step = float(p.step or (1 if isinstance(p, param.Integer) else 0))
         prev = self._prefetch_prev.get(name, value)
         self._prefetch_prev = {name: value}
         if step <= 0.0:
             return []
-        lo, hi = obj.param[name].get_soft_bounds()
+        lo, hi = p.get_soft_bounds()
         ahead = step if value >= prev else -step
         return [
             (name, v)

@@ -476,6 +476,36 @@ def test_prefetch_serves_the_next_arrow_key_step_from_the_caches(cls, name, star
     np.testing.assert_array_equal(plotted, ref["image"][0])
 
 
+@pytest.mark.parametrize("cls", ["hom", "grd"])
+def test_prefetch_serves_the_next_characteristics_count_from_the_caches(cls, request):
+    """A step of "characteristics drawn" prefetches the next count either way (the
+    homogeneous slider steps by 4, the graded one by 1); the next step is all cache hits and
+    draws the characteristics of the solution at that count."""
+    from panel.io.state import set_curdoc
+
+    from app.scenes import inflow_common as ic
+
+    scene = request.getfixturevalue(cls)
+    scene.controls.param.update(gamma=0.9, Sr=0.5)
+    step = int(scene.param.n_characteristics.step or 1)
+    n0 = int(scene.n_characteristics)
+    doc = FakeServerDoc()
+    with set_curdoc(doc):
+        scene.n_characteristics = n0 + step
+        pre = [cb for cb in doc.timeouts if getattr(cb, "func", None) == scene._prefetch]
+        assert len(pre) == 1
+        doc.timeouts = pre
+        while doc.timeouts:
+            doc.timeouts.pop(0)()
+    caches = (ic.cached_xi_plot, ic.cached_xz_plot, ic.cached_characteristics)
+    misses = [c.cache_info().misses for c in caches]
+    scene.n_characteristics = n0 + 2 * step  # the next step: from the caches
+    assert [c.cache_info().misses for c in caches] == misses
+    drawn = scene.feat_xi.lines_by_kind()["characteristic"]["xs"]
+    want = scene.solution().characteristics(n0 + 2 * step)  # segcore, not the caches
+    assert len(drawn) == len([f for f in want if f.xi.size > 1]) > 0
+
+
 def test_prefetch_is_cancelled_by_a_newer_update(hom):
     from panel.io.state import set_curdoc
 
