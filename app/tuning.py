@@ -25,7 +25,7 @@ from __future__ import annotations
 import logging
 import os
 from importlib.metadata import PackageNotFoundError, version
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import panel as pn
@@ -37,6 +37,7 @@ __all__ = [
     "install_paint_fix",
     "paint_fix_enabled",
     "PromptFloatSlider",
+    "PromptIntSlider",
     "LiveSlider",
     "UNPACK_JS",
     "pack_lines",
@@ -44,6 +45,8 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
+
+_S = TypeVar("_S", bound=pn.widgets.Widget)
 
 #: Versions the private tuning was written and tested for: ``[low, high)`` per package.
 #: Keep in step with the upper bounds of the ``app`` extra in pyproject.toml.
@@ -158,33 +161,32 @@ def install_paint_fix(doc: Any) -> bool:
     return True
 
 
-def _prompt_slider() -> type[pn.widgets.FloatSlider]:
+def _prompt_slider(base: type[_S] = pn.widgets.FloatSlider) -> type[_S]:  # type: ignore[assignment]
+    """``base`` (a Panel slider) whose browser changes reach Python on the next event-loop turn.
+
+    Panel debounces every browser change by ``_debounce`` ms (20 in Panel 1.11, 50 in 1.9)
+    before the watchers run; on a slider step that wait is a third of the whole redraw.
+    Changes arriving while an update runs are still merged into one (Panel collects them
+    until the pending callback has run), so a fast drag does not queue.
+
+    No public way: the wait is the class attribute ``Syncable._debounce``
+    (``panel/reactive.py``: ``_debounce = 20``, used as
+    ``doc.add_timeout_callback(cb, self._debounce)`` in ``_server_change``); no Panel widget
+    overrides it, no widget parameter or ``pn.config`` setting sets it (``pn.config.throttled``
+    only waits for the mouse release), and ``value_throttled`` goes through the same wait.
+    Outside :data:`TESTED` (Panel) ``base`` itself is returned.
+    """
     if not tuning_applies("panel"):
-        return pn.widgets.FloatSlider
-
-    class PromptFloatSlider(pn.widgets.FloatSlider):
-        """A ``FloatSlider`` whose browser changes reach Python on the next event-loop turn.
-
-        Panel debounces every browser change by ``_debounce`` ms (20 in Panel 1.11, 50 in
-        1.9) before the watchers run; on a slider step that wait is a third of the whole
-        redraw.  Changes arriving while an update runs are still merged into one (Panel
-        collects them until the pending callback has run), so a fast drag does not queue.
-
-        No public way: the wait is the class attribute ``Syncable._debounce``
-        (``panel/reactive.py``: ``_debounce = 20``, used as
-        ``doc.add_timeout_callback(cb, self._debounce)`` in ``_server_change``); no Panel
-        widget overrides it, no widget parameter or ``pn.config`` setting sets it
-        (``pn.config.throttled`` only waits for the mouse release), and ``value_throttled``
-        goes through the same wait.
-        """
-
-        _debounce = 0
-
-    return PromptFloatSlider
+        return base
+    doc = f"``{base.__name__}`` without Panel's debounce (:func:`_prompt_slider`)."
+    return type(f"Prompt{base.__name__}", (base,), {"_debounce": 0, "__doc__": doc,
+                                                    "__module__": __name__})  # fmt: skip
 
 
 #: The explorer's float slider (Panel's own ``FloatSlider`` outside :data:`TESTED`).
 PromptFloatSlider = _prompt_slider()
+#: The explorer's integer slider ("characteristics drawn"; Panel's own outside :data:`TESTED`).
+PromptIntSlider = _prompt_slider(pn.widgets.IntSlider)
 
 
 def _live_slider() -> type[pn.widgets.EditableFloatSlider]:

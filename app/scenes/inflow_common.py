@@ -36,6 +36,7 @@ from ..figures import (
     live,
     set_data,
 )
+from ..tuning import PromptIntSlider
 from .base import Scene, pin_buttons, profile_sliders, selector, slider
 from .cache import cached_profile, rounded
 from .drag import DragRefine
@@ -345,7 +346,7 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
                 self.profile_widgets["alpha"],
                 self.profile_widgets["beta"],
                 selector(c, "family"),
-                pn.widgets.IntSlider.from_param(
+                PromptIntSlider.from_param(
                     self.param.n_characteristics,
                     step=self.param.n_characteristics.step or 1,
                     sizing_mode="stretch_width",

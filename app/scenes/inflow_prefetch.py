@@ -52,9 +52,12 @@ class InflowPrefetch(NeighbourPrefetch):
         (:class:`~.prefetch.NeighbourPrefetch`).
         """
         names = (self.inflow_param, *self._KEY_INDEX, _COUNT)
-        owner = lambda name: self if name == _COUNT else self.controls  # noqa: E731
-        near = self._neighbours(changed, names, owner, full)
+        near = self._neighbours(changed, names, self._owner, full)
         self._queue_prefetch([((n, v), partial(self._warm, n, v)) for n, v in near])
+
+    def _owner(self, name: str) -> Any:
+        """The parameterized object holding slider ``name``: the scene for its own count."""
+        return self if name == _COUNT else self.controls
 
     def _warm(self, name: str, value: float) -> None:
         """Compute into the caches what an update to ``name = value`` would draw."""

@@ -8,6 +8,7 @@ import tomllib
 from pathlib import Path
 
 import panel as pn
+import pytest
 
 from app import tuning
 
@@ -55,6 +56,30 @@ def test_sliders_are_panel_sliders_with_the_debounce_removed():
     assert issubclass(tuning.PromptFloatSlider, pn.widgets.FloatSlider)
     assert tuning.PromptFloatSlider._debounce == 0
     assert tuning.LiveSlider._slider_widget is tuning.PromptFloatSlider
+    assert issubclass(tuning.PromptIntSlider, pn.widgets.IntSlider)
+    assert tuning.PromptIntSlider._debounce == 0 and pn.widgets.IntSlider._debounce > 0
+
+
+@pytest.mark.parametrize("slug", ["flux", "homogeneous", "graded", "breaking", "cone"])
+def test_every_live_slider_is_prompt(slug):
+    """No slider that redraws at once waits for Panel's debounce (the inflow scenes'
+    "characteristics drawn" did); the cone's simulation sliders feed a background run."""
+    from app.shell import Explorer
+
+    scene = Explorer().ensure(slug)
+    kinds = (pn.widgets.IntSlider, pn.widgets.FloatSlider, pn.widgets.EditableFloatSlider)
+    found = pn.Column(*scene.sidebar()).select(lambda w: isinstance(w, kinds) and bool(w.name))
+    live = getattr(scene, "live_sliders", None)
+    if live is not None:
+        labels = {scene.param[n].label for n in live}
+        found = [w for w in found if w.name in labels]
+    assert len(found) >= 3
+
+    def browser_side(w):  # an editable slider's browser slider is its _slider_widget
+        return w._slider_widget if isinstance(w, pn.widgets.EditableFloatSlider) else type(w)
+
+    waits = [(w.name, browser_side(w).__name__) for w in found if browser_side(w)._debounce]
+    assert not waits, waits
 
 
 def test_outside_the_range_the_sliders_are_panels_own(monkeypatch, caplog):
