@@ -1,8 +1,9 @@
 """Arrow-key prefetch of the two inflow scenes (Gajjar & Gray 2014, part 2 §§5–6).
 
-After a one-slider step of φ₀ or ψ_A, S_r, γ or the number of characteristics drawn, the exact solution and the drawn data of
-the next step either way are computed into the shared caches (:mod:`.inflow_cache`), one
-neighbour per event-loop turn, so that the next arrow-key step is served from them.
+After a one-slider step of φ₀ or ψ_A, S_r, γ or the number of characteristics drawn, the
+exact solution and the drawn data of the next step either way are computed into the shared
+caches (:mod:`.inflow_cache`), one neighbour per event-loop turn, so that the next arrow-key
+step is served from them.
 """
 
 from __future__ import annotations
