@@ -100,7 +100,7 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
     inflow_param: ClassVar[str] = ""
     structure_names: ClassVar[dict[str, str]] = {}
 
-    n_characteristics = param.Integer(24, bounds=(0, 80), label="characteristics drawn")
+    n_characteristics = param.Integer(24, bounds=(0, 80), step=1, label="characteristics drawn")
     raster_nx = param.Integer(400, bounds=(20, 2000), precedence=-1)
     raster_nz = param.Integer(200, bounds=(10, 1000), precedence=-1)
 
@@ -348,7 +348,7 @@ class InflowScene(InflowPrefetch, InflowExport, DragRefine, Scene):
                 selector(c, "family"),
                 PromptIntSlider.from_param(
                     self.param.n_characteristics,
-                    step=self.param.n_characteristics.step or 1,
+                    step=self.param.n_characteristics.step,
                     sizing_mode="stretch_width",
                 ),
                 pin_buttons(self),

@@ -17,7 +17,6 @@ from functools import partial
 from typing import Any
 
 import panel as pn
-import param
 
 __all__ = ["PREFETCH", "PREFETCH_DELAY_MS", "NeighbourPrefetch", "Task"]
 
@@ -64,9 +63,7 @@ class NeighbourPrefetch:
         (name,) = moved
         obj = owner(name)
         p = obj.param[name]
-        # an integer parameter's slider steps by one unless it declares a step
-        value = float(getattr(obj, name))
-        step = float(p.step or (1 if isinstance(p, param.Integer) else 0))
+        value, step = float(getattr(obj, name)), float(p.step or 0.0)
         prev = self._prefetch_prev.get(name, value)
         self._prefetch_prev = {name: value}
         if step <= 0.0:

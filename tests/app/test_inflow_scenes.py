@@ -479,7 +479,7 @@ def test_prefetch_serves_the_next_arrow_key_step_from_the_caches(cls, name, star
 @pytest.mark.parametrize("cls", ["hom", "grd"])
 def test_prefetch_serves_the_next_characteristics_count_from_the_caches(cls, request):
     """A step of "characteristics drawn" prefetches the next count either way (the
-    homogeneous slider steps by 4, the graded one by 1); the next step is all cache hits and
+    homogeneous slider steps by 4, the graded one by 1, as declared); the next step is all cache hits and
     draws the characteristics of the solution at that count."""
     from panel.io.state import set_curdoc
 
@@ -487,7 +487,7 @@ def test_prefetch_serves_the_next_characteristics_count_from_the_caches(cls, req
 
     scene = request.getfixturevalue(cls)
     scene.controls.param.update(gamma=0.9, Sr=0.5)
-    step = int(scene.param.n_characteristics.step or 1)
+    step = int(scene.param.n_characteristics.step)
     n0 = int(scene.n_characteristics)
     doc = FakeServerDoc()
     with set_curdoc(doc):
@@ -557,7 +557,7 @@ def test_every_step_of_the_characteristics_slider_draws_anew(cls):
     """
     scene = cls(Controls())
     scene.activate()
-    step = int(scene.param.n_characteristics.step or 1)
+    step = int(scene.param.n_characteristics.step)
     widget = next(
         w for w in pn.Column(*scene.sidebar()).select(pn.widgets.IntSlider)
         if w.name == "characteristics drawn"
