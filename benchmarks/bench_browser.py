@@ -43,10 +43,15 @@ same run. A second reference, the same one-curve app with the explorer's slider 
 before the watcher runs, :class:`app.tuning.PromptFloatSlider`), shows what the scenes cost
 beyond their slider.
 
+Each p95 ratio comes with a 95 % bootstrap interval (:func:`p95_ratio_interval`): with 12–24
+trials per slider a p95 rests on the one or two slowest steps, and the interval shows how far
+the same code's ratio can move from run to run.  The JSON keeps every trial's latency and
+scroll stop (``latencies_ms``, ``scroll``).
+
 Usage::
 
     python benchmarks/bench_browser.py [--trials 24] [--json results.json]
-        [--scenes flux,graded] [--sliders first] [--match γ]   # a subset
+        [--scenes flux,graded] [--sliders first] [--match 'γ|S_r']   # a subset
         [--compare DIR]   # DIR/app: an earlier version, measured in the same rounds
         [--ablate-prefetch]   # the same explorer without the neighbour prefetch
         [--ablate-paint-fix]  # the same explorer with BokehJS unpatched (tuning.PAINT_FIX_JS)
@@ -332,7 +337,34 @@ def measure(page: Any, index: int, trials: int, gap_ms: int) -> tuple[list[dict[
 Page = tuple[str, str, list[tuple[str, int]]]
 
 
-def _summary(a: list[dict[str, float]], silent: int, base: dict[str, float]) -> dict[str, float]:
+#: Bootstrap resamples of :func:`p95_ratio_interval`, and its seed (the same interval for
+#: the same trials).
+BOOTSTRAP = (4000, 20261225)
+
+
+def p95_ratio_interval(
+    lat: Any, base: Any, level: float = 0.95, resamples: int = BOOTSTRAP[0],
+    seed: int = BOOTSTRAP[1],
+) -> tuple[float, float]:  # fmt: skip
+    """A ``level`` bootstrap interval of ``p95(lat) / p95(base)``.
+
+    Both samples are resampled with replacement, independently (the slider's trials and the
+    baseline's come from different pages of the same rounds); the interval is the
+    percentile interval of the resampled ratios.  With 12–24 trials a p95 is close to the
+    sample's largest values, so one slow step moves it a lot: a ratio whose interval holds
+    1.3 is not distinguished from the goal by that many trials, either way.
+    """
+    a, b = np.asarray(lat, dtype=float), np.asarray(base, dtype=float)
+    if a.size == 0 or b.size == 0 or not (0.0 < level < 1.0):
+        return (float("nan"), float("nan"))
+    rng = np.random.default_rng(seed)
+    ra = np.percentile(rng.choice(a, (resamples, a.size)), 95, axis=1)
+    rb = np.percentile(rng.choice(b, (resamples, b.size)), 95, axis=1)
+    lo, hi = np.percentile(ra / rb, [50 * (1 - level), 50 * (1 + level)])
+    return (float(lo), float(hi))
+
+
+def _summary(a: list[dict[str, float]], silent: int, base: dict[str, Any]) -> dict[str, Any]:
     lat = np.asarray([r["latency"] for r in a]) if a else np.asarray([np.nan])
     med, p95 = float(np.median(lat)), float(np.percentile(lat, 95))
     return {
@@ -343,6 +375,10 @@ def _summary(a: list[dict[str, float]], silent: int, base: dict[str, float]) -> 
         "silent": silent,
         "ratio_to_baseline": med / base["median"],
         "p95_ratio_to_baseline": p95 / base["p95"],
+        "p95_ratio_interval": list(p95_ratio_interval(lat[np.isfinite(lat)], base["trials"])),
+        # every trial, in the order taken, with its scroll stop (for the tails' analysis)
+        "latencies_ms": [round(float(r["latency"]), 1) for r in a],
+        "scroll": [int(r.get("scroll", 0)) for r in a],
         "ratio_to_prompt_baseline": med / base["prompt"],
         # where the time goes: key press → first source change (widget, websocket, server
         # update, message), first → last change (the message's models applied), last change →
@@ -389,8 +425,9 @@ def _pages(args: argparse.Namespace, pa: int) -> list[Page]:
         sliders = [(lab, i) for i, (lab, live) in enumerate(labels.get(slug, [])) if live]
         if args.sliders == "first":
             sliders = sliders[:1]
-        if args.match:
-            sliders = [(lab, i) for lab, i in sliders if args.match in lab]
+        if args.match:  # any of the |-separated substrings
+            wanted = [m for m in args.match.split("|") if m]
+            sliders = [(lab, i) for lab, i in sliders if any(m in lab for m in wanted)]
         queries = [_query_of(lab) for lab, _ in sliders]
         queries += [q for lab, _ in sliders for prefix, q in ALSO if lab.startswith(prefix)]
         for query in dict.fromkeys(queries):
@@ -404,17 +441,18 @@ def _pages(args: argparse.Namespace, pa: int) -> list[Page]:
 def _table(results: dict[str, dict[str, float]]) -> str:
     rows = [
         "| app | slider | median (ms) | p95 (ms) | trials | no redraw | median / baseline "
-        "| p95 / baseline p95 | p95 goal (≤ 1.3×) | first change (ms) | last change (ms) "
-        "| frame starts (ms) | source changes |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| p95 / baseline p95 | its 95 % interval | p95 goal (≤ 1.3×) | first change (ms) "
+        "| last change (ms) | frame starts (ms) | source changes |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, r in results.items():
         app, _, slider = label.partition(" · ")
         met = "yes" if r["p95_ratio_to_baseline"] <= 1.3 else "**no**"
+        lo, hi = r["p95_ratio_interval"]
         rows.append(
             f"| {app} | {slider} | {r['median_ms']:.0f} | {r['p95_ms']:.0f} | {r['n']} "
             f"| {r['silent']} | {r['ratio_to_baseline']:.2f} | {r['p95_ratio_to_baseline']:.2f} "
-            f"| {met} | {r['first_change_ms']:.0f} | {r['last_change_ms']:.0f} "
+            f"| {lo:.2f}–{hi:.2f} | {met} | {r['first_change_ms']:.0f} | {r['last_change_ms']:.0f} "
             f"| {r['frame_ms']:.0f} | {r['changes']:.0f} |"
         )
     return "\n".join(rows)
@@ -431,7 +469,10 @@ def main(argv: list[str] | None = None) -> None:
         help=f"comma-separated scene slugs (default: the live ones, {','.join(LIVE_SCENES)})",
     )  # fmt: skip
     ap.add_argument("--sliders", choices=("all", "first"), default="all")
-    ap.add_argument("--match", default="", help="only the sliders whose label contains this")
+    ap.add_argument(
+        "--match", default="",
+        help="only the sliders whose label contains this (alternatives separated by '|')",
+    )  # fmt: skip
     ap.add_argument(
         "--compare",
         type=Path,
@@ -522,14 +563,17 @@ def main(argv: list[str] | None = None) -> None:
         "median": float(np.median(b)),
         "p95": float(np.percentile(b, 95)),
         "prompt": float(np.median([r["latency"] for r in samples[f"{pages[1][0]} · k"]])),
+        "trials": b,
     }
     results = {label: _summary(a, silent[label], base) for label, a in samples.items()}
     print("\n### Browser slider-to-redraw latency: every slider, p95 against the baseline's p95\n")
     print(f"load average (1 min) over the rounds: {', '.join(f'{x:.2f}' for x in load)}\n")
     print(_table(results))
     if args.json:
-        args.json.write_text(json.dumps({"load": load, "baseline": base, "results": results},
-                                        indent=1))  # fmt: skip
+        out = {"load": load, "baseline": {k: v for k, v in base.items() if k != "trials"},
+               "bootstrap": {"resamples": BOOTSTRAP[0], "seed": BOOTSTRAP[1]},
+               "results": results}  # fmt: skip
+        args.json.write_text(json.dumps(out, indent=1))
 
 
 if __name__ == "__main__":
