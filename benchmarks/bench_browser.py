@@ -438,7 +438,7 @@ def _pages(args: argparse.Namespace, pa: int) -> list[Page]:
     return pages
 
 
-def _table(results: dict[str, dict[str, float]]) -> str:
+def _table(results: dict[str, dict[str, Any]]) -> str:
     rows = [
         "| app | slider | median (ms) | p95 (ms) | trials | no redraw | median / baseline "
         "| p95 / baseline p95 | its 95 % interval | p95 goal (≤ 1.3×) | first change (ms) "

@@ -479,8 +479,8 @@ def test_prefetch_serves_the_next_arrow_key_step_from_the_caches(cls, name, star
 @pytest.mark.parametrize("cls", ["hom", "grd"])
 def test_prefetch_serves_the_next_characteristics_count_from_the_caches(cls, request):
     """A step of "characteristics drawn" prefetches the next count either way (the
-    homogeneous slider steps by 4, the graded one by 1, as declared); the next step is all cache hits and
-    draws the characteristics of the solution at that count."""
+    homogeneous slider steps by 4, the graded one by 1, as declared); the next step is all
+    cache hits and draws the characteristics of the solution at that count."""
     from panel.io.state import set_curdoc
 
     from app.scenes import inflow_common as ic
