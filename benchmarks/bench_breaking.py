@@ -1,4 +1,4 @@
-"""Server-side cost of one γ step of the breaking-wave scene (Gajjar et al. 2016, part 4).
+"""Server-side cost of one γ or D_r step of the breaking-wave scene (Gajjar et al. 2016, part 4).
 
 Two measurements (not timed tests), each at the explorer's default parameters (Bagnold
 profile, S_r = 0.5) and at fig. 12c of part 4 (lens-tail, γ = 0.9, linear profile α = 0.5,
@@ -10,6 +10,9 @@ S_r = 1), γ stepped by its slider step (0.005):
    wall-clock (``perf_counter``) and CPU time of this thread (``thread_time``), the number of
    ``ColumnDataSource`` objects it changes and the bytes of the patch that Bokeh would send
    (the ``PATCH-DOC`` message of its document events, binary buffers included).
+   D_r is stepped the same way (``D_r revisit from 0`` and ``from 0.005``: back and forth
+   by its slider step, 0.0005; the relaxations are in the shared cache after the first two
+   steps, so this is what a step costs beyond the relaxation).
 2. *In a server session* (a stand-in document that runs its timeouts between the steps, as the
    event loop does when steps are 450 ms apart, like ``bench_browser.py``'s trials): ten
    steps right, ten left, three times; the step's time and the longest timeout callback (a
@@ -51,6 +54,10 @@ CASES = [
      {"family": "cubic", "alpha": 0.5, "Sr": 1.0, "profile": "linear"}),
 ]  # fmt: skip
 STEP = 0.005
+#: D_r's slider step, and the values D_r is stepped from (with the relaxations cached after
+#: the first two steps: what a step to a relaxed value costs beyond the relaxation).
+DR_STEP = 0.0005
+DR_FROM = (0.0, 0.005)
 
 
 def _patch_bytes(events: list[Any]) -> int:
@@ -64,7 +71,7 @@ def _patch_bytes(events: list[Any]) -> int:
 
 def _scene(values: dict[str, Any], doc: Document) -> tuple[BreakingScene, list[Any]]:
     c = Controls()
-    c.param.update(gamma=0.9, **values)
+    c.param.update(**{"gamma": 0.9, **values})
     s = BreakingScene(c)
     for f in s.figures:
         doc.add_root(f)
@@ -73,20 +80,24 @@ def _scene(values: dict[str, Any], doc: Document) -> tuple[BreakingScene, list[A
     return s, events
 
 
-def bench_steps(values: dict[str, Any], steps: int, revisit: bool) -> dict[str, Any]:
-    """Median cost of one γ update outside a server (full resolution)."""
-    s, events = _scene(values, Document())
+def bench_steps(
+    values: dict[str, Any], steps: int, revisit: bool, control: str = "gamma",
+    centre: float = 0.9, step: float = -STEP,
+) -> dict[str, Any]:  # fmt: skip
+    """Median cost of one update of ``control`` outside a server (full resolution): back and
+    forth between ``centre`` and ``centre`` + ``step`` (``revisit``), or to fresh values."""
+    s, events = _scene({**values, control: centre}, Document())
     s.activate()
     c = s.controls
     if revisit:
-        gammas = [0.9 - STEP if k % 2 == 0 else 0.9 for k in range(steps)]
+        seq = [round(centre + step, 6) if k % 2 == 0 else centre for k in range(steps)]
     else:  # fresh values between the slider's steps: none is cached
-        gammas = [round(0.9 - 0.001 * (k + 1) - 0.0001 * (k % 7), 6) for k in range(steps)]
+        seq = [round(centre - 0.001 * (k + 1) - 0.0001 * (k % 7), 6) for k in range(steps)]
     wall, cpu, changed, size = [], [], [], []
-    for g in gammas:
+    for g in seq:
         events.clear()
         t0, c0 = time.perf_counter(), time.thread_time()
-        c.gamma = g
+        setattr(c, control, g)
         cpu.append((time.thread_time() - c0) * 1e3)
         wall.append((time.perf_counter() - t0) * 1e3)
         assert not s.alert.visible, s.alert.object
@@ -146,6 +157,9 @@ def main(argv: list[str] | None = None) -> None:
             rows.append({"case": label, "mode": mode,
                          **bench_steps(values, args.steps, mode == "revisit")})  # fmt: skip
         rows.append({"case": label, "mode": "served", **bench_served(values)})
+        for dr in DR_FROM:  # D_r steps to relaxed values (the relaxations in the cache)
+            rows.append({"case": label, "mode": f"D_r revisit from {dr:g}",
+                         **bench_steps(values, args.steps, True, "Dr", dr, DR_STEP)})  # fmt: skip
     load.append(os.getloadavg())
     print(f"\nload average before {load[0]}, after {load[1]}\n")
     print("| case | mode | median wall (ms) | median CPU (ms) | sources changed | patch (bytes) |")

@@ -193,7 +193,7 @@ class BreakingScene(BreakingFigures, NeighbourPrefetch, DragRefine, Scene):
         if not self.shows(self.fig_field, self.diffusion.figure):
             return  # drawn when φ(x, z) comes into view
         # the station was checked against its declaration by check_own
-        self.diffusion.update(self.sol, wkey, Dr, rounded(self.station), full, self._xlim())
+        self.diffusion.update(wkey, Dr, rounded(self.station), full, self._xlim())
 
     def _refined(self, doc: Any) -> None:
         """The slider was released after a drag: full-resolution field and the fig. 16 curve."""

@@ -39,7 +39,8 @@ from .cache import cached_flux, cached_profile, shared_cache
 from .inflow_diffusion import FINE_POINTS, LEVELS, build_station_overlay, clear_station_overlay
 
 __all__ = ["GRID_COMPILED", "GRID_NUMPY", "MAX_WORK", "DRAG_CHUNKS", "grid", "check_work",
-           "cached_wave", "cached_relaxed", "prefetch_relaxed", "station_profile",
+           "cached_wave", "cached_relaxed", "cached_exact_cells", "cached_station_exact",
+           "prefetch_relaxed", "station_exact", "station_profile",
            "WaveDiffusionLayer"]  # fmt: skip
 
 #: (nx, nz) of the relaxation (while dragging, on release) with the compiled kernels …
@@ -101,6 +102,28 @@ def cached_relaxed(wkey: tuple[Any, ...], Dr: float, nx: int, nz: int):
     return _frozen(diffusive_wave(sol, Dr, nx, nz))
 
 
+@shared_cache(32)
+def cached_exact_cells(wkey: tuple[Any, ...], nx: int, nz: int, sub: int = 4) -> np.ndarray:
+    """The exact wave of ``wkey`` averaged over the relaxation's (nz, nx) cells (read-only).
+
+    The same for every D_r (the domain of :func:`diffusive_wave` is the wave's extent with
+    a margin of 0.6): a D_r step at a relaxed wave reuses them instead of evaluating the
+    wave in every cell again (the larger part of such a step's update).
+    """
+    sol = cached_wave(*wkey)
+    x0, x1 = sol.x_range(margin=0.6)
+    return _frozen_array(exact_wave_cells(sol, nx, nz, x0, x1, sub=sub))
+
+
+@shared_cache(64)
+def cached_station_exact(wkey: tuple[Any, ...], nx: int, nz: int, station: float) -> dict[str, Any]:
+    """The exact part of :func:`station_profile` for ``wkey`` on an (nx, nz) grid (read-only)."""
+    sol = cached_wave(*wkey)
+    x0, x1 = sol.x_range(margin=0.6)
+    out = station_exact(sol, nx, nz, x0, x1, station)
+    return {k: _frozen_array(v) if isinstance(v, np.ndarray) else v for k, v in out.items()}
+
+
 def prefetch_relaxed(wkey: tuple[Any, ...], Dr: float, alive: Callable[[], bool]) -> Any:
     """Relax ``wkey`` at ``Dr`` on the release grid into :func:`cached_relaxed`, off the loop.
 
@@ -123,6 +146,7 @@ def prefetch_relaxed(wkey: tuple[Any, ...], Dr: float, alive: Callable[[], bool]
             return
         try:
             cached_relaxed(wkey, Dr, nx, nz)
+            cached_exact_cells(wkey, nx, nz)  # the step's reference (the same for every D_r)
         except ValueError:  # an invalid neighbour, or over the budget: the step will say so
             pass
 
@@ -134,12 +158,19 @@ def _frozen(w: Any) -> Any:
     return w
 
 
-def warm_relaxed(sol: Any, Dr: float, nx: int, nz: int, prev: dict[str, Any] | None):
-    """A drag update: at most :data:`DRAG_CHUNKS` chunks, warm-started from ``prev``."""
+def _frozen_array(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+def warm_relaxed(wkey: tuple[Any, ...], Dr: float, nx: int, nz: int,
+                 prev: dict[str, Any] | None):  # fmt: skip
+    """A drag update of the wave of ``wkey``: at most :data:`DRAG_CHUNKS` chunks,
+    warm-started from ``prev``."""
+    sol = cached_wave(*wkey)
     t_max = _t_max(sol, DRAG_CHUNKS)
     check_work(sol, nx, nz, t_max)
-    x0, x1 = sol.x_range(margin=0.6)
-    exact = exact_wave_cells(sol, nx, nz, x0, x1, sub=DRAG_SUB)
+    exact = cached_exact_cells(wkey, nx, nz, DRAG_SUB)
     phi0, uf = None, None
     if prev is not None:
         w = prev["wave"]
@@ -158,22 +189,37 @@ def _on_grid(a: np.ndarray, nz: int, nx: int) -> np.ndarray | None:
     return a.reshape(nz, kz, nx, kx).mean(axis=(1, 3))
 
 
-def station_profile(sol: Any, w: Any, station: float) -> dict[str, Any]:
-    """The column of cells holding ``station`` (clamped into the domain): φ_{D_r}, φ_exact, L1."""
-    nz, nx = w.phi.shape
-    dx = (w.x1 - w.x0) / nx
-    k = int(np.clip(np.floor((station - w.x0) / dx), 0, nx - 1))
-    xa = w.x0 + k * dx
+def station_exact(sol: Any, nx: int, nz: int, x0: float, x1: float,
+                  station: float) -> dict[str, Any]:  # fmt: skip
+    """The exact wave in the column of (nx, nz) cells over [x0, x1] holding ``station``
+    (clamped into the domain): its index ``k``, cell averages ``phi_exact``
+    (:data:`STATION_SUB`² midpoints per cell) and the profile on :data:`FINE_POINTS` points."""
+    dx = (x1 - x0) / nx
+    k = int(np.clip(np.floor((station - x0) / dx), 0, nx - 1))
+    xa = x0 + k * dx
     g = (np.arange(STATION_SUB) + 0.5) / STATION_SUB
     zs = ((np.arange(nz)[:, None] + g[None, :]) / nz).ravel()
     ref = sol.phi_xz((xa + dx * g)[None, :], zs[:, None]).reshape(nz, -1).mean(axis=1)
-    col = np.array(w.phi[:, k])
-    x = float(np.clip(station, w.x0, w.x1))
+    x = float(np.clip(station, x0, x1))
     zf = np.linspace(0.0, 1.0, FINE_POINTS)
+    return {"k": k, "x": x, "phi_exact": ref, "z_fine": zf,
+            "phi_fine": sol.phi_xz(np.full_like(zf, x), zf)}  # fmt: skip
+
+
+def station_profile(sol: Any, w: Any, station: float,
+                    exact: dict[str, Any] | None = None) -> dict[str, Any]:  # fmt: skip
+    """The column of cells holding ``station`` (clamped into the domain): φ_{D_r}, φ_exact, L1.
+
+    ``exact``: :func:`station_exact` of ``sol`` on ``w``'s grid, if already at hand.
+    """
+    nz, nx = w.phi.shape
+    ex = station_exact(sol, nx, nz, w.x0, w.x1, station) if exact is None else exact
+    col = np.array(w.phi[:, ex["k"]])
+    ref = ex["phi_exact"]
     return {
-        "x": x, "clamped": x != station, "z": np.array(w.z), "phi": col, "phi_exact": ref,
-        "l1": float(np.sum(np.abs(col - ref)) / nz), "z_fine": zf,
-        "phi_fine": sol.phi_xz(np.full_like(zf, x), zf),
+        "x": ex["x"], "clamped": ex["x"] != station, "z": np.array(w.z), "phi": col,
+        "phi_exact": ref, "l1": float(np.sum(np.abs(col - ref)) / nz),
+        "z_fine": ex["z_fine"], "phi_fine": ex["phi_fine"],
     }  # fmt: skip
 
 
@@ -231,9 +277,13 @@ class WaveDiffusionLayer:
         clear_station_overlay(self)
         self._last = self._prev = self._rkey = self.result = None
 
-    def update(self, sol: Any, wkey: tuple[Any, ...], Dr: float, station: float, full: bool,
+    def update(self, wkey: tuple[Any, ...], Dr: float, station: float, full: bool,
                xlim: tuple[float, float]) -> dict[str, Any]:  # fmt: skip
-        """Relax and draw the diffusive wave of ``wkey`` (coarse and warm while dragging)."""
+        """Relax and draw the diffusive wave of ``wkey`` (coarse and warm while dragging).
+
+        The exact wave's cell averages and the station's exact column come from shared
+        caches (the same for every D_r), so a step to a relaxed D_r only redraws.
+        """
         family, gamma = wkey[0], wkey[1]
         cells = grid(family, gamma, full)
         if cells is None:  # numpy kernels, dragging: the last overlay stays until the release
@@ -244,24 +294,27 @@ class WaveDiffusionLayer:
         rkey = (wkey, Dr, nx, nz)
         if self._rkey != rkey:  # a new relaxation (the station alone only redraws)
             if full:
-                sol = cached_wave(*wkey)
                 w = cached_relaxed(wkey, Dr, nx, nz)
-                exact = exact_wave_cells(sol, nx, nz, w.x0, w.x1)
+                exact = cached_exact_cells(wkey, nx, nz)
             else:
-                w, exact = warm_relaxed(sol, Dr, nx, nz, self._prev)
-            self._prev = {"wave": w, "exact": exact, "sol": sol}  # the next drag's warm start
+                w, exact = warm_relaxed(wkey, Dr, nx, nz, self._prev)
+            # the next drag's warm start
+            self._prev = {"wave": w, "exact": exact, "wkey": wkey}
             self._rkey = rkey
         if self._last != (rkey, station, xlim) or self.result is None:
-            self._draw(self._prev["sol"], self._prev["wave"], station, xlim)
+            self._draw(self._prev["wkey"], self._prev["wave"], station, xlim)
             self._last = (rkey, station, xlim)
         return self.result  # type: ignore[return-value]
 
-    def _draw(self, sol: Any, w: Any, station: float, xlim: tuple[float, float]) -> None:
+    def _draw(self, wkey: tuple[Any, ...], w: Any, station: float,
+              xlim: tuple[float, float]) -> None:  # fmt: skip
         from ..figures import set_data
 
         joined = plots.join_lines(contours(w, xlim))
         set_data(self.src_lines, {"xs": joined["xs"], "ys": joined["ys"]})
-        st = station_profile(sol, w, station)
+        nz, nx = w.phi.shape
+        ex = cached_station_exact(wkey, nx, nz, station)
+        st = station_profile(cached_wave(*wkey), w, station, exact=ex)
         set_data(self.src_exact, {"phi": st["phi_fine"], "z": st["z_fine"]})
         # the cell averages as a step profile over each cell's height
         nz = st["z"].size

@@ -313,3 +313,48 @@ def test_a_page_opened_at_Dr_above_0_prefetches_its_Dr_steps(monkeypatch):
     here = threading.get_ident()
     assert [Dr for Dr, t in threads if t == here] == [0.0065]
     assert sorted(Dr for Dr, t in threads if t != here) == [0.006, 0.007]
+
+
+def test_the_exact_cells_are_those_of_the_relaxations_domain():
+    """The cached exact cell averages (shared by every D_r) are the exact wave averaged over
+    the relaxed wave's own cells, read-only; the station's exact column likewise."""
+    s = _scene(Dr=0.01)
+    wkey = s._wave_key()
+    sol = bd.cached_wave(*wkey)
+    nx, nz = bd.GRID_COMPILED[1]
+    w = bd.cached_relaxed(wkey, 0.01, nx, nz)
+    cells = bd.cached_exact_cells(wkey, nx, nz)
+    np.testing.assert_array_equal(cells, bd.exact_wave_cells(sol, nx, nz, w.x0, w.x1))
+    assert not cells.flags.writeable
+    k = int((0.2 - w.x0) // ((w.x1 - w.x0) / nx))
+    col = bd.cached_station_exact(wkey, nx, nz, 0.2)
+    assert col["k"] == k and not col["phi_exact"].flags.writeable
+    # the scene's 8 × 8 rule against this file's 64 × 64 one: within 1/16 of a unit jump
+    ref = _column_reference(sol, w.x0, w.x1, nx, nz, k)
+    assert np.max(np.abs(col["phi_exact"] - ref)) <= 1 / 16 + 1e-12
+
+
+def test_a_Dr_step_to_a_relaxed_wave_only_redraws(monkeypatch):
+    """Back and forth between two relaxed values of D_r: no relaxation, no evaluation of the
+    exact wave in the cells or at the station, and the same picture as the first time."""
+    s = _scene(Dr=0.01)
+    s.controls.Dr = 0.0105
+    first = {k: np.array(v) for k, v in s.diffusion.src_dr.data.items()}
+    exact_first = np.array(s.diffusion.src_exact.data["phi"])
+    calls: list[str] = []
+    for name in ("diffusive_wave", "exact_wave_cells", "station_exact"):
+        real = getattr(bd, name)
+        monkeypatch.setattr(
+            bd, name, lambda *a, _n=name, _r=real, **k: calls.append(_n) or _r(*a, **k)
+        )
+    s.controls.Dr = 0.01
+    s.controls.Dr = 0.0105
+    assert not calls and not s.alert.visible
+    for k, v in first.items():
+        np.testing.assert_array_equal(s.diffusion.src_dr.data[k], v)
+    np.testing.assert_array_equal(s.diffusion.src_exact.data["phi"], exact_first)
+    # the drawn column is the direct relaxation's (segcore's API, not the scene's caches)
+    wkey = s._wave_key()
+    direct = diffusive_wave(bd.cached_wave(*wkey), 0.0105, *bd.GRID_COMPILED[1])
+    k = bd.cached_station_exact(wkey, *bd.GRID_COMPILED[1], s.diffusion.result["x"])["k"]
+    np.testing.assert_array_equal(s.diffusion.src_dr.data["phi"], np.repeat(direct.phi[:, k], 2))
