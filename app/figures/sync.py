@@ -41,7 +41,14 @@ def _same(a: Any, b: Any) -> bool:
             return False
         return bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc"))
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+        if len(a) != len(b):
+            return False
+        try:  # the lists compared in C (a JSON column of floats: no NaN, the usual case)
+            if a == b:
+                return True
+        except (TypeError, ValueError):  # arrays inside: compared one by one below
+            pass
+        return all(_same(x, y) for x, y in zip(a, b, strict=True))
     if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
         return True  # both NaN
     try:

@@ -172,6 +172,29 @@ def test_set_data_sends_only_the_changed_columns():
     assert src.data["phi"] == phi[:3].tolist()  # short arrays travel inline as lists
 
 
+@pytest.mark.parametrize(
+    ("a", "b", "same"),
+    [
+        ([0.1, 0.2, 0.3], [0.1, 0.2, 0.3], True),
+        ([0.1, 0.2, 0.3], [0.1, 0.2, 0.30000001], False),
+        ([0.1, float("nan")], [0.1, float("nan")], True),  # NaN equals NaN (not in C)
+        ([[0.0, 1.0], [2.0]], [[0.0, 1.0], [2.0]], True),  # a multi-line's JSON columns
+        ([[0.0, 1.0], [2.0]], [[0.0, 1.0], [2.5]], False),
+        ([np.arange(3.0), np.arange(2.0)], [np.arange(3.0), np.arange(2.0)], True),
+        ([np.arange(3.0), np.arange(2.0)], [np.arange(3.0), np.arange(2.0) + 1], False),
+        ([np.arange(3.0)], [np.arange(4.0)], False),
+        ((1.0, 2.0), [1.0, 2.0], True),
+        ([1.0, 2.0], [1.0], False),
+    ],
+)
+def test_same_compares_column_values(a, b, same):
+    """What :func:`set_data` takes for an unchanged column (and then does not send)."""
+    from app.figures.sync import _same
+
+    assert _same(a, b) is same
+    assert _same(b, a) is same
+
+
 def test_set_data_keeps_a_recomputed_curve_with_gaps():
     """NaN equals NaN: a recomputed curve with gaps (ξ_E where a flux has no point E) is the
     same curve, not re-sent (re-sending it repaints its figure, and its legend if any)."""
