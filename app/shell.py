@@ -337,6 +337,11 @@ class Explorer(param.Parameterized):
             collapsed_sidebar="Mobi" in agent,  # phones open on the plots; ☰ shows the controls
             meta_viewport=META_VIEWPORT,
             design=ExplorerDesign,
+            # no header spinner: Panel's busy state is one for the whole process, so every
+            # slider step of any visitor would turn every open page's spinner on and off (two
+            # messages to each page per step: a class's load grows with its size squared);
+            # the runs that take long show their own progress in their scene
+            busy_indicator=None,
         )
         tmpl.config.raw_css.append(PAGE_CSS)
         release_on_destroy(lambda: [*tmpl.main, *tmpl.sidebar, *tmpl.header, *tmpl.modal])

@@ -4,8 +4,9 @@ Everything here changes *how fast* the explorer draws, never *what* it draws:
 
 - :data:`PAINT_FIX_JS`: three BokehJS prototype patches (private BokehJS internals), run in
   the browser by :func:`install_paint_fix`;
-- :class:`PromptFloatSlider` / :class:`LiveSlider`: sliders without Panel's 20 ms debounce
-  (Panel's private ``_debounce`` and ``_slider_widget`` class attributes);
+- :class:`PromptFloatSlider` / :class:`LiveSlider`: sliders without Panel's 20 ms debounce,
+  whose browser change is answered in one message (Panel's private ``_debounce`` and
+  ``_slider_widget`` class attributes, and its ``_process_events`` in one hold);
 - :func:`pack_lines` / :data:`UNPACK_JS`: the wire format of the feature lines (all lines of a
   figure in one float32 array, unpacked in the browser by a public ``CustomJSTransform``);
 - :data:`FIT_TEXT_JS`: the one part that changes what is drawn, not how fast: a title or axis
@@ -169,6 +170,12 @@ def _prompt_slider(base: type[_S] = pn.widgets.FloatSlider) -> type[_S]:  # type
     Changes arriving while an update runs are still merged into one (Panel collects them
     until the pending callback has run), so a fast drag does not queue.
 
+    Panel's processing of the change (the private ``Syncable._process_events``) runs in one
+    ``pn.io.hold()``: an editable slider's text box, which Panel sets to the new value
+    before the scene's watcher runs, would otherwise leave in a message of its own, built,
+    sent and applied in the browser before the figures' message (an A/B of 128 steps each,
+    homogeneous γ and S_r, graded γ and ψ_A: p95 −6 and −18 ms, first change −1 and −3 ms).  ``tests/browser/test_one_message.py`` checks the single message.
+
     No public way: the wait is the class attribute ``Syncable._debounce``
     (``panel/reactive.py``: ``_debounce = 20``, used as
     ``doc.add_timeout_callback(cb, self._debounce)`` in ``_server_change``); no Panel widget
@@ -179,8 +186,16 @@ def _prompt_slider(base: type[_S] = pn.widgets.FloatSlider) -> type[_S]:  # type
     if not tuning_applies("panel"):
         return base
     doc = f"``{base.__name__}`` without Panel's debounce (:func:`_prompt_slider`)."
-    return type(f"Prompt{base.__name__}", (base,), {"_debounce": 0, "__doc__": doc,
-                                                    "__module__": __name__})  # fmt: skip
+
+    def _process_events(self: Any, events: dict[str, Any]) -> None:
+        # one hold around Panel's processing of the browser's change: what the watchers set
+        # (an editable slider's text box, the scene's figures) leaves in ONE message
+        with pn.io.hold():
+            base._process_events(self, events)  # type: ignore[attr-defined]
+
+    attrs = {"_debounce": 0, "_process_events": _process_events, "__doc__": doc,
+             "__module__": __name__}  # fmt: skip
+    return type(f"Prompt{base.__name__}", (base,), attrs)
 
 
 #: The explorer's float slider (Panel's own ``FloatSlider`` outside :data:`TESTED`).
