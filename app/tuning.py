@@ -174,7 +174,8 @@ def _prompt_slider(base: type[_S] = pn.widgets.FloatSlider) -> type[_S]:  # type
     ``pn.io.hold()``: an editable slider's text box, which Panel sets to the new value
     before the scene's watcher runs, would otherwise leave in a message of its own, built,
     sent and applied in the browser before the figures' message (an A/B of 128 steps each,
-    homogeneous γ and S_r, graded γ and ψ_A: p95 −6 and −18 ms, first change −1 and −3 ms).  ``tests/browser/test_one_message.py`` checks the single message.
+    homogeneous γ and S_r, graded γ and ψ_A: p95 −6 and −18 ms, first change −1 and
+    −3 ms).  ``tests/browser/test_one_message.py`` checks the single message.
 
     No public way: the wait is the class attribute ``Syncable._debounce``
     (``panel/reactive.py``: ``_debounce = 20``, used as
