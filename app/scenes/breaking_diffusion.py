@@ -77,9 +77,13 @@ def check_work(sol: Any, nx: int, nz: int, t_max: float) -> float:
     return work
 
 
+def _domain(sol: Any) -> tuple[float, float]:
+    """The x extent of :func:`diffusive_wave`'s default domain: the wave's, margin 0.6."""
+    return sol.x_range(margin=0.6)
+
+
 def _t_max(sol: Any, chunks: int) -> float:
-    x0, x1 = sol.x_range(margin=0.6)  # the domain of diffusive_wave
-    return chunks * wave_time_scale(sol, x0, x1)
+    return chunks * wave_time_scale(sol, *_domain(sol))
 
 
 @shared_cache(64)
@@ -111,16 +115,14 @@ def cached_exact_cells(wkey: tuple[Any, ...], nx: int, nz: int, sub: int = 4) ->
     wave in every cell again (the larger part of such a step's update).
     """
     sol = cached_wave(*wkey)
-    x0, x1 = sol.x_range(margin=0.6)
-    return _frozen_array(exact_wave_cells(sol, nx, nz, x0, x1, sub=sub))
+    return _frozen_array(exact_wave_cells(sol, nx, nz, *_domain(sol), sub=sub))
 
 
 @shared_cache(64)
 def cached_station_exact(wkey: tuple[Any, ...], nx: int, nz: int, station: float) -> dict[str, Any]:
     """The exact part of :func:`station_profile` for ``wkey`` on an (nx, nz) grid (read-only)."""
     sol = cached_wave(*wkey)
-    x0, x1 = sol.x_range(margin=0.6)
-    out = station_exact(sol, nx, nz, x0, x1, station)
+    out = station_exact(sol, nx, nz, *_domain(sol), station)
     return {k: _frozen_array(v) if isinstance(v, np.ndarray) else v for k, v in out.items()}
 
 
@@ -317,7 +319,6 @@ class WaveDiffusionLayer:
         st = station_profile(cached_wave(*wkey), w, station, exact=ex)
         set_data(self.src_exact, {"phi": st["phi_fine"], "z": st["z_fine"]})
         # the cell averages as a step profile over each cell's height
-        nz = st["z"].size
         edges = np.arange(nz + 1) / nz
         set_data(self.src_dr, {"phi": np.repeat(st["phi"], 2),
                                "z": np.column_stack([edges[:-1], edges[1:]]).ravel()})  # fmt: skip

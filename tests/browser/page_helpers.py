@@ -51,6 +51,18 @@ FONT_SIZES_JS = """() => {
 }"""
 
 
+#: JavaScript: press ``key`` on the ``index``-th slider handle of the page (shadow roots too).
+ARROW_STEP_JS = """async ([index, key]) => {
+  function deep(root, sel, acc) {
+    for (const el of root.querySelectorAll(sel)) acc.push(el);
+    for (const el of root.querySelectorAll('*')) if (el.shadowRoot) deep(el.shadowRoot, sel, acc);
+    return acc;
+  }
+  deep(document, '.noUi-handle', [])[index].dispatchEvent(
+    new KeyboardEvent('keydown', {key: key, bubbles: true}));
+}"""
+
+
 def boxes(page: Any, selector: str) -> list[dict[str, float]]:
     """Bounding boxes (CSS px, viewport coordinates) of the visible matches of ``selector``."""
     out = []

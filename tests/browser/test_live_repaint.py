@@ -15,6 +15,7 @@ from __future__ import annotations
 import pytest
 
 from .conftest import PAGE_LOAD_MS, wait_for_bokeh
+from .page_helpers import ARROW_STEP_JS
 
 pytestmark = pytest.mark.browser
 
@@ -51,16 +52,6 @@ SETTLED_JS = """([quiet, mark]) => {
   return performance.now() - window[mark] > quiet;
 }"""
 
-STEP_JS = """async ([index, key]) => {
-  function deep(root, sel, acc) {
-    for (const el of root.querySelectorAll(sel)) acc.push(el);
-    for (const el of root.querySelectorAll('*')) if (el.shadowRoot) deep(el.shadowRoot, sel, acc);
-    return acc;
-  }
-  deep(document, '.noUi-handle', [])[index].dispatchEvent(
-    new KeyboardEvent('keydown', {key: key, bubbles: true}));
-}"""
-
 
 @pytest.mark.parametrize(
     ("query", "handle", "n_figures"),
@@ -89,7 +80,7 @@ def test_slider_steps_repaint_only_overlays(page, explorer_url, query, handle, n
     )
     page.evaluate("() => { window.__paints = {}; }")
     for _ in range(4):  # steps 500 ms apart: each one takes the full-resolution path
-        page.evaluate(STEP_JS, [handle, "ArrowRight"])
+        page.evaluate(ARROW_STEP_JS, [handle, "ArrowRight"])
         page.wait_for_timeout(500)
     paints = page.evaluate("() => window.__paints")
     live = {k: v for k, v in paints.items() if v["overlays"] > 0}
@@ -191,7 +182,7 @@ def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query
         assert page.evaluate(FIXED_JS) == fixed
         page.evaluate(INSTRUMENT_JS)
         for _ in range(3):
-            page.evaluate(STEP_JS, [handle, "ArrowRight"])
+            page.evaluate(ARROW_STEP_JS, [handle, "ArrowRight"])
             page.wait_for_timeout(500)
         # every figure has painted the last step, and nothing has painted for a second
         # (on a busy machine a step's redraw, or a deferred text, can come later than 500 ms)

@@ -6,7 +6,9 @@ sliders process it in one hold (``app/tuning.py``, ``_prompt_slider``), so the t
 the figures leave the server in one ``PATCH-DOC`` message: the first message of the step
 that changes anything carries the figures' new data, and no message with the text box
 alone is sent (and waited for) before it.  The check records, in the page, every message
-of the websocket (a wrapper installed before the page loads) around one step.
+of the websocket (a wrapper installed before the page loads) around one step.  On the code
+before the hold, the homogeneous scene's first message was the text box alone; the graded
+scene's already carried both (it is checked too, so that it stays so).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import json
 import pytest
 
 from .conftest import PAGE_LOAD_MS, wait_for_bokeh
+from .page_helpers import ARROW_STEP_JS
 
 pytestmark = pytest.mark.browser
 
@@ -33,17 +36,6 @@ RECORD_JS = """(() => {
   window.WebSocket.prototype = Orig.prototype;
   Object.assign(window.WebSocket, Orig);
 })();"""
-
-STEP_JS = """async ([index, key]) => {
-  function deep(root, sel, acc) {
-    for (const el of root.querySelectorAll(sel)) acc.push(el);
-    for (const el of root.querySelectorAll('*')) if (el.shadowRoot) deep(el.shadowRoot, sel, acc);
-    return acc;
-  }
-  window.__frames.length = 0;
-  deep(document, '.noUi-handle', [])[index].dispatchEvent(
-    new KeyboardEvent('keydown', {key: key, bubbles: true}));
-}"""
 
 
 def _patches(frames: list[str]) -> list[list[dict]]:
@@ -72,7 +64,8 @@ def test_a_slider_step_sends_the_text_box_and_the_figures_together(page, explore
     wait_for_bokeh(page)
     page.wait_for_timeout(3000)  # the first paints, deferred texts and the address settle
     for key in ("ArrowRight", "ArrowLeft"):
-        page.evaluate(STEP_JS, [0, key])  # γ, the first handle
+        page.evaluate("() => { window.__frames.length = 0; }")
+        page.evaluate(ARROW_STEP_JS, [0, key])  # γ, the first handle
         # until the figures' data arrived (the deferred texts and the address come later)
         page.wait_for_function(
             "() => window.__frames.some((f) => f.includes('ColumnDataChanged')"
@@ -102,7 +95,8 @@ def test_a_slider_step_sends_nothing_to_another_visitor(page, explorer_url):
         page.wait_for_timeout(3000)  # both pages' first paints, texts and addresses settle
         other.evaluate("() => { window.__frames.length = 0; }")
         for key in ("ArrowRight", "ArrowLeft"):
-            page.evaluate(STEP_JS, [0, key])
+            page.evaluate("() => { window.__frames.length = 0; }")
+            page.evaluate(ARROW_STEP_JS, [0, key])
             page.wait_for_function(
                 "() => window.__frames.some((f) => f.includes('ColumnDataChanged'))",
                 timeout=30000,
