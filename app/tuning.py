@@ -2,7 +2,7 @@
 
 Everything here changes *how fast* the explorer draws, never *what* it draws:
 
-- :data:`PAINT_FIX_JS`: three BokehJS prototype patches (private BokehJS internals), run in
+- :data:`PAINT_FIX_JS`: four BokehJS prototype patches (private BokehJS internals), run in
   the browser by :func:`install_paint_fix`;
 - :class:`PromptFloatSlider` / :class:`LiveSlider`: sliders without Panel's 20 ms debounce,
   whose browser change is answered in one message (Panel's private ``_debounce`` and
@@ -84,7 +84,7 @@ def tuning_applies(package: str) -> bool:
     return ok
 
 
-#: Three harmless BokehJS fixes, installed per document by :func:`install_paint_fix`:
+#: Four harmless BokehJS fixes, installed per document by :func:`install_paint_fix`:
 #:
 #: 1. BokehJS rewrites every renderer's position stylesheet on every paint, even when the
 #:    text is unchanged; the browser then invalidates the styles of the whole figure and
@@ -101,6 +101,15 @@ def tuning_applies(package: str) -> bool:
 #:    recalculation whenever a renderer's position stylesheet moved in the same paint.  No
 #:    stylesheet of Panel, Bokeh or the explorer defines these variables, so the lookup
 #:    returns "" (unset) at once and the model's values are used, as they were.
+#:
+#: 4. Every paint of a glyph renderer also moves the renderer's own DOM element to the
+#:    glyph's data bounds (``RendererView.update_position``), so after a data change each
+#:    renderer's position stylesheet holds new numbers.  That element is empty (the glyphs
+#:    are drawn on the canvas; it holds only stylesheets and takes no pointer events), but
+#:    each rewrite invalidates the figure's styles, and the next measurement of the paint
+#:    (a legend's ``getBoundingClientRect``) forces a style and layout pass: three per
+#:    homogeneous step, one per figure, where one is needed.  While the element holds
+#:    nothing but stylesheets it stays where its first paint put it.
 #:
 #: None changes anything on screen: tests/browser/test_live_repaint.py compares the figures
 #: pixel by pixel with and without them (``SEGCORE_EXPLORER_PAINT_FIX=0``).
@@ -132,6 +141,22 @@ const vp = visual && visual.VisualProperties ? visual.VisualProperties.prototype
 if (vp && vp._get_css_value && !vp._segcore_no_css_values) {
   vp._get_css_value = function () { return ""; };  // no stylesheet defines --bk-line-* etc.
   vp._segcore_no_css_values = true;
+}
+const glyph = (window.Bokeh && Bokeh.require) ? Bokeh.require("models/renderers/glyph_renderer") : null;
+const gv = glyph && glyph.GlyphRendererView ? glyph.GlyphRendererView.prototype : null;
+if (gv && gv.update_position && !gv._segcore_still_element) {
+  const place = gv.update_position;
+  const empty = (root) => {
+    for (const el of root.children) if (el.tagName !== "STYLE" && el.tagName !== "LINK") return false;
+    return true;
+  };
+  gv.update_position = function () {
+    const root = this.shadow_el;
+    if (this._segcore_placed && root != null && empty(root)) return;  // nothing in it to move
+    place.call(this);
+    this._segcore_placed = true;
+  };
+  gv._segcore_still_element = true;
 }
 """
 

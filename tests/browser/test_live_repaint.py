@@ -145,7 +145,28 @@ PIXELS_JS = """() => {
 FIXED_JS = """() => {
   const P = Bokeh.require('models/plots/plot_canvas').PlotView.prototype;
   const V = Bokeh.require('core/visuals/visual').VisualProperties.prototype;
-  return [!!P._segcore_overlay_check, !!V._segcore_no_css_values];
+  const G = Bokeh.require('models/renderers/glyph_renderer').GlyphRendererView.prototype;
+  return [!!P._segcore_overlay_check, !!V._segcore_no_css_values, !!G._segcore_still_element];
+}"""
+
+#: Watches every glyph renderer's own element (its shadow root: the position stylesheet)
+#: and counts the changes; also how many of those elements hold more than stylesheets.
+WATCH_RENDERER_ELEMENTS_JS = """() => {
+  function deep(root, acc) {
+    for (const el of root.querySelectorAll('*')) {
+      if (el.classList && el.classList.contains('bk-GlyphRenderer')) acc.push(el);
+      if (el.shadowRoot) deep(el.shadowRoot, acc);
+    }
+    return acc;
+  }
+  const els = deep(document, []).filter((el) => el.shadowRoot != null);
+  window.__renderer_changes = 0;
+  const obs = new MutationObserver((list) => { window.__renderer_changes += list.length; });
+  for (const el of els)
+    obs.observe(el.shadowRoot, {subtree: true, childList: true, characterData: true});
+  const filled = els.filter((el) => [...el.shadowRoot.children].some(
+    (c) => c.tagName !== 'STYLE' && c.tagName !== 'LINK')).length;
+  return [els.length, filled];
 }"""
 
 
@@ -174,7 +195,7 @@ def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query
     BokehJS fixes of ``tuning.PAINT_FIX_JS`` (skipped style rewrites, skipped layout checks
     on overlay-only paints, no CSS-variable lookups)."""
     shots = []
-    for url, fixed in ((explorer_url, [True, True]), (unfixed_url, [False, False])):
+    for url, fixed in ((explorer_url, [True] * 3), (unfixed_url, [False] * 3)):
         page.set_viewport_size({"width": 1400, "height": 1000})
         page.goto(f"{url}?{query}", wait_until="load", timeout=PAGE_LOAD_MS)
         wait_for_bokeh(page)
@@ -207,7 +228,26 @@ def test_paint_fixes_are_installed_on_pages_that_never_finish_rendering(page, ex
     seen = []
     for _ in range(20):  # within 5 s of the document's first render
         seen.append(page.evaluate(FIXED_JS))
-        if seen[-1] == [True, True]:
+        if seen[-1] == [True, True, True]:
             break
         page.wait_for_timeout(250)
-    assert seen[-1] == [True, True], seen
+    assert seen[-1] == [True, True, True], seen
+
+
+def test_slider_steps_leave_the_glyph_renderers_elements_alone(page, explorer_url, unfixed_url):
+    """With the fixes a homogeneous γ step rewrites no glyph renderer's position stylesheet
+    (those elements are empty: the glyphs are on the canvas); plain BokehJS rewrites them on
+    every step, each rewrite invalidating the page's styles before the next measurement."""
+    changes = {}
+    for label, url in (("fixed", explorer_url), ("plain", unfixed_url)):
+        page.set_viewport_size({"width": 1400, "height": 1000})
+        page.goto(f"{url}?scene=homogeneous", wait_until="load", timeout=PAGE_LOAD_MS)
+        wait_for_bokeh(page)
+        page.wait_for_timeout(3000)
+        n_elements, filled = page.evaluate(WATCH_RENDERER_ELEMENTS_JS)
+        assert n_elements >= 10 and filled == 0, (n_elements, filled)
+        for key in ("ArrowRight", "ArrowLeft", "ArrowRight"):
+            page.evaluate(ARROW_STEP_JS, [0, key])
+            page.wait_for_timeout(600)
+        changes[label] = page.evaluate("() => window.__renderer_changes")
+    assert changes["fixed"] == 0 and changes["plain"] > 0, changes
