@@ -211,8 +211,13 @@ class BreakingScene(BreakingFigures, NeighbourPrefetch, DragRefine, Scene):
         short call per event-loop turn (:func:`~.breaking_data.warm_tasks`); a newer update
         cancels it (:class:`~.prefetch.NeighbourPrefetch`).  D_r is prefetched too: with
         D_r > 0 and the overlay shown, each neighbour's diffusive wave is relaxed on the
-        worker pool (:meth:`_prefetch_relaxed`), and so are D_r's two neighbours when the
-        page opens at D_r > 0.
+        worker pool (:meth:`_prefetch_relaxed`), and so are D_r's neighbours when the page
+        opens: both at D_r > 0, the first step up at D_r = 0.  That one is relaxed once per
+        wave and process (the cache is shared), so a class opening the default page pays
+        one relaxation of 130–230 ms, on a worker, instead of a cold first D_r step for its
+        first visitor; after a step of another slider at D_r = 0 nothing is relaxed (one
+        relaxation per step of every visitor would be too much work for a slider most do
+        not touch).
         """
 
         def owner(name: str) -> Any:
@@ -221,8 +226,8 @@ class BreakingScene(BreakingFigures, NeighbourPrefetch, DragRefine, Scene):
         tasks: list[Task] = []
         Dr, shown = rounded(self.controls.Dr), self.shows(self.fig_field, self.diffusion.figure)
         moved = self._neighbours(changed, (*_PREFETCHED, "Dr"), owner, full)
-        if "*" in changed and not moved and Dr > 0.0:  # a page opened at D_r > 0: its D_r steps
-            moved = self._neighbours({"Dr"}, ("Dr",), owner, full)
+        if "*" in changed and not moved:  # a page opened: its D_r steps, also the first one
+            moved = self._neighbours({"Dr"}, ("Dr",), owner, full)  # from D_r = 0 (see above)
         for name, v in moved:
             if name == "Dr":  # the same wave, relaxed at the neighbouring D_r
                 self._prefetch_relaxed(self._wave_key(), rounded(v), shown)

@@ -315,6 +315,32 @@ def test_a_page_opened_at_Dr_above_0_prefetches_its_Dr_steps(monkeypatch):
     assert sorted(Dr for Dr, t in threads if t != here) == [0.006, 0.007]
 
 
+def test_a_page_opened_at_Dr_zero_prefetches_the_first_Dr_step(monkeypatch):
+    """The default page (D_r = 0): its first D_r step up is relaxed on a worker as the page
+    opens, once per wave (the cache is shared by every visitor), and then drawn from it."""
+    import threading
+
+    from panel.io.state import set_curdoc
+
+    threads, real = _record_relaxations(monkeypatch)
+    doc = FakeServerDoc()
+    with set_curdoc(doc):
+        s = BreakingScene(Controls())
+        s.controls.param.update(**WAVE)
+        assert s.controls.Dr == 0.0
+        s.activate()  # the page's first update
+        _pool_idle()
+        here = threading.get_ident()
+        step = s.controls.param["Dr"].step
+        assert threads and all(t != here for _, t in threads)  # nothing on the loop
+        assert [Dr for Dr, _ in threads] == [step]  # the step up only: D_r < 0 is not legal
+        del threads[:]
+        s.controls.Dr = step
+        assert not threads and not s.alert.visible  # served from the cache
+    direct = real(bd.cached_wave(*s._wave_key()), step, *bd.GRID_COMPILED[1])
+    np.testing.assert_array_equal(s.diffusion.result["wave"].phi, direct.phi)
+
+
 def test_the_exact_cells_are_those_of_the_relaxations_domain():
     """The cached exact cell averages (shared by every D_r) are the exact wave averaged over
     the relaxed wave's own cells, read-only; the station's exact column likewise."""
