@@ -108,7 +108,7 @@ def tuning_applies(package: str) -> bool:
 #:    are drawn on the canvas; it holds only stylesheets and takes no pointer events), but
 #:    each rewrite invalidates the figure's styles, and the next measurement of the paint
 #:    (a legend's ``getBoundingClientRect``) forces a style and layout pass: three per
-#:    homogeneous step, one per figure, where one is needed.  While the element holds
+#:    step of the flux scene, one per figure, where one is needed.  While the element holds
 #:    nothing but stylesheets it stays where its first paint put it.
 #:
 #: None changes anything on screen: tests/browser/test_live_repaint.py compares the figures

@@ -139,6 +139,12 @@ PIXELS_JS = """() => {
     const key = (v.model.title && v.model.title.text) || v.model.id;
     out[key] = v.export('png', false).canvas.toDataURL();
   }
+  // the legends' entries are canvases of their own, outside the figure's export
+  for (const v of Bokeh.index.all_views ? Bokeh.index.all_views() : []) {
+    if (v.model.type !== 'Legend' || !v.plot_view.is_displayed) continue;
+    const fig = (v.plot_view.model.title && v.plot_view.model.title.text) || v.plot_view.model.id;
+    for (const e of v.entries) out[`${fig} / ${e.label}`] = e.glyph.canvas.toDataURL();
+  }
   return out;
 }"""
 
@@ -184,16 +190,32 @@ def unfixed_url():
 
 
 @pytest.mark.parametrize(
-    ("query", "handle"),
+    ("query", "handle", "projector"),
     [
-        ("scene=flux&gamma=0.9", 0),
-        ("scene=graded&gamma=0.9&psiA=0.5&Sr=0.5", 1),
+        # live legends; projector mode then restyles the figures and their legends
+        ("scene=flux&gamma=0.9", 0, True),
+        ("scene=graded&gamma=0.9&psiA=0.5&Sr=0.5", 1, False),
+        ("scene=homogeneous&gamma=0.9", 0, False),
     ],
 )
-def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query, handle):
-    """After the same slider steps, every figure is pixel-identical with and without the
-    BokehJS fixes of ``tuning.PAINT_FIX_JS`` (skipped style rewrites, skipped layout checks
-    on overlay-only paints, no CSS-variable lookups)."""
+def test_paint_fixes_draw_the_same_pixels(
+    page, explorer_url, unfixed_url, query, handle, projector
+):
+    """After the same slider steps, every figure and every legend entry is pixel-identical
+    with and without the BokehJS fixes of ``tuning.PAINT_FIX_JS`` (skipped style rewrites,
+    skipped layout checks on overlay-only paints, no CSS-variable lookups, renderer elements
+    left in place); also after projector mode restyles the figures."""
+
+    def steps(n: int) -> None:
+        for _ in range(n):
+            page.evaluate(ARROW_STEP_JS, [handle, "ArrowRight"])
+            page.wait_for_timeout(500)
+        # every figure has painted the last step, and nothing has painted for a second
+        # (on a busy machine a step's redraw, or a deferred text, can come later than 500 ms)
+        page.wait_for_function(
+            SETTLED_JS, arg=[1000, "__last_paint"], timeout=PAGE_LOAD_MS, polling=250
+        )
+
     shots = []
     for url, fixed in ((explorer_url, [True] * 3), (unfixed_url, [False] * 3)):
         page.set_viewport_size({"width": 1400, "height": 1000})
@@ -202,17 +224,15 @@ def test_paint_fixes_draw_the_same_pixels(page, explorer_url, unfixed_url, query
         page.wait_for_timeout(6000)  # MathJax has typeset the TeX labels
         assert page.evaluate(FIXED_JS) == fixed
         page.evaluate(INSTRUMENT_JS)
-        for _ in range(3):
-            page.evaluate(ARROW_STEP_JS, [handle, "ArrowRight"])
-            page.wait_for_timeout(500)
-        # every figure has painted the last step, and nothing has painted for a second
-        # (on a busy machine a step's redraw, or a deferred text, can come later than 500 ms)
-        page.wait_for_function(
-            SETTLED_JS, arg=[1000, "__last_paint"], timeout=PAGE_LOAD_MS, polling=250
-        )
+        steps(3)
+        if projector:
+            page.locator(".bk-Checkbox", has_text="Projector mode").locator("input").check()
+            page.wait_for_timeout(3000)
+            steps(1)
         shots.append(page.evaluate(PIXELS_JS))
     fixed_shots, plain_shots = shots
     assert len(fixed_shots) >= 3 and set(fixed_shots) == set(plain_shots)
+    assert any(" / " in key for key in fixed_shots)  # legend entries compared too
     for key, png in fixed_shots.items():
         assert png == plain_shots[key], key
 
@@ -228,20 +248,21 @@ def test_paint_fixes_are_installed_on_pages_that_never_finish_rendering(page, ex
     seen = []
     for _ in range(20):  # within 5 s of the document's first render
         seen.append(page.evaluate(FIXED_JS))
-        if seen[-1] == [True, True, True]:
+        if seen[-1] == [True] * 3:
             break
         page.wait_for_timeout(250)
-    assert seen[-1] == [True, True, True], seen
+    assert seen[-1] == [True] * 3, seen
 
 
 def test_slider_steps_leave_the_glyph_renderers_elements_alone(page, explorer_url, unfixed_url):
-    """With the fixes a homogeneous γ step rewrites no glyph renderer's position stylesheet
-    (those elements are empty: the glyphs are on the canvas); plain BokehJS rewrites them on
-    every step, each rewrite invalidating the page's styles before the next measurement."""
+    """With the fixes a γ step of the flux scene rewrites no glyph renderer's position
+    stylesheet (those elements are empty: the glyphs are on the canvas); plain BokehJS
+    rewrites them on every step, each rewrite invalidating the page's styles before the
+    next measurement (the live legends' ``getBoundingClientRect``)."""
     changes = {}
     for label, url in (("fixed", explorer_url), ("plain", unfixed_url)):
         page.set_viewport_size({"width": 1400, "height": 1000})
-        page.goto(f"{url}?scene=homogeneous", wait_until="load", timeout=PAGE_LOAD_MS)
+        page.goto(f"{url}?scene=flux", wait_until="load", timeout=PAGE_LOAD_MS)
         wait_for_bokeh(page)
         page.wait_for_timeout(3000)
         n_elements, filled = page.evaluate(WATCH_RENDERER_ELEMENTS_JS)
