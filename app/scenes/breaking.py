@@ -226,8 +226,8 @@ class BreakingScene(BreakingFigures, NeighbourPrefetch, DragRefine, Scene):
         tasks: list[Task] = []
         Dr, shown = rounded(self.controls.Dr), self.shows(self.fig_field, self.diffusion.figure)
         moved = self._neighbours(changed, (*_PREFETCHED, "Dr"), owner, full)
-        if "*" in changed and not moved:  # a page opened: its D_r steps, also the first one
-            moved = self._neighbours({"Dr"}, ("Dr",), owner, full)  # from D_r = 0 (see above)
+        if "*" in changed and not moved:  # a page opened: its D_r steps (at D_r = 0, one)
+            moved = self._neighbours({"Dr"}, ("Dr",), owner, full)
         for name, v in moved:
             if name == "Dr":  # the same wave, relaxed at the neighbouring D_r
                 self._prefetch_relaxed(self._wave_key(), rounded(v), shown)
