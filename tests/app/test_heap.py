@@ -84,7 +84,96 @@ def test_a_session_opening_in_the_delay_cancels_it(policy, monkeypatch) -> None:
     assert ref() is not None
 
 
-def test_many_ended_sessions_are_collected_with_sessions_open(policy, monkeypatch) -> None:
+def _busy(seconds: float, every: float = 0.02):
+    """A coroutine: a document change every ``every`` s for ``seconds`` (a class at work)."""
+
+    async def run() -> None:
+        t_end = asyncio.get_running_loop().time() + seconds
+        while asyncio.get_running_loop().time() < t_end:
+            heap.activity(None)
+            await asyncio.sleep(every)
+
+    return run()
+
+
+def test_many_ended_sessions_wait_for_a_quiet_moment(policy, monkeypatch) -> None:
+    """With sessions open, the bound's collection waits until no document changed for
+    QUIET_S: never inside a class's run of steps, soon after it pauses."""
+    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 3)
+    monkeypatch.setattr(heap, "QUIET_S", 0.15)
+    for _ in range(4):
+        heap.after_build()
+    ref = _frozen_cycle()  # five open
+
+    async def main() -> tuple[list[str], bool]:
+        heap.activity(None)
+        said = [heap.session_ended() for _ in range(3)]
+        await _busy(0.6)  # changes every 20 ms: never 150 ms of quiet
+        waited = ref() is not None and heap.stats()["due"] == 1.0
+        await asyncio.sleep(0.4)  # quiet
+        return said, waited
+
+    said, waited = asyncio.run(main())
+    assert said == ["later", "later", "quiet"]
+    assert waited, "the collection ran while documents were changing"
+    assert ref() is None, "no collection in the quiet moment"
+    assert heap.stats()["open"] == 2 and heap.stats()["ended"] == 0
+    assert heap.stats()["due"] == 0.0
+
+
+def test_a_quiet_process_collects_at_once(policy, monkeypatch) -> None:
+    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 2)
+    monkeypatch.setattr(heap, "QUIET_S", 0.05)
+    heap.after_build()
+    heap.after_build()
+    ref = _frozen_cycle()
+
+    async def main() -> list[str]:
+        heap.activity(None)
+        await asyncio.sleep(0.1)  # nothing changed for longer than QUIET_S
+        said = [heap.session_ended(), heap.session_ended()]
+        await asyncio.sleep(0)  # the loop's next turn
+        return said
+
+    assert asyncio.run(main()) == ["later", "quiet"]
+    assert ref() is None
+
+
+def test_a_class_that_never_pauses_is_collected_after_max_wait(policy, monkeypatch) -> None:
+    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 2)
+    monkeypatch.setattr(heap, "QUIET_S", 10.0)
+    monkeypatch.setattr(heap, "MAX_WAIT_S", 0.2)
+    for _ in range(2):
+        heap.after_build()
+    ref = _frozen_cycle()
+
+    async def main() -> tuple[bool, bool]:
+        heap.session_ended()
+        heap.session_ended()
+        alive = ref() is not None
+        await _busy(0.5)  # never quiet, but longer than MAX_WAIT_S
+        return alive, ref() is None
+
+    assert asyncio.run(main()) == (True, True)
+
+
+def test_max_ended_sessions_are_collected_at_once(policy, monkeypatch) -> None:
+    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 2)
+    monkeypatch.setattr(heap, "MAX_ENDED", 3)
+    monkeypatch.setattr(heap, "QUIET_S", 10.0)
+    for _ in range(3):
+        heap.after_build()
+    ref = _frozen_cycle()
+
+    async def main() -> list[str]:
+        heap.activity(None)
+        return [heap.session_ended() for _ in range(3)]
+
+    assert asyncio.run(main()) == ["later", "quiet", "now"]
+    assert ref() is None
+
+
+def test_without_a_loop_the_bound_collects_at_once(policy, monkeypatch) -> None:
     monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 3)
     for _ in range(4):
         heap.after_build()

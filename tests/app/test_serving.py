@@ -134,6 +134,32 @@ def test_validated_on_the_builder_thread(tmp_path, uninstalled, monkeypatch):
     assert settings.perform_document_validation()  # restored
 
 
+def test_a_built_documents_changes_are_the_heap_policys_activity(tmp_path, uninstalled):
+    """Every change of a served document tells the garbage-collection policy (``app.heap``)
+    that a step is under way: its full collection waits for a quiet moment."""
+    serving.install()
+    ctx = _context(tmp_path)
+
+    async def main() -> tuple[float, float]:
+        ctx._loop = asyncio.get_running_loop()
+        session = await ctx.create_session_if_needed("a")
+        await asyncio.sleep(0.1)
+        before = serving.heap.stats()["since_change_s"]
+
+        def change() -> None:  # e.g. a slider step's change, under the session's lock
+            session.document.roots[0].text = "y"
+
+        await session.with_document_locked(change)
+        return before, serving.heap.stats()["since_change_s"]
+
+    out: list = []
+    t = threading.Thread(target=lambda: out.append(asyncio.run(main())))
+    t.start()
+    t.join()
+    before, after = out[0]
+    assert before >= 0.1 and after < 0.05, (before, after)
+
+
 def test_builder_only_for_script_applications(tmp_path):
     from bokeh.application import Application
     from bokeh.application.handlers.function import FunctionHandler
