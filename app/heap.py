@@ -20,17 +20,19 @@ The policy, installed by :func:`app.serving.install` (the server's setup script)
   reference cycles stay in memory until a full collection.  One runs (the frozen objects
   given back, everything collected, the survivors frozen again) when nobody is there to
   feel its pause: :data:`COLLECT_DELAY_S` after the last open session of the process has
-  ended (:func:`session_ended`, on the server's loop), or, if sessions stay open all along,
-  once :data:`COLLECT_AFTER_ENDED` sessions have ended since the last one *and* no document
-  of the process has changed for :data:`QUIET_S` (:func:`activity`, called on every change
-  of every session's document: a slider step begins with one).  A full collection with
-  that many ended sessions takes up to 0.9 s (the same ``gc.callbacks`` timing); run at
-  once, it fell into whichever step was under way.  A class that never pauses for
-  :data:`QUIET_S` gets it after :data:`MAX_WAIT_S`, or once :data:`MAX_ENDED` sessions
-  have ended, whichever is first: that bounds the memory held by ended sessions (a few MB
-  each).  (A larger bound holds more memory: with 24, ``benchmarks/bench_load.py`` ended
-  its 100 open/close cycles at 1.14× the RSS, as the freed memory of many sessions stays
-  with the process; with 8, at 1.01×.)
+  ended (:func:`session_ended`, on the server's loop).  If sessions stay open all along,
+  it is due once :data:`COLLECT_AFTER_ENDED` sessions have ended since the last one, and
+  runs when the next page is built (:func:`before_build`, on the building thread, before
+  the build): that visitor is waiting for a page anyway, and the open sessions' steps pause
+  as they would at any moment.  A full collection with that many ended sessions took
+  850–890 ms (the same ``gc.callbacks`` timing).  Run as soon as the eighth session ended,
+  it fell into whichever step was under way.  (Run at the first second in which no document
+  changed, it fell into the step that ended the pause: in the browser benchmark, the first
+  step after a scroll, 391–1179 ms.)  With no page built it runs :data:`MAX_WAIT_S` after it fell due,
+  or as soon as :data:`MAX_ENDED` sessions have ended: that bounds the memory held by ended
+  sessions (a few MB each).  (A larger bound holds more memory: with 24,
+  ``benchmarks/bench_load.py`` ended its 100 open/close cycles at 1.14× the RSS, as the
+  freed memory of many sessions stays with the process; with 8, at 1.01×.)
 
 :func:`uninstall` gives the frozen objects back and stops the policy (tests).
 """
@@ -49,10 +51,9 @@ __all__ = [
     "COLLECT_DELAY_S",
     "MAX_ENDED",
     "MAX_WAIT_S",
-    "QUIET_S",
     "active",
-    "activity",
     "after_build",
+    "before_build",
     "collect_now",
     "install",
     "session_ended",
@@ -64,21 +65,18 @@ log = logging.getLogger(__name__)
 
 #: Seconds after the last open session has ended at which the full collection runs.
 COLLECT_DELAY_S = 0.5
-#: Ended sessions after which the full collection runs with sessions open, at a quiet moment.
+#: Ended sessions at which the full collection falls due with sessions open (next build).
 COLLECT_AFTER_ENDED = 8
-#: Seconds without a change to any document that make a quiet moment.
-QUIET_S = 1.0
-#: Seconds after :data:`COLLECT_AFTER_ENDED` was reached at which it runs, quiet or not.
+#: Seconds after it fell due at which it runs if no page has been built.
 MAX_WAIT_S = 120.0
-#: Ended sessions at which it runs at once, quiet or not.
+#: Ended sessions at which it runs at once.
 MAX_ENDED = 24
 
 _LOCK = threading.Lock()
 _STATE: dict[str, Any] = {
     "on": False,
     "pending": None,  # the scheduled check (an asyncio TimerHandle)
-    "last_change": 0.0,  # time.monotonic() of the last document change (activity())
-    "due_since": None,  # when COLLECT_AFTER_ENDED was reached (monotonic), or None
+    "due_since": None,  # time.monotonic() when COLLECT_AFTER_ENDED was reached, or None
     "open": 0,  # sessions built and not ended
     "ended": 0,  # sessions ended since the last full collection
     "collections": 0,
@@ -107,9 +105,14 @@ def active() -> bool:
     return bool(_STATE["on"])
 
 
-def activity(event: Any) -> None:
-    """A document changed (a Bokeh ``Document.on_change`` callback): no quiet moment now."""
-    _STATE["last_change"] = time.monotonic()
+def before_build() -> bool:
+    """A session's page is about to be built (on the building thread): run the full
+    collection if it is due; whether it ran."""
+    with _LOCK:
+        due = _STATE["on"] and _STATE["due_since"] is not None
+    if due:
+        collect_now()
+    return bool(due)
 
 
 def after_build() -> None:
@@ -131,26 +134,25 @@ def collect_now() -> float:
         if _STATE["on"]:
             gc.freeze()
         ms = 1e3 * (time.perf_counter() - t0)
-        _STATE["ended"] = 0
-        _STATE["due_since"] = None
+        _STATE.update(ended=0, due_since=None, pause_ms=ms)
         _STATE["collections"] += 1
-        _STATE["pause_ms"] = ms
     log.info("full collection after sessions ended: %.0f ms", ms)
     return ms
 
 
 def _wait(now: float) -> float | None:
-    """Under the lock: 0 if the collection is to run now, else the seconds until it may
-    (None: not due).  The idle case (nobody open) runs; a due one waits for a quiet moment."""
-    if _STATE["open"] == 0:
+    """Under the lock: the seconds until the collection runs (0: now; None: not scheduled).
+
+    Nobody open: now.  Due: at :data:`MAX_WAIT_S` after it fell due (a build may run it
+    first), now at :data:`MAX_ENDED` ended sessions.
+    """
+    if _STATE["ended"] == 0:
+        return None  # nothing to collect (a collection ran since)
+    if _STATE["open"] == 0 or _STATE["ended"] >= MAX_ENDED:
         return 0.0
-    due_since = _STATE["due_since"]
-    if due_since is None:
+    if _STATE["due_since"] is None:
         return None
-    if _STATE["ended"] >= MAX_ENDED:
-        return 0.0
-    quiet_in = QUIET_S - (now - _STATE["last_change"])
-    return max(0.0, min(quiet_in, MAX_WAIT_S - (now - due_since)))
+    return max(0.0, MAX_WAIT_S - (now - _STATE["due_since"]))
 
 
 def _check() -> None:
@@ -165,52 +167,52 @@ def _check() -> None:
 
 
 def _schedule(delay: float) -> bool:
-    """Check again in ``delay`` s on the running loop (one pending check); False: no loop."""
+    """A check in ``delay`` s on the running loop (one pending: the earlier); False: no loop."""
     try:
         loop = asyncio.get_running_loop()
     except RuntimeError:
         return False
     with _LOCK:
-        if _STATE["pending"] is None:
-            _STATE["pending"] = loop.call_later(delay, _check)
+        pending = _STATE["pending"]
+        if pending is not None and pending.when() <= loop.time() + delay:
+            return True
+        _STATE["pending"] = loop.call_later(delay, _check)
+    if pending is not None:
+        pending.cancel()
     return True
 
 
 def session_ended() -> str:
-    """A session ended (on the server's loop): "scheduled", "quiet", "now" or "later".
+    """A session ended (on the server's loop): "scheduled", "due", "now" or "later".
 
     "scheduled": it was the last open session, the collection runs :data:`COLLECT_DELAY_S`
-    later unless a session opens in between; "quiet": :data:`COLLECT_AFTER_ENDED` sessions
-    have ended since the last full collection, which runs at the next quiet moment (at once
-    if the process is quiet now, and at the latest after :data:`MAX_WAIT_S`); "now": that
-    many have ended and no loop runs to wait on (or :data:`MAX_ENDED` have), so it ran at
-    once; "later": neither (or the policy is off).
+    later unless a session opens in between; "due": :data:`COLLECT_AFTER_ENDED` sessions
+    have ended since the last full collection, which runs at the next page build or
+    :data:`MAX_WAIT_S` after it fell due; "now": it ran at once (:data:`MAX_ENDED` ended
+    sessions, or no loop to wait on); "later": none of these (or the policy is off).
     """
     if not _STATE["on"]:
         return "later"
-    now = time.monotonic()
     with _LOCK:
         _STATE["open"] = max(0, _STATE["open"] - 1)
         _STATE["ended"] += 1
         idle = _STATE["open"] == 0
         if _STATE["ended"] >= COLLECT_AFTER_ENDED and _STATE["due_since"] is None:
-            _STATE["due_since"] = now
-        wait = None if idle else _wait(now)
-        force = _STATE["ended"] >= MAX_ENDED
+            _STATE["due_since"] = time.monotonic()
+        wait = None if idle else _wait(time.monotonic())
     if idle:
         return "scheduled" if _schedule(COLLECT_DELAY_S) else "later"
     if wait is None:
         return "later"
-    if force or not _schedule(wait):
+    if wait == 0.0 or not _schedule(wait):
         collect_now()
         return "now"
-    return "quiet"
+    return "due"
 
 
 def stats() -> dict[str, float]:
     """Objects frozen, sessions open and ended since the last full collection, full
-    collections run by the policy and the last one's pause (ms), whether one is due and the
-    seconds since the last document change."""
+    collections run by the policy and the last one's pause (ms), and whether one is due."""
     return {
         "frozen": float(gc.get_freeze_count()),
         "open": float(_STATE["open"]),
@@ -218,5 +220,4 @@ def stats() -> dict[str, float]:
         "collections": float(_STATE["collections"]),
         "last_pause_ms": float(_STATE["pause_ms"]),
         "due": float(_STATE["due_since"] is not None),
-        "since_change_s": time.monotonic() - float(_STATE["last_change"]),
     }

@@ -42,11 +42,11 @@ worker then.  The GIL's switch interval is lowered to 1 ms (:func:`switch_interv
 that the open sessions' steps wait less for the building thread.  Each built page is taken
 out of the garbage collector's traversals, and an ended session's objects are released by
 one deferred full collection (:mod:`app.heap`): no full collection of every session's
-objects falls in the middle of a slider step (it waits for a second in which no document of
-the process changed, ``Document.on_change``).
+objects falls in the middle of a slider step (with sessions open it waits for the next
+page build).
 
 Everything here is public Panel and Bokeh API (``pn.state.on_session_created``,
-``SessionContext.server_context``, ``ServerContext.application_context``, ``Document.on_change``,
+``SessionContext.server_context``, ``ServerContext.application_context``,
 ``Application.handlers``/``add``, ``Handler``, ``SessionContext.document``,
 ``bokeh.settings``); nothing is version-gated.  Without :func:`install` (``bokeh serve``, tests, ``--warm``) the script
 builds the page on the loop, as Bokeh does by default.
@@ -149,13 +149,13 @@ def _build(handlers: list[Handler], doc: Any) -> None:
     for the explorer's page) is done here, not on the loop (:func:`install`).
     """
     with BUILD_LOCK:
+        heap.before_build()  # a due full collection: this visitor waits for a page anyway
         for h in handlers:
             h.modify_document(doc)
             if h.failed:  # as Bokeh's Application.initialize_document reports it
                 log.error("Error running application handler %r: %s %s", h, h.error, h.error_detail)
         if _VALIDATE.get("on", False):
             doc.validate()
-        doc.on_change(heap.activity)  # a step under way: no full collection now
         heap.after_build()  # the page's objects leave the collector's traversals
 
 

@@ -3,7 +3,7 @@
 A built page's objects are frozen out of the collector's traversals; an ended session's
 reference cycles are reclaimed by one deferred full collection.  Checked on the collector's
 own behaviour: a reference cycle made before the freeze survives ``gc.collect()`` and dies
-in the policy's full collection.
+in the policy's full collection, when (and only when) the policy runs it.
 """
 
 from __future__ import annotations
@@ -84,92 +84,83 @@ def test_a_session_opening_in_the_delay_cancels_it(policy, monkeypatch) -> None:
     assert ref() is not None
 
 
-def _busy(seconds: float, every: float = 0.02):
-    """A coroutine: a document change every ``every`` s for ``seconds`` (a class at work)."""
-
-    async def run() -> None:
-        t_end = asyncio.get_running_loop().time() + seconds
-        while asyncio.get_running_loop().time() < t_end:
-            heap.activity(None)
-            await asyncio.sleep(every)
-
-    return run()
-
-
-def test_many_ended_sessions_wait_for_a_quiet_moment(policy, monkeypatch) -> None:
-    """With sessions open, the bound's collection waits until no document changed for
-    QUIET_S: never inside a class's run of steps, soon after it pauses."""
+def test_many_ended_sessions_are_collected_at_the_next_build(policy, monkeypatch) -> None:
+    """With sessions open, the bound's collection waits for the next page build (whose
+    visitor waits anyway), not for a moment of a step."""
     monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 3)
-    monkeypatch.setattr(heap, "QUIET_S", 0.15)
     for _ in range(4):
         heap.after_build()
     ref = _frozen_cycle()  # five open
 
-    async def main() -> tuple[list[str], bool]:
-        heap.activity(None)
+    async def main() -> tuple[list[str], bool, bool]:
         said = [heap.session_ended() for _ in range(3)]
-        await _busy(0.6)  # changes every 20 ms: never 150 ms of quiet
+        await asyncio.sleep(0.2)  # steps go on: nothing collected meanwhile
         waited = ref() is not None and heap.stats()["due"] == 1.0
-        await asyncio.sleep(0.4)  # quiet
-        return said, waited
+        return said, waited, heap.before_build()
 
-    said, waited = asyncio.run(main())
-    assert said == ["later", "later", "quiet"]
-    assert waited, "the collection ran while documents were changing"
-    assert ref() is None, "no collection in the quiet moment"
+    said, waited, ran = asyncio.run(main())
+    assert said == ["later", "later", "due"]
+    assert waited, "the due collection ran before a build"
+    assert ran and ref() is None, "the build did not run the due collection"
     assert heap.stats()["open"] == 2 and heap.stats()["ended"] == 0
     assert heap.stats()["due"] == 0.0
+    assert heap.before_build() is False  # nothing due any more
 
 
-def test_a_quiet_process_collects_at_once(policy, monkeypatch) -> None:
-    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 2)
-    monkeypatch.setattr(heap, "QUIET_S", 0.05)
-    heap.after_build()
+def test_a_build_with_nothing_due_collects_nothing(policy) -> None:
     heap.after_build()
     ref = _frozen_cycle()
-
-    async def main() -> list[str]:
-        heap.activity(None)
-        await asyncio.sleep(0.1)  # nothing changed for longer than QUIET_S
-        said = [heap.session_ended(), heap.session_ended()]
-        await asyncio.sleep(0)  # the loop's next turn
-        return said
-
-    assert asyncio.run(main()) == ["later", "quiet"]
-    assert ref() is None
+    before = heap.stats()["collections"]
+    assert heap.before_build() is False
+    assert ref() is not None and heap.stats()["collections"] == before
 
 
-def test_a_class_that_never_pauses_is_collected_after_max_wait(policy, monkeypatch) -> None:
+def test_with_no_build_a_due_collection_runs_after_max_wait(policy, monkeypatch) -> None:
     monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 2)
-    monkeypatch.setattr(heap, "QUIET_S", 10.0)
-    monkeypatch.setattr(heap, "MAX_WAIT_S", 0.2)
+    monkeypatch.setattr(heap, "MAX_WAIT_S", 0.1)
     for _ in range(2):
         heap.after_build()
     ref = _frozen_cycle()
 
-    async def main() -> tuple[bool, bool]:
-        heap.session_ended()
-        heap.session_ended()
+    async def main() -> tuple[list[str], bool]:
+        said = [heap.session_ended(), heap.session_ended()]
         alive = ref() is not None
-        await _busy(0.5)  # never quiet, but longer than MAX_WAIT_S
-        return alive, ref() is None
+        await asyncio.sleep(0.4)
+        return said, alive
 
-    assert asyncio.run(main()) == (True, True)
+    assert asyncio.run(main()) == (["later", "due"], True)
+    assert ref() is None
+
+
+def test_the_last_session_ending_does_not_wait_for_max_wait(policy, monkeypatch) -> None:
+    """A due collection waiting for MAX_WAIT_S runs COLLECT_DELAY_S after everyone left."""
+    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 1)
+    monkeypatch.setattr(heap, "MAX_WAIT_S", 60.0)
+    monkeypatch.setattr(heap, "COLLECT_DELAY_S", 0.05)
+    heap.after_build()
+    ref = _frozen_cycle()  # two open
+
+    async def main() -> list[str]:
+        said = [heap.session_ended()]  # due, a check in 60 s
+        said.append(heap.session_ended())  # the last: a check in 0.05 s instead
+        await asyncio.sleep(0.4)
+        return said
+
+    assert asyncio.run(main()) == ["due", "scheduled"]
+    assert ref() is None
 
 
 def test_max_ended_sessions_are_collected_at_once(policy, monkeypatch) -> None:
     monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 2)
     monkeypatch.setattr(heap, "MAX_ENDED", 3)
-    monkeypatch.setattr(heap, "QUIET_S", 10.0)
     for _ in range(3):
         heap.after_build()
     ref = _frozen_cycle()
 
     async def main() -> list[str]:
-        heap.activity(None)
         return [heap.session_ended() for _ in range(3)]
 
-    assert asyncio.run(main()) == ["later", "quiet", "now"]
+    assert asyncio.run(main()) == ["later", "due", "now"]
     assert ref() is None
 
 

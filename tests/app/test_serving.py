@@ -134,30 +134,39 @@ def test_validated_on_the_builder_thread(tmp_path, uninstalled, monkeypatch):
     assert settings.perform_document_validation()  # restored
 
 
-def test_a_built_documents_changes_are_the_heap_policys_activity(tmp_path, uninstalled):
-    """Every change of a served document tells the garbage-collection policy (``app.heap``)
-    that a step is under way: its full collection waits for a quiet moment."""
+def test_a_due_full_collection_runs_when_the_next_page_is_built(tmp_path, uninstalled, monkeypatch):
+    """With sessions open, the garbage-collection policy's due collection (``app.heap``)
+    runs on the building thread as the next session's page is built."""
+    import gc
+    import weakref
+
+    heap = serving.heap
     serving.install()
+    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 1)
     ctx = _context(tmp_path)
 
-    async def main() -> tuple[float, float]:
+    class Node:
+        def __init__(self) -> None:
+            self.me = self
+
+    async def main() -> tuple[str, bool]:
         ctx._loop = asyncio.get_running_loop()
-        session = await ctx.create_session_if_needed("a")
-        await asyncio.sleep(0.1)
-        before = serving.heap.stats()["since_change_s"]
-
-        def change() -> None:  # e.g. a slider step's change, under the session's lock
-            session.document.roots[0].text = "y"
-
-        await session.with_document_locked(change)
-        return before, serving.heap.stats()["since_change_s"]
+        await ctx.create_session_if_needed("a")  # open, frozen
+        node = Node()
+        ref = weakref.ref(node)
+        heap.after_build()  # a second "session", holding the cycle when frozen
+        del node
+        gc.collect()
+        said = heap.session_ended()  # one has ended: due
+        alive = ref() is not None
+        await ctx.create_session_if_needed("b")  # the next build runs it
+        return said, alive and ref() is None
 
     out: list = []
     t = threading.Thread(target=lambda: out.append(asyncio.run(main())))
     t.start()
     t.join()
-    before, after = out[0]
-    assert before >= 0.1 and after < 0.05, (before, after)
+    assert out[0] == ("due", True)
 
 
 def test_builder_only_for_script_applications(tmp_path):
