@@ -28,9 +28,10 @@ The policy, installed by :func:`app.serving.install` (the server's setup script)
   850–890 ms (the same ``gc.callbacks`` timing).  Run as soon as the eighth session ended,
   it fell into whichever step was under way.  (Run at the first second in which no document
   changed, it fell into the step that ended the pause: in the browser benchmark, the first
-  step after a scroll, 391–1179 ms.)  With no page built it runs :data:`MAX_WAIT_S` after it fell due,
-  or as soon as :data:`MAX_ENDED` sessions have ended: that bounds the memory held by ended
-  sessions (a few MB each).  (A larger bound holds more memory: with 24,
+  step after a scroll, 391–1179 ms.)  With no page built it runs :data:`MAX_WAIT_S` after
+  it fell due, or as soon as :data:`MAX_ENDED` sessions have ended: that bounds the memory
+  held by ended sessions (a few MB each) and the pause, which grows with them.  (A larger
+  bound holds more memory: with 24,
   ``benchmarks/bench_load.py`` ended its 100 open/close cycles at 1.14× the RSS, as the
   freed memory of many sessions stays with the process; with 8, at 1.01×.)
 
@@ -68,9 +69,9 @@ COLLECT_DELAY_S = 0.5
 #: Ended sessions at which the full collection falls due with sessions open (next build).
 COLLECT_AFTER_ENDED = 8
 #: Seconds after it fell due at which it runs if no page has been built.
-MAX_WAIT_S = 120.0
+MAX_WAIT_S = 60.0
 #: Ended sessions at which it runs at once.
-MAX_ENDED = 24
+MAX_ENDED = 12
 
 _LOCK = threading.Lock()
 _STATE: dict[str, Any] = {
