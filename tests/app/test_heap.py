@@ -84,13 +84,20 @@ def test_a_session_opening_in_the_delay_cancels_it(policy, monkeypatch) -> None:
     assert ref() is not None
 
 
+def _sessions(monkeypatch, n: int, **settings: float) -> weakref.ref:
+    """The policy's ``settings``; ``n`` open sessions, and one more whose frozen cycle dies
+    only in a full collection."""
+    for name, value in settings.items():
+        monkeypatch.setattr(heap, name, value)
+    for _ in range(n):
+        heap.after_build()
+    return _frozen_cycle()
+
+
 def test_many_ended_sessions_are_collected_at_the_next_build(policy, monkeypatch) -> None:
     """With sessions open, the bound's collection waits for the next page build (whose
     visitor waits anyway), not for a moment of a step."""
-    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 3)
-    for _ in range(4):
-        heap.after_build()
-    ref = _frozen_cycle()  # five open
+    ref = _sessions(monkeypatch, 4, COLLECT_AFTER_ENDED=3)  # five open
 
     async def main() -> tuple[list[str], bool, bool]:
         said = [heap.session_ended() for _ in range(3)]
@@ -116,11 +123,7 @@ def test_a_build_with_nothing_due_collects_nothing(policy) -> None:
 
 
 def test_with_no_build_a_due_collection_runs_after_max_wait(policy, monkeypatch) -> None:
-    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 2)
-    monkeypatch.setattr(heap, "MAX_WAIT_S", 0.1)
-    for _ in range(2):
-        heap.after_build()
-    ref = _frozen_cycle()
+    ref = _sessions(monkeypatch, 2, COLLECT_AFTER_ENDED=2, MAX_WAIT_S=0.1)
 
     async def main() -> tuple[list[str], bool]:
         said = [heap.session_ended(), heap.session_ended()]
@@ -151,11 +154,7 @@ def test_the_last_session_ending_does_not_wait_for_max_wait(policy, monkeypatch)
 
 
 def test_max_ended_sessions_are_collected_at_once(policy, monkeypatch) -> None:
-    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 2)
-    monkeypatch.setattr(heap, "MAX_ENDED", 3)
-    for _ in range(3):
-        heap.after_build()
-    ref = _frozen_cycle()
+    ref = _sessions(monkeypatch, 3, COLLECT_AFTER_ENDED=2, MAX_ENDED=3)
 
     async def main() -> list[str]:
         return [heap.session_ended() for _ in range(3)]
@@ -165,10 +164,7 @@ def test_max_ended_sessions_are_collected_at_once(policy, monkeypatch) -> None:
 
 
 def test_without_a_loop_the_bound_collects_at_once(policy, monkeypatch) -> None:
-    monkeypatch.setattr(heap, "COLLECT_AFTER_ENDED", 3)
-    for _ in range(4):
-        heap.after_build()
-    ref = _frozen_cycle()  # five open
+    ref = _sessions(monkeypatch, 4, COLLECT_AFTER_ENDED=3)  # five open
     assert [heap.session_ended() for _ in range(3)] == ["later", "later", "now"]
     assert ref() is None
     assert heap.stats()["open"] == 2 and heap.stats()["ended"] == 0
