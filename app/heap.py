@@ -20,20 +20,20 @@ The policy, installed by :func:`app.serving.install` (the server's setup script)
   reference cycles stay in memory until a full collection.  One runs (the frozen objects
   given back, everything collected, the survivors frozen again) when nobody is there to
   feel its pause: :data:`COLLECT_DELAY_S` after the last open session of the process has
-  ended (:func:`session_ended`, on the server's loop).  If sessions stay open all along,
-  it is due once :data:`COLLECT_AFTER_ENDED` sessions have ended since the last one, and
-  runs when the next page is built (:func:`before_build`, on the building thread, before
-  the build): that visitor is waiting for a page anyway, and the open sessions' steps pause
-  as they would at any moment.  A full collection with that many ended sessions took
-  850–890 ms (the same ``gc.callbacks`` timing).  Run as soon as the eighth session ended,
-  it fell into whichever step was under way.  (Run at the first second in which no document
+  ended (:func:`session_ended`, on the server's loop).  If sessions stay open all along, it
+  is due once :data:`COLLECT_AFTER_ENDED` sessions have ended since the last one, and runs
+  when the next page is built (:func:`before_build`, on the building thread, before the
+  build): that visitor is waiting for a page anyway, and the open sessions' steps pause as
+  they would at any moment.  A full collection with that many ended sessions took 850–890
+  ms (the same ``gc.callbacks`` timing).  Run as soon as the eighth session ended, it fell
+  into whichever step was under way.  (Run at the first second in which no document
   changed, it fell into the step that ended the pause: in the browser benchmark, the first
   step after a scroll, 391–1179 ms.)  With no page built it runs :data:`MAX_WAIT_S` after
   it fell due, or as soon as :data:`MAX_ENDED` sessions have ended: that bounds the memory
   held by ended sessions (a few MB each) and the pause, which grows with them.  (A larger
-  bound holds more memory: with 24,
-  ``benchmarks/bench_load.py`` ended its 100 open/close cycles at 1.14× the RSS, as the
-  freed memory of many sessions stays with the process; with 8, at 1.01×.)
+  bound holds more memory: with 24, ``benchmarks/bench_load.py`` ended its 100 open/close
+  cycles at 1.14× the RSS, as the freed memory of many sessions stays with the process;
+  with 8, at 1.01×.)
 
 :func:`uninstall` gives the frozen objects back and stops the policy (tests).
 """
